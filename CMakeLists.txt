@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.0.2)
+project(panda_sim)
+
+find_package(catkin REQUIRED COMPONENTS message_generation std_msgs geometry_msgs sensor_msgs)
+
+catkin_python_setup()
+
+add_message_files(FILES
+  Errors.msg
+  RobotState.msg
+  EndPointState.msg
+  JointCommand.msg
+  JointLimits.msg
+)
+add_service_files(FILES
+  ApplyBodyWrench.srv
+  BodyRequest.srv
+  StepSimulation.srv
+  ResetArm.srv
+)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs)
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  file(GLOB PANDA_SIM_ROSTESTS RELATIVE ${PROJECT_SOURCE_DIR} test/integration/*.test)
+  foreach(T ${PANDA_SIM_ROSTESTS})
+    add_rostest(${T})
+  endforeach()
+endif()
+
+file(GLOB PANDA_SIM_SCRIPTS scripts/*)
+catkin_install_python(PROGRAMS ${PANDA_SIM_SCRIPTS}
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY launch config rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

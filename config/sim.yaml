@@ -1,0 +1,18 @@
+# Parameters of the simulator node (scripts/panda_simulator), loaded as its private params.
+# Every one is also a launch argument of launch/sim.launch.
+robot_namespace: panda_simulator   # topics go under <ns>/..., as panda_simulator's
+gui: false                         # PyBullet GUI window (needs a display)
+physics_rate_hz: 1000.0            # physics step rate; the Panda's FCI runs at 1 kHz
+publish_rate_hz: 1000.0            # state topics rate (panda_simulator: 100 Hz)
+real_time_factor: 1.0              # simulated s per wall s in real-time mode
+max_catch_up_s: 0.5                # largest backlog made up after a machine stall
+lockstep: false                    # wait for a command after each state (deterministic tests)
+lockstep_timeout_s: 0.05           # wall-clock wait for that command before stepping anyway
+initial_joint_positions: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]  # rad, neutral pose
+ee_frame: hand                     # 'hand' (panda_hand, panda_simulator's tip) or 'tcp' (+0.1034 m)
+finger_opening_m: 0.04             # each finger's distance from the hand centre, [0, 0.04]
+command_timeout_s: 0.2             # hold when no command for this long (sim time), [0, 1]
+lift_limits_unphysical: false      # UNPHYSICAL: no torque/rate limits, no reflexes (thesis runs)
+hold_stiffness_nmprad: [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]
+hold_damping_nmsprad: [50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]
+start_paused: false                # start paused (use the step/resume services)

@@ -1,0 +1,52 @@
+<?xml version="1.0"?>
+<!-- The simulated Panda on panda_simulator's topics, robot_state_publisher for TF, optional RViz.
+     Every simulator parameter (config/sim.yaml) is an arg here with the same default. -->
+<launch>
+  <arg name="robot_namespace" default="panda_simulator"/>
+  <arg name="gui" default="false" doc="PyBullet GUI window"/>
+  <arg name="physics_rate_hz" default="1000.0"/>
+  <arg name="rate" default="1000.0" doc="state publish rate (Hz); panda_simulator: 100"/>
+  <arg name="real_time_factor" default="1.0"/>
+  <arg name="max_catch_up_s" default="0.5"/>
+  <arg name="lockstep" default="false" doc="wait for a command after each state (deterministic)"/>
+  <arg name="lockstep_timeout_s" default="0.05"/>
+  <arg name="use_sim_time" default="$(arg lockstep)" doc="publish /clock; implied by lockstep"/>
+  <arg name="initial_joint_positions" default="[0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]"/>
+  <arg name="ee_frame" default="hand" doc="'hand' (panda_hand, panda_simulator's tip) or 'tcp'"/>
+  <arg name="finger_opening_m" default="0.04"/>
+  <arg name="command_timeout_s" default="0.2"/>
+  <arg name="lift_limits_unphysical" default="false" doc="UNPHYSICAL: no torque limits, no reflexes"/>
+  <arg name="hold_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]"/>
+  <arg name="hold_damping_nmsprad" default="[50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]"/>
+  <arg name="start_paused" default="false"/>
+  <arg name="rviz" default="false"/>
+  <arg name="rviz_config" default="$(find panda_sim)/rviz/panda.rviz"/>
+
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <param name="robot_description" command="$(find panda_sim)/scripts/panda_urdf"/>
+
+  <node name="panda_simulator" pkg="panda_sim" type="panda_simulator" output="screen" required="true">
+    <param name="robot_namespace" value="$(arg robot_namespace)"/>
+    <param name="gui" value="$(arg gui)"/>
+    <param name="physics_rate_hz" value="$(arg physics_rate_hz)"/>
+    <param name="publish_rate_hz" value="$(arg rate)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="max_catch_up_s" value="$(arg max_catch_up_s)"/>
+    <param name="lockstep" value="$(arg lockstep)"/>
+    <param name="lockstep_timeout_s" value="$(arg lockstep_timeout_s)"/>
+    <rosparam param="initial_joint_positions" subst_value="true">$(arg initial_joint_positions)</rosparam>
+    <param name="ee_frame" value="$(arg ee_frame)"/>
+    <param name="finger_opening_m" value="$(arg finger_opening_m)"/>
+    <param name="command_timeout_s" value="$(arg command_timeout_s)"/>
+    <param name="lift_limits_unphysical" value="$(arg lift_limits_unphysical)"/>
+    <rosparam param="hold_stiffness_nmprad" subst_value="true">$(arg hold_stiffness_nmprad)</rosparam>
+    <rosparam param="hold_damping_nmsprad" subst_value="true">$(arg hold_damping_nmsprad)</rosparam>
+    <param name="start_paused" value="$(arg start_paused)"/>
+  </node>
+
+  <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
+    <param name="publish_frequency" value="100.0"/>
+  </node>
+
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(arg rviz_config)"/>
+</launch>

@@ -1,0 +1,154 @@
+"""The PyBullet side of the simulated Panda: load, step, read state and the dynamic model.
+
+A thin wrapper: no control logic (that is :mod:`panda_sim.simulated_robot`), no ROS. One
+:class:`PyBulletWorld` holds the physics client; each :class:`PyBulletArm` is one Panda in it.
+
+PyBullet pitfalls handled here (see the reference sheet): the default velocity motors are
+disabled after load and after each reset; links' hidden damping is set to 0; the model
+functions get Python lists; torques are sent once per step (they are cleared after
+``stepSimulation``); external forces are re-applied every step by the caller.
+"""
+import os
+import tempfile
+
+import numpy as np
+import pybullet
+
+from panda_sim.panda_model import ARM_JOINT_NAMES, N_JOINTS
+from panda_sim.urdf_model import build_urdf
+
+
+class PyBulletWorld:
+    """A physics client with gravity and a fixed time step."""
+
+    def __init__(self, time_step_s=1e-3, gui=False, gravity_mps2=9.81):
+        self.time_step_s = float(time_step_s)
+        self.client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
+        pybullet.resetSimulation(physicsClientId=self.client)
+        pybullet.setGravity(0, 0, -gravity_mps2, physicsClientId=self.client)
+        pybullet.setTimeStep(self.time_step_s, physicsClientId=self.client)
+        pybullet.setPhysicsEngineParameter(numSolverIterations=50, physicsClientId=self.client)
+        self.arms = []
+
+    def add_arm(self, **kwargs):
+        arm = PyBulletArm(self, **kwargs)
+        self.arms.append(arm)
+        return arm
+
+    def step(self):
+        pybullet.stepSimulation(physicsClientId=self.client)
+
+    def close(self):
+        if pybullet.isConnected(self.client):
+            pybullet.disconnect(self.client)
+
+
+class PyBulletArm:
+    """One Panda in a :class:`PyBulletWorld`, with its arm joints torque-controlled.
+
+    :param base_position_m: where panda_link0 sits in the world.
+    :param finger_opening_m: each finger's distance from the hand centre (fingers are held).
+    :param ee_tcp: end-effector point: False for panda_hand (panda_simulator's tip, at the
+        flange), True for the hand TCP 0.1034 m further along the hand's z.
+    """
+
+    def __init__(self, world, base_position_m=(0.0, 0.0, 0.0), finger_opening_m=0.04,
+                 ee_tcp=False):
+        self.world = world
+        self.client = world.client
+        urdf = build_urdf(for_simulator=True, finger_opening_m=finger_opening_m)
+        fd, path = tempfile.mkstemp(suffix=".urdf", prefix="panda_sim_")
+        with os.fdopen(fd, "w") as f:
+            f.write(urdf)
+        try:
+            self.body = pybullet.loadURDF(
+                path, basePosition=list(base_position_m), useFixedBase=True,
+                flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self.client)
+        finally:
+            os.unlink(path)
+        self.base_position_m = np.asarray(base_position_m, dtype=float)
+        names = {}
+        for j in range(pybullet.getNumJoints(self.body, physicsClientId=self.client)):
+            info = pybullet.getJointInfo(self.body, j, physicsClientId=self.client)
+            names[info[1].decode()] = j
+            names["link:" + info[12].decode()] = j
+        self.joint_ids = [names[n] for n in ARM_JOINT_NAMES]
+        self.link_ids = {n[5:]: j for n, j in names.items() if n.startswith("link:")}
+        self.link_ids["panda_link0"] = -1
+        self.hand_link = self.link_ids["panda_hand"]
+        self.flange_link = self.link_ids["panda_link8"]
+        self.ee_tcp = bool(ee_tcp)
+        # The EE point, in the hand link's frame: origin (panda_hand) or the TCP.
+        self._ee_offset_hand_m = np.array([0.0, 0.0, 0.1034 if ee_tcp else 0.0])
+        for j in range(-1, pybullet.getNumJoints(self.body, physicsClientId=self.client)):
+            pybullet.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0,
+                                    jointDamping=0.0, physicsClientId=self.client)
+        # calculateJacobian's localPosition is expressed in the link's inertial frame
+        # orientation: rotate our link-frame offset into it once.
+        dyn = pybullet.getDynamicsInfo(self.body, self.hand_link, physicsClientId=self.client)
+        R_link_inertial = np.array(pybullet.getMatrixFromQuaternion(dyn[4])).reshape(3, 3)
+        self._jac_local = [float(v) for v in R_link_inertial.T @ self._ee_offset_hand_m]
+        self._zeros = [0.0] * N_JOINTS
+        self.reset(np.zeros(N_JOINTS))
+
+    # -- state -------------------------------------------------------------------------
+    def reset(self, q_rad):
+        """Teleport the arm to ``q_rad`` at rest and disable the default motors."""
+        for j, q in zip(self.joint_ids, q_rad):
+            pybullet.resetJointState(self.body, j, float(q), 0.0, physicsClientId=self.client)
+        pybullet.setJointMotorControlArray(
+            self.body, self.joint_ids, pybullet.VELOCITY_CONTROL, forces=self._zeros,
+            physicsClientId=self.client)
+
+    def joint_state(self):
+        """``(q_rad, dq_radps)`` as arrays of 7."""
+        states = pybullet.getJointStates(self.body, self.joint_ids, physicsClientId=self.client)
+        return (np.array([s[0] for s in states]), np.array([s[1] for s in states]))
+
+    def apply_joint_torques(self, tau_nm):
+        """Torques for the next step only (PyBullet clears them after each step)."""
+        pybullet.setJointMotorControlArray(
+            self.body, self.joint_ids, pybullet.TORQUE_CONTROL,
+            forces=[float(t) for t in tau_nm], physicsClientId=self.client)
+
+    # -- model -------------------------------------------------------------------------
+    def inverse_dynamics(self, q_rad, dq_radps, ddq_radps2):
+        return np.array(pybullet.calculateInverseDynamics(
+            self.body, [float(v) for v in q_rad], [float(v) for v in dq_radps],
+            [float(v) for v in ddq_radps2], physicsClientId=self.client))
+
+    def gravity_nm(self, q_rad):
+        """g(q)."""
+        return self.inverse_dynamics(q_rad, self._zeros, self._zeros)
+
+    def mass_matrix(self, q_rad):
+        return np.array(pybullet.calculateMassMatrix(
+            self.body, [float(v) for v in q_rad], physicsClientId=self.client))
+
+    def ee_jacobian(self, q_rad):
+        """6x7 Jacobian (linear; angular) of the EE point in the world frame."""
+        lin, ang = pybullet.calculateJacobian(
+            self.body, self.hand_link, self._jac_local, [float(v) for v in q_rad],
+            self._zeros, self._zeros, physicsClientId=self.client)
+        return np.vstack((np.array(lin), np.array(ang)))
+
+    def link_pose(self, link_name):
+        """``T_world_link`` of a URDF link frame (not its centre of mass)."""
+        j = self.link_ids[link_name]
+        if j == -1:
+            pos, orn = pybullet.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        else:
+            st = pybullet.getLinkState(self.body, j, computeForwardKinematics=True,
+                                       physicsClientId=self.client)
+            pos, orn = st[4], st[5]
+        T = np.eye(4)
+        T[:3, :3] = np.array(pybullet.getMatrixFromQuaternion(orn)).reshape(3, 3)
+        T[:3, 3] = pos
+        return T
+
+    def T_base_ee(self):
+        """EE pose in panda_link0."""
+        T = self.link_pose("panda_hand")
+        T[:3, 3] += T[:3, :3] @ self._ee_offset_hand_m
+        T[:3, 3] -= self.base_position_m
+        return T

@@ -1,0 +1,118 @@
+"""Filling franka_core_msgs-compatible state messages from the simulated robot.
+
+Message objects are built once and refilled each cycle; arrays are column-major as libfranka
+vectorises them.
+"""
+import numpy as np
+from sensor_msgs.msg import JointState
+
+from panda_sim.msg import EndPointState, Errors, JointLimits, RobotState
+from panda_sim.panda_model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, IDENTIFIED_INERTIALS,
+                                   PANDA_LIMITS)
+from panda_sim.kinematics import T_flange_hand
+
+ERROR_FIELDS = Errors.__slots__
+
+
+def column_major(a):
+    return np.asarray(a, dtype=float).flatten(order="F").tolist()
+
+
+def errors_message(flags):
+    msg = Errors()
+    for name in flags:
+        setattr(msg, name, True)
+    return msg
+
+
+def _hand_inertia_in_flange():
+    """Hand mass, centre of mass and inertia expressed in the flange frame (franka's F_x_Cee)."""
+    hand = IDENTIFIED_INERTIALS["panda_hand"]
+    fingers = [IDENTIFIED_INERTIALS["panda_leftfinger"], IDENTIFIED_INERTIALS["panda_rightfinger"]]
+    R = T_flange_hand()[:3, :3]
+    ixx, iyy, izz, ixy, ixz, iyz = hand.inertia
+    I_hand = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    mass = hand.mass_kg + sum(f.mass_kg for f in fingers)
+    return mass, R @ np.asarray(hand.com_m), R @ I_hand @ R.T
+
+
+class StateMessageBuilder:
+    """Builds RobotState, EndPointState and JointState for one arm.
+
+    :param ee_tcp: whether the EE frame is the hand TCP (else panda_hand).
+    :param finger_opening_m: reported finger joint positions.
+    :param prefix: joint-name prefix for several robots.
+    """
+
+    def __init__(self, ee_tcp, finger_opening_m, prefix="", frame_id="panda_link0"):
+        self.robot_state = RobotState()
+        self.tip_state = EndPointState()
+        self.joint_state = JointState()
+        self.joint_state.name = [prefix + n for n in ARM_JOINT_NAMES + FINGER_JOINT_NAMES]
+        self._fingers = [finger_opening_m, finger_opening_m]
+        self.frame_id = prefix + frame_id
+        F_T_EE = T_flange_hand(tcp=ee_tcp)
+        rs = self.robot_state
+        rs.header.frame_id = self.frame_id
+        rs.F_T_EE = column_major(F_T_EE)
+        rs.F_T_NE = column_major(F_T_EE)
+        rs.NE_T_EE = column_major(np.eye(4))
+        rs.EE_T_K = column_major(np.eye(4))
+        m_ee, c_ee, I_ee = _hand_inertia_in_flange()
+        rs.m_ee, rs.m_load, rs.m_total = m_ee, 0.0, m_ee
+        rs.F_x_Cee = c_ee.tolist()
+        rs.F_x_Cload = [0.0] * 3
+        rs.F_x_Ctotal = c_ee.tolist()
+        rs.I_ee = column_major(I_ee)
+        rs.I_load = [0.0] * 9
+        rs.I_total = column_major(I_ee)
+        self.tip_state.header.frame_id = self.frame_id
+        for w in (self.tip_state.O_F_ext_hat_K, self.tip_state.K_F_ext_hat_K):
+            w.header.frame_id = self.frame_id
+        self.tip_state.K_F_ext_hat_K.header.frame_id = prefix + ("panda_EE" if ee_tcp else "panda_hand")
+
+    def fill(self, stamp, sim_time_s, q, dq, status, T_base_ee, jacobian, mass_matrix,
+             coriolis_nm, tau_ext_nm=None, wrench_o=None, wrench_k=None):
+        """Refill all three messages and return them (RobotState, EndPointState, JointState)."""
+        rs = self.robot_state
+        rs.header.stamp = stamp
+        rs.time = sim_time_s
+        rs.O_dP_EE = (jacobian @ dq).tolist()
+        rs.q_d = list(status.q_d_rad)
+        rs.dq_d = list(status.dq_d_radps)
+        rs.tau_J_d = list(status.tau_commanded_nm)
+        rs.dtau_J = list(status.dtau_nmps)
+        rs.gravity = list(status.gravity_nm)
+        rs.coriolis = list(coriolis_nm)
+        rs.mass_matrix = column_major(mass_matrix)
+        rs.O_Jac_EE = column_major(jacobian)
+        rs.O_T_EE_d = column_major(T_base_ee)
+        rs.tau_ext_hat_filtered = [0.0] * 7 if tau_ext_nm is None else list(tau_ext_nm)
+        rs.robot_mode = status.robot_mode
+        rs.current_errors = errors_message(status.errors)
+        rs.last_motion_errors = errors_message(status.last_motion_errors)
+        tip = self.tip_state
+        tip.header.stamp = stamp
+        tip.O_T_EE = column_major(T_base_ee)
+        for w, v in ((tip.O_F_ext_hat_K, wrench_o), (tip.K_F_ext_hat_K, wrench_k)):
+            w.header.stamp = stamp
+            v = np.zeros(6) if v is None else v
+            w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = v[:3]
+            w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = v[3:]
+        js = self.joint_state
+        js.header.stamp = stamp
+        js.position = list(q) + self._fingers
+        js.velocity = list(dq) + [0.0, 0.0]
+        js.effort = list(status.tau_applied_nm) + [0.0, 0.0]
+        return rs, tip, js
+
+
+def joint_limits_message(prefix=""):
+    msg = JointLimits()
+    msg.joint_names = [prefix + n for n in ARM_JOINT_NAMES]
+    msg.position_lower = PANDA_LIMITS.q_min_rad.tolist()
+    msg.position_upper = PANDA_LIMITS.q_max_rad.tolist()
+    msg.velocity = PANDA_LIMITS.dq_max_radps.tolist()
+    msg.accel = PANDA_LIMITS.ddq_max_radps2.tolist()
+    msg.effort = PANDA_LIMITS.tau_max_nm.tolist()
+    return msg

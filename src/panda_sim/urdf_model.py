@@ -1,0 +1,109 @@
+"""The Panda URDF used by the simulator and by RViz, built from pybullet_data's panda.urdf.
+
+pybullet_data ships the Panda's kinematics and meshes, but placeholder inertials and the older,
+wider joint limits. This module rewrites that file:
+
+* the identified inertials of Gaz et al. 2019 (:data:`panda_model.IDENTIFIED_INERTIALS`);
+* Franka's joint limits as URDF limits (what RViz and JointLimits show); for the simulator the
+  hard limits sit :data:`panda_model.MECHANICAL_STOP_MARGIN_RAD` further out, as mechanical end
+  stops behind the software limits, so that the reflex fires before the stop is hit;
+* the fingers become fixed joints at the requested opening for the simulator (held, not
+  actuated), while the RViz model keeps them prismatic;
+* mesh references (``package://meshes/...``, which resolve nowhere) become absolute paths for
+  PyBullet or ``file://`` URIs for RViz. The meshes are never copied into this repository.
+* an optional name prefix (``robot1/``) for several robots in one world.
+"""
+import os
+import xml.etree.ElementTree as ET
+
+from panda_sim.panda_model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, IDENTIFIED_INERTIALS,
+                                   MECHANICAL_STOP_MARGIN_RAD, PANDA_LIMITS)
+
+MAX_FINGER_OPENING_M = 0.04
+
+
+def pybullet_panda_dir():
+    """Folder of pybullet_data's franka_panda model."""
+    import pybullet_data  # imported here so the rest of the module needs no PyBullet
+    return os.path.join(pybullet_data.getDataPath(), "franka_panda")
+
+
+def _set_inertial(link, inertial):
+    el = link.find("inertial")
+    if el is None:
+        el = ET.SubElement(link, "inertial")
+    for child in list(el):
+        el.remove(child)
+    ET.SubElement(el, "origin", xyz=" ".join(repr(v) for v in inertial.com_m), rpy="0 0 0")
+    ET.SubElement(el, "mass", value=repr(inertial.mass_kg))
+    ixx, iyy, izz, ixy, ixz, iyz = inertial.inertia
+    ET.SubElement(el, "inertia", ixx=repr(ixx), iyy=repr(iyy), izz=repr(izz),
+                  ixy=repr(ixy), ixz=repr(ixz), iyz=repr(iyz))
+
+
+def build_urdf(for_simulator, finger_opening_m=0.04, prefix="", source_dir=None):
+    """Return the rewritten URDF as a string.
+
+    :param for_simulator: True for the PyBullet model (mechanical stops, fixed fingers,
+        plain mesh paths), False for RViz / robot_state_publisher (``file://`` meshes).
+    :param finger_opening_m: distance of each finger from the hand's centre, [0, 0.04] m.
+    :param prefix: prepended to every link and joint name (e.g. ``"robot1/"``), for several
+        robots in one world.
+    """
+    if not 0.0 <= finger_opening_m <= MAX_FINGER_OPENING_M:
+        raise ValueError(f"finger opening must be within [0, {MAX_FINGER_OPENING_M}] m, "
+                         f"got {finger_opening_m}")
+    source_dir = source_dir or pybullet_panda_dir()
+    tree = ET.parse(os.path.join(source_dir, "panda.urdf"))
+    robot = tree.getroot()
+    robot.set("name", "panda")
+
+    for link in robot.findall("link"):
+        name = link.get("name")
+        if name in IDENTIFIED_INERTIALS:
+            _set_inertial(link, IDENTIFIED_INERTIALS[name])
+        for mesh in link.iter("mesh"):
+            rel = mesh.get("filename").replace("package://", "")
+            path = os.path.join(source_dir, rel)
+            mesh.set("filename", path if for_simulator else "file://" + path)
+
+    margin = MECHANICAL_STOP_MARGIN_RAD if for_simulator else 0.0
+    for joint in robot.findall("joint"):
+        name = joint.get("name")
+        if name in ARM_JOINT_NAMES:
+            i = ARM_JOINT_NAMES.index(name)
+            lim = joint.find("limit")
+            lim.set("lower", repr(float(PANDA_LIMITS.q_min_rad[i]) - margin))
+            lim.set("upper", repr(float(PANDA_LIMITS.q_max_rad[i]) + margin))
+            lim.set("velocity", repr(float(PANDA_LIMITS.dq_max_radps[i])))
+            lim.set("effort", repr(float(PANDA_LIMITS.tau_max_nm[i])))
+            for dyn in joint.findall("dynamics"):
+                joint.remove(dyn)
+        elif name in FINGER_JOINT_NAMES and for_simulator:
+            # held at the requested opening: a fixed joint shifted along the finger's axis
+            axis = [float(v) for v in joint.find("axis").get("xyz").split()]
+            origin = joint.find("origin")
+            xyz = [float(v) for v in origin.get("xyz").split()]
+            xyz = [x + finger_opening_m * a for x, a in zip(xyz, axis)]
+            origin.set("xyz", " ".join(repr(v) for v in xyz))
+            joint.set("type", "fixed")
+            for tag in ("limit", "mimic", "axis"):
+                for el in joint.findall(tag):
+                    joint.remove(el)
+
+    if prefix:
+        for el in robot.iter():
+            if el.tag in ("link", "joint") and el.get("name"):
+                el.set("name", prefix + el.get("name"))
+            if el.tag in ("parent", "child") and el.get("link"):
+                el.set("link", prefix + el.get("link"))
+            if el.tag == "mimic" and el.get("joint"):
+                el.set("joint", prefix + el.get("joint"))
+    return ET.tostring(robot, encoding="unicode")
+
+
+def write_urdf(path, **kwargs):
+    """Write :func:`build_urdf` output to ``path`` and return the path."""
+    with open(path, "w") as f:
+        f.write(build_urdf(**kwargs))
+    return path
