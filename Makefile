@@ -1,0 +1,12 @@
+# The two commands of the README. Both install what is missing first (tools/setup.sh).
+.PHONY: run test test-long setup bench
+run:          ## the main job: the simulated Panda (RViz if a display is available)
+	bash tools/run.sh
+test:         ## the whole default test suite
+	bash tools/test.sh
+test-long:    ## also the long suites
+	PANDA_SIM_LONG=1 bash tools/test.sh
+setup:        ## install and build only
+	bash tools/setup.sh
+bench:        ## the performance benchmark (prints figures)
+	bash tools/setup.sh && bash -c 'source tools/env.sh && python3 tools/benchmark.py'

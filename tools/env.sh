@@ -1,0 +1,10 @@
+# Source this to use panda_sim from a shell: the workspace, the venv's python3 first on PATH
+# (so '#!/usr/bin/env python3' nodes find pybullet), and a loopback-only ROS network.
+_PANDA_SIM_ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+set +u
+# shellcheck disable=SC1091
+source "$_PANDA_SIM_ROOT/.ws/devel/setup.bash"
+export PATH="$_PANDA_SIM_ROOT/.venv/bin:$PATH"
+export ROS_HOSTNAME="${ROS_HOSTNAME:-localhost}"
+export ROS_MASTER_URI="${ROS_MASTER_URI:-http://localhost:11311}"
+export PYTHONDONTWRITEBYTECODE=1
