@@ -1,0 +1,57 @@
+import numpy as np
+
+from panda_sim.realtime_pacer import RealtimePacer
+from panda_sim.throttle import ThrottledReporter
+from panda_sim.torque_shaping import shape_torque
+
+TAU_MAX = np.array([87.0] * 4 + [12.0] * 3)
+
+
+def test_torque_is_clipped_and_rate_limited():
+    prev = np.zeros(7)
+    tau, sat = shape_torque(np.full(7, 500.0), prev, TAU_MAX, np.full(7, 1000.0), 1e-3)
+    np.testing.assert_allclose(tau, np.ones(7))  # 1000 Nm/s for 1 ms
+    assert sat.all()
+    prev = np.array([86.5, 0, 0, 0, 11.8, 0, 0])
+    tau, sat = shape_torque(np.array([100.0, 0.5, 0, 0, 50.0, 0, 0]), prev, TAU_MAX,
+                            np.full(7, 1000.0), 1e-3)
+    np.testing.assert_allclose(tau, [87.0, 0.5, 0, 0, 12.0, 0, 0])
+    np.testing.assert_array_equal(sat, [True, False, False, False, True, False, False])
+
+
+def test_pacer_catches_up_after_a_stall():
+    pacer = RealtimePacer(1e-3)
+    pacer.start(100.0)
+    assert pacer.due_steps(100.0005) == 0
+    assert pacer.due_steps(100.0101) == 10
+    pacer.stepped(10)
+    # a 150 ms stall: all 150 steps are due at once, none lost
+    assert pacer.due_steps(100.1602) == 150
+    pacer.stepped(150)
+    assert pacer.due_steps(100.1602) == 0
+    assert pacer.dropped_steps == 0
+
+
+def test_pacer_drops_only_beyond_the_catch_up_bound():
+    pacer = RealtimePacer(1e-3, max_catch_up_s=0.1)
+    pacer.start(0.0)
+    assert pacer.due_steps(2.0) == 100
+    assert pacer.dropped_steps == 1900
+    pacer.stepped(100)
+    assert pacer.due_steps(2.0) == 0
+
+
+def test_pacer_real_time_factor():
+    pacer = RealtimePacer(1e-3, real_time_factor=2.0)
+    pacer.start(0.0)
+    assert pacer.due_steps(0.1) == 200
+
+
+def test_throttled_reporter_reports_per_kind_with_suppressed_count():
+    r = ThrottledReporter(period_s=1.0)
+    assert r.report("a", 0.0) == 0
+    assert r.report("a", 0.1) is None
+    assert r.report("b", 0.2) == 0          # another kind is not throttled by "a"
+    assert r.report("a", 0.5) is None
+    assert r.report("a", 1.1) == 2           # two were suppressed since the last report
+    assert r.counts == {"a": 4, "b": 1}
