@@ -60,7 +60,11 @@ def build_urdf(for_simulator, finger_opening_m=0.04, prefix="", source_dir=None)
 
     for link in robot.findall("link"):
         name = link.get("name")
-        if name in IDENTIFIED_INERTIALS:
+        if name == "panda_link0" and not for_simulator:
+            # KDL (robot_state_publisher) rejects a root link with an inertia; it is fixed anyway
+            for el in link.findall("inertial"):
+                link.remove(el)
+        elif name in IDENTIFIED_INERTIALS:
             _set_inertial(link, IDENTIFIED_INERTIALS[name])
         for mesh in link.iter("mesh"):
             rel = mesh.get("filename").replace("package://", "")

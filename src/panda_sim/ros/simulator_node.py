@@ -105,7 +105,8 @@ class SimulatorNode:
         self.step_count = 0
         self.lock = threading.RLock()
         self.new_command = threading.Condition(self.lock)
-        self.commands_received = 0
+        self.commands_since_state = 0  # commands received since the last state was published
+        self.controller_quiet = False  # lockstep: a connected controller stopped answering
         self.paused = p["start_paused"]
         self.reporter = ThrottledReporter(period_s=2.0)
 
@@ -162,7 +163,8 @@ class SimulatorNode:
             return
         with self.lock:
             self.robot.set_command(parsed, self.sim_time_s)
-            self.commands_received += 1
+            self.commands_since_state += 1
+            self.controller_quiet = False
             self.new_command.notify_all()
 
     def _on_timeout(self, msg):
@@ -175,6 +177,7 @@ class SimulatorNode:
     def _srv_pause(self, _req):
         with self.lock:
             self.paused = True
+            self.new_command.notify_all()
         return TriggerResponse(success=True, message=f"paused at t={self.sim_time_s:.3f} s")
 
     def _srv_resume(self, _req):
@@ -226,6 +229,7 @@ class SimulatorNode:
         c = self.arm.inverse_dynamics(q, dq, np.zeros(7)) - self.robot.status.gravity_nm
         rs, tip, js = self.builder.fill(self._stamp(), self.sim_time_s, q, dq, self.robot.status,
                                         self.arm.T_base_ee(), J, M, c)
+        self.commands_since_state = 0
         self.pub_robot.publish(rs)
         self.pub_tip.publish(tip)
         self.pub_js.publish(js)
@@ -250,14 +254,20 @@ class SimulatorNode:
                 if self.paused:
                     self.new_command.wait(0.01)
                     continue
-                seen = self.commands_received
-                if self.sub_cmd.get_num_connections() > 0:
+                if self.sub_cmd.get_num_connections() > 0 and not self.controller_quiet:
                     deadline = time.monotonic() + timeout_s
-                    while self.commands_received == seen and not rospy.is_shutdown():
+                    while (self.commands_since_state == 0 and not self.paused
+                           and not rospy.is_shutdown()):
                         remaining = deadline - time.monotonic()
                         if remaining <= 0:
+                            self.controller_quiet = True
+                            rospy.loginfo("panda_sim: no command within %.3f s of a state; "
+                                          "stepping without waiting until commands resume",
+                                          timeout_s)
                             break
                         self.new_command.wait(remaining)
+                if self.paused:
+                    continue
                 for i in range(self.publish_every):
                     self._step_once(publish=i == self.publish_every - 1)
 

@@ -1,0 +1,98 @@
+"""Listening to a Panda's state the way a controller needs it: one consistent snapshot per cycle.
+
+panda_simulator-style robots publish the Jacobian and twist in ``robot_state`` and the pose
+and external wrench in ``tip_state``. A controller that mixes the newest of each can combine
+two different cycles. :class:`RobotStateListener` pairs the two by header stamp (both carry
+the same stamp per cycle) and calls back once per pair with a :class:`RobotSnapshot` of numpy
+arrays, so a controller can pace itself off the robot's own state, in real time and in the
+simulator's lockstep alike.
+"""
+import threading
+from dataclasses import dataclass
+
+import numpy as np
+import rospy
+
+from panda_sim.msg import EndPointState, RobotState
+
+
+@dataclass(frozen=True)
+class RobotSnapshot:
+    """One cycle of robot state, base frame ``panda_link0``, units SI."""
+
+    stamp: rospy.Time
+    time_s: float
+    T_base_ee: np.ndarray        # 4x4
+    jacobian: np.ndarray         # 6x7, linear rows first
+    twist: np.ndarray            # (6,) O_dP_EE
+    mass_matrix: np.ndarray      # 7x7
+    gravity_nm: np.ndarray       # (7,)
+    coriolis_nm: np.ndarray      # (7,)
+    wrench_ext_o: np.ndarray     # (6,) O_F_ext_hat_K as the robot reports it
+    robot_mode: int
+
+    @property
+    def position_m(self):
+        return self.T_base_ee[:3, 3]
+
+
+def snapshot_from_messages(robot_state, tip_state):
+    w = tip_state.O_F_ext_hat_K.wrench
+    return RobotSnapshot(
+        stamp=robot_state.header.stamp,
+        time_s=robot_state.time,
+        T_base_ee=np.asarray(tip_state.O_T_EE, dtype=float).reshape(4, 4, order="F"),
+        jacobian=np.asarray(robot_state.O_Jac_EE, dtype=float).reshape(6, 7, order="F"),
+        twist=np.asarray(robot_state.O_dP_EE, dtype=float),
+        mass_matrix=np.asarray(robot_state.mass_matrix, dtype=float).reshape(7, 7, order="F"),
+        gravity_nm=np.asarray(robot_state.gravity, dtype=float),
+        coriolis_nm=np.asarray(robot_state.coriolis, dtype=float),
+        wrench_ext_o=np.array([w.force.x, w.force.y, w.force.z,
+                               w.torque.x, w.torque.y, w.torque.z]),
+        robot_mode=robot_state.robot_mode,
+    )
+
+
+class RobotStateListener:
+    """Calls ``callback(snapshot)`` once per robot cycle.
+
+    :param robot_namespace: e.g. ``panda_simulator`` (relative names resolve in the node's ns).
+    """
+
+    def __init__(self, callback, robot_namespace="panda_simulator"):
+        self._callback = callback
+        self._lock = threading.Lock()
+        self._robot = None
+        self._tip = None
+        self.latest = None
+        ns = robot_namespace.rstrip("/") + "/custom_franka_state_controller/"
+        self._subs = [
+            rospy.Subscriber(ns + "robot_state", RobotState, self._on_robot, queue_size=1,
+                             tcp_nodelay=True),
+            rospy.Subscriber(ns + "tip_state", EndPointState, self._on_tip, queue_size=1,
+                             tcp_nodelay=True),
+        ]
+
+    def _on_robot(self, msg):
+        self._pair(robot=msg)
+
+    def _on_tip(self, msg):
+        self._pair(tip=msg)
+
+    def _pair(self, robot=None, tip=None):
+        with self._lock:
+            if robot is not None:
+                self._robot = robot
+            if tip is not None:
+                self._tip = tip
+            if self._robot is None or self._tip is None or \
+                    self._robot.header.stamp != self._tip.header.stamp:
+                return
+            snap = snapshot_from_messages(self._robot, self._tip)
+            self._robot = self._tip = None
+            self.latest = snap
+        self._callback(snap)
+
+    def unregister(self):
+        for s in self._subs:
+            s.unregister()
