@@ -1,0 +1,675 @@
+"""Compliance control of thesis section 4.3.2: the stiffness/force state machine and its law.
+
+By default the end effector holds a reference position (stiffness control: the node's PD
+wrench plus a ``k_smoothen`` share of the external force). A force that stays above the
+minimum force (20 N) for the detection delay (0.3 s) switches to force control: the arm follows
+the operator with ``wrench = k_force * f`` (``k_force`` = 1.2), damped in our default profile.
+When the operator lets go the arm returns to the reference (thesis) or stays where it was
+released (the release pose becomes the reference). A force at or above the security threshold
+(200 N) stops following, brakes (damping only) and stays stopped until :meth:`clear` is called.
+
+This module is pure numpy: no rospy, no wall clock, no PD law. The node composes it::
+
+    ctrl = ComplianceController(ComplianceParams.damped(), reference_position_m=x0)
+    # each cycle: the PD wrench toward ctrl.reference_position_m, then
+    out = ctrl.update(time_s, force_env_on_robot_n, ee_position_m, ee_velocity_mps, pd_wrench_6)
+    tau = J.T @ out.wrench_6
+
+The thesis's Fig. 4.11 (the diagram) and the body of Algorithm 3 (force control) are missing
+from the text; the state machine below is rebuilt from the prose of 4.3.2 and 5.3 and from
+``full_control`` in appendix A.4.
+
+State machine
+-------------
+```mermaid
+stateDiagram-v2
+    [*] --> STIFFNESS
+    STIFFNESS --> FORCE: force above minimum (20 N) for the detection delay (0.3 s)
+    RETURNING --> FORCE: force above minimum (20 N) for the detection delay (0.3 s)
+    FORCE --> RETURNING: force at or below minimum for the release delay
+    STIFFNESS --> RETURNING: reference moved
+    RETURNING --> STIFFNESS: at the reference (5 mm) and force at or below drift (2 N)
+    STIFFNESS --> SAFETY_STOP: force at or above security threshold (200 N)
+    RETURNING --> SAFETY_STOP: force at or above security threshold (200 N)
+    FORCE --> SAFETY_STOP: force at or above security threshold (200 N)
+    SAFETY_STOP --> RETURNING: clear()
+    STIFFNESS --> FAULT: non-finite input or time going back
+    RETURNING --> FAULT: non-finite input or time going back
+    FORCE --> FAULT: non-finite input or time going back
+    SAFETY_STOP --> FAULT: non-finite input or time going back
+    FAULT --> RETURNING: clear()
+    note right of STIFFNESS
+        wrench = PD toward the reference + k_smoothen f
+    end note
+    note right of FORCE
+        wrench = k_force f - D v (speed limited), reference follows the arm
+    end note
+    note left of RETURNING
+        as STIFFNESS, the reference ramps back at return_speed_mps
+    end note
+    note left of SAFETY_STOP
+        wrench = -D_brake v, latched until clear()
+    end note
+```
+
+Modes and laws (``f`` is the force the environment applies to the robot, base frame, N;
+``v`` the end-effector linear velocity, m/s; ``pd`` the node's PD wrench toward
+``reference_position_m``):
+
+``STIFFNESS``
+    Hold the reference: ``wrench = pd + [k_smoothen * f, 0, 0, 0]``; the share is applied
+    only when ``|f|`` is above the signal drift (the thesis's stiffness window starts at 2 N)
+    and uses the unfiltered force (thesis: forces below 20 N are "not filtered").
+``FORCE``
+    Follow the operator: ``wrench[:3] = k_force * f_filtered - D * v`` with ``f_filtered``
+    Algorithm 1's dominant-axis filter of ``f``. ``wrench[3:]`` is the PD's angular part
+    (``hold_orientation_in_force_mode``, default) or zero (thesis). ``reference_position_m``
+    follows the arm, so that a release is continuous.
+``RETURNING``
+    Entered on release, on :meth:`clear` and when the reference moves. Same law as
+    ``STIFFNESS``; the reference handed to the PD ramps from where the arm was released to the
+    home reference at ``return_speed_mps`` (``None``: it jumps, as in the thesis). With
+    ``ReleaseBehaviour.STAY_WHERE_RELEASED`` the release pose becomes the home reference.
+``SAFETY_STOP``
+    Entered from any following mode as soon as ``|f|`` reaches the security threshold (no
+    detection delay). Stop following, brake with ``wrench = [-D_brake * v, 0, 0, 0]``, report
+    (the event string), keep the reference at the stop position, and stay until
+    :meth:`clear`.
+``FAULT``
+    A non-finite force, position, velocity, PD wrench or time, or a time stamp earlier than the
+    previous one: brake as in ``SAFETY_STOP`` (zero wrench if the velocity is not finite) and
+    stay until :meth:`clear`. Wrong array shapes are programming errors and raise
+    ``ValueError`` from :meth:`ComplianceController.update` before any state changes.
+
+Steady speed of the damped force mode
+-------------------------------------
+The operator's force ``f`` acts on the arm physically *and* through the command. For a point
+mass ``m`` (on the arm: the task-space inertia; gravity is compensated)::
+
+    m dv/dt = f + wrench = f + k_force f - D v   =>   v_ss = (1 + k_force) f / D
+
+reached with time constant ``m / D``. For 25 N with ``k_force`` 1.2 and D = 400 N s/m,
+v_ss = 0.1375 m/s; 40 N gives 0.22 m/s and the default limit of 0.25 m/s is reached at
+45.5 N, so the usual 20-45 N of a hand push map to 0.11-0.25 m/s. Above
+``speed_limit_mps`` the drive is scaled: with
+``s = min(1, speed_limit * D / ((1 + k_force) |f|))`` the linear wrench is
+``((1 + k_force) s - 1) f - D v``, which is ``k_force f - D v`` for s = 1 and gives
+``v_ss = speed_limit`` along ``f`` otherwise (it assumes the filtered force is the force on the
+arm). The thesis profile has D = 0: ``m dv/dt = (1 + k_force) f``, the arm accelerates for as
+long as it is pushed (tau = J^T k_force f on a free arm). In discrete time the damping needs
+``D * dt / m < 2`` (400 N s/m: m above 0.2 kg at 1 kHz, above 2 kg at 100 Hz).
+
+Sign convention
+---------------
+The law works in one physical convention: the force the environment applies to the robot
+(panda_simulator's, and the thesis's: a -100 N push on z reads about -97.7 N). libfranka's
+``O_F_ext_hat_K`` is documented the other way round ("forces applied by the robot to the
+environment are positive"). :func:`force_env_on_robot_n` converts a reported force given the
+reporting convention, so that flipping that parameter (with the matching input) changes no
+behaviour. No Rot45 matrix: the thesis needed it only because panda_simulator reported the
+link7 F/T sensor in the wrong frame; our simulator reports the base frame.
+
+Text/code choices (each a parameter of :class:`ComplianceParams`; defaults in brackets)
+---------------------------------------------------------------------------------------
+``k_smoothen`` [+0.1]
+    The text writes ``F_tot = F + k_smoothen * detected_force`` with a constant that
+    "decrease[s] the value of the detected external force in order to have a reaction ...
+    less impulsive and more gentle": a small positive share, the arm yields a little. The code
+    adds ``-0.1 * f`` (with the simulator's environment-on-robot sign it opposes the push,
+    a stiffer reaction). The default takes the text's sign and the code's magnitude;
+    -0.1 reproduces the code.
+``force_filter.keep_fraction`` [0.3], ``force_filter.threshold_norm`` [Euclidean],
+``force_filter.detection_delay_s`` [0.3 s]
+    See :mod:`panda_sim.force_filter`: 30 % (code) because the thesis's own cross-talk data
+    exceed 20 % below 200 N; ``|f|`` (text) because it is direction independent; the text's
+    0.3 s wait (the code has none).
+``settle_rule`` [``SettleRule.BOTH_SMALL``], ``settle_position_tolerance_m`` [0.005 m]
+    When the return ends. The text's loop ``while (position_error > 0.5) && (|f| > drift)``
+    read literally ends as soon as either is small, i.e. at once (``EITHER_SMALL`` with
+    0.5 m); the code's ``while error > 0.005 or any |f_i| > 2`` runs until the arm is within
+    5 mm *and* the force is below the drift, which is what the prose describes ("until the
+    goal position is reached with a certain precision and until the presence of forces at
+    least stronger than the environmental noises disappear"). The code's error also adds the
+    orientation error; this controller sees positions only, the PD holds the orientation.
+
+Plain bugs of appendix A.4 not copied: ``k_force`` is declared but never applied (here the
+force mode commands ``k_force * f``); the misplaced parentheses of ``np.abs(f[0] > 2)`` that
+hide negative x and y forces (here every comparison uses ``|f|`` or ``|f_i|``); the security
+check, which sits in the branch where every component is below 20 N and requires *all three*
+components above 200 N, so it can never fire (here one force at the threshold stops).
+
+Profiles: :meth:`ComplianceParams.damped` (the default), :meth:`ComplianceParams.thesis` (the
+prose's values and its undamped force mode), :meth:`ComplianceParams.appendix_code` (the
+appendix code's constants, its bugs fixed).
+"""
+import enum
+import math
+import numbers
+from dataclasses import dataclass, field, replace
+from typing import Optional
+
+import numpy as np
+
+from panda_sim.force_filter import (TIME_TOLERANCE_S, ForceFilter, ForceFilterParams,
+                                    ThresholdNorm, dominant_axis_filter)
+
+
+class ComplianceMode(str, enum.Enum):
+    """Modes of the compliance state machine (see the module docstring)."""
+
+    STIFFNESS = "stiffness"
+    FORCE = "force"
+    RETURNING = "returning"
+    SAFETY_STOP = "safety_stop"
+    FAULT = "fault"
+
+
+#: Modes left only through :meth:`ComplianceController.clear`.
+LATCHED_MODES = frozenset({ComplianceMode.SAFETY_STOP, ComplianceMode.FAULT})
+
+
+class ReleaseBehaviour(str, enum.Enum):
+    """What the arm does when the operator lets go in force mode."""
+
+    #: Go back to the reference pose (thesis).
+    RETURN_TO_REFERENCE = "return_to_reference"
+    #: The release pose becomes the reference.
+    STAY_WHERE_RELEASED = "stay_where_released"
+
+
+class SettleRule(str, enum.Enum):
+    """When ``RETURNING`` becomes ``STIFFNESS`` (the stiffness loop's exit condition)."""
+
+    #: Position error within tolerance and force at or below drift (appendix code; default).
+    BOTH_SMALL = "both_small"
+    #: Position error within tolerance or force at or below drift (the text read literally).
+    EITHER_SMALL = "either_small"
+
+
+class ForceSignConvention(str, enum.Enum):
+    """Which way round a reported external force is signed."""
+
+    #: The force the environment applies to the robot (panda_simulator, the thesis; ours).
+    ENVIRONMENT_ON_ROBOT = "environment_on_robot"
+    #: The force the robot applies to the environment (libfranka's documented sign).
+    ROBOT_ON_ENVIRONMENT = "robot_on_environment"
+
+
+def force_env_on_robot_n(reported_force_n, convention):
+    """Convert a reported force to the law's convention (environment on robot).
+
+    Parameters
+    ----------
+    reported_force_n : array_like
+        Force (or wrench) as reported, in newtons (newton metres for torques).
+    convention : ForceSignConvention or str
+        The reporting convention.
+
+    Returns
+    -------
+    numpy.ndarray
+        The force the environment applies to the robot, same shape and frame.
+    """
+    f = np.array(reported_force_n, dtype=float)
+    if ForceSignConvention(convention) is ForceSignConvention.ROBOT_ON_ENVIRONMENT:
+        return -f
+    return f
+
+
+def _finite_number(value):
+    return (isinstance(value, numbers.Real) and not isinstance(value, bool)
+            and math.isfinite(value))
+
+
+@dataclass(frozen=True)
+class ComplianceParams:
+    """All constants of the compliance controller; defaults are the damped profile.
+
+    Parameters
+    ----------
+    force_filter : ForceFilterParams
+        Detection delay, dominant-axis fraction, thresholds (drift 2 N, minimum 20 N,
+        security 200 N), norm, low-pass.
+    k_force : float
+        Force-mode gain (thesis 1.2), > 0.
+    k_smoothen : float
+        Signed share of the force added in stiffness mode (text sign +, code -0.1).
+    force_damping_nspm : float
+        D of the force mode, N s/m (0: the thesis's undamped force mode).
+    speed_limit_mps : float or None
+        Steady speed limit of the force mode (needs D > 0); ``None``: no limit.
+    hold_orientation_in_force_mode : bool
+        Keep the PD's angular wrench in force mode (thesis: no, the wrench is force only).
+    release_behaviour : ReleaseBehaviour
+        Return to the reference (thesis) or stay where released.
+    release_delay_s : float
+        How long the force must stay at or below the minimum before force mode ends
+        (thesis code: 0, the loop ends at once); meanwhile the force mode brakes (-D v).
+    return_speed_mps : float or None
+        Speed of the reference ramp in ``RETURNING``; ``None``: the reference jumps (thesis).
+    settle_rule : SettleRule
+        ``BOTH_SMALL`` (code, default) or ``EITHER_SMALL`` (text read literally).
+    settle_position_tolerance_m : float
+        Position error that counts as "at the reference" (code 0.005 m; text 0.5).
+    brake_damping_nspm : float
+        Damping of ``SAFETY_STOP`` and ``FAULT``, N s/m.
+    """
+
+    force_filter: ForceFilterParams = field(default_factory=ForceFilterParams)
+    k_force: float = 1.2
+    k_smoothen: float = 0.1
+    force_damping_nspm: float = 400.0
+    speed_limit_mps: Optional[float] = 0.25
+    hold_orientation_in_force_mode: bool = True
+    release_behaviour: ReleaseBehaviour = ReleaseBehaviour.RETURN_TO_REFERENCE
+    release_delay_s: float = 0.1
+    return_speed_mps: Optional[float] = 0.1
+    settle_rule: SettleRule = SettleRule.BOTH_SMALL
+    settle_position_tolerance_m: float = 0.005
+    brake_damping_nspm: float = 400.0
+
+    def __post_init__(self):
+        if not isinstance(self.force_filter, ForceFilterParams):
+            raise ValueError("force_filter must be a ForceFilterParams")
+        object.__setattr__(self, "release_behaviour", ReleaseBehaviour(self.release_behaviour))
+        object.__setattr__(self, "settle_rule", SettleRule(self.settle_rule))
+        if not (_finite_number(self.k_force) and self.k_force > 0.0):
+            raise ValueError(f"k_force must be finite and > 0, got {self.k_force!r}")
+        if not _finite_number(self.k_smoothen):
+            raise ValueError(f"k_smoothen must be finite, got {self.k_smoothen!r}")
+        for name in ("force_damping_nspm", "release_delay_s", "brake_damping_nspm"):
+            value = getattr(self, name)
+            if not (_finite_number(value) and value >= 0.0):
+                raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+        if not (_finite_number(self.settle_position_tolerance_m)
+                and self.settle_position_tolerance_m > 0.0):
+            raise ValueError("settle_position_tolerance_m must be finite and > 0, got "
+                             f"{self.settle_position_tolerance_m!r}")
+        for name in ("speed_limit_mps", "return_speed_mps"):
+            value = getattr(self, name)
+            if value is not None and not (_finite_number(value) and value > 0.0):
+                raise ValueError(f"{name} must be None or finite and > 0, got {value!r}")
+        if self.speed_limit_mps is not None and self.force_damping_nspm <= 0.0:
+            raise ValueError("speed_limit_mps needs force_damping_nspm > 0: an undamped force "
+                             "mode has no steady speed to limit")
+
+    @classmethod
+    def damped(cls):
+        """Our default: damped force mode (D = 400 N s/m, 0.25 m/s), 30 %, |f|, 0.3 s.
+
+        Also: orientation held in force mode, 0.1 s release delay, return ramp 0.1 m/s,
+        brake 400 N s/m, k_smoothen +0.1.
+        """
+        return cls()
+
+    @classmethod
+    def thesis(cls):
+        """The thesis's prose: 20 %, |f|, 0.3 s, +k_smoothen, undamped force mode, no limit.
+
+        Returns to the reference with a jump of the reference (no ramp), ends force mode as
+        soon as the force drops, keeps no orientation in force mode, applies ``k_force``.
+        """
+        return cls(
+            force_filter=ForceFilterParams(keep_fraction=0.2,
+                                           threshold_norm=ThresholdNorm.EUCLIDEAN,
+                                           detection_delay_s=0.3),
+            k_smoothen=0.1,
+            force_damping_nspm=0.0,
+            speed_limit_mps=None,
+            hold_orientation_in_force_mode=False,
+            release_behaviour=ReleaseBehaviour.RETURN_TO_REFERENCE,
+            release_delay_s=0.0,
+            return_speed_mps=None,
+        )
+
+    @classmethod
+    def appendix_code(cls):
+        """The appendix A.4 constants (30 %, per component, no delay, k_smoothen -0.1).
+
+        Its plain bugs stay fixed (``k_force`` applied, negative forces seen, security
+        check live); otherwise like :meth:`thesis`.
+        """
+        base = cls.thesis()
+        return replace(
+            base,
+            force_filter=replace(base.force_filter, keep_fraction=0.3,
+                                 threshold_norm=ThresholdNorm.MAX_COMPONENT,
+                                 detection_delay_s=0.0),
+            k_smoothen=-0.1,
+        )
+
+
+@dataclass(frozen=True)
+class ComplianceOutput:
+    """What one :meth:`ComplianceController.update` returns (base frame, SI units).
+
+    Attributes
+    ----------
+    time_s : float
+        The update's time stamp.
+    mode : ComplianceMode
+        The mode after this update.
+    reference_position_m : numpy.ndarray, shape (3,)
+        What the node's PD should hold next cycle (in ``FORCE`` the arm's position, in
+        ``RETURNING`` the ramp, in the stop modes the stop position).
+    home_position_m : numpy.ndarray, shape (3,)
+        The reference the arm returns to.
+    wrench_6 : numpy.ndarray, shape (6,)
+        Wrench to command (force the robot applies, then torque), ``tau = J^T wrench_6``.
+    detected_force_n : numpy.ndarray, shape (3,)
+        The force the thresholds saw (environment on robot, after the optional low-pass).
+    filtered_force_n : numpy.ndarray, shape (3,)
+        The dominant-axis filtered force the force mode followed (zeros outside ``FORCE``).
+    force_magnitude_n : float
+        ``detected_force_n``'s size in the configured norm (nan in ``FAULT`` without a force).
+    position_error_m : float
+        Distance from the arm to ``home_position_m``.
+    event : str or None
+        Human-readable description of the mode change(s) in this update, ``None`` if none.
+    """
+
+    time_s: float
+    mode: ComplianceMode
+    reference_position_m: np.ndarray
+    home_position_m: np.ndarray
+    wrench_6: np.ndarray
+    detected_force_n: np.ndarray
+    filtered_force_n: np.ndarray
+    force_magnitude_n: float
+    position_error_m: float
+    event: Optional[str]
+
+
+def _readonly(array):
+    out = np.array(array, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+def _as_vector(name, value, size):
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be {size} numbers, got {value!r}") from exc
+    if array.shape != (size,):
+        raise ValueError(f"{name} must have shape ({size},), got {array.shape}")
+    return array
+
+
+class ComplianceController:
+    """The compliance state machine; see the module docstring for modes and laws.
+
+    Parameters
+    ----------
+    params : ComplianceParams, optional
+        Constants (default: the damped profile).
+    reference_position_m : array_like, shape (3,), optional
+        The home reference in the base frame; ``None``: the first update's position (the
+        thesis starts from the current pose).
+    """
+
+    def __init__(self, params=None, reference_position_m=None):
+        self.params = ComplianceParams() if params is None else params
+        if not isinstance(self.params, ComplianceParams):
+            raise ValueError("params must be a ComplianceParams")
+        self._filter = ForceFilter(self.params.force_filter)
+        self._home_m = None
+        self._reference_m = None  # set from the arm's position on the first update
+        if reference_position_m is not None:
+            self.set_reference_position(reference_position_m)
+        self._mode = ComplianceMode.STIFFNESS
+        self._last_time_s = None
+        self._pending_clear_event = None
+
+    @property
+    def mode(self):
+        """The current :class:`ComplianceMode`."""
+        return self._mode
+
+    @property
+    def reference_position_m(self):
+        """The position the node's PD should hold now (copy).
+
+        Before the first update it is the home reference (``None`` if none was given). The
+        first update starts the PD's reference at the arm's position; if the home reference is
+        elsewhere, the controller goes ``RETURNING`` and ramps it there.
+        """
+        reference = self._reference_m if self._reference_m is not None else self._home_m
+        return None if reference is None else reference.copy()
+
+    @property
+    def home_position_m(self):
+        """The reference the arm returns to (copy), ``None`` if not known yet."""
+        return None if self._home_m is None else self._home_m.copy()
+
+    def set_reference_position(self, reference_position_m):
+        """Set the home reference (e.g. from an interactive marker).
+
+        In ``STIFFNESS`` the next update switches to ``RETURNING`` and the PD's reference ramps
+        to it; in ``FORCE`` it is where a release returns to.
+
+        Raises
+        ------
+        ValueError
+            If it is not 3 finite numbers.
+        """
+        home = _as_vector("reference_position_m", reference_position_m, 3)
+        if not np.all(np.isfinite(home)):
+            raise ValueError(f"reference_position_m must be finite, got {home.tolist()}")
+        self._home_m = home
+
+    def clear(self):
+        """Leave ``SAFETY_STOP`` or ``FAULT``; the next update starts ``RETURNING``.
+
+        The detection timers restart, so a force must persist again before it is followed;
+        a force still at the security threshold stops the arm again on the next update.
+
+        Returns
+        -------
+        bool
+            ``True`` if a latched mode was cleared, ``False`` if there was nothing to clear.
+        """
+        if self._mode not in LATCHED_MODES:
+            return False
+        self._pending_clear_event = f"{self._mode.name} -> RETURNING: cleared"
+        self._mode = ComplianceMode.RETURNING
+        self._filter.reset()
+        self._last_time_s = None
+        return True
+
+    # -- the update -------------------------------------------------------------------
+
+    def update(self, time_s, force_env_on_robot_n, ee_position_m, ee_velocity_mps,
+               pd_wrench_6):
+        """Advance the state machine by one sample and compute the wrench to command.
+
+        Parameters
+        ----------
+        time_s : float
+            Time stamp, s; must not decrease (a decrease is a ``FAULT``).
+        force_env_on_robot_n : array_like, shape (3,)
+            External force on the end effector, base frame, environment on robot
+            (:func:`force_env_on_robot_n` converts other conventions).
+        ee_position_m : array_like, shape (3,)
+            End-effector position, base frame.
+        ee_velocity_mps : array_like, shape (3,)
+            End-effector linear velocity, base frame.
+        pd_wrench_6 : array_like, shape (6,)
+            The node's PD wrench toward :attr:`reference_position_m` (as it was before this
+            call), e.g. from ``panda_sim.task_space_control.pd_wrench``.
+
+        Returns
+        -------
+        ComplianceOutput
+
+        Raises
+        ------
+        ValueError
+            Only for wrong shapes or non-numeric input, before any state changes. Non-finite
+            values are reported as ``FAULT``, never raised.
+        """
+        try:
+            t = float(time_s)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"time_s must be a number, got {time_s!r}") from exc
+        force = _as_vector("force_env_on_robot_n", force_env_on_robot_n, 3)
+        position = _as_vector("ee_position_m", ee_position_m, 3)
+        velocity = _as_vector("ee_velocity_mps", ee_velocity_mps, 3)
+        pd = _as_vector("pd_wrench_6", pd_wrench_6, 6)
+
+        events = []
+        just_cleared = self._pending_clear_event is not None
+        if just_cleared:
+            events.append(self._pending_clear_event)
+            self._pending_clear_event = None
+
+        fault = self._find_fault(t, force, position, velocity, pd)
+        if fault is not None or self._mode is ComplianceMode.FAULT:
+            if self._mode is not ComplianceMode.FAULT:
+                events.append(f"{self._mode.name} -> FAULT: {fault}; braking, call clear()")
+                self._enter_stop(ComplianceMode.FAULT, position)
+            return self._brake_output(t, velocity, position, None, events)
+
+        reading = self._filter.update(t, force)
+        dt_s = 0.0 if self._last_time_s is None else t - self._last_time_s
+        self._last_time_s = t
+        if self._home_m is None:
+            self._home_m = position.copy()
+        if self._reference_m is None:
+            self._reference_m = position.copy()
+        if just_cleared:  # the ramp starts where the arm is
+            self._start_return(position)
+
+        p = self.params
+        ff = p.force_filter
+        if reading.above_security and self._mode is not ComplianceMode.SAFETY_STOP:
+            events.append(
+                f"{self._mode.name} -> SAFETY_STOP: force {reading.magnitude_n:.1f} N at or "
+                f"above the security threshold {ff.security_threshold_n:.1f} N; braking, "
+                "call clear()")
+            self._enter_stop(ComplianceMode.SAFETY_STOP, position)
+        if self._mode is ComplianceMode.SAFETY_STOP:
+            return self._brake_output(t, velocity, position, reading, events)
+
+        if self._mode in (ComplianceMode.STIFFNESS, ComplianceMode.RETURNING):
+            if reading.persisted:
+                events.append(
+                    f"{self._mode.name} -> FORCE: force {reading.magnitude_n:.1f} N above "
+                    f"{ff.minimum_force_n:.1f} N for {reading.held_s:.2f} s")
+                self._mode = ComplianceMode.FORCE
+        elif self._mode is ComplianceMode.FORCE:
+            if (not reading.above_minimum
+                    and reading.below_minimum_s >= p.release_delay_s - TIME_TOLERANCE_S):
+                self._start_return(position)
+                where = ("returning to the reference"
+                         if p.release_behaviour is ReleaseBehaviour.RETURN_TO_REFERENCE
+                         else "the release pose is the new reference")
+                events.append(f"FORCE -> RETURNING: released (force "
+                              f"{reading.magnitude_n:.1f} N); {where}")
+                self._mode = ComplianceMode.RETURNING
+
+        if self._mode is ComplianceMode.FORCE:
+            self._reference_m = position.copy()
+            filtered = (dominant_axis_filter(reading.detected_force_n, ff.keep_fraction)
+                        if reading.above_minimum else np.zeros(3))
+            wrench = self._force_wrench(filtered, velocity, pd)
+            return self._output(t, position, wrench, reading, filtered, events)
+
+        if self._mode is ComplianceMode.STIFFNESS and not np.array_equal(
+                self._reference_m, self._home_m):
+            events.append("STIFFNESS -> RETURNING: the reference moved")
+            self._mode = ComplianceMode.RETURNING
+        if self._mode is ComplianceMode.RETURNING:
+            self._ramp_reference(dt_s)
+            error_m = float(np.linalg.norm(self._home_m - position))
+            if self._settled(error_m, reading):
+                events.append(f"RETURNING -> STIFFNESS: settled (error {1e3 * error_m:.1f} mm,"
+                              f" force {reading.magnitude_n:.1f} N)")
+                self._mode = ComplianceMode.STIFFNESS
+        wrench = pd.copy()
+        if reading.above_drift:
+            wrench[:3] += p.k_smoothen * reading.detected_force_n
+        return self._output(t, position, wrench, reading, np.zeros(3), events)
+
+    # -- helpers ----------------------------------------------------------------------
+
+    def _find_fault(self, t, force, position, velocity, pd):
+        for name, value in (("time_s", np.array([t])), ("force_env_on_robot_n", force),
+                            ("ee_position_m", position), ("ee_velocity_mps", velocity),
+                            ("pd_wrench_6", pd)):
+            if not np.all(np.isfinite(value)):
+                return f"non-finite {name} {value.tolist()}"
+        if self._last_time_s is not None and t < self._last_time_s:
+            return f"time went backwards ({t} s after {self._last_time_s} s)"
+        return None
+
+    def _enter_stop(self, mode, position):
+        self._mode = mode
+        if np.all(np.isfinite(position)):
+            self._reference_m = position.copy()
+        if self._home_m is None and self._reference_m is not None:
+            self._home_m = self._reference_m.copy()
+
+    def _start_return(self, position):
+        self._reference_m = position.copy()
+        if self.params.release_behaviour is ReleaseBehaviour.STAY_WHERE_RELEASED:
+            self._home_m = position.copy()
+
+    def _ramp_reference(self, dt_s):
+        gap_m = self._home_m - self._reference_m
+        distance_m = float(np.linalg.norm(gap_m))
+        speed = self.params.return_speed_mps
+        if speed is None or distance_m <= speed * dt_s:
+            self._reference_m = self._home_m.copy()
+        else:
+            self._reference_m = self._reference_m + gap_m * (speed * dt_s / distance_m)
+
+    def _settled(self, error_m, reading):
+        if not np.array_equal(self._reference_m, self._home_m):
+            return False
+        near = error_m <= self.params.settle_position_tolerance_m
+        quiet = not reading.above_drift
+        if self.params.settle_rule is SettleRule.BOTH_SMALL:
+            return near and quiet
+        return near or quiet
+
+    def _force_wrench(self, filtered_n, velocity, pd):
+        p = self.params
+        damping = p.force_damping_nspm
+        drive_n = p.k_force * filtered_n
+        magnitude_n = float(np.linalg.norm(filtered_n))
+        if p.speed_limit_mps is not None and magnitude_n > 0.0:
+            scale = min(1.0, p.speed_limit_mps * damping / ((1.0 + p.k_force) * magnitude_n))
+            drive_n = ((1.0 + p.k_force) * scale - 1.0) * filtered_n
+        wrench = np.zeros(6)
+        wrench[:3] = drive_n - damping * velocity
+        if p.hold_orientation_in_force_mode:
+            wrench[3:] = pd[3:]
+        return wrench
+
+    def _brake_output(self, t, velocity, position, reading, events):
+        wrench = np.zeros(6)
+        if np.all(np.isfinite(velocity)):
+            wrench[:3] = -self.params.brake_damping_nspm * velocity
+        return self._output(t, position, wrench, reading, np.zeros(3), events)
+
+    def _output(self, t, position, wrench, reading, filtered, events):
+        reference = self._reference_m if self._reference_m is not None else np.full(3, np.nan)
+        home = self._home_m if self._home_m is not None else np.full(3, np.nan)
+        if reading is None:
+            detected, magnitude = np.full(3, np.nan), float("nan")
+        else:
+            detected = reading.detected_force_n
+            magnitude = reading.magnitude_n
+        return ComplianceOutput(
+            time_s=t,
+            mode=self._mode,
+            reference_position_m=_readonly(reference),
+            home_position_m=_readonly(home),
+            wrench_6=_readonly(wrench),
+            detected_force_n=_readonly(detected),
+            filtered_force_n=_readonly(filtered),
+            force_magnitude_n=magnitude,
+            position_error_m=float(np.linalg.norm(home - position)),
+            event="; ".join(events) if events else None,
+        )
