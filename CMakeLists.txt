@@ -30,7 +30,9 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
 endif()
 
+# Plain install(PROGRAMS), not catkin_install_python: the latter makes devel-space relays that
+# pin the interpreter to PYTHON_EXECUTABLE (/usr/bin/python3, which lacks the venv's pybullet).
+# The scripts start with '#!/usr/bin/env python3', which tools/env.sh points at the venv.
 file(GLOB PANDA_SIM_SCRIPTS scripts/*)
-catkin_install_python(PROGRAMS ${PANDA_SIM_SCRIPTS}
-  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS ${PANDA_SIM_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
