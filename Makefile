@@ -9,4 +9,4 @@ test-long:    ## also the long suites
 setup:        ## install and build only
 	bash tools/setup.sh
 bench:        ## the performance benchmark (prints figures)
-	bash tools/setup.sh && bash -c 'source tools/env.sh && python3 tools/benchmark.py'
+	bash tools/setup.sh && bash -c 'source tools/env.sh && python3 tools/benchmark.py $(BENCH_ARGS)'

@@ -16,3 +16,4 @@ lift_limits_unphysical: false      # UNPHYSICAL: no torque/rate limits, no refle
 hold_stiffness_nmprad: [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]
 hold_damping_nmsprad: [50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]
 start_paused: false                # start paused (use the step/resume services)
+diagnostics_period_s: 1.0          # /diagnostics: rate, real-time factor, latency, rejections

@@ -55,3 +55,19 @@ def test_throttled_reporter_reports_per_kind_with_suppressed_count():
     assert r.report("a", 0.5) is None
     assert r.report("a", 1.1) == 2           # two were suppressed since the last report
     assert r.counts == {"a": 4, "b": 1}
+
+
+def test_loop_stats_window():
+    from panda_sim.loop_stats import LoopStats
+    s = LoopStats(late_threshold_s=1e-3)
+    s.start(10.0, 0.0)
+    for _ in range(500):
+        s.state_published()
+    for lat in [0.2e-3] * 98 + [2e-3, 5e-3]:
+        s.command_latency(lat)
+    out = s.take(11.0, 0.9)
+    assert out["state_rate_hz"] == 500.0
+    assert abs(out["real_time_factor"] - 0.9) < 1e-12
+    assert out["late_commands"] == 2
+    assert abs(out["latency_p50_ms"] - 0.2) < 1e-9 and out["latency_max_ms"] == 5.0
+    assert s.take(12.0, 1.9)["commands_timed"] == 0  # a fresh window

@@ -22,15 +22,18 @@ import time
 
 import numpy as np
 import rospy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger, TriggerResponse
 
 from panda_sim.joint_command import CommandRejection, parse_joint_command
+from panda_sim.loop_stats import LoopStats
 from panda_sim.msg import EndPointState, JointCommand, JointLimits, RobotState
 from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 from panda_sim.pybullet_arm import PyBulletWorld
+from panda_sim.sim_config import SIM_DEFAULTS as DEFAULTS
 from panda_sim.realtime_pacer import RealtimePacer
 from panda_sim.ros.params import get_private
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
@@ -39,24 +42,6 @@ from panda_sim.srv import (ResetArm, ResetArmResponse, StepSimulation,
                            StepSimulationResponse)
 from panda_sim.throttle import ThrottledReporter
 
-DEFAULTS = dict(
-    robot_namespace="panda_simulator",
-    gui=False,
-    physics_rate_hz=1000.0,
-    publish_rate_hz=1000.0,
-    real_time_factor=1.0,
-    max_catch_up_s=0.5,
-    lockstep=False,
-    lockstep_timeout_s=0.05,
-    initial_joint_positions=NEUTRAL_Q_RAD.tolist(),
-    ee_frame="hand",
-    finger_opening_m=0.04,
-    command_timeout_s=0.2,
-    lift_limits_unphysical=False,
-    hold_stiffness_nmprad=RobotParams().hold_stiffness_nmprad.tolist(),
-    hold_damping_nmsprad=RobotParams().hold_damping_nmsprad.tolist(),
-    start_paused=False,
-)
 
 
 def validate_joint_positions(q):
@@ -109,6 +94,10 @@ class SimulatorNode:
         self.controller_quiet = False  # lockstep: a connected controller stopped answering
         self.paused = p["start_paused"]
         self.reporter = ThrottledReporter(period_s=2.0)
+        self.stats = LoopStats(late_threshold_s=1e-3)
+        self.stats.start(time.monotonic(), 0.0)
+        self._next_diagnostics_s = time.monotonic() + p["diagnostics_period_s"]
+        self._pacer_dropped_steps = 0
 
         ns = p["robot_namespace"].rstrip("/") + "/"
         state_ns = ns + "custom_franka_state_controller/"
@@ -125,6 +114,7 @@ class SimulatorNode:
         self.pub_clock = rospy.Publisher("/clock", Clock, queue_size=1, tcp_nodelay=True) \
             if self.use_sim_time else None
         self.clock_msg = Clock()
+        self.pub_diag = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=2)
         self.sub_cmd = rospy.Subscriber(ns + "motion_controller/arm/joint_commands", JointCommand,
                                         self._on_command, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber(ns + "motion_controller/arm/joint_command_timeout", Float64,
@@ -156,6 +146,9 @@ class SimulatorNode:
             rospy.logerr("panda_sim: rejected %s: %s%s", kind, message, more)
 
     def _on_command(self, msg):
+        if msg.header.stamp and not self.use_sim_time:
+            # a client that echoes the state's stamp lets us time the state-to-command loop
+            self.stats.command_latency((rospy.Time.now() - msg.header.stamp).to_sec())
         parsed = parse_joint_command(msg.mode, msg.names, msg.position, msg.velocity, msg.effort)
         if isinstance(parsed, CommandRejection):
             self._reject("joint_command/" + parsed.kind, "JointCommand: " + parsed.message
@@ -221,6 +214,32 @@ class SimulatorNode:
             self.pub_clock.publish(self.clock_msg)
         if publish:
             self._publish_state()
+        now = time.monotonic()
+        if now >= self._next_diagnostics_s:
+            self._next_diagnostics_s = now + self.p["diagnostics_period_s"]
+            self._publish_diagnostics(now)
+
+    def _publish_diagnostics(self, wall_s):
+        figures = self.stats.take(wall_s, self.sim_time_s)
+        figures["sim_time_s"] = self.sim_time_s
+        figures["dropped_steps_total"] = self._pacer_dropped_steps
+        figures["robot_mode"] = self.robot.status.robot_mode
+        figures["lockstep_controller_quiet"] = self.controller_quiet
+        for kind, n in self.reporter.counts.items():
+            figures["rejected/" + kind] = n
+        level = DiagnosticStatus.OK
+        message = "running"
+        if figures["late_commands"]:
+            level, message = DiagnosticStatus.WARN, f"{figures['late_commands']} late commands (> 1 ms)"
+        if self.robot.status.robot_mode == 4:
+            level, message = DiagnosticStatus.ERROR, "reflex: " + ", ".join(sorted(self.robot.status.errors))
+        status = DiagnosticStatus(level=level, name="panda_sim: simulator", message=message,
+                                  hardware_id=self.p["robot_namespace"],
+                                  values=[KeyValue(k, f"{v:.6g}" if isinstance(v, float) else str(v))
+                                          for k, v in figures.items()])
+        arr = DiagnosticArray(status=[status])
+        arr.header.stamp = self._stamp()
+        self.pub_diag.publish(arr)
 
     def _publish_state(self):
         q, dq = self.arm.joint_state()
@@ -230,6 +249,7 @@ class SimulatorNode:
         rs, tip, js = self.builder.fill(self._stamp(), self.sim_time_s, q, dq, self.robot.status,
                                         self.arm.T_base_ee(), J, M, c)
         self.commands_since_state = 0
+        self.stats.state_published()
         self.pub_robot.publish(rs)
         self.pub_tip.publish(tip)
         self.pub_js.publish(js)
@@ -285,6 +305,7 @@ class SimulatorNode:
                         pacer.start(time.monotonic())
                         self.pacer_restart = False
                     due = pacer.due_steps(time.monotonic())
+                    self._pacer_dropped_steps = pacer.dropped_steps
                 if due:
                     before = self.step_count
                     for i in range(due):
