@@ -63,7 +63,8 @@ class Graph:
             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
             start_new_session=True)
         time.sleep(6.0)
-        self.client = subprocess.Popen([sys.executable, os.path.join(HERE, "bench_client.py")],
+        self.client = subprocess.Popen([sys.executable, os.path.join(HERE, "bench_client.py"),
+                                        "__name:=bench_client"],
                                        env=env, stdout=subprocess.DEVNULL,
                                        stderr=subprocess.DEVNULL)
 
