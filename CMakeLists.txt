@@ -1,7 +1,8 @@
 cmake_minimum_required(VERSION 3.0.2)
 project(panda_sim)
 
-find_package(catkin REQUIRED COMPONENTS message_generation std_msgs geometry_msgs sensor_msgs)
+find_package(catkin REQUIRED COMPONENTS message_generation std_msgs geometry_msgs sensor_msgs
+  actionlib_msgs)
 
 catkin_python_setup()
 
@@ -18,9 +19,10 @@ add_service_files(FILES
   StepSimulation.srv
   ResetArm.srv
 )
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+add_action_files(FILES ErrorRecovery.action)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 
-catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs)
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs actionlib_msgs)
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

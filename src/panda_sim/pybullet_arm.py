@@ -89,6 +89,7 @@ class PyBulletArm:
         R_link_inertial = np.array(pybullet.getMatrixFromQuaternion(dyn[4])).reshape(3, 3)
         self._jac_local = [float(v) for v in R_link_inertial.T @ self._ee_offset_hand_m]
         self._zeros = [0.0] * N_JOINTS
+        self._link_mass = {}
         self.reset(np.zeros(N_JOINTS))
 
     # -- state -------------------------------------------------------------------------
@@ -152,3 +153,54 @@ class PyBulletArm:
         T[:3, 3] += T[:3, :3] @ self._ee_offset_hand_m
         T[:3, 3] -= self.base_position_m
         return T
+
+    # -- bodies as Gazebo sees them ----------------------------------------------------
+    def lumped_bodies(self):
+        """``{link name: body name}``: links joined by fixed joints belong to the body of the
+        first movable link above them (Gazebo's lumping), e.g. panda_hand -> panda_link7."""
+        parent_of = {}
+        fixed = set()
+        for j in range(pybullet.getNumJoints(self.body, physicsClientId=self.client)):
+            info = pybullet.getJointInfo(self.body, j, physicsClientId=self.client)
+            child = info[12].decode()
+            parent_of[child] = info[16]  # parent link index
+            if info[2] == pybullet.JOINT_FIXED:
+                fixed.add(child)
+        index_to_name = {j: n for n, j in self.link_ids.items()}
+        out = {}
+        for name in self.link_ids:
+            body = name
+            while body in fixed:
+                body = index_to_name[parent_of[body]]
+            out[name] = body
+        return out
+
+    def body_com_world(self, body_links):
+        """Mass-weighted centre of mass (world) of the links of one lumped body."""
+        total = 0.0
+        acc = np.zeros(3)
+        for j in body_links:
+            m = self._link_mass.get(j)
+            if m is None:
+                m = self._link_mass[j] = pybullet.getDynamicsInfo(
+                    self.body, j, physicsClientId=self.client)[0]
+            if m <= 0:
+                continue
+            if j == -1:
+                pos = pybullet.getBasePositionAndOrientation(self.body, physicsClientId=self.client)[0]
+            else:
+                pos = pybullet.getLinkState(self.body, j, computeForwardKinematics=True,
+                                            physicsClientId=self.client)[0]
+            acc += m * np.asarray(pos)
+            total += m
+        return acc / total
+
+    def apply_body_wrench(self, body_link, body_links, force_n, torque_nm):
+        """Force at the lumped body's centre of mass plus a moment, world frame, for one step."""
+        com = self.body_com_world(body_links)
+        pybullet.applyExternalForce(self.body, body_link, [float(v) for v in force_n],
+                                    com.tolist(), pybullet.WORLD_FRAME, physicsClientId=self.client)
+        if np.any(torque_nm):
+            pybullet.applyExternalTorque(self.body, body_link, [float(v) for v in torque_nm],
+                                         pybullet.WORLD_FRAME, physicsClientId=self.client)
+        return com

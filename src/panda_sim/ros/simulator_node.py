@@ -23,22 +23,25 @@ import time
 import numpy as np
 import rospy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import WrenchStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger, TriggerResponse
 
+from panda_sim.body_wrench import BodyNames, WrenchSchedule
 from panda_sim.joint_command import CommandRejection, parse_joint_command
 from panda_sim.loop_stats import LoopStats
 from panda_sim.msg import EndPointState, JointCommand, JointLimits, RobotState
 from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 from panda_sim.pybullet_arm import PyBulletWorld
-from panda_sim.sim_config import SIM_DEFAULTS as DEFAULTS
 from panda_sim.realtime_pacer import RealtimePacer
 from panda_sim.ros.params import get_private
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
+from panda_sim.sim_config import SIM_DEFAULTS as DEFAULTS
 from panda_sim.simulated_robot import RobotParams, SimulatedRobot
-from panda_sim.srv import (ResetArm, ResetArmResponse, StepSimulation,
+from panda_sim.srv import (ApplyBodyWrench, ApplyBodyWrenchResponse, BodyRequest,
+                           BodyRequestResponse, ResetArm, ResetArmResponse, StepSimulation,
                            StepSimulationResponse)
 from panda_sim.throttle import ThrottledReporter
 
@@ -87,6 +90,11 @@ class SimulatorNode:
         self.robot = SimulatedRobot(self.arm, self.dt_s, params)
         self.robot.reset(p["initial_joint_positions"])
         self.builder = StateMessageBuilder(ee_tcp, p["finger_opening_m"])
+        lumped = self.arm.lumped_bodies()
+        self.wrenches = WrenchSchedule(BodyNames(lumped, model_name="panda"))
+        self._body_links = {b: [self.arm.link_ids[n] for n, bb in lumped.items() if bb == b]
+                            for b in set(lumped.values())}
+        self.applied_wrench_o = np.zeros(6)  # ground truth, about the EE point, base frame
         self.step_count = 0
         self.lock = threading.RLock()
         self.new_command = threading.Condition(self.lock)
@@ -123,6 +131,11 @@ class SimulatorNode:
         rospy.Service(ns + "resume", Trigger, self._srv_resume)
         rospy.Service(ns + "step", StepSimulation, self._srv_step)
         rospy.Service(ns + "reset", ResetArm, self._srv_reset)
+        self.pub_truth = rospy.Publisher(ns + "applied_wrench", WrenchStamped, queue_size=1)
+        self.truth_msg = WrenchStamped()
+        self.truth_msg.header.frame_id = "panda_link0"
+        rospy.Service("/gazebo/apply_body_wrench", ApplyBodyWrench, self._srv_apply_wrench)
+        rospy.Service("/gazebo/clear_body_wrenches", BodyRequest, self._srv_clear_wrenches)
         rospy.loginfo("panda_sim: %s, %s Hz physics, %s Hz state, EE frame %s%s",
                       "lockstep" if p["lockstep"] else f"real time x{p['real_time_factor']}",
                       p["physics_rate_hz"], p["physics_rate_hz"] / self.publish_every,
@@ -200,9 +213,53 @@ class SimulatorNode:
             self._publish_state()
         return ResetArmResponse(True, f"reset to {np.round(q, 4).tolist()}")
 
+    def _ros_time_to_sim_s(self, stamp):
+        """A request's ROS time as simulated seconds (0 stays 0: now)."""
+        if stamp.is_zero():
+            return 0.0
+        if self.use_sim_time:
+            return stamp.to_sec()
+        return self.sim_time_s + (stamp - rospy.Time.now()).to_sec()
+
+    def _srv_apply_wrench(self, req):
+        w = req.wrench
+        with self.lock:
+            res = self.wrenches.apply(
+                req.body_name, req.reference_frame,
+                (req.reference_point.x, req.reference_point.y, req.reference_point.z),
+                (w.force.x, w.force.y, w.force.z), (w.torque.x, w.torque.y, w.torque.z),
+                self._ros_time_to_sim_s(req.start_time), req.duration.to_sec(), self.sim_time_s,
+                self._body_rotation)
+        if not res.success:
+            self._reject("apply_body_wrench", res.status_message)
+        return ApplyBodyWrenchResponse(res.success, res.status_message)
+
+    def _srv_clear_wrenches(self, req):
+        with self.lock:
+            n = self.wrenches.clear(req.body_name)
+        if n is None:
+            self._reject("clear_body_wrenches", f"body [{req.body_name}] does not exist")
+        return BodyRequestResponse()
+
+    def _body_rotation(self, body):
+        return self.arm.link_pose(body)[:3, :3]
+
+    def _apply_wrenches(self):
+        active = self.wrenches.active(self.sim_time_s, self.dt_s)
+        truth = np.zeros(6)
+        if active:
+            p_ee = self.arm.T_base_ee()[:3, 3] + self.arm.base_position_m
+            for body, (force, torque) in active.items():
+                com = self.arm.apply_body_wrench(self.arm.link_ids[body], self._body_links[body],
+                                                 force, torque)
+                truth[:3] += force
+                truth[3:] += torque + np.cross(com - p_ee, force)
+        self.applied_wrench_o = truth
+
     # -- stepping --------------------------------------------------------------------------
     def _step_once(self, publish):
         self.robot.compute_torques(self.sim_time_s)
+        self._apply_wrenches()
         self.world.step()
         self.step_count += 1
         errors = self.robot.check_limits()
@@ -254,6 +311,11 @@ class SimulatorNode:
         self.pub_tip.publish(tip)
         self.pub_js.publish(js)
         self.pub_js_twin.publish(js)
+        self.truth_msg.header.stamp = rs.header.stamp
+        t = self.truth_msg.wrench
+        t.force.x, t.force.y, t.force.z = self.applied_wrench_o[:3]
+        t.torque.x, t.torque.y, t.torque.z = self.applied_wrench_o[3:]
+        self.pub_truth.publish(self.truth_msg)
 
     def spin(self):
         if self.pub_clock is not None:

@@ -1,0 +1,142 @@
+"""Gazebo's ``apply_body_wrench`` / ``clear_body_wrenches`` semantics, without Gazebo or ROS.
+
+What Gazebo does (gazebo_ros_api_plugin), and so what this module does:
+
+* a body is ``model::link`` (the thesis: ``panda::panda_link7``); links joined by fixed joints
+  are lumped into one body named after the first movable one, so ``panda_link7`` carries
+  ``panda_link8``, ``panda_hand`` and the fingers. Here the plain URDF link name
+  (``panda_link7``) and the names of lumped links (``panda_hand``) are accepted too and resolve
+  to the same body;
+* the force acts at the body's centre of mass (of the lumped body); ``wrench.torque`` is added
+  as a moment, and a non-zero ``reference_point`` (an offset from the centre of mass, in the
+  reference frame's orientation) adds the moment ``reference_point x force``;
+* ``reference_frame`` empty (or ``world``/``map``) means the world frame; otherwise a body
+  name, whose current orientation rotates the wrench (and the offset) into the world;
+* ``start_time`` 0 or in the past means now; ``duration`` < 0 applies until cleared,
+  ``duration`` 0 does nothing, a duration shorter than a step applies for one step;
+* several wrenches on one body add up.
+
+A request that names an unknown body or frame, or holds NaN/inf, is refused with a status
+message and changes nothing.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+WORLD_FRAMES = ("", "world", "map")
+
+
+@dataclass(frozen=True)
+class ScheduledWrench:
+    """A wrench on a body, world frame, about the body's centre of mass."""
+
+    body: str
+    force_n: np.ndarray
+    torque_nm: np.ndarray
+    start_s: float
+    end_s: float  # inf: until cleared
+
+
+@dataclass(frozen=True)
+class WrenchRequestResult:
+    success: bool
+    status_message: str
+    wrench: ScheduledWrench = None
+
+
+class BodyNames:
+    """Resolves Gazebo-style body names to simulated bodies.
+
+    :param lumped: maps every accepted link name to the body it belongs to, e.g.
+        ``{"panda_link7": "panda_link7", "panda_hand": "panda_link7", ...}``.
+    :param model_name: Gazebo's model name (``panda``); ``panda::panda_link7`` resolves too.
+    """
+
+    def __init__(self, lumped, model_name="panda"):
+        self.lumped = dict(lumped)
+        self.model_name = model_name
+
+    def resolve(self, name):
+        """The body a name refers to, or None."""
+        if "::" in name:
+            model, _, link = name.partition("::")
+            if model != self.model_name:
+                return None
+            name = link
+        return self.lumped.get(name)
+
+    def gazebo_names(self):
+        return sorted({f"{self.model_name}::{b}" for b in self.lumped.values()})
+
+
+class WrenchSchedule:
+    """The wrenches applied to bodies over time."""
+
+    def __init__(self, names: BodyNames):
+        self.names = names
+        self._wrenches = []
+
+    def apply(self, body_name, reference_frame, reference_point_m, force_n, torque_nm,
+              start_s, duration_s, now_s, frame_rotation):
+        """Schedule a wrench (the ApplyBodyWrench request); returns a :class:`WrenchRequestResult`.
+
+        :param frame_rotation: callable ``body -> 3x3`` world-from-body rotation, for a
+            non-world ``reference_frame``.
+        """
+        body = self.names.resolve(body_name)
+        if body is None:
+            return WrenchRequestResult(False, f"ApplyBodyWrench: body [{body_name}] does not "
+                                       f"exist; bodies: {self.names.gazebo_names()}")
+        values = np.concatenate([np.ravel(reference_point_m), np.ravel(force_n),
+                                 np.ravel(torque_nm), [start_s, duration_s]]).astype(float)
+        if not np.all(np.isfinite(values)):
+            return WrenchRequestResult(False, "ApplyBodyWrench: the wrench, reference point, "
+                                       "start time and duration must be finite")
+        if reference_frame in WORLD_FRAMES:
+            R = np.eye(3)
+        else:
+            frame_body = self.names.resolve(reference_frame)
+            if frame_body is None:
+                return WrenchRequestResult(
+                    False, f"ApplyBodyWrench: reference_frame [{reference_frame}] is neither "
+                    f"the world nor a body; bodies: {self.names.gazebo_names()}")
+            R = np.asarray(frame_rotation(frame_body), dtype=float)
+        if duration_s == 0.0:
+            return WrenchRequestResult(True, "ApplyBodyWrench: duration is 0, nothing applied")
+        force = R @ np.asarray(force_n, dtype=float)
+        torque = R @ np.asarray(torque_nm, dtype=float) + np.cross(
+            R @ np.asarray(reference_point_m, dtype=float), force)
+        start = max(float(start_s), float(now_s))
+        end = np.inf if duration_s < 0 else start + float(duration_s)
+        w = ScheduledWrench(body, force, torque, start, end)
+        self._wrenches.append(w)
+        until = "until cleared" if np.isinf(end) else f"until t={end:.3f} s"
+        return WrenchRequestResult(True, f"ApplyBodyWrench: {body} from t={start:.3f} s {until}", w)
+
+    def clear(self, body_name):
+        """Remove every wrench on a body; returns how many were removed (None: unknown body)."""
+        body = self.names.resolve(body_name)
+        if body is None:
+            return None
+        before = len(self._wrenches)
+        self._wrenches = [w for w in self._wrenches if w.body != body]
+        return before - len(self._wrenches)
+
+    def active(self, now_s, dt_s):
+        """Summed ``{body: (force_n, torque_nm)}`` acting during the step starting at ``now_s``;
+        expired wrenches are dropped (one shorter than a step still acts for that step)."""
+        out = {}
+        keep = []
+        for w in self._wrenches:
+            if w.start_s > now_s + 0.5 * dt_s:
+                keep.append(w)
+                continue
+            f, t = out.get(w.body, (np.zeros(3), np.zeros(3)))
+            out[w.body] = (f + w.force_n, t + w.torque_nm)
+            if w.end_s > now_s + 1.5 * dt_s:
+                keep.append(w)
+        self._wrenches = keep
+        return out
+
+    def __len__(self):
+        return len(self._wrenches)
