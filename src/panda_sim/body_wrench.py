@@ -50,6 +50,7 @@ class BodyNames:
     :param lumped: maps every accepted link name to the body it belongs to, e.g.
         ``{"panda_link7": "panda_link7", "panda_hand": "panda_link7", ...}``.
     :param model_name: Gazebo's model name (``panda``); ``panda::panda_link7`` resolves too.
+        None: ``lumped`` is keyed by full ``model::link`` names already (several models).
     """
 
     def __init__(self, lumped, model_name="panda"):
@@ -58,6 +59,8 @@ class BodyNames:
 
     def resolve(self, name):
         """The body a name refers to, or None."""
+        if self.model_name is None:
+            return self.lumped.get(name)
         if "::" in name:
             model, _, link = name.partition("::")
             if model != self.model_name:
@@ -66,6 +69,8 @@ class BodyNames:
         return self.lumped.get(name)
 
     def gazebo_names(self):
+        if self.model_name is None:
+            return sorted(set(self.lumped.values()))
         return sorted({f"{self.model_name}::{b}" for b in self.lumped.values()})
 
 

@@ -1,0 +1,162 @@
+"""One simulated Panda's ROS interface: its topics, its command input, its services.
+
+The simulator node (:mod:`panda_sim.ros.simulator_node`) owns the world and the loop; it holds
+one :class:`RobotInterface` per arm. With a single robot at the root namespace, names are
+panda_simulator's (``/panda_simulator/...``, ``/joint_states``, frames ``panda_link0`` ...);
+a robot named ``robot1`` lives under ``/robot1/`` with frames and joints prefixed ``robot1/``.
+"""
+import numpy as np
+import rospy
+from geometry_msgs.msg import WrenchStamped
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool, Float64
+
+from panda_sim.joint_command import CommandRejection, parse_joint_command
+from panda_sim.msg import EndPointState, JointCommand, JointLimits, RobotState
+from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
+from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
+from panda_sim.simulated_robot import SimulatedRobot
+from panda_sim.srv import ResetArm, ResetArmResponse
+
+
+def validate_joint_positions(q):
+    """Return an error message for a bad joint-position vector, or None."""
+    q = np.asarray(q, dtype=float).ravel()
+    if q.shape != (7,):
+        return f"expected 7 joint positions, got {q.shape[0]}"
+    if not np.all(np.isfinite(q)):
+        return f"joint positions must be finite, got {q.tolist()}"
+    bad = np.nonzero((q < PANDA_LIMITS.q_min_rad) | (q > PANDA_LIMITS.q_max_rad))[0]
+    if bad.size:
+        return ("joint positions outside the Panda's limits at "
+                + ", ".join(f"panda_joint{i + 1}={q[i]:.4f} not in "
+                            f"[{PANDA_LIMITS.q_min_rad[i]}, {PANDA_LIMITS.q_max_rad[i]}]"
+                            for i in bad))
+    return None
+
+
+class RobotInterface:
+    """Topics and services of one arm.
+
+    :param node: the owning simulator node (lock, clock, throttled reporting, lockstep
+        bookkeeping).
+    :param name: robot name ("" for the single robot at the root namespace).
+    """
+
+    def __init__(self, node, name, arm, params, robot_namespace, ee_tcp, finger_opening_m,
+                 initial_q):
+        self.node = node
+        self.name = name
+        self.arm = arm
+        self.prefix = f"{name}/" if name else ""
+        self.model_name = name or "panda"
+        self.robot = SimulatedRobot(arm, node.dt_s, params)
+        self.robot.reset(initial_q)
+        self.builder = StateMessageBuilder(ee_tcp, finger_opening_m, prefix=self.prefix)
+        self.commands_since_state = 0  # lockstep: commands received since the last state
+        self.controller_quiet = False  # lockstep: a connected controller stopped answering
+        self.applied_wrench_o = np.zeros(6)  # ground truth, about the EE point, base frame
+        lumped = arm.lumped_bodies()
+        self.lumped = lumped
+        self.body_links = {b: [arm.link_ids[n] for n, bb in lumped.items() if bb == b]
+                           for b in set(lumped.values())}
+
+        root = f"/{name}/" if name else "/"
+        ns = root + robot_namespace.strip("/") + "/"
+        self.ns = ns
+        state_ns = ns + "custom_franka_state_controller/"
+        self.pub_robot = rospy.Publisher(state_ns + "robot_state", RobotState, queue_size=1,
+                                         tcp_nodelay=True)
+        self.pub_tip = rospy.Publisher(state_ns + "tip_state", EndPointState, queue_size=1,
+                                       tcp_nodelay=True)
+        self.pub_js = rospy.Publisher(root + "joint_states", JointState, queue_size=1,
+                                      tcp_nodelay=True)
+        self.pub_js_twin = rospy.Publisher(state_ns + "joint_states", JointState, queue_size=1,
+                                           tcp_nodelay=True)
+        self.pub_limits = rospy.Publisher(ns + "joint_limits", JointLimits, queue_size=1,
+                                          latch=True)
+        self.pub_limits.publish(joint_limits_message(self.prefix))
+        self.pub_truth = rospy.Publisher(ns + "applied_wrench", WrenchStamped, queue_size=1)
+        self.truth_msg = WrenchStamped()
+        self.truth_msg.header.frame_id = self.prefix + "panda_link0"
+        self.sub_cmd = rospy.Subscriber(ns + "motion_controller/arm/joint_commands", JointCommand,
+                                        self._on_command, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber(ns + "motion_controller/arm/joint_command_timeout", Float64,
+                         self._on_timeout, queue_size=1)
+        rospy.Service(ns + "reset", ResetArm, self._srv_reset)
+
+    # -- inputs ----------------------------------------------------------------------------
+    def _on_command(self, msg):
+        node = self.node
+        if msg.header.stamp and not node.use_sim_time:
+            # a client that echoes the state's stamp lets us time the state-to-command loop
+            node.stats.command_latency((rospy.Time.now() - msg.header.stamp).to_sec())
+        names = msg.names
+        if self.prefix:  # accept 'robot1/panda_joint1' and plain 'panda_joint1'
+            names = [n[len(self.prefix):] if n.startswith(self.prefix) else n for n in names]
+        parsed = parse_joint_command(msg.mode, names, msg.position, msg.velocity, msg.effort)
+        if isinstance(parsed, CommandRejection):
+            node.reject("joint_command/" + parsed.kind, f"{self.ns} JointCommand: "
+                        + parsed.message + "; the arm keeps doing what it did")
+            return
+        with node.lock:
+            self.robot.set_command(parsed, node.sim_time_s)
+            self.commands_since_state += 1
+            self.controller_quiet = False
+            node.new_command.notify_all()
+
+    def _on_timeout(self, msg):
+        if not np.isfinite(msg.data):
+            self.node.reject("joint_command_timeout", f"timeout must be finite, got {msg.data}")
+            return
+        with self.node.lock:
+            self.robot.set_command_timeout(msg.data)
+
+    def _srv_reset(self, req):
+        q = list(req.joint_positions) or NEUTRAL_Q_RAD.tolist()
+        err = validate_joint_positions(q)
+        if err:
+            self.node.reject("reset", err + "; the arm was not reset")
+            return ResetArmResponse(False, err)
+        with self.node.lock:
+            self.robot.reset(q)
+            self.publish_state(self.node.stamp())
+        return ResetArmResponse(True, f"reset to {np.round(q, 4).tolist()}")
+
+    # -- lockstep --------------------------------------------------------------------------
+    def waits_for_command(self):
+        """Lockstep: does this robot have a controller whose command we wait for?"""
+        return (self.sub_cmd.get_num_connections() > 0 and not self.controller_quiet
+                and self.commands_since_state == 0)
+
+    # -- per step --------------------------------------------------------------------------
+    def apply_wrenches(self, active):
+        """Apply this step's Gazebo-style body wrenches ``{body: (force, torque)}``."""
+        truth = np.zeros(6)
+        if active:
+            p_ee = self.arm.T_base_ee()[:3, 3] + self.arm.base_position_m
+            for body, (force, torque) in active.items():
+                com = self.arm.apply_body_wrench(self.arm.link_ids[body], self.body_links[body],
+                                                 force, torque)
+                truth[:3] += force
+                truth[3:] += torque + np.cross(com - p_ee, force)
+        self.applied_wrench_o = truth
+
+    def publish_state(self, stamp):
+        arm = self.arm
+        q, dq = arm.joint_state()
+        J = arm.ee_jacobian(q)
+        M = arm.mass_matrix(q)
+        c = arm.inverse_dynamics(q, dq, np.zeros(7)) - self.robot.status.gravity_nm
+        rs, tip, js = self.builder.fill(stamp, self.node.sim_time_s, q, dq, self.robot.status,
+                                        arm.T_base_ee(), J, M, c)
+        self.commands_since_state = 0
+        self.pub_robot.publish(rs)
+        self.pub_tip.publish(tip)
+        self.pub_js.publish(js)
+        self.pub_js_twin.publish(js)
+        self.truth_msg.header.stamp = stamp
+        t = self.truth_msg.wrench
+        t.force.x, t.force.y, t.force.z = self.applied_wrench_o[:3]
+        t.torque.x, t.torque.y, t.torque.z = self.applied_wrench_o[3:]
+        self.pub_truth.publish(self.truth_msg)
