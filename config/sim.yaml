@@ -17,3 +17,4 @@ hold_stiffness_nmprad: [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]
 hold_damping_nmsprad: [50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]
 start_paused: false                # start paused (use the step/resume services)
 diagnostics_period_s: 1.0          # /diagnostics: rate, real-time factor, latency, rejections
+robots: []                         # [] one robot at the root; or [{name: robot1, base_position: [x, y, z]}, ...]

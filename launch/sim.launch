@@ -20,6 +20,7 @@
   <arg name="hold_damping_nmsprad" default="[50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]"/>
   <arg name="start_paused" default="false"/>
   <arg name="diagnostics_period_s" default="1.0"/>
+  <arg name="robots" default="[]" doc="several robots: see launch/two_robots.launch"/>
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="$(find panda_sim)/rviz/panda.rviz"/>
 
@@ -44,6 +45,7 @@
     <rosparam param="hold_damping_nmsprad" subst_value="true">$(arg hold_damping_nmsprad)</rosparam>
     <param name="start_paused" value="$(arg start_paused)"/>
     <param name="diagnostics_period_s" value="$(arg diagnostics_period_s)"/>
+    <rosparam param="robots" subst_value="true">$(arg robots)</rosparam>
   </node>
 
   <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">

@@ -21,4 +21,5 @@ SIM_DEFAULTS = dict(
     hold_damping_nmsprad=RobotParams().hold_damping_nmsprad.tolist(),
     start_paused=False,
     diagnostics_period_s=1.0,
+    robots=[],
 )

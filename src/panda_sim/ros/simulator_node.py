@@ -74,7 +74,7 @@ class SimulatorNode:
         err = validate_joint_positions(p["initial_joint_positions"])
         if err:
             raise ValueError("~initial_joint_positions: " + err)
-        robots = robots_from_param(get_private("robots", []))
+        robots = robots_from_param(p["robots"])
         self.p = p
         self.dt_s = 1.0 / p["physics_rate_hz"]
         self.publish_every = max(1, int(round(p["physics_rate_hz"] / p["publish_rate_hz"])))
