@@ -5,6 +5,7 @@ import sys
 import time
 import unittest
 
+import actionlib
 import numpy as np
 import rospy
 import rostest
@@ -13,7 +14,7 @@ from std_msgs.msg import Float64
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from lockstep_client import NS, LockstepClient  # noqa: E402
 
-from panda_sim.msg import JointCommand, RobotState  # noqa: E402
+from panda_sim.msg import ErrorRecoveryAction, ErrorRecoveryGoal, JointCommand, RobotState  # noqa: E402
 from panda_sim.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD  # noqa: E402
 from panda_sim.pose_math import quaternion_from_rotation_matrix  # noqa: E402
 from panda_sim.task_space_control import TaskSpaceController, TaskSpaceGains  # noqa: E402
@@ -136,10 +137,18 @@ class SimLockstepTest(unittest.TestCase):
                  if s.time_s > t_reflex + 0.5]
         self.assertTrue(all(s.robot_mode == RobotState.ROBOT_MODE_REFLEX for s in later))  # commands ignored
         self.assertLess(np.abs(later[-1].twist).max(), 0.02)                              # braked
-        self.client.reset(policy=None)                                    # reset clears it
+        # franka_control's error recovery action clears it
+        self.client.policy = None
+        recovery = actionlib.SimpleActionClient("/franka_control/error_recovery", ErrorRecoveryAction)
+        self.assertTrue(recovery.wait_for_server(rospy.Duration(10)))
+        recovery.send_goal(ErrorRecoveryGoal())
+        self.assertTrue(recovery.wait_for_result(rospy.Duration(10)))
+        self.assertEqual(recovery.get_state(), actionlib.GoalStatus.SUCCEEDED)
         rs3 = rospy.wait_for_message(NS + "custom_franka_state_controller/robot_state", RobotState, timeout=10)
         self.assertEqual(rs3.robot_mode, RobotState.ROBOT_MODE_IDLE)
         self.assertFalse(rs3.current_errors.joint_reflex)
+        self.assertTrue(rs3.last_motion_errors.joint_reflex)
+        self.client.reset(policy=None)
 
     def test_f_pause_and_step(self):
         self.client.reset(policy=None)

@@ -5,6 +5,7 @@ one :class:`RobotInterface` per arm. With a single robot at the root namespace, 
 panda_simulator's (``/panda_simulator/...``, ``/joint_states``, frames ``panda_link0`` ...);
 a robot named ``robot1`` lives under ``/robot1/`` with frames and joints prefixed ``robot1/``.
 """
+import actionlib
 import numpy as np
 import rospy
 from geometry_msgs.msg import WrenchStamped
@@ -12,7 +13,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 
 from panda_sim.joint_command import CommandRejection, parse_joint_command
-from panda_sim.msg import EndPointState, JointCommand, JointLimits, RobotState
+from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResult, JointCommand,
+                           JointLimits, RobotState)
 from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
 from panda_sim.simulated_robot import SimulatedRobot
@@ -84,6 +86,11 @@ class RobotInterface:
         rospy.Subscriber(ns + "motion_controller/arm/joint_command_timeout", Float64,
                          self._on_timeout, queue_size=1)
         rospy.Service(ns + "reset", ResetArm, self._srv_reset)
+        # franka_control's error recovery: an empty goal clears a reflex
+        self.recovery = actionlib.SimpleActionServer(root + "franka_control/error_recovery",
+                                                     ErrorRecoveryAction, self._on_recovery,
+                                                     auto_start=False)
+        self.recovery.start()
 
     # -- inputs ----------------------------------------------------------------------------
     def _on_command(self, msg):
@@ -122,6 +129,16 @@ class RobotInterface:
             self.robot.reset(q)
             self.publish_state(self.node.stamp())
         return ResetArmResponse(True, f"reset to {np.round(q, 4).tolist()}")
+
+    def _on_recovery(self, _goal):
+        with self.node.lock:
+            cleared = self.robot.clear_reflex()
+            errors = sorted(self.robot.status.last_motion_errors) if cleared else []
+        if cleared:
+            rospy.loginfo("panda_sim: %serror recovery: cleared %s; holding the current pose",
+                          self.prefix, ", ".join(errors))
+        self.recovery.set_succeeded(ErrorRecoveryResult(),
+                                    "cleared " + ", ".join(errors) if cleared else "no error to clear")
 
     # -- lockstep --------------------------------------------------------------------------
     def waits_for_command(self):
