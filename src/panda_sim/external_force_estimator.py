@@ -1,0 +1,484 @@
+"""The external wrench as a real Panda estimates it: from joint torques, with its own model.
+
+A real Panda has no force sensor at the flange. It measures q, dq and the link-side joint
+torques tau_J, runs a momentum observer (:mod:`panda_sim.momentum_observer`) on its dynamic
+model to get the external joint torques, and maps them to a wrench at the end effector with
+the pseudo-inverse of J^T. :class:`ExternalForceEstimator` does the same and nothing more: it
+never reads the force a simulator applies, only ``update(q, dq, tau_measured)``.
+
+Model and model error
+    The estimator owns a second Panda (a :class:`~panda_sim.pybullet_arm.PyBulletArm` in its
+    own :class:`~panda_sim.pybullet_arm.PyBulletWorld` DIRECT client, same URDF) used only for
+    M(q), g(q), C(q, dq) dq and J(q). ``mass_error_fraction`` scales each link's mass (and its
+    inertia, so the density changes uniformly; centres of mass stay) on that copy only, so the
+    estimate sees the model error a real robot's identified model has. With 0 the model equals
+    the simulated robot's and the estimate is near exact.
+    PyBullet pitfall (checked, pybullet 3.2.7): ``calculateInverseDynamics`` builds and caches
+    its model tree on first use, and a later ``changeDynamics`` does not reach it (the mass
+    matrix and the physics would change, the inverse dynamics would not). The masses are
+    therefore changed right after loading, before any model call.
+
+Wrench
+    F = pinv(J^T) tau_ext at the EE point (6-vector: force N, then moment Nm), in the base
+    frame O (``wrench_o``, franka's ``O_F_ext_hat_K``) and in K (``wrench_k``,
+    ``K_F_ext_hat_K``). K is the EE frame (EE_T_K = identity): ``wrench_k`` is ``wrench_o``
+    with force and moment rotated by R_O_K^T. It is computed from the *filtered* external
+    torque, the robot's published estimate. Near singularities the pseudo-inverse is damped
+    (:func:`wrench_from_joint_torques`). Torques in the null space of J^T (joint 7 redundancy)
+    are not a wrench at the EE and are dropped by the pseudo-inverse.
+
+    A force applied elsewhere than the EE point, e.g. at the link7 centre of mass c (where
+    Gazebo applies a body wrench), gives tau_ext = J_c^T F, and J_c^T F = J_ee^T [F; (c - p) x F]:
+    the estimate shows the same force F but the moment (c - p) x F of that force about the EE
+    point p. The estimate is always the equivalent wrench *at the EE point*.
+
+Sign (``force_sign``)
+    ``"environment_on_robot"`` (default): the wrench the environment exerts on the robot,
+    which is what panda_simulator reported (pushing with -100 N along z reads about -100 N
+    along z). ``"robot_on_environment"``: libfranka's documented sign ("forces applied by the
+    robot to the environment are positive"), the exact negative. The sign applies to every
+    output (joint torques and wrenches), so tau_ext = J^T wrench holds in both conventions.
+
+Cost
+    One M, two inverse dynamics, one Jacobian (PyBullet, called directly with Python lists),
+    a Cholesky test and a 6x6 solve (an SVD near singularities) and a rotation-only
+    forward kinematics in plain floats per step; everything constant is
+    prepared once.
+"""
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet
+
+from panda_sim.momentum_observer import CoriolisTransposeTerm, MomentumObserver, \
+    MomentumObserverParams
+from panda_sim.panda_model import DH_CRAIG, DH_FLANGE, HAND_TCP_OFFSET_M, HAND_YAW_RAD, N_JOINTS
+from panda_sim.pybullet_arm import PyBulletWorld
+
+ENVIRONMENT_ON_ROBOT = "environment_on_robot"
+ROBOT_ON_ENVIRONMENT = "robot_on_environment"
+FORCE_SIGNS = {ENVIRONMENT_ON_ROBOT: 1.0, ROBOT_ON_ENVIRONMENT: -1.0}
+
+MASS_ERROR_PATTERNS = ("alternating", "uniform", "random")
+
+#: Default damped-least-squares settings (see :func:`wrench_from_joint_torques`). The Panda's
+#: EE Jacobian has a smallest singular value of about 0.22 at the neutral pose and about 0.04
+#: with the elbow stretched to its limit.
+DEFAULT_SINGULAR_VALUE_THRESHOLD = 0.05
+DEFAULT_MAX_DAMPING = 0.05
+
+
+# -- wrench mapping (pure numpy) ---------------------------------------------------------
+def wrench_from_joint_torques(jacobian, tau_nm,
+                              singular_value_threshold=DEFAULT_SINGULAR_VALUE_THRESHOLD,
+                              max_damping=DEFAULT_MAX_DAMPING):
+    """The wrench at the Jacobian's point that explains ``tau_nm``: pinv(J^T) tau, damped.
+
+    With J = U S V^T, pinv(J^T) = U S^-1 V^T. Damped least squares (Nakamura; Maciejewski and
+    Klein's variable damping) replaces 1/s_i by s_i / (s_i^2 + lambda^2), with lambda = 0 while
+    the smallest singular value s_min >= ``singular_value_threshold`` (the exact pseudo-inverse)
+    and lambda^2 = (1 - (s_min / threshold)^2) max_damping^2 below it: continuous at the
+    threshold, and bounded by 1 / (2 lambda) at a singularity instead of diverging. The
+    singular values mix units (m for the linear rows, 1 for the angular ones), and so does the
+    threshold.
+
+    Parameters
+    ----------
+    jacobian : (6, n) array
+        Geometric Jacobian (linear rows, then angular) of the point, in some frame.
+    tau_nm : (n,) array
+        Joint torques (Nm).
+    singular_value_threshold, max_damping : float
+        DLS settings, >= 0; a threshold of 0 turns damping off (the pseudo-inverse, with
+        singular directions dropped).
+
+    Returns
+    -------
+    ndarray of 6
+        Force (N) then moment (Nm) at the point, in the Jacobian's frame.
+    """
+    jac = np.asarray(jacobian, dtype=float)
+    tau = np.asarray(tau_nm, dtype=float)
+    if jac.ndim != 2 or jac.shape[0] != 6 or tau.shape != (jac.shape[1],):
+        raise ValueError(f"expected a (6, n) Jacobian and n torques, got {jac.shape} and "
+                         f"{tau.shape}")
+    thr = float(singular_value_threshold)
+    jjt = jac @ jac.T
+    if thr > 0.0:
+        # Fast path (about half the cost of an SVD): J J^T - thr^2 I positive definite means
+        # s_min > thr, where the damping is zero and pinv(J^T) tau = (J J^T)^-1 J tau.
+        shifted = jjt.copy()
+        shifted.flat[::7] -= thr * thr
+        try:
+            np.linalg.cholesky(shifted)
+        except np.linalg.LinAlgError:
+            pass
+        else:
+            return np.linalg.solve(jjt, jac @ tau)
+    u, s, vt = np.linalg.svd(jac, full_matrices=False)
+    s_min = s[-1]
+    if thr == 0.0:  # no damping: the truncated pseudo-inverse
+        inv_s = np.divide(1.0, s, out=np.zeros_like(s), where=s > 1e-12 * s[0])
+    elif s_min >= thr:
+        inv_s = 1.0 / s
+    else:
+        lam2 = (1.0 - (s_min / thr) ** 2) * float(max_damping) ** 2
+        inv_s = s / (s * s + lam2)
+    return u @ (inv_s * (vt @ tau))
+
+
+def rotate_wrench(wrench, rotation):
+    """``[R f; R m]``: a wrench (force, moment) re-expressed by the rotation ``R``.
+
+    ``wrench_k = rotate_wrench(wrench_o, R_O_K.T)``. Only the frame of expression changes, the
+    point does not.
+    """
+    w = np.asarray(wrench, dtype=float)
+    if w.shape != (6,):
+        raise ValueError(f"wrench must have shape (6,), got {w.shape}")
+    return (w.reshape(2, 3) @ np.asarray(rotation, dtype=float).T).ravel()
+
+
+class _HandRotation:
+    """R_O_hand(q) from the DH table, rotation only, unrolled in plain floats (about 3 us).
+
+    Per joint R <- R Rx(alpha_i) Rz(q_i); then the flange (no twist) and the hand's yaw.
+    Chained 3x3 numpy products cost ten times more at this size.
+    """
+
+    def __init__(self):
+        self._cs_alpha = [(math.cos(alpha), math.sin(alpha)) for _a, _d, alpha in DH_CRAIG]
+        if DH_FLANGE[2] != 0.0:
+            raise ValueError("the flange is expected to have no DH twist")
+        self._cs_hand = (math.cos(HAND_YAW_RAD), math.sin(HAND_YAW_RAD))
+
+    def rows(self, q_rad):
+        """R as three row tuples, from a sequence of 7 floats."""
+        # columns x = (x0, x1, x2), y, z of R
+        x0, x1, x2, y0, y1, y2, z0, z1, z2 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+        for (ca, sa), q in zip(self._cs_alpha, q_rad):
+            # R Rx(alpha): (x, ca y + sa z, ca z - sa y)
+            y0, y1, y2, z0, z1, z2 = (ca * y0 + sa * z0, ca * y1 + sa * z1, ca * y2 + sa * z2,
+                                      ca * z0 - sa * y0, ca * z1 - sa * y1, ca * z2 - sa * y2)
+            # R Rz(q): (c x + s y, c y - s x, z)
+            c, s = math.cos(q), math.sin(q)
+            x0, x1, x2, y0, y1, y2 = (c * x0 + s * y0, c * x1 + s * y1, c * x2 + s * y2,
+                                      c * y0 - s * x0, c * y1 - s * x1, c * y2 - s * x2)
+        c, s = self._cs_hand
+        return ((c * x0 + s * y0, c * y0 - s * x0, z0),
+                (c * x1 + s * y1, c * y1 - s * x1, z1),
+                (c * x2 + s * y2, c * y2 - s * x2, z2))
+
+    def __call__(self, q_rad):
+        """R as a 3x3 array."""
+        return np.array(self.rows(q_rad))
+
+
+def _rotate_transposed(rows, w):
+    """``[R^T f; R^T m]`` for R given as row tuples and a wrench as a list of 6 floats."""
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = rows
+    f0, f1, f2, m0, m1, m2 = w
+    return np.array((a0 * f0 + b0 * f1 + c0 * f2, a1 * f0 + b1 * f1 + c1 * f2,
+                     a2 * f0 + b2 * f1 + c2 * f2, a0 * m0 + b0 * m1 + c0 * m2,
+                     a1 * m0 + b1 * m1 + c1 * m2, a2 * m0 + b2 * m1 + c2 * m2))
+
+
+# -- parameters and outputs -----------------------------------------------------------------
+@dataclass
+class EstimatorParams:
+    """What the estimating robot knows and how it reports.
+
+    Parameters
+    ----------
+    observer : MomentumObserverParams
+        Observer gain K_O (default 100 /s) and output low-pass (default 5 ms).
+    time_step_s : float
+        Sample period of :meth:`ExternalForceEstimator.update` (the simulator's step).
+    ee_tcp : bool
+        EE point as in :class:`~panda_sim.pybullet_arm.PyBulletArm`: False for panda_hand (at
+        the flange, panda_simulator's tip), True for the hand TCP 0.1034 m further along z.
+        Use the simulated arm's setting.
+    finger_opening_m : float
+        Finger opening of the model (the fingers are rigid parts of the hand).
+    gravity_mps2 : float
+        Gravity of the model.
+    force_sign : str
+        ``"environment_on_robot"`` (default) or ``"robot_on_environment"`` (the negative).
+    mass_error_fraction : float
+        Model error: each link's mass and inertia scaled by ``1 + mass_error_fraction * s_i``,
+        |fraction| < 1. 0 is the exact model.
+    mass_error_pattern : str
+        The factors s_i over the links with mass, in URDF order (panda_link1..7, panda_hand,
+        the two fingers): ``"alternating"`` (default; +1, -1, +1, ...: link1 heavier, link2
+        lighter, ..., link7 heavier, hand lighter), ``"uniform"`` (all +1) or ``"random"``
+        (uniform in [-1, 1] from ``mass_error_seed``).
+    mass_error_seed : int
+        Seed of the ``"random"`` pattern.
+    singular_value_threshold, max_damping : float
+        Damped least squares near singularities (:func:`wrench_from_joint_torques`).
+    """
+
+    observer: MomentumObserverParams = field(default_factory=MomentumObserverParams)
+    time_step_s: float = 1e-3
+    ee_tcp: bool = False
+    finger_opening_m: float = 0.04
+    gravity_mps2: float = 9.81
+    force_sign: str = ENVIRONMENT_ON_ROBOT
+    mass_error_fraction: float = 0.0
+    mass_error_pattern: str = "alternating"
+    mass_error_seed: int = 0
+    singular_value_threshold: float = DEFAULT_SINGULAR_VALUE_THRESHOLD
+    max_damping: float = DEFAULT_MAX_DAMPING
+
+    def __post_init__(self):
+        if self.force_sign not in FORCE_SIGNS:
+            raise ValueError(f"force_sign must be one of {sorted(FORCE_SIGNS)}, "
+                             f"got {self.force_sign!r}")
+        if self.mass_error_pattern not in MASS_ERROR_PATTERNS:
+            raise ValueError(f"mass_error_pattern must be one of {MASS_ERROR_PATTERNS}, "
+                             f"got {self.mass_error_pattern!r}")
+        e = float(self.mass_error_fraction)
+        if not (math.isfinite(e) and abs(e) < 1.0):
+            raise ValueError(f"mass_error_fraction must be finite with |value| < 1, got {e}")
+        dt = float(self.time_step_s)
+        if not (math.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"time_step_s must be finite and positive, got {dt}")
+        for name in ("singular_value_threshold", "max_damping"):
+            v = float(getattr(self, name))
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"{name} must be finite and >= 0, got {v}")
+
+
+@dataclass
+class EstimatorOutput:
+    """One sample of the estimate, in the chosen sign convention.
+
+    Attributes
+    ----------
+    tau_ext_nm : ndarray of 7
+        External joint torques, the observer's residual (franka ``tau_ext_hat``).
+    tau_ext_filtered_nm : ndarray of 7
+        Its first-order low-pass (franka ``tau_ext_hat_filtered``).
+    wrench_o : ndarray of 6
+        Force (N), moment (Nm) at the EE point, in the base frame O (``O_F_ext_hat_K``).
+    wrench_k : ndarray of 6
+        The same wrench in the K (= EE) frame (``K_F_ext_hat_K``).
+    """
+
+    tau_ext_nm: np.ndarray
+    tau_ext_filtered_nm: np.ndarray
+    wrench_o: np.ndarray
+    wrench_k: np.ndarray
+
+
+def _zero_output():
+    return EstimatorOutput(np.zeros(N_JOINTS), np.zeros(N_JOINTS), np.zeros(6), np.zeros(6))
+
+
+class TorqueSensorNoise:
+    """Gaussian joint-torque-sensor noise, for a simulator to add to the torques it measures.
+
+    Off by default (``std_nm = 0`` returns the torques unchanged). The Panda's sensor noise is
+    not documented by Franka; a few hundredths of a Nm (e.g. 0.02-0.05 Nm) is a plausible order
+    for strain-gauge joint torque sensors, an assumption, not a datasheet value. With the
+    default observer the residual's noise std is about 0.22 times the sensor's.
+
+    Parameters
+    ----------
+    std_nm : float or array of 7
+        Standard deviation per joint (Nm), >= 0.
+    seed : int
+        Seed of the generator (reproducible runs).
+    """
+
+    def __init__(self, std_nm=0.0, seed=0):
+        std = np.array(std_nm, dtype=float)
+        if std.ndim == 0:
+            std = np.full(N_JOINTS, float(std))
+        if std.shape != (N_JOINTS,):
+            raise ValueError(f"std_nm must be a scalar or have shape ({N_JOINTS},), "
+                             f"got {std.shape}")
+        if not (np.isfinite(std).all() and (std >= 0.0).all()):
+            raise ValueError(f"std_nm must be finite and >= 0, got {std}")
+        self.std_nm = std
+        self.enabled = bool((std > 0.0).any())
+        self._rng = np.random.default_rng(seed)
+
+    def apply(self, tau_nm):
+        """``tau_nm`` plus one draw of the noise (a new array)."""
+        tau = np.array(tau_nm, dtype=float)
+        if tau.shape != (N_JOINTS,):
+            raise ValueError(f"tau_nm must have shape ({N_JOINTS},), got {tau.shape}")
+        if self.enabled:
+            tau += self.std_nm * self._rng.standard_normal(N_JOINTS)
+        return tau
+
+    __call__ = apply
+
+
+def _mass_error_factors(params, n_links):
+    e = float(params.mass_error_fraction)
+    if params.mass_error_pattern == "uniform":
+        s = np.ones(n_links)
+    elif params.mass_error_pattern == "alternating":
+        s = np.where(np.arange(n_links) % 2 == 0, 1.0, -1.0)
+    else:
+        s = np.random.default_rng(params.mass_error_seed).uniform(-1.0, 1.0, n_links)
+    return 1.0 + e * s
+
+
+# -- the estimator ---------------------------------------------------------------------------
+class ExternalForceEstimator:
+    """Momentum observer plus wrench mapping on the estimator's own Panda model.
+
+    Parameters
+    ----------
+    params : EstimatorParams, optional
+
+    Notes
+    -----
+    Call :meth:`update` once per simulator step, after that step's joint torques are decided
+    (``SimulatedRobot.compute_torques``) and before the physics step, with the q, dq those
+    torques were computed from and the torques actually applied (``status.tau_applied_nm``,
+    plus sensor noise). Call :meth:`reset` whenever the arm is teleported. Call :meth:`close`
+    (or use ``with``) to release the PyBullet client.
+    """
+
+    def __init__(self, params=None):
+        self.params = params or EstimatorParams()
+        p = self.params
+        self.dt_s = float(p.time_step_s)
+        self._sign = FORCE_SIGNS[p.force_sign]
+        self.observer = MomentumObserver(p.observer, N_JOINTS)
+        self.observer.check_time_step(self.dt_s)  # refuse a gain too high for the step now
+        self._coriolis_t = CoriolisTransposeTerm(N_JOINTS)
+        self.world = PyBulletWorld(time_step_s=self.dt_s, gravity_mps2=p.gravity_mps2)
+        try:
+            self.arm = self.world.add_arm(ee_tcp=p.ee_tcp, finger_opening_m=p.finger_opening_m)
+            self.link_mass_factors = self._apply_mass_error()
+            self._prepare_model_calls()
+        except Exception:
+            self.world.close()
+            raise
+        self._rotation = _HandRotation()
+        self._output = _zero_output()
+
+    # -- set-up (once) ---------------------------------------------------------------------
+    def _apply_mass_error(self):
+        """Scale the copy's link masses and inertias; return ``{link name: factor}``.
+
+        Must run before the first inverse-dynamics call (PyBullet caches its model tree).
+        """
+        body, client = self.arm.body, self.arm.client
+        links = []
+        for j in range(pybullet.getNumJoints(body, physicsClientId=client)):
+            if pybullet.getDynamicsInfo(body, j, physicsClientId=client)[0] > 0.0:
+                links.append(j)
+        factors = _mass_error_factors(self.params, len(links))
+        out = {}
+        for j, f in zip(links, factors):
+            info = pybullet.getDynamicsInfo(body, j, physicsClientId=client)
+            name = pybullet.getJointInfo(body, j, physicsClientId=client)[12].decode()
+            out[name] = float(f)
+            if f != 1.0:
+                pybullet.changeDynamics(body, j, mass=info[0] * f,
+                                        localInertiaDiagonal=[v * f for v in info[2]],
+                                        physicsClientId=client)
+        return out
+
+    def _prepare_model_calls(self):
+        arm = self.arm
+        self._body, self._client, self._hand_link = arm.body, arm.client, arm.hand_link
+        self._zeros = [0.0] * N_JOINTS
+        # calculateJacobian's localPosition is expressed in the link's inertial-frame
+        # orientation (see pybullet_arm): rotate the EE offset into it once.
+        offset = np.array([0.0, 0.0, HAND_TCP_OFFSET_M if self.params.ee_tcp else 0.0])
+        dyn = pybullet.getDynamicsInfo(self._body, self._hand_link, physicsClientId=self._client)
+        r_link_inertial = np.array(pybullet.getMatrixFromQuaternion(dyn[4])).reshape(3, 3)
+        self._jac_local = [float(v) for v in r_link_inertial.T @ offset]
+
+    # -- model (the estimator's copy) --------------------------------------------------------
+    def model_terms(self, q_rad, dq_radps):
+        """``(M, g, C dq, J)`` of the estimator's model at (q, dq); J is the EE Jacobian in O."""
+        ql, dql = [float(v) for v in q_rad], [float(v) for v in dq_radps]
+        return self._model_terms(ql, dql)
+
+    def _model_terms(self, ql, dql):
+        body, client, z = self._body, self._client, self._zeros
+        m = np.array(pybullet.calculateMassMatrix(body, ql, physicsClientId=client))
+        g = np.array(pybullet.calculateInverseDynamics(body, ql, z, z, physicsClientId=client))
+        n = np.array(pybullet.calculateInverseDynamics(body, ql, dql, z, physicsClientId=client))
+        lin, ang = pybullet.calculateJacobian(body, self._hand_link, self._jac_local, ql, z, z,
+                                              physicsClientId=client)
+        return m, g, n - g, np.array(lin + ang)
+
+    def rotation_o_k(self, q_rad):
+        """R_O_K(q): the K (= EE, panda_hand) frame's orientation in O."""
+        q = np.asarray(q_rad, dtype=float)
+        if q.shape != (N_JOINTS,):
+            raise ValueError(f"q_rad must have shape ({N_JOINTS},), got {q.shape}")
+        return self._rotation(q.tolist())
+
+    # -- per step ----------------------------------------------------------------------------
+    def reset(self):
+        """Restart the observer (after a teleport: the momentum jumps without a torque)."""
+        self.observer.reset()
+        self._coriolis_t.reset()
+        self._output = _zero_output()
+
+    @property
+    def output(self):
+        """The last :class:`EstimatorOutput` (zeros before the first update)."""
+        return self._output
+
+    def update(self, q_rad, dq_radps, tau_measured_nm):
+        """Take one sample of what the robot measures; return the new :class:`EstimatorOutput`.
+
+        Parameters
+        ----------
+        q_rad, dq_radps : array of 7
+            Joint positions and velocities.
+        tau_measured_nm : array of 7
+            Measured link-side joint torques acting over the coming step (Nm).
+
+        Raises
+        ------
+        ValueError
+            On a bad shape or a non-finite value; the estimator's state is unchanged.
+        """
+        q = np.asarray(q_rad, dtype=float)
+        dq = np.asarray(dq_radps, dtype=float)
+        tau = np.asarray(tau_measured_nm, dtype=float)
+        for name, v in (("q_rad", q), ("dq_radps", dq), ("tau_measured_nm", tau)):
+            if v.shape != (N_JOINTS,):
+                raise ValueError(f"{name} must have shape ({N_JOINTS},), got {v.shape}")
+        # sum of squares: finite only if every element is (and below ~1e154); no fp warnings
+        if not math.isfinite(float(q @ q + dq @ dq + tau @ tau)):
+            for name, v in (("q_rad", q), ("dq_radps", dq), ("tau_measured_nm", tau)):
+                if not np.isfinite(v).all():
+                    raise ValueError(f"{name} must be finite, got {v}")
+            raise ValueError("inputs are too large to be physical (beyond 1e154)")
+        ql = q.tolist()
+        m, g, c_dq, jac = self._model_terms(ql, dq.tolist())
+        # inputs validated above and model terms fresh from PyBullet: the unchecked steps
+        ctdq = self._coriolis_t._step(self.dt_s, m, dq, c_dq)
+        r = self.observer._step(self.dt_s, m, dq, tau, g, ctdq)
+        r_f = self.observer._filtered
+        wrench_o = wrench_from_joint_torques(jac, r_f, self.params.singular_value_threshold,
+                                             self.params.max_damping)
+        wrench_k = _rotate_transposed(self._rotation.rows(ql), wrench_o.tolist())
+        s = self._sign
+        self._output = EstimatorOutput(s * r, s * r_f, s * wrench_o, s * wrench_k)
+        return self._output
+
+    # -- lifetime ------------------------------------------------------------------------------
+    def close(self):
+        """Disconnect the estimator's PyBullet client."""
+        self.world.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
