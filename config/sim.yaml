@@ -18,3 +18,18 @@ hold_damping_nmsprad: [50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]
 start_paused: false                # start paused (use the step/resume services)
 diagnostics_period_s: 1.0          # /diagnostics: rate, real-time factor, latency, rejections
 robots: []                         # [] one robot at the root; or [{name: robot1, base_position: [x, y, z]}, ...]
+# External force estimate (generalized-momentum observer on the measured joint torques, with
+# the estimator's own copy of the model; never read back from the applied wrench)
+force_sign: environment_on_robot   # or robot_on_environment (libfranka's documented sign)
+observer_gain_per_s: 100.0         # K_O: the estimate's time constant is 1/K_O
+observer_filter_s: 0.005           # low-pass of tau_ext_hat_filtered and the wrench
+estimator_mass_error_fraction: 0.0 # model error: link masses off by this fraction (0 = ideal)
+estimator_mass_error_pattern: alternating  # alternating | uniform | random
+# Contact / collision flags (franka's setCollisionBehavior); the collision reflex is off
+joint_contact_threshold_nm: 20.0
+joint_collision_threshold_nm: 300.0
+cartesian_contact_threshold_n: 20.0
+cartesian_contact_threshold_nm: 20.0
+cartesian_collision_threshold_n: 300.0
+cartesian_collision_threshold_nm: 300.0
+collision_reflex: false

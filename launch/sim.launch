@@ -21,6 +21,18 @@
   <arg name="start_paused" default="false"/>
   <arg name="diagnostics_period_s" default="1.0"/>
   <arg name="robots" default="[]" doc="several robots: see launch/two_robots.launch"/>
+  <arg name="force_sign" default="environment_on_robot"/>
+  <arg name="observer_gain_per_s" default="100.0"/>
+  <arg name="observer_filter_s" default="0.005"/>
+  <arg name="estimator_mass_error_fraction" default="0.0"/>
+  <arg name="estimator_mass_error_pattern" default="alternating"/>
+  <arg name="joint_contact_threshold_nm" default="20.0"/>
+  <arg name="joint_collision_threshold_nm" default="300.0"/>
+  <arg name="cartesian_contact_threshold_n" default="20.0"/>
+  <arg name="cartesian_contact_threshold_nm" default="20.0"/>
+  <arg name="cartesian_collision_threshold_n" default="300.0"/>
+  <arg name="cartesian_collision_threshold_nm" default="300.0"/>
+  <arg name="collision_reflex" default="false"/>
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="$(find panda_sim)/rviz/panda.rviz"/>
 
@@ -46,6 +58,18 @@
     <param name="start_paused" value="$(arg start_paused)"/>
     <param name="diagnostics_period_s" value="$(arg diagnostics_period_s)"/>
     <rosparam param="robots" subst_value="true">$(arg robots)</rosparam>
+    <param name="force_sign" value="$(arg force_sign)"/>
+    <param name="observer_gain_per_s" value="$(arg observer_gain_per_s)"/>
+    <param name="observer_filter_s" value="$(arg observer_filter_s)"/>
+    <param name="estimator_mass_error_fraction" value="$(arg estimator_mass_error_fraction)"/>
+    <param name="estimator_mass_error_pattern" value="$(arg estimator_mass_error_pattern)"/>
+    <param name="joint_contact_threshold_nm" value="$(arg joint_contact_threshold_nm)"/>
+    <param name="joint_collision_threshold_nm" value="$(arg joint_collision_threshold_nm)"/>
+    <param name="cartesian_contact_threshold_n" value="$(arg cartesian_contact_threshold_n)"/>
+    <param name="cartesian_contact_threshold_nm" value="$(arg cartesian_contact_threshold_nm)"/>
+    <param name="cartesian_collision_threshold_n" value="$(arg cartesian_collision_threshold_n)"/>
+    <param name="cartesian_collision_threshold_nm" value="$(arg cartesian_collision_threshold_nm)"/>
+    <param name="collision_reflex" value="$(arg collision_reflex)"/>
   </node>
 
   <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">

@@ -12,6 +12,8 @@ from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 
+from panda_sim.contact_monitor import contact_flags
+from panda_sim.external_force_estimator import ExternalForceEstimator
 from panda_sim.joint_command import CommandRejection, parse_joint_command
 from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResult, JointCommand,
                            JointLimits, RobotState)
@@ -46,7 +48,7 @@ class RobotInterface:
     """
 
     def __init__(self, node, name, arm, params, robot_namespace, ee_tcp, finger_opening_m,
-                 initial_q):
+                 initial_q, estimator_params, contact_thresholds):
         self.node = node
         self.name = name
         self.arm = arm
@@ -55,6 +57,12 @@ class RobotInterface:
         self.robot = SimulatedRobot(arm, node.dt_s, params)
         self.robot.reset(initial_q)
         self.builder = StateMessageBuilder(ee_tcp, finger_opening_m, prefix=self.prefix)
+        # The external force as a real Panda knows it: estimated from joint signals with the
+        # estimator's own copy of the model, never read back from the applied wrench.
+        self.estimator = ExternalForceEstimator(estimator_params)
+        self.estimate = self.estimator.output
+        self.contact_thresholds = contact_thresholds
+        self.contact = contact_flags(np.zeros(7), np.zeros(6), contact_thresholds)
         self.commands_since_state = 0  # lockstep: commands received since the last state
         self.controller_quiet = False  # lockstep: a connected controller stopped answering
         self.applied_wrench_o = np.zeros(6)  # ground truth, about the EE point, base frame
@@ -127,6 +135,7 @@ class RobotInterface:
             return ResetArmResponse(False, err)
         with self.node.lock:
             self.robot.reset(q)
+            self.estimator.reset()
             self.publish_state(self.node.stamp())
         return ResetArmResponse(True, f"reset to {np.round(q, 4).tolist()}")
 
@@ -147,6 +156,19 @@ class RobotInterface:
                 and self.commands_since_state == 0)
 
     # -- per step --------------------------------------------------------------------------
+    def update_estimate(self, q, dq):
+        """Feed the estimator this step's state and measured torque (before the physics
+        step, so the torque is paired with the state it acts on)."""
+        tau_measured = getattr(self.robot.status, "tau_measured_nm", self.robot.status.tau_applied_nm)
+        try:
+            self.estimate = self.estimator.update(q, dq, tau_measured)
+        except ValueError as e:
+            self.node.reject("force_estimate", f"{self.prefix}estimator refused a sample: {e}")
+            return
+        self.contact = contact_flags(self.estimate.tau_ext_filtered_nm, self.estimate.wrench_k,
+                                     self.contact_thresholds)
+        return self.contact
+
     def apply_wrenches(self, active):
         """Apply this step's Gazebo-style body wrenches ``{body: (force, torque)}``."""
         truth = np.zeros(6)
@@ -165,8 +187,10 @@ class RobotInterface:
         J = arm.ee_jacobian(q)
         M = arm.mass_matrix(q)
         c = arm.inverse_dynamics(q, dq, np.zeros(7)) - self.robot.status.gravity_nm
+        est = self.estimate
         rs, tip, js = self.builder.fill(stamp, self.node.sim_time_s, q, dq, self.robot.status,
-                                        arm.T_base_ee(), J, M, c)
+                                        arm.T_base_ee(), J, M, c, est.tau_ext_filtered_nm,
+                                        est.wrench_o, est.wrench_k, self.contact)
         self.commands_since_state = 0
         self.pub_robot.publish(rs)
         self.pub_tip.publish(tip)

@@ -34,6 +34,9 @@ from std_srvs.srv import Trigger, TriggerResponse
 from tf2_ros import StaticTransformBroadcaster
 
 from panda_sim.body_wrench import BodyNames, WrenchSchedule
+from panda_sim.contact_monitor import ContactThresholds
+from panda_sim.external_force_estimator import EstimatorParams
+from panda_sim.momentum_observer import MomentumObserverParams
 from panda_sim.loop_stats import LoopStats
 from panda_sim.pybullet_arm import PyBulletWorld
 from panda_sim.realtime_pacer import RealtimePacer
@@ -99,6 +102,20 @@ class SimulatorNode:
                           "reflexes are OFF. This is not a Panda any more.")
         self.world = PyBulletWorld(time_step_s=self.dt_s, gui=p["gui"])
         ee_tcp = p["ee_frame"] == "tcp"
+        estimator_params = EstimatorParams(
+            observer=MomentumObserverParams(gain_per_s=p["observer_gain_per_s"],
+                                            filter_time_constant_s=p["observer_filter_s"]),
+            time_step_s=self.dt_s, ee_tcp=ee_tcp, finger_opening_m=p["finger_opening_m"],
+            force_sign=p["force_sign"], mass_error_fraction=p["estimator_mass_error_fraction"],
+            mass_error_pattern=p["estimator_mass_error_pattern"])
+        contact = ContactThresholds(
+            joint_contact_nm=np.full(7, p["joint_contact_threshold_nm"]),
+            joint_collision_nm=np.full(7, p["joint_collision_threshold_nm"]),
+            cartesian_contact=np.r_[np.full(3, p["cartesian_contact_threshold_n"]),
+                                    np.full(3, p["cartesian_contact_threshold_nm"])],
+            cartesian_collision=np.r_[np.full(3, p["cartesian_collision_threshold_n"]),
+                                      np.full(3, p["cartesian_collision_threshold_nm"])],
+            collision_reflex=p["collision_reflex"]).validated()
         self.robots = []
         lumped = {}   # "model::link" -> "model::body"
         bodies = {}   # "model::body" -> (robot, body link)
@@ -106,7 +123,8 @@ class SimulatorNode:
             arm = self.world.add_arm(base_position_m=base, finger_opening_m=p["finger_opening_m"],
                                      ee_tcp=ee_tcp)
             r = RobotInterface(self, name, arm, RobotParams(**params), p["robot_namespace"],
-                               ee_tcp, p["finger_opening_m"], p["initial_joint_positions"])
+                               ee_tcp, p["finger_opening_m"], p["initial_joint_positions"],
+                               estimator_params, contact)
             self.robots.append(r)
             for link, body in r.lumped.items():
                 lumped[f"{r.model_name}::{link}"] = f"{r.model_name}::{body}"
@@ -233,7 +251,9 @@ class SimulatorNode:
         now = self.sim_time_s
         active = self.wrenches.active(now, self.dt_s)
         for r in self.robots:
+            q, dq = r.arm.joint_state()
             r.robot.compute_torques(now)
+            r.update_estimate(q, dq)
             r.apply_wrenches({self._bodies[k][1]: fw for k, fw in active.items()
                               if self._bodies[k][0] is r})
         self.world.step()
@@ -294,6 +314,8 @@ class SimulatorNode:
             self._spin_lockstep()
         else:
             self._spin_realtime()
+        for r in self.robots:
+            r.estimator.close()
         self.world.close()
 
     def _spin_lockstep(self):

@@ -72,7 +72,7 @@ class StateMessageBuilder:
         self.tip_state.K_F_ext_hat_K.header.frame_id = prefix + ("panda_EE" if ee_tcp else "panda_hand")
 
     def fill(self, stamp, sim_time_s, q, dq, status, T_base_ee, jacobian, mass_matrix,
-             coriolis_nm, tau_ext_nm=None, wrench_o=None, wrench_k=None):
+             coriolis_nm, tau_ext_nm=None, wrench_o=None, wrench_k=None, contact=None):
         """Refill all three messages and return them (RobotState, EndPointState, JointState)."""
         rs = self.robot_state
         rs.header.stamp = stamp
@@ -88,6 +88,11 @@ class StateMessageBuilder:
         rs.O_Jac_EE = column_major(jacobian)
         rs.O_T_EE_d = column_major(T_base_ee)
         rs.tau_ext_hat_filtered = [0.0] * 7 if tau_ext_nm is None else list(tau_ext_nm)
+        if contact is not None:
+            rs.joint_contact = list(contact.joint_contact)
+            rs.joint_collision = list(contact.joint_collision)
+            rs.cartesian_contact = list(contact.cartesian_contact)
+            rs.cartesian_collision = list(contact.cartesian_collision)
         rs.robot_mode = status.robot_mode
         rs.current_errors = errors_message(status.errors)
         rs.last_motion_errors = errors_message(status.last_motion_errors)
@@ -103,7 +108,7 @@ class StateMessageBuilder:
         js.header.stamp = stamp
         js.position = list(q) + self._fingers
         js.velocity = list(dq) + [0.0, 0.0]
-        js.effort = list(status.tau_applied_nm) + [0.0, 0.0]
+        js.effort = list(getattr(status, "tau_measured_nm", status.tau_applied_nm)) + [0.0, 0.0]
         return rs, tip, js
 
 
