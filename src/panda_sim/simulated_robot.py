@@ -1,31 +1,86 @@
 """The simulated Panda's controller box: what the real robot does between FCI and the motors.
 
 Per 1 ms step, :class:`SimulatedRobot` decides the joint torques from the last command, the
-command timeout, the hold and the reflexes, then shapes them as the drives would:
+command timeout, the hold, the user stop and the reflexes, then shapes them as the drives would.
 
-* TORQUE_MODE efforts are added to the robot's own gravity compensation (as on the real
-  Panda: a client sending tau = J^T F with F = 0 holds still);
-* before the first command and whenever commands stop for ``command_timeout_s`` (counted in
-  simulated time from when a command was received), the arm holds the pose where the hold
-  began with a stiff joint spring-damper;
-* a joint position or velocity limit crossing is a reflex: the arm is braked and held where it
-  is, ``robot_mode`` becomes REFLEX, the error flag is set and commands are ignored until
-  :meth:`clear_reflex`;
-* the total torque (gravity share included) is clipped to the Panda's limits and its rate to
-  1000 Nm/s.
+Control modes (the JointCommand modes; laws in :mod:`panda_sim.joint_space_control`)
+    * TORQUE_MODE: the effort is added to the robot's own gravity compensation (as on the real
+      Panda: a client sending tau = J^T F with F = 0 holds still).
+    * POSITION_MODE: an internal joint reference moves to the commanded position at no more
+      than ``speed_ratio`` times the Panda's joint velocity limits (times
+      :data:`REFERENCE_SPEED_MARGIN`) and at its acceleration limits, and stops on it without
+      overshoot; a low-pass (``reference_smoothing_s``) bounds its jerk. The arm tracks it with
+      the model's inverse dynamics (``M ddq_d + c + g``) plus the hold spring-damper
+      (``hold_stiffness_nmprad``, ``hold_damping_nmsprad``), so it follows it exactly unless
+      pushed. Targets are within the limits (:func:`~panda_sim.joint_command.parse_joint_command`
+      rejects others).
+    * VELOCITY_MODE: the same, with the reference's velocity going to the commanded velocity
+      (clipped to the velocity limits) at the acceleration limits. Driving into a position
+      limit is a reflex, as in TORQUE_MODE.
+    * IMPEDANCE_MODE: a joint spring-damper ``K (q_d - q) + D (dq_d - dq)``
+      (``impedance_stiffness_nmprad``, ``impedance_damping_nmsprad``) on top of gravity and
+      Coriolis compensation, plus the command's feed-forward effort if given. The reference is
+      the commanded position and velocity plus an offset that starts at (arm state - command)
+      when the mode is entered and goes to zero like a POSITION_MODE move (``speed_ratio``,
+      acceleration limits, smoothing, its acceleration fed forward through the model); once
+      it has, ``q_d, dq_d`` are the command and the law is the plain spring-damper. With
+      ``speed_ratio`` 0 the offset stays. Under a constant
+      external torque ``tau`` a joint settles at ``tau / K`` from the command. Within the mode
+      a command that jumps makes the spring jump (the torque-rate limit still applies), as an
+      impedance controller does: stream continuous commands.
+
+    Bumpless: a mode's reference starts at the measured joint state (zero spring force, zero
+    reference acceleration) whenever that mode is entered, from another mode or from the hold;
+    a new command in the same mode carries on from the running reference. Together with the
+    drive's torque-rate limit, switching modes does not jerk the arm.
+
+Hold
+    Before the first command and whenever commands stop for ``command_timeout_s`` (counted in
+    simulated time from when a command was received), the arm holds the pose where the hold
+    began with the hold spring-damper.
+
+Robot modes (``status.robot_mode``) and their transitions
+    * IDLE -> MOVE: a fresh command arrives. MOVE -> IDLE: commands time out (hold).
+    * IDLE/MOVE -> REFLEX: a joint crosses a position or velocity limit (:meth:`check_limits`):
+      braked and held where it is, errors set, commands dropped and ignored.
+    * REFLEX -> IDLE: :meth:`clear_reflex` (error recovery); errors move to
+      ``last_motion_errors``; the arm holds its current pose, pulled back inside the limits by
+      at most its overshoot, and may move away from a limit it crossed.
+    * any -> USER_STOPPED: ``set_user_stop(True)``: braked and held where it is, the command
+      dropped, new commands ignored, :meth:`clear_reflex` refused. A limit crossing while
+      braking records its errors but the mode stays USER_STOPPED.
+    * USER_STOPPED -> IDLE: ``set_user_stop(False)``: holding the current pose, with no command
+      (nothing from before the stop resumes); to REFLEX instead if errors are pending.
+      :meth:`clear_reflex` then succeeds too (as franka_ros clients call error recovery after
+      a user stop), until the next command is taken.
+    * :meth:`reset` teleports and holds; it clears errors but not an active user stop.
+
+Drives and sensors
+    The motor torque (gravity share included) is clipped to the Panda's limits and its rate to
+    1000 Nm/s. With ``friction=True`` the link receives the motor torque minus the identified
+    joint friction (:func:`~panda_sim.panda_model.friction_torque_nm`, which has the sign of
+    the velocity); that link torque is what PyBullet gets (``status.tau_applied_nm``). The
+    link-side joint torque sensor reads it plus Gaussian noise of
+    ``torque_sensor_noise_std_nm`` (``status.tau_measured_nm``); the controllers never read the
+    sensor, so noise does not change the motion.
 
 ``lift_limits_unphysical=True`` switches off the torque clip, the rate limit and the reflexes:
 this is not a Panda any more; it exists only to reproduce the thesis, which ran without them.
 
 No ROS here; the physics backend is any object with the :class:`~panda_sim.pybullet_arm.PyBulletArm`
-methods used below.
+methods used below (``reset``, ``joint_state``, ``gravity_nm``, ``inverse_dynamics``,
+``mass_matrix``, ``apply_joint_torques``).
 """
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from panda_sim.joint_command import TORQUE_MODE, ParsedCommand
-from panda_sim.panda_model import N_JOINTS, PANDA_LIMITS
+from panda_sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MODE, REQUIRED_FIELDS,
+                                     TORQUE_MODE, VELOCITY_MODE, ParsedCommand)
+from panda_sim.joint_space_control import (SmoothedJointReference,
+                                           acceleration_towards_position,
+                                           acceleration_towards_velocity, spring_damper_torque_nm)
+from panda_sim.panda_model import N_JOINTS, PANDA_LIMITS, friction_torque_nm
 from panda_sim.torque_shaping import shape_torque
 
 ROBOT_MODE_OTHER, ROBOT_MODE_IDLE, ROBOT_MODE_MOVE = 0, 1, 2
@@ -36,6 +91,15 @@ ERROR_JOINT_POSITION = "joint_position_limits_violation"
 ERROR_JOINT_VELOCITY = "joint_velocity_violation"
 ERROR_JOINT_REFLEX = "joint_reflex"
 
+#: POSITION and IMPEDANCE targets on a joint limit are approached to this distance inside it,
+#: so that rounding does not fire the reflex (rad).
+TARGET_LIMIT_MARGIN_RAD = 1e-5
+#: References move at most this fraction of the joint velocity limits, so that tracking
+#: errors do not trip the velocity reflex at speed_ratio 1 or a commanded velocity at the limit.
+REFERENCE_SPEED_MARGIN = 0.98
+#: After a position-limit reflex, error recovery holds the arm this far inside the limit (rad).
+RECOVERY_LIMIT_MARGIN_RAD = 2e-3
+
 
 def _default_hold_stiffness():
     # franka_ros joint_impedance_example_controller's stiffness (Nm/rad)
@@ -43,28 +107,114 @@ def _default_hold_stiffness():
 
 
 def _default_hold_damping():
-    # critically damped-ish at 1 kHz for the Panda's joint inertias (Nm s/rad)
+    # well damped for the Panda's joint inertias at the usual poses (Nm s/rad)
     return np.array([50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0])
+
+
+def _default_impedance_stiffness():
+    # franka_ros joint_impedance_example_controller k_gains (Nm/rad)
+    return np.array([600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0])
+
+
+def _default_impedance_damping():
+    # franka_ros joint_impedance_example_controller d_gains (Nm s/rad)
+    return np.array([50.0, 50.0, 50.0, 20.0, 20.0, 20.0, 10.0])
+
+
+def _gains(name, value):
+    a = np.array(value, dtype=float).ravel()
+    if a.shape != (N_JOINTS,) or not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise ValueError(f"{name} must be {N_JOINTS} finite values >= 0, got {value!r}")
+    return a
 
 
 @dataclass
 class RobotParams:
-    """Behaviour of the simulated controller box. Defaults are the real Panda's."""
+    """Behaviour of the simulated controller box. Defaults are the real Panda's.
+
+    Attributes
+    ----------
+    command_timeout_s : float
+        Without a command for this long the arm holds (s, [0, 1]). Default 0.2.
+    hold_stiffness_nmprad, hold_damping_nmsprad : ndarray
+        The internal joint controller: the hold, the brake, and the feedback of POSITION and
+        VELOCITY tracking. Defaults [600, 600, 600, 600, 250, 150, 50] Nm/rad and
+        [50, 50, 50, 40, 15, 10, 4] Nm s/rad.
+    impedance_stiffness_nmprad, impedance_damping_nmsprad : ndarray
+        IMPEDANCE_MODE's spring-damper. Defaults: franka_ros
+        joint_impedance_example_controller's k_gains [600, 600, 600, 600, 250, 150, 50] Nm/rad
+        and d_gains [50, 50, 50, 20, 20, 20, 10] Nm s/rad (stable at 1 kHz at every pose with
+        the implicit damper of :func:`~panda_sim.joint_space_control.spring_damper_torque_nm`).
+    speed_ratio : float
+        POSITION_MODE speed as a fraction of the joint velocity limits, [0, 1]. Default 0.3
+        (panda_simulator's).
+    friction : bool
+        Apply the identified joint friction to the links. Default False (the thesis assumes
+        none).
+    torque_sensor_noise_std_nm : float
+        Standard deviation of the joint torque sensor's Gaussian noise (Nm, >= 0). Default 0.
+    torque_sensor_noise_seed : int
+        Seed of that noise; the generator restarts from it at each :meth:`SimulatedRobot.reset`.
+        Default 0.
+    reference_smoothing_s : float
+        Time constant of the low-pass on the POSITION and VELOCITY references
+        (:class:`~panda_sim.joint_space_control.SmoothedJointReference`), which bounds their
+        jerk so that the feed-forward stays within the torque-rate limit (s, >= 0; read when
+        the :class:`SimulatedRobot` is built). Default 0.05.
+    lift_limits_unphysical : bool
+        No torque clip, no torque-rate limit, no reflexes (to reproduce the thesis only).
+    """
 
     command_timeout_s: float = 0.2
     hold_stiffness_nmprad: np.ndarray = field(default_factory=_default_hold_stiffness)
     hold_damping_nmsprad: np.ndarray = field(default_factory=_default_hold_damping)
     lift_limits_unphysical: bool = False
+    impedance_stiffness_nmprad: np.ndarray = field(default_factory=_default_impedance_stiffness)
+    impedance_damping_nmsprad: np.ndarray = field(default_factory=_default_impedance_damping)
+    speed_ratio: float = 0.3
+    friction: bool = False
+    torque_sensor_noise_std_nm: float = 0.0
+    torque_sensor_noise_seed: int = 0
+    reference_smoothing_s: float = 0.05
+
+    def __post_init__(self):
+        for name in ("hold_stiffness_nmprad", "hold_damping_nmsprad",
+                     "impedance_stiffness_nmprad", "impedance_damping_nmsprad"):
+            setattr(self, name, _gains(name, getattr(self, name)))
+        if not 0.0 <= self.command_timeout_s <= 1.0:
+            raise ValueError("command_timeout_s must be in [0, 1] s, got "
+                             f"{self.command_timeout_s!r}")
+        if not 0.0 <= self.speed_ratio <= 1.0:
+            raise ValueError(f"speed_ratio must be in [0, 1], got {self.speed_ratio!r}")
+        if not (np.isfinite(self.reference_smoothing_s) and self.reference_smoothing_s >= 0.0):
+            raise ValueError("reference_smoothing_s must be finite and >= 0, got "
+                             f"{self.reference_smoothing_s!r}")
+        if not (np.isfinite(self.torque_sensor_noise_std_nm)
+                and self.torque_sensor_noise_std_nm >= 0.0):
+            raise ValueError("torque_sensor_noise_std_nm must be finite and >= 0, got "
+                             f"{self.torque_sensor_noise_std_nm!r}")
 
 
 @dataclass
 class RobotStatus:
-    """What the robot reports besides its joint state."""
+    """What the robot reports besides its joint state.
+
+    ``tau_motor_nm`` is the drive's output after the torque clip and rate limit;
+    ``tau_applied_nm`` the true torque into the link (motor minus friction; what PyBullet
+    gets); ``tau_measured_nm`` what the link-side torque sensor reads (applied plus noise);
+    ``dtau_nmps`` the rate of ``tau_applied_nm``. ``tau_commanded_nm`` is libfranka's
+    tau_J_d: the user's effort in TORQUE_MODE, the controller's output minus gravity in the
+    other modes, zero while holding. ``q_d_rad, dq_d_radps`` are the reference being tracked
+    (the measured state in TORQUE_MODE). ``control_mode`` is the JointCommand mode being
+    executed, 0 while holding.
+    """
 
     robot_mode: int = ROBOT_MODE_IDLE
     errors: set = field(default_factory=set)
     last_motion_errors: set = field(default_factory=set)
     tau_applied_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
+    tau_measured_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
+    tau_motor_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     tau_commanded_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     dtau_nmps: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     gravity_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
@@ -72,10 +222,23 @@ class RobotStatus:
     dq_d_radps: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     torque_saturated: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS, bool))
     commanding: bool = False
+    control_mode: int = 0
 
 
 class SimulatedRobot:
-    """Command handling, hold, reflexes and drive limits around a physics arm."""
+    """Command handling, joint controllers, hold, user stop, reflexes and drives around an arm.
+
+    Parameters
+    ----------
+    arm : PyBulletArm-like
+        The physics backend.
+    dt_s : float
+        Control and physics step (s).
+    params : RobotParams, optional
+        Behaviour; defaults are the real Panda's. Kept by reference (the setters change it).
+    limits : JointLimits
+        The arm's limits.
+    """
 
     def __init__(self, arm, dt_s, params=None, limits=PANDA_LIMITS):
         self.arm = arm
@@ -86,94 +249,294 @@ class SimulatedRobot:
         self._command = None
         self._command_received_s = -np.inf
         self._hold_q = None
+        self._tracking_ref = SmoothedJointReference(self.params.reference_smoothing_s, self.dt_s)
+        self._impedance_offset = SmoothedJointReference(self.params.reference_smoothing_s,
+                                                        self.dt_s)
+        self._control_mode = None          # the mode whose reference is running; None: hold
+        self._user_stop = False
+        self._recovery_allowed = False     # clear_reflex after a user-stop release
+        self._position_check_off = np.zeros(N_JOINTS, bool)  # outside after recovery
+        self._tau_motor = np.zeros(N_JOINTS)
+        self._zeros = np.zeros(N_JOINTS)
+        self._noise = np.zeros(N_JOINTS)
+        self._rng = np.random.default_rng(self.params.torque_sensor_noise_seed)
+        self._target_lo = limits.q_min_rad + TARGET_LIMIT_MARGIN_RAD
+        self._target_hi = limits.q_max_rad - TARGET_LIMIT_MARGIN_RAD
+        self._dq_ref_max = REFERENCE_SPEED_MARGIN * limits.dq_max_radps
         self.reset(arm.joint_state()[0])
 
     # -- inputs --------------------------------------------------------------------------
     def reset(self, q_rad):
-        """Teleport to ``q_rad`` at rest, drop the command, clear reflexes, hold there."""
-        q = np.asarray(q_rad, dtype=float)
+        """Teleport to ``q_rad`` at rest, drop the command, clear reflexes, hold there.
+
+        An active user stop stays active (the button is still pressed). The torque-sensor
+        noise restarts from its seed.
+        """
+        q = np.array(q_rad, dtype=float)
         self.arm.reset(q)
         self._command = None
         self._command_received_s = -np.inf
         self._hold_q = q.copy()
+        self._control_mode = None
+        self._recovery_allowed = False
+        self._position_check_off[:] = False
+        self._rng = np.random.default_rng(self.params.torque_sensor_noise_seed)
         g = self.arm.gravity_nm(q)
-        self.status = RobotStatus(tau_applied_nm=g.copy(), gravity_nm=g, q_d_rad=q.copy())
+        self._tau_motor = g.copy()
+        mode = ROBOT_MODE_USER_STOPPED if self._user_stop else ROBOT_MODE_IDLE
+        self.status = RobotStatus(robot_mode=mode, tau_applied_nm=g.copy(),
+                                  tau_measured_nm=g.copy(), tau_motor_nm=g.copy(),
+                                  gravity_nm=g, q_d_rad=q.copy())
 
     def set_command(self, command: ParsedCommand, now_s):
-        """Take a validated command, received at simulated time ``now_s``."""
+        """Take a validated command, received at simulated time ``now_s``.
+
+        Returns False (and drops it) while the user stop is active, else True. Raises
+        ValueError for a command missing an array its mode needs (a caller's bug: use
+        :func:`~panda_sim.joint_command.parse_joint_command`).
+        """
+        needed = REQUIRED_FIELDS.get(command.mode)
+        if needed is None or any(getattr(command, f) is None for f in needed):
+            raise ValueError(f"command of mode {command.mode!r} lacks "
+                             f"{needed or 'a known mode'}; parse it with parse_joint_command")
+        if self._user_stop:
+            return False
         self._command = command
         self._command_received_s = float(now_s)
+        return True
 
     def set_command_timeout(self, timeout_s):
+        """Set the command timeout, clamped to [0, 1] s; ValueError if not finite."""
+        timeout_s = float(timeout_s)
+        if not np.isfinite(timeout_s):
+            raise ValueError(f"command timeout must be finite, got {timeout_s}")
         self.params.command_timeout_s = float(np.clip(timeout_s, 0.0, 1.0))
 
-    def clear_reflex(self):
-        """Error recovery: leave REFLEX, hold the current pose, wait for new commands."""
-        if self.status.robot_mode != ROBOT_MODE_REFLEX:
+    @property
+    def speed_ratio(self):
+        """POSITION_MODE speed as a fraction of the joint velocity limits."""
+        return self.params.speed_ratio
+
+    def set_speed_ratio(self, ratio):
+        """Set the POSITION_MODE speed ratio, clamped to [0, 1]; returns the ratio now in effect.
+
+        Raises ValueError (and keeps the old ratio) for NaN, inf or a non-number. Lowering it
+        mid-motion slows the reference down at the acceleration limits; 0 stops it.
+        """
+        try:
+            r = float(ratio)
+        except (TypeError, ValueError):
+            raise ValueError(f"speed ratio must be a number, got {ratio!r}") from None
+        if not np.isfinite(r):
+            raise ValueError(f"speed ratio must be finite, got {r}; keeping "
+                             f"{self.params.speed_ratio}")
+        self.params.speed_ratio = float(np.clip(r, 0.0, 1.0))
+        return self.params.speed_ratio
+
+    def set_user_stop(self, active: bool):
+        """Press (True) or release (False) the user stop; returns whether the state changed.
+
+        Pressed: the arm is braked and held where it is, robot_mode USER_STOPPED, the command
+        is dropped and new ones are ignored. Released: IDLE (REFLEX if errors are pending),
+        holding the current pose, no command.
+        """
+        active = bool(active)
+        if active == self._user_stop:
             return False
-        self.status.last_motion_errors = set(self.status.errors)
-        self.status.errors = set()
-        self.status.robot_mode = ROBOT_MODE_IDLE
-        self._command = None
-        self._hold_q = self.arm.joint_state()[0]
+        self._user_stop = active
+        self._drop_command_and_hold()
+        st = self.status
+        if active:
+            st.robot_mode = ROBOT_MODE_USER_STOPPED
+            self._recovery_allowed = False
+        else:
+            st.robot_mode = ROBOT_MODE_REFLEX if st.errors else ROBOT_MODE_IDLE
+            self._recovery_allowed = not st.errors
+        return True
+
+    @property
+    def user_stopped(self):
+        return self._user_stop
+
+    def clear_reflex(self):
+        """Error recovery: from REFLEX (or IDLE just after a user-stop release) to IDLE.
+
+        Holds the current pose (pulled back inside the position limits if a joint overshot
+        them; until it is back inside, that joint's position check is off so it can leave the
+        limit), drops the command, moves the errors to ``last_motion_errors``. Returns False
+        and does nothing while the user stop is active or when there is nothing to recover.
+        """
+        st = self.status
+        if self._user_stop:
+            return False
+        if st.robot_mode != ROBOT_MODE_REFLEX and not self._recovery_allowed:
+            return False
+        if st.errors:
+            st.last_motion_errors = set(st.errors)
+        st.errors = set()
+        st.robot_mode = ROBOT_MODE_IDLE
+        self._recovery_allowed = False
+        self._drop_command_and_hold()
+        q = self._hold_q
+        lo, hi = self.limits.q_min_rad, self.limits.q_max_rad
+        outside = (q < lo) | (q > hi)
+        self._position_check_off |= outside
+        if outside.any():
+            q[outside] = np.clip(q[outside], lo[outside] + RECOVERY_LIMIT_MARGIN_RAD,
+                                 hi[outside] - RECOVERY_LIMIT_MARGIN_RAD)
         return True
 
     def command_is_fresh(self, now_s):
         return (self._command is not None
                 and now_s - self._command_received_s <= self.params.command_timeout_s)
 
+    def _drop_command_and_hold(self):
+        self._command = None
+        self._control_mode = None
+        self.status.commanding = False
+        self._hold_q = self.arm.joint_state()[0]
+
     # -- one step ------------------------------------------------------------------------
     def compute_torques(self, now_s):
-        """Decide and apply this step's joint torques; call before the physics step."""
+        """Decide and apply this step's joint torques; call before the physics step.
+
+        Returns the torque applied to the links (Nm).
+        """
         q, dq = self.arm.joint_state()
         g = self.arm.gravity_nm(q)
         st = self.status
         st.gravity_nm = g
-        reflex = st.robot_mode == ROBOT_MODE_REFLEX
-        if not reflex and self.command_is_fresh(now_s):
-            user = self._command.effort if self._command.mode == TORQUE_MODE else np.zeros(N_JOINTS)
-            st.tau_commanded_nm = user
-            st.q_d_rad, st.dq_d_radps = q, dq
-            st.robot_mode = ROBOT_MODE_MOVE
-            st.commanding = True
-            self._hold_q = None
-            request = g + user
+        braked = st.robot_mode in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED)
+        if not braked and self.command_is_fresh(now_s):
+            request = self._track_command(q, dq, g)
         else:
-            if self._hold_q is None:
-                self._hold_q = q.copy()
-            if not reflex:
-                st.robot_mode = ROBOT_MODE_IDLE
-            st.commanding = False
-            st.tau_commanded_nm = np.zeros(N_JOINTS)
-            st.q_d_rad, st.dq_d_radps = self._hold_q, np.zeros(N_JOINTS)
-            request = g + self.params.hold_stiffness_nmprad * (self._hold_q - q) \
-                - self.params.hold_damping_nmsprad * dq
-        if self.params.lift_limits_unphysical:
-            tau, saturated = request, np.zeros(N_JOINTS, bool)
+            request = self._hold(q, dq, g, braked)
+        p = self.params
+        if p.lift_limits_unphysical:
+            tau_motor, saturated = request, np.zeros(N_JOINTS, bool)
         else:
-            tau, saturated = shape_torque(request, st.tau_applied_nm, self.limits.tau_max_nm,
-                                          self.limits.dtau_max_nmps, self.dt_s)
-        st.dtau_nmps = (tau - st.tau_applied_nm) / self.dt_s
-        st.tau_applied_nm = tau
+            tau_motor, saturated = shape_torque(request, self._tau_motor, self.limits.tau_max_nm,
+                                                self.limits.dtau_max_nmps, self.dt_s)
+        self._tau_motor = tau_motor
+        tau_link = tau_motor - friction_torque_nm(dq) if p.friction else tau_motor
+        st.dtau_nmps = (tau_link - st.tau_applied_nm) / self.dt_s
+        st.tau_motor_nm = tau_motor
+        st.tau_applied_nm = tau_link
+        if p.torque_sensor_noise_std_nm > 0.0:
+            self._rng.standard_normal(out=self._noise)
+            st.tau_measured_nm = tau_link + p.torque_sensor_noise_std_nm * self._noise
+        else:
+            st.tau_measured_nm = tau_link
         st.torque_saturated = saturated
-        self.arm.apply_joint_torques(tau)
-        return tau
+        self.arm.apply_joint_torques(tau_link)
+        return tau_link
+
+    def _hold(self, q, dq, g, braked):
+        st = self.status
+        if self._hold_q is None:
+            self._hold_q = q.copy()
+        self._control_mode = None
+        if not braked:
+            st.robot_mode = ROBOT_MODE_IDLE
+        st.commanding = False
+        st.control_mode = 0
+        st.tau_commanded_nm = self._zeros.copy()
+        st.q_d_rad, st.dq_d_radps = self._hold_q.copy(), self._zeros.copy()
+        p = self.params
+        return g + spring_damper_torque_nm(q, dq, self._hold_q, self._zeros,
+                                           p.hold_stiffness_nmprad, p.hold_damping_nmsprad,
+                                           self.arm.mass_matrix(q), self.dt_s)
+
+    def _track_command(self, q, dq, g):
+        st, p, cmd = self.status, self.params, self._command
+        mode = cmd.mode
+        entered = mode != self._control_mode
+        self._control_mode = mode
+        self._hold_q = None
+        self._recovery_allowed = False
+        st.robot_mode = ROBOT_MODE_MOVE
+        st.commanding = True
+        st.control_mode = mode
+        if mode == TORQUE_MODE:
+            st.tau_commanded_nm = cmd.effort
+            st.q_d_rad, st.dq_d_radps = q, dq
+            return g + cmd.effort
+        lim = self.limits
+        M = self.arm.mass_matrix(q)
+        if mode == IMPEDANCE_MODE:
+            # reference = command + an offset that starts at (arm - command), so that the
+            # spring starts relaxed, and goes to zero like a POSITION_MODE move; the offset's
+            # acceleration is fed forward, so the arm makes that transition without lag
+            offset = self._impedance_offset
+            dq_cmd = np.minimum(np.maximum(cmd.velocity, -self._dq_ref_max), self._dq_ref_max)
+            q_cmd = np.minimum(np.maximum(cmd.position, self._target_lo), self._target_hi)
+            if entered:
+                offset.start(q - q_cmd, dq - dq_cmd)
+            q_d, dq_d = q_cmd + offset.q_rad, dq_cmd + offset.dq_radps
+            x = offset.profile
+            offset.advance(acceleration_towards_position(
+                x.q_rad, x.dq_radps, self._zeros, self._zeros, p.speed_ratio * self._dq_ref_max,
+                lim.ddq_max_radps2, self.dt_s))
+            request = self.arm.inverse_dynamics(q, dq, offset.ddq_radps2) + spring_damper_torque_nm(
+                q, dq, q_d, dq_d, p.impedance_stiffness_nmprad, p.impedance_damping_nmsprad,
+                M, self.dt_s)
+            if cmd.effort is not None:
+                request += cmd.effort
+        else:
+            ref = self._tracking_ref
+            if entered:
+                ref.start(q, dq)
+            q_d, dq_d = ref.q_rad.copy(), ref.dq_radps.copy()
+            x = ref.profile
+            if mode == POSITION_MODE:
+                target = np.minimum(np.maximum(cmd.position, self._target_lo), self._target_hi)
+                ddx = acceleration_towards_position(x.q_rad, x.dq_radps, target, self._zeros,
+                                                    p.speed_ratio * self._dq_ref_max,
+                                                    lim.ddq_max_radps2, self.dt_s)
+            elif mode == VELOCITY_MODE:
+                ddx = acceleration_towards_velocity(x.dq_radps, cmd.velocity, self._dq_ref_max,
+                                                    lim.ddq_max_radps2, self.dt_s)
+            else:  # set_command lets only known modes in
+                raise AssertionError(f"unhandled mode {MODE_NAMES.get(mode, mode)}")
+            ref.advance(ddx)  # ref.ddq_radps2: the reference's acceleration over this step
+            request = self.arm.inverse_dynamics(q, dq, ref.ddq_radps2) + spring_damper_torque_nm(
+                q, dq, q_d, dq_d, p.hold_stiffness_nmprad, p.hold_damping_nmsprad, M, self.dt_s)
+        st.q_d_rad, st.dq_d_radps = q_d, dq_d
+        st.tau_commanded_nm = request - g
+        return request
 
     def check_limits(self):
-        """After the physics step: a limit crossing starts a reflex. Returns new errors."""
-        if self.params.lift_limits_unphysical or self.status.robot_mode == ROBOT_MODE_REFLEX:
+        """After the physics step: a limit crossing starts a reflex. Returns new errors.
+
+        While the user stop is active a crossing records its errors (once) and brakes there,
+        but the mode stays USER_STOPPED.
+        """
+        st = self.status
+        if self.params.lift_limits_unphysical or st.robot_mode == ROBOT_MODE_REFLEX:
             return set()
         q, dq = self.arm.joint_state()
+        lim = self.limits
+        outside = (q < lim.q_min_rad) | (q > lim.q_max_rad)
+        if self._position_check_off.any():
+            self._position_check_off &= outside   # back inside: checked again
+            outside &= ~self._position_check_off
         errors = set()
-        if np.any(q < self.limits.q_min_rad) or np.any(q > self.limits.q_max_rad):
+        if outside.any():
             errors.add(ERROR_JOINT_POSITION)
-        if np.any(np.abs(dq) > self.limits.dq_max_radps):
+        if np.any(np.abs(dq) > lim.dq_max_radps):
             errors.add(ERROR_JOINT_VELOCITY)
-        if errors:
-            errors.add(ERROR_JOINT_REFLEX)
-            self.status.errors |= errors
-            self.status.robot_mode = ROBOT_MODE_REFLEX
-            self.status.commanding = False
-            self._command = None
-            self._hold_q = q.copy()  # brake: hold where the reflex fired
-        return errors
+        if not errors:
+            return set()
+        errors.add(ERROR_JOINT_REFLEX)
+        new = errors - st.errors
+        if st.robot_mode == ROBOT_MODE_USER_STOPPED and not new:
+            return set()
+        st.errors |= errors
+        if st.robot_mode != ROBOT_MODE_USER_STOPPED:
+            st.robot_mode = ROBOT_MODE_REFLEX
+        self._recovery_allowed = False
+        self._command = None
+        self._control_mode = None
+        st.commanding = False
+        self._hold_q = q.copy()  # brake: hold where the reflex fired
+        return new if st.robot_mode == ROBOT_MODE_USER_STOPPED else errors
