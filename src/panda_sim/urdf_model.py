@@ -3,7 +3,8 @@
 pybullet_data ships the Panda's kinematics and meshes, but placeholder inertials and the older,
 wider joint limits. This module rewrites that file:
 
-* the identified inertials of Gaz et al. 2019 (:data:`panda_model.IDENTIFIED_INERTIALS`);
+* the identified inertials of Gaz et al. 2019 (:data:`panda_model.IDENTIFIED_INERTIALS`), and
+  no inertia at all for the body-less frames (panda_link8, panda_grasptarget);
 * Franka's joint limits as URDF limits (what RViz and JointLimits show); for the simulator the
   hard limits sit :data:`panda_model.MECHANICAL_STOP_MARGIN_RAD` further out, as mechanical end
   stops behind the software limits, so that the reflex fires before the stop is hit;
@@ -17,7 +18,7 @@ import os
 import xml.etree.ElementTree as ET
 
 from panda_sim.panda_model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, IDENTIFIED_INERTIALS,
-                                   MECHANICAL_STOP_MARGIN_RAD, PANDA_LIMITS)
+                                   MECHANICAL_STOP_MARGIN_RAD, PANDA_LIMITS, LinkInertial)
 
 MAX_FINGER_OPENING_M = 0.04
 
@@ -66,6 +67,11 @@ def build_urdf(for_simulator, finger_opening_m=0.04, prefix="", source_dir=None)
                 link.remove(el)
         elif name in IDENTIFIED_INERTIALS:
             _set_inertial(link, IDENTIFIED_INERTIALS[name])
+        else:
+            # frames without a body (panda_link8, panda_grasptarget): pybullet_data gives
+            # them mass 0 but an inertia of 0.1 kg m^2, which PyBullet keeps and which adds
+            # about 0.2 kg m^2 to every joint (31x joint 7's own). No mass, no inertia.
+            _set_inertial(link, LinkInertial(0.0, (0.0, 0.0, 0.0), (0.0,) * 6))
         for mesh in link.iter("mesh"):
             rel = mesh.get("filename").replace("package://", "")
             path = os.path.join(source_dir, rel)

@@ -309,7 +309,7 @@ def test_nan_input_is_refused_and_the_state_kept(rig):
 
 def test_reset_after_a_teleport_avoids_a_phantom_force(rig, estimator):
     world, arm, robot = rig
-    simulate(rig, [estimator], 0.3, effort=moving_effort)  # moving when teleported
+    simulate(rig, [estimator], 0.5, effort=moving_effort)  # moving (sine at peak speed) when teleported
     assert np.abs(arm.joint_state()[1]).max() > 0.1
 
     def after_teleport(reset):

@@ -80,3 +80,15 @@ def test_simulated_model_uses_identified_masses(pybullet_arm):
     mass = pybullet.getDynamicsInfo(arm.body, arm.link_ids["panda_link4"],
                                     physicsClientId=arm.client)[0]
     assert mass == pytest.approx(3.587895)
+
+
+def test_joint7_inertia_is_the_identified_hand_and_link7(pybullet_arm):
+    # about joint 7's axis: link7 (Izz + m d^2), the hand (Izz + m d^2) and the two fingers;
+    # body-less frames (link8, grasptarget) must add nothing
+    arm = pybullet_arm[0]
+    m7, c7 = 0.735522, (0.010517, -0.004252)
+    expected = (0.004815 + m7 * (c7[0] ** 2 + c7[1] ** 2)
+                + 0.0017 + 0.73 * 0.01 ** 2
+                + 2 * (7.5e-07 + 0.015 * 0.04 ** 2))
+    M = arm.mass_matrix(NEUTRAL_Q_RAD)
+    assert M[6, 6] == pytest.approx(expected, rel=0.02)
