@@ -33,6 +33,12 @@
   <arg name="cartesian_collision_threshold_n" default="300.0"/>
   <arg name="cartesian_collision_threshold_nm" default="300.0"/>
   <arg name="collision_reflex" default="false"/>
+  <arg name="impedance_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]"/>
+  <arg name="impedance_damping_nmsprad" default="[50.0, 50.0, 50.0, 20.0, 20.0, 20.0, 10.0]"/>
+  <arg name="speed_ratio" default="0.3"/>
+  <arg name="friction" default="false"/>
+  <arg name="torque_sensor_noise_std_nm" default="0.0"/>
+  <arg name="torque_sensor_noise_seed" default="0"/>
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="$(find panda_sim)/rviz/panda.rviz"/>
 
@@ -70,6 +76,12 @@
     <param name="cartesian_collision_threshold_n" value="$(arg cartesian_collision_threshold_n)"/>
     <param name="cartesian_collision_threshold_nm" value="$(arg cartesian_collision_threshold_nm)"/>
     <param name="collision_reflex" value="$(arg collision_reflex)"/>
+    <rosparam param="impedance_stiffness_nmprad" subst_value="true">$(arg impedance_stiffness_nmprad)</rosparam>
+    <rosparam param="impedance_damping_nmsprad" subst_value="true">$(arg impedance_damping_nmsprad)</rosparam>
+    <param name="speed_ratio" value="$(arg speed_ratio)"/>
+    <param name="friction" value="$(arg friction)"/>
+    <param name="torque_sensor_noise_std_nm" value="$(arg torque_sensor_noise_std_nm)"/>
+    <param name="torque_sensor_noise_seed" value="$(arg torque_sensor_noise_seed)"/>
   </node>
 
   <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">

@@ -34,4 +34,10 @@ SIM_DEFAULTS = dict(
     cartesian_collision_threshold_n=300.0,
     cartesian_collision_threshold_nm=300.0,
     collision_reflex=False,
+    impedance_stiffness_nmprad=RobotParams().impedance_stiffness_nmprad.tolist(),
+    impedance_damping_nmsprad=RobotParams().impedance_damping_nmsprad.tolist(),
+    speed_ratio=RobotParams().speed_ratio,
+    friction=False,
+    torque_sensor_noise_std_nm=0.0,
+    torque_sensor_noise_seed=0,
 )

@@ -528,6 +528,18 @@ class SimulatedRobot:
         if not errors:
             return set()
         errors.add(ERROR_JOINT_REFLEX)
+        return self._enter_reflex(errors, q)
+
+    def trigger_reflex(self, errors):
+        """A reflex from outside the joint-limit check (e.g. a detected collision): brake
+        and hold as for a limit crossing, with the given error flags. Returns new errors."""
+        st = self.status
+        if self.params.lift_limits_unphysical or st.robot_mode == ROBOT_MODE_REFLEX:
+            return set()
+        return self._enter_reflex(set(errors), self.arm.joint_state()[0])
+
+    def _enter_reflex(self, errors, q):
+        st = self.status
         new = errors - st.errors
         if st.robot_mode == ROBOT_MODE_USER_STOPPED and not new:
             return set()

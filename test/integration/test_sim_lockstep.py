@@ -68,7 +68,7 @@ class SimLockstepTest(unittest.TestCase):
         self.assertLess(drift, 0.5e-3)
         self.assertEqual(snaps[-1].robot_mode, RobotState.ROBOT_MODE_MOVE)
         # push joint 7 round with a small torque, then stop sending
-        spin = np.array([0, 0, 0, 0, 0, 0, 0.3])
+        spin = np.array([0, 0, 0, 0, 0, 0, 0.01])  # joint 7's inertia is about 0.0067 kg m^2
         t0 = []
 
         def spin_then_stop(snap):
@@ -94,7 +94,8 @@ class SimLockstepTest(unittest.TestCase):
             "wrong_length": dict(effort=[1.0] * 5),
             "unknown_joint": dict(effort=[5.0] * 7, names=names[:6] + ["elbow"]),
             "unknown_mode": dict(effort=[5.0] * 7, mode=42),
-            "unsupported_mode": dict(effort=[], mode=JointCommand.POSITION_MODE, position=[0.0] * 7),
+            "position_limits": dict(effort=[], mode=JointCommand.POSITION_MODE, position=[0.0] * 7),
+            "missing_joint": dict(effort=[1.0] * 6, names=names[:6]),
         }
         for kind, fields in bad.items():
             for _ in range(20):

@@ -93,6 +93,10 @@ class RobotInterface:
                                         self._on_command, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber(ns + "motion_controller/arm/joint_command_timeout", Float64,
                          self._on_timeout, queue_size=1)
+        rospy.Subscriber(ns + "arm/set_speed_ratio", Float64, self._on_speed_ratio, queue_size=1)
+        if name:  # a per-robot e-stop besides the world's /sim_estop
+            rospy.Subscriber(root + "sim_estop", Bool, lambda m: self.set_user_stop(
+                bool(m.data), source=root + "sim_estop"), queue_size=1)
         rospy.Service(ns + "reset", ResetArm, self._srv_reset)
         # franka_control's error recovery: an empty goal clears a reflex
         self.recovery = actionlib.SimpleActionServer(root + "franka_control/error_recovery",
@@ -115,7 +119,11 @@ class RobotInterface:
                         + parsed.message + "; the arm keeps doing what it did")
             return
         with node.lock:
-            self.robot.set_command(parsed, node.sim_time_s)
+            try:
+                self.robot.set_command(parsed, node.sim_time_s)
+            except ValueError as e:
+                node.reject("joint_command/invalid", f"{self.ns} JointCommand: {e}")
+                return
             self.commands_since_state += 1
             self.controller_quiet = False
             node.new_command.notify_all()
@@ -126,6 +134,23 @@ class RobotInterface:
             return
         with self.node.lock:
             self.robot.set_command_timeout(msg.data)
+
+    def _on_speed_ratio(self, msg):
+        with self.node.lock:
+            try:
+                ratio = self.robot.set_speed_ratio(msg.data)
+            except ValueError as e:
+                self.node.reject("set_speed_ratio", f"{self.ns}arm/set_speed_ratio: {e}")
+                return
+        rospy.loginfo("panda_sim: %sposition-mode speed ratio %.3f", self.prefix, ratio)
+
+    def set_user_stop(self, active, source):
+        with self.node.lock:
+            changed = self.robot.set_user_stop(active)
+        if changed:
+            rospy.logwarn("panda_sim: %s%s by %s", self.prefix,
+                          "USER STOP: arm braked and held" if active else "user stop released",
+                          source)
 
     def _srv_reset(self, req):
         q = list(req.joint_positions) or NEUTRAL_Q_RAD.tolist()
@@ -159,14 +184,24 @@ class RobotInterface:
     def update_estimate(self, q, dq):
         """Feed the estimator this step's state and measured torque (before the physics
         step, so the torque is paired with the state it acts on)."""
-        tau_measured = getattr(self.robot.status, "tau_measured_nm", self.robot.status.tau_applied_nm)
         try:
-            self.estimate = self.estimator.update(q, dq, tau_measured)
+            self.estimate = self.estimator.update(q, dq, self.robot.status.tau_measured_nm)
         except ValueError as e:
             self.node.reject("force_estimate", f"{self.prefix}estimator refused a sample: {e}")
             return
         self.contact = contact_flags(self.estimate.tau_ext_filtered_nm, self.estimate.wrench_k,
                                      self.contact_thresholds)
+        if self.contact_thresholds.collision_reflex and self.contact.collision:
+            errors = set()
+            if self.contact.cartesian_collision.any():
+                errors.add("cartesian_reflex")
+            if self.contact.joint_collision.any():
+                errors.add("joint_reflex")
+            if self.robot.trigger_reflex(errors):
+                rospy.logerr("panda_sim: %scollision reflex at t=%.3f s (estimated wrench %s N); "
+                             "the arm is braked and held; clear with franka_control/error_recovery",
+                             self.prefix, self.node.sim_time_s,
+                             np.round(self.estimate.wrench_o[:3], 1).tolist())
         return self.contact
 
     def apply_wrenches(self, active):

@@ -30,6 +30,7 @@ import rospy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import TransformStamped
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Bool
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_ros import StaticTransformBroadcaster
 
@@ -96,7 +97,11 @@ class SimulatorNode:
         params = dict(command_timeout_s=p["command_timeout_s"],
                       hold_stiffness_nmprad=np.asarray(p["hold_stiffness_nmprad"], float),
                       hold_damping_nmsprad=np.asarray(p["hold_damping_nmsprad"], float),
-                      lift_limits_unphysical=p["lift_limits_unphysical"])
+                      lift_limits_unphysical=p["lift_limits_unphysical"],
+                      impedance_stiffness_nmprad=np.asarray(p["impedance_stiffness_nmprad"], float),
+                      impedance_damping_nmsprad=np.asarray(p["impedance_damping_nmsprad"], float),
+                      speed_ratio=p["speed_ratio"], friction=p["friction"],
+                      torque_sensor_noise_std_nm=p["torque_sensor_noise_std_nm"])
         if params["lift_limits_unphysical"]:
             rospy.logwarn("~lift_limits_unphysical is true: torque limits, torque-rate limit and "
                           "reflexes are OFF. This is not a Panda any more.")
@@ -122,7 +127,9 @@ class SimulatorNode:
         for name, base in robots:
             arm = self.world.add_arm(base_position_m=base, finger_opening_m=p["finger_opening_m"],
                                      ee_tcp=ee_tcp)
-            r = RobotInterface(self, name, arm, RobotParams(**params), p["robot_namespace"],
+            robot_params = RobotParams(**params, torque_sensor_noise_seed=(
+                p["torque_sensor_noise_seed"] + len(self.robots)))
+            r = RobotInterface(self, name, arm, robot_params, p["robot_namespace"],
                                ee_tcp, p["finger_opening_m"], p["initial_joint_positions"],
                                estimator_params, contact)
             self.robots.append(r)
@@ -139,6 +146,7 @@ class SimulatorNode:
             if self.use_sim_time else None
         self.clock_msg = Clock()
         self.pub_diag = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=2)
+        rospy.Subscriber("/sim_estop", Bool, self._on_estop, queue_size=1)
         rospy.Service("~pause", Trigger, self._srv_pause)
         rospy.Service("~resume", Trigger, self._srv_resume)
         rospy.Service("~step", StepSimulation, self._srv_step)
@@ -179,6 +187,11 @@ class SimulatorNode:
         if suppressed is not None:
             more = f" ({suppressed} more of this kind since the last report)" if suppressed else ""
             rospy.logerr("panda_sim: rejected %s: %s%s", kind, message, more)
+
+    def _on_estop(self, msg):
+        """/sim_estop: brakes and holds every arm (True), releases them (False)."""
+        for r in self.robots:
+            r.set_user_stop(bool(msg.data), source="/sim_estop")
 
     # -- world services --------------------------------------------------------------------
     def _srv_pause(self, _req):

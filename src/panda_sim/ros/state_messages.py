@@ -108,7 +108,7 @@ class StateMessageBuilder:
         js.header.stamp = stamp
         js.position = list(q) + self._fingers
         js.velocity = list(dq) + [0.0, 0.0]
-        js.effort = list(getattr(status, "tau_measured_nm", status.tau_applied_nm)) + [0.0, 0.0]
+        js.effort = list(status.tau_measured_nm) + [0.0, 0.0]
         return rs, tip, js
 
 
