@@ -6,6 +6,10 @@ find_package(catkin REQUIRED COMPONENTS message_generation std_msgs geometry_msg
 
 catkin_python_setup()
 
+# dynamic_reconfigure: panda_controller's live gains and thresholds (cfg/Controller.cfg)
+find_package(dynamic_reconfigure REQUIRED)
+generate_dynamic_reconfigure_options(cfg/Controller.cfg)
+
 add_message_files(FILES
   Errors.msg
   RobotState.msg

@@ -8,3 +8,6 @@ export PATH="$_PANDA_SIM_ROOT/.venv/bin:$PATH"
 export ROS_HOSTNAME="${ROS_HOSTNAME:-localhost}"
 export ROS_MASTER_URI="${ROS_MASTER_URI:-http://localhost:11311}"
 export PYTHONDONTWRITEBYTECODE=1
+# Debian's OpenBLAS (pthreads) keeps a worker thread spinning after each LAPACK call: a 1 kHz
+# loop calling np.linalg would burn a second core for nothing.
+export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"

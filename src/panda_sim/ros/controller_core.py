@@ -1,0 +1,548 @@
+"""The controller node's core: goal source -> workspace guard -> law -> joint torques (no rospy).
+
+One :class:`FeatureController` per run, made from the first robot state (the thesis starts
+with the goal at the start pose). Each robot cycle the node calls :meth:`FeatureController.step`
+with that cycle's state and the external force (environment on robot, base frame); it returns
+the joint torques of ``tau = J^T F`` and what to publish.
+
+* Goal sources: the interactive marker (:meth:`FeatureController.request_goal`), a path
+  (:class:`PathRunner`: approach its start, then run it on the robot's clock), or a fixed pose.
+  With a path the marker sets the goal orientation (as in appendix A.3, whose marker still
+  changes ``goal_ori`` while the thread overwrites the position).
+* Workspace: :class:`panda_sim.workspace.WorkspaceGuard` from params (a sphere centred on the
+  start position by default, as in thesis 5.1): goals are clamped onto the region (or refused),
+  and in ``enforce`` mode its virtual wall corrects the commanded wrench during motion.
+  Legal waypoints are followed when a straight move would leave a (concave) union region.
+* Laws: ``pd``, the library's :class:`~panda_sim.task_space_control.TaskSpaceController`;
+  ``compliance``, :class:`~panda_sim.compliance.ComplianceController` composed with the
+  library's PD wrench towards its reference, then the guard's wall, then ``J^T``.
+* Path with compliance (thesis 4.2.3): while the state machine is in ``STIFFNESS`` the PD
+  tracks the path; when the operator's push switches it out of ``STIFFNESS`` the path's
+  clock stops and the point where it stopped becomes the compliance reference, so after the
+  release the arm returns there (``RETURNING``) and the path resumes from it.
+* Conditional compliance (thesis chapter 6): compliance with the workspace guard in
+  ``enforce`` mode: in force mode the operator guides the arm, the wall keeps it in the region.
+
+:class:`RatePacer` decides which cycles compute a new command (``~rate_hz``); the others repeat
+the held command, so the node answers every state (what the simulator's lockstep needs) and a
+100 Hz controller on a 1 kHz robot behaves as a 100 Hz zero-order hold.
+"""
+import copy
+import math
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+import numpy as np
+
+from panda_sim.compliance import ComplianceController, ComplianceMode
+from panda_sim.path_feasibility import (ControllerGains, cartesian_inertia_kg,
+                                        check_path_feasibility)
+from panda_sim.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
+from panda_sim.task_space_control import (TaskSpaceController, joint_torques, pd_wrench,
+                                          pose_error)
+from panda_sim.workspace import WorkspaceGuard, region_from_params
+
+#: Tolerance (s) when comparing robot time stamps.
+_TIME_EPS_S = 1e-9
+
+
+class RatePacer:
+    """Which robot cycles compute a fresh command, on the robot's own clock.
+
+    :param rate_hz: control rate; 0 (or one at least the state rate) computes every cycle.
+    """
+
+    def __init__(self, rate_hz):
+        self.period_s = 0.0 if rate_hz <= 0.0 else 1.0 / float(rate_hz)
+        self._next_s = None
+
+    def reset(self):
+        self._next_s = None
+
+    def due(self, time_s):
+        """True if the cycle at ``time_s`` computes (keeps a steady period; resyncs after gaps
+        and when time goes back, e.g. a new run)."""
+        t = float(time_s)
+        if self.period_s == 0.0:
+            return True
+        nxt = self._next_s
+        if nxt is None or t < nxt - self.period_s - _TIME_EPS_S:
+            self._next_s = t + self.period_s
+            return True
+        if t < nxt - _TIME_EPS_S:
+            return False
+        nxt += self.period_s
+        if nxt <= t + _TIME_EPS_S:  # more than a period behind: resync
+            nxt = t + self.period_s
+        self._next_s = nxt
+        return True
+
+
+class PathRunner:
+    """Runs a path on the robot's clock: approach its start, run, then hold or loop.
+
+    Phases: ``approach`` (the goal is the start point until the EE is within
+    ``approach_tolerance_m``), ``running`` (the goal is ``path.position(t)``; the clock stops
+    while :meth:`advance` is told to hold), ``done`` (the end point; with ``loop`` a new
+    approach starts instead, so a path that does not end where it starts is re-entered
+    continuously).
+    """
+
+    def __init__(self, path, approach_tolerance_m=0.005, loop=True):
+        self.path = path
+        self.approach_tolerance_m = float(approach_tolerance_m)
+        self.loop = bool(loop)
+        self.start_m = np.asarray(path.position(0.0), dtype=float)
+        self.end_m = np.asarray(path.position(path.duration_s), dtype=float)
+        self.restart()
+
+    def restart(self):
+        self.phase = "approach"
+        self.t_s = 0.0
+        self.laps = 0
+
+    def reference(self):
+        """The goal position (m, base frame) now."""
+        if self.phase == "approach":
+            return self.start_m.copy()
+        if self.phase == "done":
+            return self.end_m.copy()
+        return np.asarray(self.path.position(self.t_s), dtype=float)
+
+    def advance(self, dt_s, position_m, hold=False):
+        """Move the clock on by ``dt_s`` unless ``hold``; returns an event string or None."""
+        if self.phase == "approach":
+            if np.linalg.norm(np.asarray(position_m) - self.start_m) <= self.approach_tolerance_m:
+                self.phase, self.t_s = "running", 0.0
+                return f"path started (lap {self.laps + 1}, {self.path.duration_s:g} s)"
+            return None
+        if self.phase != "running" or hold:
+            return None
+        self.t_s = min(self.t_s + max(dt_s, 0.0), self.path.duration_s)
+        if self.t_s >= self.path.duration_s - _TIME_EPS_S:
+            self.laps += 1
+            if self.loop:
+                self.phase = "approach"
+                return f"path lap {self.laps} done; approaching its start again"
+            self.phase = "done"
+            return f"path done ({self.laps} lap(s)); holding its end point"
+        return None
+
+
+def null_space_projector(jacobian_6x7):
+    """``I - J^T (J J^T)^-1 J`` (7x7): joint torques through it do not act on the end effector
+    (``(J^+)^T tau = 0``)."""
+    J = np.asarray(jacobian_6x7, dtype=float)
+    JJt = J @ J.T + 1e-9 * np.eye(6)          # regularised at singularities
+    return np.eye(7) - J.T @ solve_small(JJt, J)
+
+
+def null_space_torques(jacobian_6x7, q_rad, dq_radps, q_rest_rad, stiffness_nmprad,
+                       damping_nmsprad, projector=None):
+    """Posture torques that do not act on the end effector (to first order): a joint spring
+    to ``q_rest_rad`` and a damper, projected into the Jacobian's null space,
+    ``tau = (I - J^T (J J^T)^-1 J) (K (q_rest - q) - D dq)``.
+
+    Not in the thesis: ``tau = J^T F`` alone leaves the Panda's seventh degree of freedom (the
+    elbow's self-motion) undamped and unsprung, so after a few goal changes it drifts into a
+    joint limit (a reflex on the real arm and in the simulator).
+
+    :param projector: a recent :func:`null_space_projector` to reuse (it changes slowly).
+    """
+    q, dq, q_rest = (np.asarray(v, dtype=float).reshape(-1) for v in (q_rad, dq_radps, q_rest_rad))
+    if q.shape != (7,) or dq.shape != (7,) or q_rest.shape != (7,):
+        raise ValueError(f"q, dq and q_rest must have 7 entries, got {q.shape}, {dq.shape}, "
+                         f"{q_rest.shape}")
+    if not (np.isfinite(q).all() and np.isfinite(dq).all()):
+        raise ValueError("q and dq must be finite")
+    if projector is None:
+        projector = null_space_projector(jacobian_6x7)
+    return projector @ (stiffness_nmprad * (q_rest - q) - damping_nmsprad * dq)
+
+
+def solve_small(A, B):
+    """``A X = B`` for a small square ``A`` by Gauss-Jordan elimination with partial pivoting.
+
+    Plain numpy element-wise operations, no LAPACK: Debian's OpenBLAS (pthreads) keeps a worker
+    thread spinning after each LAPACK call, which at 100 Hz costs about half a CPU core.
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0]
+    M = np.hstack([A, np.asarray(B, dtype=float).reshape(n, -1)])
+    for k in range(n):
+        p = k + int(np.argmax(np.abs(M[k:, k])))
+        if M[p, k] == 0.0:
+            raise ValueError("singular matrix")
+        if p != k:
+            M[[k, p]] = M[[p, k]]
+        M[k] = M[k] / M[k, k]
+        col = M[:, k].copy()
+        col[k] = 0.0
+        M -= col[:, None] * M[k][None, :]
+    return M[:, n:]
+
+
+def check_path(path, snapshot, tuning, max_contour_error_m):
+    """``check_path_feasibility`` with the arm's inertia and Jacobian at ``snapshot``."""
+    g = tuning.gains
+    gains = ControllerGains(p_pos_npm=g.p_pos, p_ori_nmprad=g.p_ori, d_pos_nspm=g.d_pos,
+                            d_ori_nmsprad=g.d_ori)
+    return check_path_feasibility(
+        path, inertia_kg=cartesian_inertia_kg(snapshot.jacobian, snapshot.mass_matrix),
+        gains=gains, jacobian=snapshot.jacobian, max_contour_error_m=max_contour_error_m)
+
+
+def damping_period_limits_s(config, tuning, snapshot):
+    """Largest stable control period for each damping term in use, ``2 m_min / D`` (s).
+
+    A damper ``D`` acting on the velocity through a zero-order hold of period ``dt`` is
+    unstable on a mass ``m`` once ``D dt / m >= 2``; ``m_min`` is the lightest principal
+    Cartesian mass at ``snapshot`` (its J and M). Empty if the inertia cannot be computed.
+    """
+    try:
+        m_min = float(np.min(np.linalg.eigvalsh(
+            cartesian_inertia_kg(snapshot.jacobian, snapshot.mass_matrix))))
+    except (ValueError, np.linalg.LinAlgError):
+        return {}
+    terms = {"d_pos": tuning.gains.d_pos}
+    if config.workspace_enabled and config.workspace_mode == "enforce":
+        terms["wall_damping_n_s_per_m"] = tuning.wall.damping_n_s_per_m
+    if config.law == "compliance":
+        terms["force_damping_nspm"] = tuning.compliance.force_damping_nspm
+        terms["brake_damping_nspm"] = tuning.compliance.brake_damping_nspm
+    return {name: (2.0 * m_min / d if d > 0.0 else math.inf, d, m_min)
+            for name, d in terms.items()}
+
+
+def period_warning(limits, period_s):
+    """A message if ``period_s`` reaches the smallest limit of :func:`damping_period_limits_s`
+    (None otherwise)."""
+    if not limits:
+        return None
+    name, (limit_s, d, m_min) = min(limits.items(), key=lambda kv: kv[1][0])
+    if period_s < limit_s:
+        return None
+    return (f"control period {period_s * 1e3:.1f} ms is at or above {name} = {d:g} N s/m's "
+            f"stability limit 2 m / D = {limit_s * 1e3:.1f} ms ({m_min:.2f} kg, the lightest "
+            f"Cartesian direction): the damping drives the arm unstable; states must arrive "
+            f"faster (~rate_hz, the simulator's rate, the machine's load) or {name} be lower")
+
+
+def resolve_region_params(region, start_m):
+    """A copy of a region dict with every ``center: start`` replaced by the start position."""
+    region = copy.deepcopy(region)
+
+    def fix(d):
+        if isinstance(d, dict):
+            if d.get("center") == "start":
+                d["center"] = [float(v) for v in start_m]
+            for piece in d.get("pieces", []) or []:
+                fix(piece)
+    fix(region)
+    return region
+
+
+@dataclass(frozen=True)
+class GoalResult:
+    """What became of a requested goal."""
+
+    accepted: bool
+    position_m: Optional[np.ndarray]   # the goal used (clamped), None if refused
+    message: Optional[str] = None      # why it was refused or how it was changed
+    clamped: bool = False
+
+
+@dataclass
+class CycleResult:
+    """One computed cycle: the command and what to publish (base frame, SI units)."""
+
+    tau_nm: np.ndarray
+    wrench_6: np.ndarray
+    goal_position_m: np.ndarray
+    goal_orientation_quat: np.quaternion
+    detected_force_n: np.ndarray
+    filtered_force_n: np.ndarray
+    mode: Optional[str] = None
+    events: List[str] = field(default_factory=list)
+
+
+class FeatureController:
+    """Goal source, workspace guard and law, composed; see the module docstring.
+
+    :param config: :class:`~panda_sim.ros.controller_params.ControllerConfig`.
+    :param tuning: :class:`~panda_sim.ros.controller_params.Tuning`.
+    :param start_T_base_ee: the EE pose of the first robot state (4x4).
+    :param path: the path (``goal_source`` path), or None.
+    :raises ValueError: a bad region or path (at construction, never during a step).
+    """
+
+    def __init__(self, config, tuning, start_T_base_ee, path=None):
+        self.config = config
+        self.tuning = tuning
+        start = pose_from_transform(start_T_base_ee)
+        self.start_position_m = start.position_m.copy()
+        self.guard = None
+        self.region = None
+        if config.workspace_enabled:
+            region_params = resolve_region_params(config.workspace_region, start.position_m)
+            self.guard = WorkspaceGuard(region_from_params(region_params),
+                                        mode=config.workspace_mode, wall=tuning.wall)
+            self.region = self.guard.region
+        if config.goal_source == "path" and path is None:
+            raise ValueError("goal_source 'path' needs a path")
+        self.runner = PathRunner(path, config.path_approach_tolerance_m, config.path_loop) \
+            if config.goal_source == "path" else None
+        self.path_refused = False
+        self._t_prev_s = None
+        self._held = None
+        self.pacer = RatePacer(config.rate_hz)
+        self.q_rest_rad = None
+        self._projector = None      # the null-space projector, refreshed every 10 ms
+        self._projector_s = -math.inf
+        self._reset_goal(start.position_m, start.orientation_quat, fixed=True)
+
+    # -- goals -------------------------------------------------------------------------------
+    def _reset_goal(self, position_m, orientation_quat, fixed):
+        cfg = self.config
+        position = np.asarray(position_m, dtype=float).copy()
+        orientation = orientation_quat
+        if fixed and cfg.goal_source == "fixed":
+            if cfg.fixed_goal_position_m is not None:
+                position = cfg.fixed_goal_position_m.copy()
+            if cfg.fixed_goal_orientation_xyzw is not None:
+                orientation = quat_from_xyzw(cfg.fixed_goal_orientation_xyzw)
+        if self.guard is not None:
+            position = self.guard.filter_goal(position)
+        self.goal_orientation_quat = as_unit_quaternion(orientation)
+        self._waypoints = [position]
+        self.pd = TaskSpaceController(self.tuning.gains, workspace=self.guard)
+        self.pd.set_goal(position, self.goal_orientation_quat)
+        # holding where the arm is: the first update's position is the home reference (a goal
+        # given here, a fixed one, is ramped to from there)
+        moved = fixed and cfg.goal_source == "fixed" and cfg.fixed_goal_position_m is not None
+        self.compliance = ComplianceController(
+            self.tuning.compliance, reference_position_m=position if moved else None) \
+            if cfg.law == "compliance" else None
+        if self.runner is not None:
+            self.runner.restart()
+        self.pacer.reset()
+        self._held = None
+
+    def reset(self, T_base_ee, q_rad=None):
+        """Hold the pose ``T_base_ee`` (goal, compliance state and path start over); ``q_rad``
+        is the new rest posture of the null-space spring (None: the next state's)."""
+        pose = pose_from_transform(T_base_ee)
+        self._t_prev_s = None
+        self.q_rest_rad = None if q_rad is None else np.asarray(q_rad, dtype=float).copy()
+        self._reset_goal(pose.position_m, pose.orientation_quat, fixed=False)
+
+    @property
+    def target_position_m(self):
+        """The position the goal source asks for now (a path's point, the next waypoint)."""
+        if self.runner is not None:
+            p = self.runner.reference()
+            return self.guard.filter_goal(p) if self.guard is not None else p
+        return self._waypoints[0].copy()
+
+    @property
+    def final_goal_position_m(self):
+        """The goal the marker/fixed source set (after clamping), or the path's target."""
+        if self.runner is not None:
+            return self.target_position_m
+        return self._waypoints[-1].copy()
+
+    def request_goal(self, position_m, orientation_quat, current_position_m=None):
+        """A goal from the marker. Position first through the workspace policy; with a path
+        only the orientation is used. Never raises: a bad goal is refused with a message and
+        the previous goal kept.
+
+        :param current_position_m: the EE position now, to plan waypoints in a union region.
+        """
+        try:
+            p = np.asarray(position_m, dtype=float).reshape(-1)
+            if p.shape != (3,) or not np.all(np.isfinite(p)):
+                raise ValueError("position must be 3 finite numbers, got "
+                                 f"{np.asarray(position_m).tolist()}")
+            q = as_unit_quaternion(orientation_quat, "goal orientation")
+        except (ValueError, TypeError) as exc:
+            return GoalResult(False, None, f"goal refused, previous goal kept: {exc}")
+        if self.runner is not None:
+            self.goal_orientation_quat = q
+            self.pd.set_goal(self.pd.goal_position_m, q)
+            return GoalResult(True, self.target_position_m,
+                              "the path sets the position; the marker's orientation is used")
+        message, clamped = None, False
+        goal = p
+        if self.guard is not None and not self.guard.region.contains(p):
+            if self.config.workspace_goal_policy == "reject":
+                return GoalResult(False, None,
+                                  f"goal {np.round(p, 4).tolist()} is outside the workspace "
+                                  f"({self.guard.region.distance_to_boundary(p) * 1e3:.1f} mm "
+                                  "beyond its boundary); refused, previous goal kept")
+            goal = self.guard.filter_goal(p)
+            clamped = True
+            message = (f"goal {np.round(p, 4).tolist()} is outside the workspace; clamped "
+                       f"onto its boundary at {np.round(goal, 4).tolist()}")
+        waypoints = [goal]
+        if self.guard is not None and current_position_m is not None:
+            try:
+                here = self.guard.filter_goal(current_position_m)
+                waypoints = [np.asarray(w, dtype=float) for w in self.guard.waypoints(here, goal)]
+                if len(waypoints) > 1:
+                    extra = f"via {len(waypoints) - 1} waypoint(s) inside the workspace"
+                    message = f"{message}; {extra}" if message else f"goal reached {extra}"
+            except ValueError:
+                waypoints = [goal]
+        self.goal_orientation_quat = q
+        self._waypoints = waypoints
+        self._set_target(self._waypoints[0])
+        return GoalResult(True, goal.copy(), message, clamped)
+
+    def _set_target(self, position_m):
+        self.pd.set_goal(position_m, self.goal_orientation_quat)
+        if self.compliance is not None:
+            self.compliance.set_reference_position(self.pd.goal_position_m)
+
+    # -- tuning and commands -------------------------------------------------------------------
+    def apply_tuning(self, tuning):
+        """Use a new validated :class:`Tuning`; returns None, or why it was refused."""
+        comp = self.compliance
+        rebuild = comp is not None and tuning.differs_in_force_filter(self.tuning)
+        if rebuild and comp.mode is not ComplianceMode.STIFFNESS:
+            return (f"the force thresholds and delays can change in stiffness mode only "
+                    f"(now {comp.mode.value}); nothing changed")
+        self.pd.set_gains(tuning.gains)
+        if self.guard is not None:
+            self.guard = WorkspaceGuard(self.guard.region, self.guard.mode, tuning.wall)
+            self.pd.set_workspace(self.guard)
+        if comp is not None:
+            if rebuild:
+                home = self.target_position_m if self.runner is not None else comp.home_position_m
+                self.compliance = ComplianceController(tuning.compliance,
+                                                       reference_position_m=home)
+            else:
+                comp.params = tuning.compliance
+        self.tuning = tuning
+        return None
+
+    def clear_stop(self):
+        """Leave a latched SAFETY_STOP / FAULT; True if there was one."""
+        return self.compliance is not None and self.compliance.clear()
+
+    @property
+    def mode(self):
+        return None if self.compliance is None else self.compliance.mode.value
+
+    # -- the cycle -------------------------------------------------------------------------------
+    def due(self, time_s):
+        """Does the cycle at ``time_s`` compute (else repeat :attr:`held_tau_nm`)?"""
+        due = self.pacer.due(time_s)
+        return due or self._held is None
+
+    @property
+    def held_tau_nm(self):
+        return None if self._held is None else self._held.tau_nm
+
+    def step(self, snapshot, force_env_on_robot_n, q_rad=None, dq_radps=None):
+        """Compute one cycle.
+
+        :param snapshot: ``time_s``, ``T_base_ee`` (4x4), ``twist`` (6,), ``jacobian`` (6x7).
+        :param force_env_on_robot_n: (3,) external force on the EE, base frame.
+        :param q_rad, dq_radps: the arm's joint positions and velocities (7,), for the
+            null-space posture term; None leaves it out.
+        :raises ValueError: a malformed or non-finite state (nothing changed).
+        """
+        force = np.asarray(force_env_on_robot_n, dtype=float).reshape(-1)
+        if force.shape != (3,):
+            raise ValueError(f"force must have 3 entries, got {force.shape}")
+        t = float(snapshot.time_s)
+        if not math.isfinite(t):
+            raise ValueError(f"time_s must be finite, got {t!r}")
+        # the library validates the pose, twist and Jacobian (ValueError, nothing changed)
+        events = []
+        if self.compliance is None:
+            result = self._step_pd(snapshot, t, force, events)
+        else:
+            result = self._step_compliance(snapshot, t, force, events)
+        if q_rad is not None and dq_radps is not None:
+            self._add_null_space(t, snapshot.jacobian, q_rad, dq_radps, result)
+        self._t_prev_s = t
+        self._advance_waypoints(np.asarray(snapshot.T_base_ee, dtype=float)[:3, 3])
+        result.events = events
+        self._held = result
+        return result
+
+    #: how long a null-space projector is reused (the Jacobian changes little meanwhile)
+    PROJECTOR_REFRESH_S = 0.01
+
+    def _add_null_space(self, t, jacobian, q, dq, result):
+        k, d = self.tuning.null_space_stiffness_nmprad, self.tuning.null_space_damping_nmsprad
+        if self.q_rest_rad is None:
+            self.q_rest_rad = np.asarray(q, dtype=float).copy()
+        if k == 0.0 and d == 0.0:
+            return
+        if not (0.0 <= t - self._projector_s < self.PROJECTOR_REFRESH_S):
+            self._projector = null_space_projector(jacobian)
+            self._projector_s = t
+        result.tau_nm = result.tau_nm + null_space_torques(jacobian, q, dq, self.q_rest_rad, k, d,
+                                                           self._projector)
+
+    def _dt(self, t):
+        return 0.0 if self._t_prev_s is None else max(t - self._t_prev_s, 0.0)
+
+    def _advance_waypoints(self, position_m):
+        if len(self._waypoints) > 1 and np.linalg.norm(
+                position_m - self._waypoints[0]) <= self.config.waypoint_tolerance_m:
+            self._waypoints.pop(0)
+            self._set_target(self._waypoints[0])
+
+    def _path_event(self, dt, position_m, hold, events):
+        if self.runner is None or self.path_refused:
+            return
+        event = self.runner.advance(dt, position_m, hold=hold)
+        if event:
+            events.append(event)
+
+    def _step_pd(self, snapshot, t, force, events):
+        T = snapshot.T_base_ee
+        if self.runner is not None and not self.path_refused:
+            self._path_event(self._dt(t), np.asarray(T, dtype=float)[:3, 3], False, events)
+            self.pd.set_goal(self.runner.reference(), self.goal_orientation_quat)
+        tau = self.pd.torques(T, snapshot.twist, snapshot.jacobian)
+        return CycleResult(tau, self.pd.last_wrench_6, self.pd.goal_position_m,
+                           self.goal_orientation_quat, force, np.zeros(3))
+
+    def _step_compliance(self, snapshot, t, force, events):
+        comp = self.compliance
+        pose = pose_from_transform(snapshot.T_base_ee)
+        twist = np.asarray(snapshot.twist, dtype=float).reshape(-1)
+        x, v = pose.position_m, twist[:3]
+        follow_path = self.runner is not None and not self.path_refused
+        stiff = comp.mode is ComplianceMode.STIFFNESS
+        if follow_path:
+            self._path_event(self._dt(t), x, not stiff, events)
+        if follow_path and stiff:
+            reference = self.target_position_m
+        else:
+            reference = comp.reference_position_m
+            if reference is None:  # the first update: hold where the arm is
+                reference = x
+        error = pose_error(x, pose.orientation_quat, reference, self.goal_orientation_quat)
+        pd = pd_wrench(error, twist, self.tuning.gains)
+        J = np.asarray(snapshot.jacobian, dtype=float)
+        if J.shape != (6, 7) or not np.isfinite(J).all():  # before the state machine moves on
+            raise ValueError(f"jacobian must be a finite 6x7 array, got shape {J.shape}")
+        out = comp.update(t, force, x, v, pd)
+        if out.event:
+            events.append(out.event)
+        if follow_path and stiff and out.mode is not ComplianceMode.STIFFNESS:
+            comp.set_reference_position(self.target_position_m)
+            events.append("path paused at t = %.2f s; it resumes from there after the release"
+                          % self.runner.t_s)
+        wrench = np.array(out.wrench_6, dtype=float)
+        if self.guard is not None:
+            wrench = self.guard.correct_wrench(x, v, wrench)
+        tau = joint_torques(J, wrench)
+        return CycleResult(tau, wrench, np.asarray(reference, dtype=float).copy(),
+                           self.goal_orientation_quat, np.asarray(out.detected_force_n),
+                           np.asarray(out.filtered_force_n), out.mode.value)

@@ -1,0 +1,163 @@
+#!/usr/bin/env python3
+"""launch/compliance.launch (appendix A.4) in lockstep, pushed through the Gazebo-style wrench
+service and sensed only through the simulator's external wrench estimate.
+
+Expected figures from the gains and thresholds (docs/compliance_state_machine.md):
+
+* 5 N for 2 s: below the 20 N minimum, so STIFFNESS throughout; the arm yields
+  ``(1 + k_smoothen) f / P_pos`` (the push acts physically, plus the k_smoothen share);
+* 40 N for 0.7 s: FORCE after the 0.3 s detection delay, the damped force mode's steady speed
+  ``(1 + k_force) f / D`` (0.22 m/s, under the 0.25 m/s limit); RETURNING after the release
+  delay; STIFFNESS again within 5 mm of the start;
+* a staircase past 200 N within 0.15 s: SAFETY_STOP as the estimate reaches the security
+  threshold (before the detection delay could start force mode), latched until ~clear_stop;
+* 40 N towards the box's +y face: the wall stops the arm ``f / k_wall`` beyond it (4 mm).
+
+Skipped, with the reason, if the estimate reads (almost) zero under a push: the simulator's
+estimator is not there.
+"""
+import os
+import re
+import sys
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from controller_client import CTRL, ControllerClient, estimator_reading_n  # noqa: E402
+
+MIN_READING_N = 5.0  # of a 30 N push
+
+
+def event_time(events, needle, after_s=-1.0):
+    """Robot time of the first event containing ``needle`` after ``after_s`` (None if none)."""
+    for e in events:
+        m = re.match(r"\[t=([\d.]+) s\] (.*)", e)
+        if m and needle in m.group(2) and float(m.group(1)) > after_s:
+            return float(m.group(1))
+    return None
+
+
+class ComplianceTest(unittest.TestCase):
+    skip_reason = None
+
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_controller_compliance")
+        cls.client = ControllerClient()
+        cls.p = {n: rospy.get_param(CTRL + n) for n in (
+            "p_pos", "k_smoothen", "k_force", "force_damping_nspm", "speed_limit_mps",
+            "detection_delay_s", "release_delay_s", "security_threshold_n",
+            "wall_stiffness_n_per_m", "return_speed_mps")}
+        cls.region = rospy.get_param(CTRL + "workspace_region")
+        reading = estimator_reading_n(cls.client)
+        if reading < MIN_READING_N:
+            cls.skip_reason = (
+                f"the simulator's external wrench estimate tip_state.O_F_ext_hat_K reads "
+                f"{reading:.2f} N under a 30 N push: no estimator yet; these tests pass once "
+                f"it lands")
+            print("\nSKIPPED: " + cls.skip_reason)
+        else:
+            print(f"\nestimator: {reading:.1f} N read 60 ms into a 30 N push")
+
+    def setUp(self):
+        if self.skip_reason:
+            self.skipTest(self.skip_reason)
+        self.client.restart()
+        self.x0 = self.client.position_m
+
+    def _push_and_watch(self, force_n, duration_s, watch_s):
+        c = self.client
+        t0 = c.now_s
+        c.push(force_n, duration_s)
+        states = c.run_for(watch_s)
+        return t0, states
+
+    def test_a_a_5_n_push_for_2_s_stays_in_stiffness_mode(self):
+        c, p = self.client, self.p
+        t0, states = self._push_and_watch([0.0, 0.0, 5.0], 2.0, 2.0)
+        pushed = [x for t, x, _ in states if t0 + 1.5 <= t <= t0 + 2.0]
+        dz = float(np.mean([x[2] for x in pushed]) - self.x0[2])
+        expected = (1.0 + p["k_smoothen"]) * 5.0 / p["p_pos"]
+        c.run_for(1.0)
+        back = np.linalg.norm(c.position_m - self.x0)
+        print(f"\n5 N for 2 s: modes {c.mode_sequence()}, yield {dz * 1e3:.2f} mm (expected "
+              f"(1 + k_smoothen) f / P = {expected * 1e3:.2f} mm), back to {back * 1e3:.2f} mm")
+        self.assertEqual(set(c.mode_sequence()), {"stiffness"})
+        self.assertAlmostEqual(dz, expected, delta=0.3 * expected)
+        self.assertLess(back, 2e-3)
+
+    def test_b_a_40_n_push_switches_to_force_mode_and_the_arm_returns(self):
+        c, p = self.client, self.p
+        push_s = 0.7
+        t0, states = self._push_and_watch([0.0, -40.0, 0.0], push_s, push_s + 0.2)
+        t_force = event_time(c.events, "-> FORCE", t0)
+        t_release = event_time(c.events, "FORCE -> RETURNING", t0)
+        self.assertIsNotNone(t_force, c.events)
+        v_expected = min((1.0 + p["k_force"]) * 40.0 / p["force_damping_nspm"],
+                         p["speed_limit_mps"])
+        window = [(t, x) for t, x, _ in states if t_force + 0.1 <= t <= t0 + push_s - 0.02]
+        v = abs(window[-1][1][1] - window[0][1][1]) / (window[-1][0] - window[0][0])
+        distance = np.linalg.norm(c.position_m - self.x0)
+        c.run_for(distance / p["return_speed_mps"] + 1.0)
+        back = np.linalg.norm(c.position_m - self.x0)
+        print(f"\n40 N for {push_s} s: FORCE {t_force - t0:.3f} s after the push (delay "
+              f"{p['detection_delay_s']} s), speed {v:.3f} m/s (expected (1 + k_force) f / D = "
+              f"{v_expected:.3f}), RETURNING {t_release - t0 if t_release else float('nan'):.3f} s "
+              f"after, {distance * 1e3:.0f} mm away, back to {back * 1e3:.2f} mm; "
+              f"modes {c.mode_sequence()}")
+        self.assertAlmostEqual(t_force - t0, p["detection_delay_s"], delta=0.05)
+        self.assertAlmostEqual(v, v_expected, delta=0.2 * v_expected)
+        self.assertIsNotNone(t_release)
+        self.assertAlmostEqual(t_release - t0, push_s + p["release_delay_s"], delta=0.06)
+        self.assertEqual(c.mode_sequence()[-4:], ["stiffness", "force", "returning", "stiffness"])
+        self.assertLess(back, 5e-3)
+
+    def test_c_a_force_ramp_past_200_n_is_a_latched_safe_stop(self):
+        c, p = self.client, self.p
+        # along -x, the arm's heaviest direction (about 11 kg), fast: a free arm pushed with
+        # 200 N for long reaches its joint velocity limits (a reflex) before any brake acts
+        t0 = c.now_s + 0.05
+        steps, step_n, every_s, end_s = 10, 22.0, 0.002, 0.06   # 22 ... 220 N within 18 ms
+        for k in range(steps):
+            c.push([-step_n, 0.0, 0.0], end_s - k * every_s, start_s=t0 + k * every_s)
+        c.run_for(0.6)
+        t_stop = event_time(c.events, "SAFETY_STOP", t0)
+        self.assertIsNotNone(t_stop, c.events)
+        crossing = t0 + (np.ceil(p["security_threshold_n"] / step_n) - 1) * every_s
+        reflex = self.client.robot_mode() == 4
+        print(f"\nstaircase to 220 N: SAFETY_STOP {(t_stop - crossing) * 1e3:.1f} ms after the "
+              f"applied force reached {p['security_threshold_n']:.0f} N; modes "
+              f"{c.mode_sequence()}; simulator reflex: {reflex}")
+        self.assertGreaterEqual(t_stop, crossing - 1e-3)
+        self.assertLess(t_stop - crossing, 0.04)  # the estimate's lag (1/K_O = 10 ms + filter)
+        self.assertEqual(c.mode, "safety_stop")      # latched after the push ended
+        self.assertNotIn("force", c.mode_sequence())
+        if reflex:
+            self.client.recover()
+        self.assertTrue(c.clear_stop().success)
+        c.run_for(2.0)
+        self.assertEqual(c.mode_sequence()[-2:], ["returning", "stiffness"])
+
+    def test_d_hand_guiding_stops_at_the_region_boundary(self):
+        c, p = self.client, self.p
+        face_y = self.region["max"][1]
+        t0, states = self._push_and_watch([0.0, 40.0, 0.0], 1.5, 1.5)
+        ys = np.array([x[1] for t, x, _ in states])
+        final_beyond = float(np.mean([x[1] for t, x, _ in states if t > t0 + 1.0])) - face_y
+        expected = 40.0 / p["wall_stiffness_n_per_m"]
+        print(f"\n40 N towards the +y face: modes {c.mode_sequence()}, held "
+              f"{final_beyond * 1e3:+.2f} mm from the face (expected f / k_wall = "
+              f"{expected * 1e3:.2f} mm), at most {(ys.max() - face_y) * 1e3:+.2f} mm")
+        self.assertIn("force", c.mode_sequence())
+        self.assertLess(abs(final_beyond), 5e-3)
+        self.assertAlmostEqual(final_beyond, expected, delta=2e-3)
+        c.run_for(2.0)
+        self.assertLess(np.linalg.norm(c.position_m - self.x0), 5e-3)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("panda_sim", "controller_compliance", ComplianceTest)

@@ -1,0 +1,406 @@
+"""The controller node's logic without ROS: pacing, goals, workspace, path, compliance.
+
+The plant is a point mass whose Jacobian maps the first six joints one to one onto the task
+space (``tau = J^T F`` is ``F``), so injected external forces and the expected figures follow
+from the gains alone: PD equilibrium ``x = goal``, damped force-mode speed
+``(1 + k_force) f / D``, wall stop at ``f / k_wall`` beyond the boundary.
+"""
+import math
+import os
+import re
+import xml.etree.ElementTree as ET
+from collections import namedtuple
+
+import numpy as np
+import pytest
+import yaml
+
+from panda_sim.ros.controller_core import FeatureController, PathRunner, RatePacer
+from panda_sim.ros.controller_params import (STATIC_DEFAULTS, TUNING_DEFAULTS, config_from_params,
+                                             profile_values, resolve_tuning_values,
+                                             tuning_description, tuning_from_values)
+from panda_sim.paths import path_from_params
+
+ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
+Snap = namedtuple("Snap", "time_s T_base_ee twist jacobian mass_matrix")
+J = np.zeros((6, 7))
+J[:6, :6] = np.eye(6)
+START = np.array([0.307, 0.0, 0.59])
+
+
+def make(law="pd", **overrides):
+    params = dict(law=law, **overrides)
+    cfg = config_from_params(params)
+    raw = {k: v for k, v in overrides.items() if k in TUNING_DEFAULTS}
+    tuning = tuning_from_values(resolve_tuning_values(raw, cfg.compliance_profile), cfg)
+    path = path_from_params(cfg.path_dict) if cfg.goal_source == "path" else None
+    return cfg, tuning, path
+
+
+class PointMass:
+    """A 3 kg point mass at START, orientation fixed at identity, stepped at 1 kHz."""
+
+    def __init__(self, mass_kg=3.0, start=START):
+        self.m = mass_kg
+        self.x = np.array(start, dtype=float)
+        self.v = np.zeros(3)
+        self.t = 0.0
+
+    def snap(self):
+        T = np.eye(4)
+        T[:3, 3] = self.x
+        return Snap(self.t, T, np.concatenate([self.v, np.zeros(3)]), J, self.m * np.eye(7))
+
+    def step(self, tau, force_n, dt=1e-3):
+        a = (np.asarray(tau[:3]) + force_n) / self.m
+        self.v = self.v + a * dt
+        self.x = self.x + self.v * dt
+        self.t += dt
+
+
+def run(ctrl, plant, seconds, force=lambda t: np.zeros(3), record=None):
+    for _ in range(int(round(seconds * 1000))):
+        s = plant.snap()
+        f = force(plant.t)
+        if ctrl.due(s.time_s):
+            r = ctrl.step(s, f)
+            if record is not None:
+                record.append((plant.t, plant.x.copy(), r))
+        plant.step(ctrl.held_tau_nm, f)
+
+
+def controller(law="pd", plant=None, **overrides):
+    cfg, tuning, path = make(law, **overrides)
+    plant = plant or PointMass()
+    return FeatureController(cfg, tuning, plant.snap().T_base_ee, path), plant
+
+
+# ----------------------------------------------------------------------------- pacing
+
+def test_rate_pacer_decimates_on_the_robot_clock_and_resyncs():
+    pacer = RatePacer(100.0)
+    due = [pacer.due(k * 1e-3) for k in range(1000)]
+    assert sum(due) == 100 and all(due[k] == (k % 10 == 0) for k in range(1000))
+    assert pacer.due(5.0)                   # after a gap: at once, then every 10 ms again
+    assert not pacer.due(5.005) and pacer.due(5.010)
+    assert pacer.due(0.0)                   # time went back (a new run): start over
+    assert all(RatePacer(0.0).due(t) for t in (0.0, 0.0, 1e-3))
+
+
+def test_damping_period_limits_warn_when_states_come_too_slowly():
+    from panda_sim.ros.controller_core import damping_period_limits_s, period_warning
+    cfg, tuning, _ = make("compliance")
+    plant = PointMass(mass_kg=4.0)
+    limits = damping_period_limits_s(cfg, tuning, plant.snap())
+    limit_s, d, m = limits["force_damping_nspm"]
+    assert limit_s == pytest.approx(2.0 * 4.0 / 400.0) and d == 400.0 and m == pytest.approx(4.0)
+    assert period_warning(limits, 1e-3) is None
+    assert "force_damping_nspm" in period_warning(limits, 0.05)
+
+
+def test_held_command_is_repeated_between_computed_cycles():
+    ctrl, plant = controller(rate_hz=100.0)
+    ctrl.request_goal(START + [0.05, 0.0, 0.0], np.quaternion(1, 0, 0, 0))
+    computed = []
+    for k in range(30):
+        s = plant.snap()
+        computed.append(ctrl.due(s.time_s))
+        if computed[-1]:
+            ctrl.step(s, np.zeros(3))
+        plant.step(ctrl.held_tau_nm, np.zeros(3))
+    assert sum(computed) == 3
+
+
+def test_null_space_torques_do_not_act_on_the_end_effector():
+    from panda_sim.ros.controller_core import null_space_torques, solve_small
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(6, 6)) + 6 * np.eye(6)
+    B = rng.normal(size=(6, 7))
+    np.testing.assert_allclose(solve_small(A, B), np.linalg.solve(A, B), atol=1e-12)
+    Jr = rng.normal(size=(6, 7))
+    q, dq, q0 = rng.normal(size=7), rng.normal(size=7), rng.normal(size=7)
+    tau = null_space_torques(Jr, q, dq, q0, 10.0, 2.0)
+    # no task-space wrench: tau lies in the null space of J (J^+T tau = 0)
+    np.testing.assert_allclose(np.linalg.pinv(Jr).T @ tau, np.zeros(6), atol=1e-6)
+    assert np.linalg.norm(tau) > 0.1
+
+
+# ----------------------------------------------------------------------------- PD and goals
+
+def test_pd_reaches_a_marker_goal_and_refuses_bad_ones():
+    ctrl, plant = controller()
+    goal = START + np.array([0.10, 0.15, -0.10])
+    assert ctrl.request_goal(goal, np.quaternion(1, 0, 0, 0)).accepted
+    run(ctrl, plant, 8.0)
+    assert np.linalg.norm(plant.x - goal) < 1e-3
+    for bad in ([math.nan, 0.0, 0.5], [0.1, math.inf, 0.5], [0.1, 0.2]):
+        r = ctrl.request_goal(bad, np.quaternion(1, 0, 0, 0))
+        assert not r.accepted and "previous goal kept" in r.message
+    r = ctrl.request_goal(START, np.quaternion(0, 0, 0, 0))
+    assert not r.accepted and "norm" in r.message
+    np.testing.assert_allclose(ctrl.final_goal_position_m, goal)
+
+
+def test_a_goal_outside_the_sphere_is_clamped_and_the_wall_keeps_the_arm_inside():
+    ctrl, plant = controller(workspace_enabled=True)
+    far = START + np.array([0.0, 0.8, 0.0])
+    r = ctrl.request_goal(far, np.quaternion(1, 0, 0, 0))
+    assert r.accepted and r.clamped and "outside" in r.message
+    np.testing.assert_allclose(r.position_m, START + [0.0, 0.5, 0.0], atol=1e-9)
+    record = []
+    run(ctrl, plant, 10.0, record=record)
+    beyond = max(np.linalg.norm(x - START) - 0.5 for _, x, _ in record)
+    assert beyond < 1e-3, f"{beyond * 1e3:.2f} mm beyond the surface"
+    assert abs(np.linalg.norm(plant.x - START) - 0.5) < 2e-3
+
+
+def test_goal_only_mode_overshoots_the_surface_the_thesis_drawback():
+    ctrl, plant = controller(workspace_enabled=True, workspace_mode="goal_only")
+    ctrl.request_goal(START + [0.0, 0.8, 0.0], np.quaternion(1, 0, 0, 0))
+    record = []
+    run(ctrl, plant, 6.0, record=record)
+    assert max(np.linalg.norm(x - START) - 0.5 for _, x, _ in record) > 0.01
+
+
+def test_reject_policy_keeps_the_previous_goal():
+    ctrl, _ = controller(workspace_enabled=True, workspace_goal_policy="reject")
+    r = ctrl.request_goal(START + [0.0, 0.8, 0.0], np.quaternion(1, 0, 0, 0))
+    assert not r.accepted and "outside the workspace" in r.message
+    np.testing.assert_allclose(ctrl.final_goal_position_m, START)
+
+
+def test_union_region_goals_go_via_legal_waypoints():
+    region = {"type": "union", "pieces": [
+        {"type": "box", "min": [0.2, -0.05, 0.5], "max": [0.4, 0.3, 0.7]},
+        {"type": "box", "min": [0.2, 0.2, 0.5], "max": [0.4, 0.3, 0.9]}]}
+    ctrl, plant = controller(workspace_enabled=True, workspace_region=region)
+    goal = np.array([0.3, 0.25, 0.85])
+    r = ctrl.request_goal(goal, np.quaternion(1, 0, 0, 0), plant.x.copy())
+    assert r.accepted and "waypoint" in r.message
+    record = []
+    run(ctrl, plant, 14.0, record=record)
+    assert np.linalg.norm(plant.x - goal) < 2e-3
+    assert max(ctrl.region.distance_to_boundary(x) for _, x, _ in record) < 2e-3
+
+
+def test_fixed_goal_source():
+    ctrl, plant = controller(goal_source="fixed", fixed_goal_position_m=[0.4, 0.1, 0.5])
+    run(ctrl, plant, 8.0)
+    assert np.linalg.norm(plant.x - [0.4, 0.1, 0.5]) < 1e-3
+
+
+# ----------------------------------------------------------------------------- paths
+
+def test_path_approaches_its_start_then_tracks_as_predicted():
+    from panda_sim.path_feasibility import predict_tracking
+    ctrl, plant = controller(goal_source="path", path_loop=False)
+    while ctrl.runner.phase == "approach":
+        run(ctrl, plant, 0.1)
+    record = []
+    run(ctrl, plant, 10.0, record=record)
+    assert ctrl.runner.phase == "done"
+    errors = np.array([np.linalg.norm(r.goal_position_m - x) for _, x, r in record])
+    prediction = predict_tracking(ctrl.runner.path, 50.0, 10.0, 3.0)
+    predicted = prediction.error_m[prediction.time_s <= 10.0]
+    # the approach leaves the mass within 5 mm of the start, not at rest on it
+    assert errors.max() < prediction.max_error_m + 5e-3
+    assert np.sqrt(np.mean(errors ** 2)) == pytest.approx(np.sqrt(np.mean(predicted ** 2)),
+                                                          rel=0.1, abs=1e-3)
+
+
+def test_path_runner_holds_and_loops():
+    path = path_from_params({"type": "linear_round_trip", "leg_duration_s": 1.0, "repeats": 1})
+    runner = PathRunner(path, approach_tolerance_m=0.005, loop=True)
+    assert runner.advance(0.001, runner.start_m + 0.01) is None and runner.phase == "approach"
+    assert "started" in runner.advance(0.001, runner.start_m)
+    runner.advance(0.5, runner.start_m)
+    runner.advance(0.5, runner.start_m, hold=True)
+    assert runner.t_s == pytest.approx(0.5)
+    event = runner.advance(10.0, runner.start_m)
+    assert "approaching its start again" in event and runner.phase == "approach"
+
+
+# ----------------------------------------------------------------------------- compliance
+
+def push(f_n, t0, t1):
+    f = np.asarray(f_n, dtype=float)
+    return lambda t: f if t0 <= t < t1 else np.zeros(3)
+
+
+def modes_of(record):
+    out = []
+    for _, _, r in record:
+        if not out or out[-1] != r.mode:
+            out.append(r.mode)
+    return out
+
+
+def test_small_push_stays_in_stiffness_mode_and_yields_by_the_gains():
+    ctrl, plant = controller("compliance")
+    record = []
+    run(ctrl, plant, 2.5, force=push([0.0, 5.0, 0.0], 0.5, 2.5), record=record)
+    assert modes_of(record) == ["stiffness"]
+    # equilibrium P dx = (1 + k_smoothen) f
+    expected = (1.0 + 0.1) * 5.0 / 50.0
+    assert plant.x[1] - START[1] == pytest.approx(expected, rel=0.15)
+
+
+def test_a_40_n_push_switches_to_force_mode_and_the_arm_returns_after_release():
+    ctrl, plant = controller("compliance")
+    record = []
+    run(ctrl, plant, 1.5, force=push([0.0, 40.0, 0.0], 0.1, 1.5), record=record)
+    assert modes_of(record) == ["stiffness", "force"]
+    v_ss = (1.0 + 1.2) * 40.0 / 400.0  # damped force mode, below the 0.25 m/s limit
+    assert plant.v[1] == pytest.approx(v_ss, rel=0.05)
+    run(ctrl, plant, 12.0, record=record)
+    assert modes_of(record) == ["stiffness", "force", "returning", "stiffness"]
+    assert np.linalg.norm(plant.x - START) < 5e-3
+
+
+def test_a_force_ramp_past_the_security_threshold_is_a_latched_safe_stop():
+    ctrl, plant = controller("compliance")
+    record = []
+    ramp = lambda t: np.array([0.0, 0.0, -1000.0 * t if t < 0.25 else 0.0])  # noqa: E731
+    run(ctrl, plant, 0.5, force=ramp, record=record)
+    assert modes_of(record) == ["stiffness", "safety_stop"]     # before the 0.3 s detection
+    t_stop = next(t for t, _, r in record if r.mode == "safety_stop")
+    assert 1000.0 * t_stop == pytest.approx(200.0, abs=1.0)
+    run(ctrl, plant, 2.0, record=record)
+    assert modes_of(record)[-1] == "safety_stop"                # latched after the release
+    assert ctrl.clear_stop()
+    run(ctrl, plant, 8.0, record=record)
+    assert modes_of(record)[-2:] == ["returning", "stiffness"]
+
+
+def test_path_with_compliance_pauses_under_a_push_and_resumes_after_release():
+    ctrl, plant = controller("compliance", goal_source="path", path_loop=False)
+    record = []
+    run(ctrl, plant, 4.0, record=record)                        # approach, then 2+ s of path
+    assert ctrl.runner.phase == "running"
+    run(ctrl, plant, 1.0, force=push([40.0, 0.0, 0.0], 0.0, 1e9), record=record)
+    t_paused = ctrl.runner.t_s
+    x_pushed = plant.x.copy()
+    paused_at = ctrl.runner.path.position(t_paused)
+    assert np.linalg.norm(x_pushed - paused_at) > 0.1            # pushed well off the path
+    run(ctrl, plant, 8.0, record=record)
+    assert modes_of(record)[-3:] == ["force", "returning", "stiffness"]
+    assert ctrl.runner.t_s > t_paused + 0.5                     # resumed, from where it stopped
+    events = " ".join(e for _, _, r in record for e in r.events)
+    assert "path paused" in events
+
+
+def test_conditional_compliance_stops_a_push_at_the_boundary():
+    region = {"type": "box", "min": [0.1, -0.3, 0.3], "max": [0.5, 0.1, 0.9]}
+    ctrl, plant = controller("compliance", workspace_enabled=True, workspace_region=region,
+                             wall_stiffness_n_per_m=10000.0)
+    record = []
+    run(ctrl, plant, 4.0, force=push([0.0, 40.0, 0.0], 0.1, 1e9), record=record)
+    assert "force" in modes_of(record)
+    beyond_m = plant.x[1] - 0.1
+    assert beyond_m == pytest.approx(40.0 / 10000.0, abs=1e-3)  # f / k_wall: stops there
+    assert beyond_m < 5e-3
+    assert max(x[1] for _, x, _ in record) - 0.1 < 8e-3         # the braked arrival
+
+
+def test_non_finite_force_is_a_fault_not_an_exception():
+    ctrl, plant = controller("compliance")
+    r = ctrl.step(plant.snap(), np.array([math.nan, 0.0, 0.0]))
+    assert r.mode == "fault" and np.all(np.isfinite(r.tau_nm))
+
+
+def test_bad_state_raises_value_error_and_changes_nothing():
+    ctrl, plant = controller()
+    s = plant.snap()
+    bad = s._replace(twist=np.full(6, math.nan))
+    with pytest.raises(ValueError):
+        ctrl.step(bad, np.zeros(3))
+    assert ctrl.held_tau_nm is None
+
+
+# ----------------------------------------------------------------------------- tuning
+
+def test_tuning_refuses_nan_negative_and_disordered_thresholds():
+    cfg, tuning, _ = make("compliance")
+    good = dict(tuning.values)
+    for change, needle in (({"p_pos": -1.0}, "p_pos"), ({"d_pos": math.nan}, "d_pos"),
+                           ({"wall_stiffness_n_per_m": -5.0}, "stiffness"),
+                           ({"security_threshold_n": 10.0}, "security_threshold_n"),
+                           ({"k_force": 0.0}, "k_force"), ({"speed_limit_mps": -0.1}, "speed")):
+        with pytest.raises(ValueError, match=needle):
+            tuning_from_values({**good, **change}, cfg)
+
+
+def test_profiles_resolve_and_zero_means_none():
+    cfg, tuning, _ = make("compliance", compliance_profile="thesis")
+    assert tuning.compliance.speed_limit_mps is None and tuning.compliance.return_speed_mps is None
+    assert tuning.compliance.force_damping_nspm == 0.0
+    assert tuning_description(tuning, "thesis") == "thesis"
+    tuned = tuning_from_values({**tuning.values, "k_force": 1.5}, cfg)
+    assert tuning_description(tuned, "thesis") == "thesis (tuned: k_force=1.5)"
+    with pytest.raises(ValueError, match="p_pos"):
+        resolve_tuning_values({"p_pos": "profile"}, "damped")
+
+
+def test_force_thresholds_change_in_stiffness_mode_only():
+    ctrl, plant = controller("compliance")
+    cfg = ctrl.config
+    run(ctrl, plant, 1.0, force=push([0.0, 40.0, 0.0], 0.0, 1e9))
+    assert ctrl.mode == "force"
+    new = tuning_from_values({**ctrl.tuning.values, "minimum_force_n": 25.0}, cfg)
+    assert "stiffness mode only" in ctrl.apply_tuning(new)
+    assert ctrl.tuning.values["minimum_force_n"] == 20.0
+    gains = tuning_from_values({**ctrl.tuning.values, "k_force": 1.0}, cfg)
+    assert ctrl.apply_tuning(gains) is None and ctrl.compliance.params.k_force == 1.0
+
+
+def test_bad_static_parameters_are_named():
+    for params, needle in (({"law": "impedance"}, "~law"), ({"rate_hz": -1.0}, "~rate_hz"),
+                           ({"fixed_goal_position_m": [0.0, 0.1]}, "fixed_goal_position_m"),
+                           ({"path_type": "spiral"}, "~path_type"),
+                           ({"workspace_enabled": "yes"}, "true or false")):
+        with pytest.raises(ValueError, match=re.escape(needle)):
+            config_from_params(params)
+
+
+# ----------------------------------------------------------------------------- consistency
+
+def _launch(path):
+    root = ET.parse(os.path.join(ROOT, path)).getroot()
+    args = {a.get("name"): a.get("default") for a in root.findall("arg")}
+    node = next(n for n in root.iter("node") if n.get("type") == "panda_controller")
+    params = {p.get("name") or p.get("param") for p in node if p.tag in ("param", "rosparam")}
+    return args, params
+
+
+def test_defaults_agree_code_yaml_launch_and_cfg():
+    defaults = {**STATIC_DEFAULTS, **TUNING_DEFAULTS}
+    with open(os.path.join(ROOT, "config/controller.yaml")) as f:
+        assert yaml.safe_load(f) == defaults
+    args, params = _launch("launch/controller.launch")
+    assert params == set(defaults)
+    for name, value in defaults.items():
+        assert yaml.safe_load(args[name]) == value, name
+    with open(os.path.join(ROOT, "cfg/Controller.cfg")) as f:
+        cfg = dict(re.findall(r'\.add\("(\w+)", double_t, 0, "[^"]*", ([-\d.e]+)\)', f.read()))
+    assert set(cfg) == set(TUNING_DEFAULTS)
+    expected = {**TUNING_DEFAULTS, **profile_values("damped")}
+    assert {k: float(v) for k, v in cfg.items()} == expected
+
+
+@pytest.mark.parametrize("launch", ["task_space", "workspace_limit", "path", "compliance",
+                                    "all_features"])
+def test_feature_launch_files_include_the_simulator_and_the_controller(launch):
+    root = ET.parse(os.path.join(ROOT, f"launch/{launch}.launch")).getroot()
+    includes = {i.get("file").rsplit("/", 1)[-1]: i.get("pass_all_args")
+                for i in root.iter("include")}
+    assert includes == {"sim.launch": "true", "controller.launch": "true"}
+    args = {a.get("name"): a.get("default") for a in root.findall("arg")}
+    assert args["rviz"] == "true" and args["rviz_config"].endswith("features.rviz")
+    sim_args = {a.get("name"): a.get("default") for a in
+                ET.parse(os.path.join(ROOT, "launch/sim.launch")).getroot().findall("arg")}
+    known = set(STATIC_DEFAULTS) | set(TUNING_DEFAULTS) | set(sim_args)
+    assert set(args) <= known, set(args) - known
+    for name, default in args.items():  # what the simulator gets is its own default
+        if name in sim_args and name not in ("rviz", "rviz_config"):
+            assert yaml.safe_load(default) == yaml.safe_load(sim_args[name]), name
+    assert "thresholds relied on" in open(os.path.join(ROOT, f"launch/{launch}.launch")).read()
