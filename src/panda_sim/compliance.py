@@ -72,7 +72,8 @@ Modes and laws (``f`` is the force the environment applies to the robot, base fr
     ``ReleaseBehaviour.STAY_WHERE_RELEASED`` the release pose becomes the home reference.
 ``SAFETY_STOP``
     Entered from any following mode as soon as ``|f|`` reaches the security threshold (no
-    detection delay). Stop following, brake with ``wrench = [-D_brake * v, 0, 0, 0]``, report
+    detection delay, and on the measured force: the optional low-pass of the force filter
+    never delays it). Stop following, brake with ``wrench = [-D_brake * v, 0, 0, 0]``, report
     (the event string), keep the reference at the stop position, and stay until
     :meth:`clear`.
 ``FAULT``
@@ -80,6 +81,15 @@ Modes and laws (``f`` is the force the environment applies to the robot, base fr
     previous one: brake as in ``SAFETY_STOP`` (zero wrench if the velocity is not finite) and
     stay until :meth:`clear`. Wrong array shapes are programming errors and raise
     ``ValueError`` from :meth:`ComplianceController.update` before any state changes.
+
+Errors: FAULT here, ValueError in the PD
+----------------------------------------
+This state machine never raises on non-finite values: it latches ``FAULT``. The PD side,
+:mod:`panda_sim.task_space_control` (``TaskSpaceController.torques``, ``pose_error``,
+``pd_wrench``), raises ``ValueError`` on them instead and changes nothing. A node composing
+both computes the PD wrench first, so a non-finite measured pose or twist normally shows up as
+that ``ValueError`` (skip the cycle, report "bad state") before it reaches :meth:`update`;
+``FAULT`` catches what gets through (e.g. a non-finite force estimate). Handle both.
 
 Steady speed of the damped force mode
 -------------------------------------
@@ -150,8 +160,12 @@ from typing import Optional
 
 import numpy as np
 
-from panda_sim.force_filter import (TIME_TOLERANCE_S, ForceFilter, ForceFilterParams,
-                                    ThresholdNorm, dominant_axis_filter)
+from panda_sim.force_filter import (TIME_TOLERANCE_S, ZERO_FORCE_N, ForceFilter,
+                                    ForceFilterParams, ThresholdNorm, _dominant_floats,
+                                    _frozen, _readonly)
+
+#: Shared read-only "unknown" vector for outputs before a value exists.
+_NAN3 = _readonly(np.full(3, np.nan))
 
 
 class ComplianceMode(str, enum.Enum):
@@ -357,11 +371,14 @@ class ComplianceOutput:
     wrench_6 : numpy.ndarray, shape (6,)
         Wrench to command (force the robot applies, then torque), ``tau = J^T wrench_6``.
     detected_force_n : numpy.ndarray, shape (3,)
-        The force the thresholds saw (environment on robot, after the optional low-pass).
+        The force the drift and minimum thresholds saw (environment on robot, after the
+        optional low-pass; the security threshold sees the measured force).
     filtered_force_n : numpy.ndarray, shape (3,)
         The dominant-axis filtered force the force mode followed (zeros outside ``FORCE``).
     force_magnitude_n : float
         ``detected_force_n``'s size in the configured norm (nan in ``FAULT`` without a force).
+
+    The arrays are read-only (shared with the controller's state, never written in place).
     position_error_m : float
         Distance from the arm to ``home_position_m``.
     event : str or None
@@ -378,12 +395,6 @@ class ComplianceOutput:
     force_magnitude_n: float
     position_error_m: float
     event: Optional[str]
-
-
-def _readonly(array):
-    out = np.array(array, dtype=float)
-    out.setflags(write=False)
-    return out
 
 
 def _as_vector(name, value, size):
@@ -454,9 +465,9 @@ class ComplianceController:
             If it is not 3 finite numbers.
         """
         home = _as_vector("reference_position_m", reference_position_m, 3)
-        if not np.all(np.isfinite(home)):
+        if not all(map(math.isfinite, home.tolist())):
             raise ValueError(f"reference_position_m must be finite, got {home.tolist()}")
-        self._home_m = home
+        self._home_m = _frozen(home)
 
     def clear(self):
         """Leave ``SAFETY_STOP`` or ``FAULT``; the next update starts ``RETURNING``.
@@ -506,7 +517,17 @@ class ComplianceController:
         ------
         ValueError
             Only for wrong shapes or non-numeric input, before any state changes. Non-finite
-            values are reported as ``FAULT``, never raised.
+            values (and a time stamp going back) are reported as ``FAULT``, never raised:
+            this is a state machine and latches the fault until :meth:`clear`.
+
+        Notes
+        -----
+        Contrast with :meth:`panda_sim.task_space_control.TaskSpaceController.torques` and
+        the helpers a node calls before this one (``pose_from_transform``, ``pose_error``,
+        ``pd_wrench``): they raise ``ValueError`` on non-finite measurements. A node therefore
+        sees a ``ValueError`` (skip the cycle, report) for a bad robot state it validates
+        itself, and ``FAULT`` in :attr:`ComplianceOutput.mode` for whatever reaches this
+        method; it must handle both.
         """
         try:
             t = float(time_s)
@@ -516,6 +537,10 @@ class ComplianceController:
         position = _as_vector("ee_position_m", ee_position_m, 3)
         velocity = _as_vector("ee_velocity_mps", ee_velocity_mps, 3)
         pd = _as_vector("pd_wrench_6", pd_wrench_6, 6)
+        # The four arrays are this call's own copies: they become read-only and are shared
+        # with the state and the output instead of being copied again.
+        fl, xl, vl, pdl = force.tolist(), position.tolist(), velocity.tolist(), pd.tolist()
+        position = _frozen(position)
 
         events = []
         just_cleared = self._pending_clear_event is not None
@@ -523,20 +548,20 @@ class ComplianceController:
             events.append(self._pending_clear_event)
             self._pending_clear_event = None
 
-        fault = self._find_fault(t, force, position, velocity, pd)
+        fault = self._find_fault(t, fl, xl, vl, pdl)
         if fault is not None or self._mode is ComplianceMode.FAULT:
             if self._mode is not ComplianceMode.FAULT:
                 events.append(f"{self._mode.name} -> FAULT: {fault}; braking, call clear()")
-                self._enter_stop(ComplianceMode.FAULT, position)
-            return self._brake_output(t, velocity, position, None, events)
+                self._enter_stop(ComplianceMode.FAULT, position, xl)
+            return self._brake_output(t, vl, xl, None, events)
 
-        reading = self._filter.update(t, force)
+        reading = self._filter._step(t, _frozen(force), fl)
         dt_s = 0.0 if self._last_time_s is None else t - self._last_time_s
         self._last_time_s = t
         if self._home_m is None:
-            self._home_m = position.copy()
+            self._home_m = position
         if self._reference_m is None:
-            self._reference_m = position.copy()
+            self._reference_m = position
         if just_cleared:  # the ramp starts where the arm is
             self._start_return(position)
 
@@ -544,12 +569,12 @@ class ComplianceController:
         ff = p.force_filter
         if reading.above_security and self._mode is not ComplianceMode.SAFETY_STOP:
             events.append(
-                f"{self._mode.name} -> SAFETY_STOP: force {reading.magnitude_n:.1f} N at or "
-                f"above the security threshold {ff.security_threshold_n:.1f} N; braking, "
-                "call clear()")
-            self._enter_stop(ComplianceMode.SAFETY_STOP, position)
+                f"{self._mode.name} -> SAFETY_STOP: force {reading.measured_magnitude_n:.1f} N "
+                f"at or above the security threshold {ff.security_threshold_n:.1f} N; "
+                "braking, call clear()")
+            self._enter_stop(ComplianceMode.SAFETY_STOP, position, xl)
         if self._mode is ComplianceMode.SAFETY_STOP:
-            return self._brake_output(t, velocity, position, reading, events)
+            return self._brake_output(t, vl, xl, reading, events)
 
         if self._mode in (ComplianceMode.STIFFNESS, ComplianceMode.RETURNING):
             if reading.persisted:
@@ -569,63 +594,74 @@ class ComplianceController:
                 self._mode = ComplianceMode.RETURNING
 
         if self._mode is ComplianceMode.FORCE:
-            self._reference_m = position.copy()
-            filtered = (dominant_axis_filter(reading.detected_force_n, ff.keep_fraction)
-                        if reading.above_minimum else np.zeros(3))
-            wrench = self._force_wrench(filtered, velocity, pd)
-            return self._output(t, position, wrench, reading, filtered, events)
+            self._reference_m = position
+            if reading.above_minimum:
+                filtered = _dominant_floats(*reading.detected_force_n.tolist(),
+                                            ff.keep_fraction)
+                filtered_n = _frozen(np.array(filtered))
+            else:
+                filtered, filtered_n = [0.0, 0.0, 0.0], ZERO_FORCE_N
+            wrench = self._force_wrench(filtered, vl, pdl)
+            return self._output(t, xl, wrench, reading, filtered_n, events)
 
-        if self._mode is ComplianceMode.STIFFNESS and not np.array_equal(
-                self._reference_m, self._home_m):
+        if self._mode is ComplianceMode.STIFFNESS and not _same(self._reference_m,
+                                                                self._home_m):
             events.append("STIFFNESS -> RETURNING: the reference moved")
             self._mode = ComplianceMode.RETURNING
         if self._mode is ComplianceMode.RETURNING:
             self._ramp_reference(dt_s)
-            error_m = float(np.linalg.norm(self._home_m - position))
+            error_m = math.dist(self._home_m.tolist(), xl)
             if self._settled(error_m, reading):
                 events.append(f"RETURNING -> STIFFNESS: settled (error {1e3 * error_m:.1f} mm,"
                               f" force {reading.magnitude_n:.1f} N)")
                 self._mode = ComplianceMode.STIFFNESS
-        wrench = pd.copy()
+        wrench = pdl
         if reading.above_drift:
-            wrench[:3] += p.k_smoothen * reading.detected_force_n
-        return self._output(t, position, wrench, reading, np.zeros(3), events)
+            k = p.k_smoothen
+            dx, dy, dz = reading.detected_force_n.tolist()
+            wrench[0] += k * dx
+            wrench[1] += k * dy
+            wrench[2] += k * dz
+        return self._output(t, xl, wrench, reading, ZERO_FORCE_N, events)
 
     # -- helpers ----------------------------------------------------------------------
 
-    def _find_fault(self, t, force, position, velocity, pd):
-        for name, value in (("time_s", np.array([t])), ("force_env_on_robot_n", force),
-                            ("ee_position_m", position), ("ee_velocity_mps", velocity),
-                            ("pd_wrench_6", pd)):
-            if not np.all(np.isfinite(value)):
-                return f"non-finite {name} {value.tolist()}"
+    def _find_fault(self, t, fl, xl, vl, pdl):
+        if not (math.isfinite(t) and all(map(math.isfinite, fl + xl + vl + pdl))):
+            for name, value in (("time_s", [t]), ("force_env_on_robot_n", fl),
+                                ("ee_position_m", xl), ("ee_velocity_mps", vl),
+                                ("pd_wrench_6", pdl)):
+                if not all(map(math.isfinite, value)):
+                    return f"non-finite {name} {value}"
         if self._last_time_s is not None and t < self._last_time_s:
             return f"time went backwards ({t} s after {self._last_time_s} s)"
         return None
 
-    def _enter_stop(self, mode, position):
+    def _enter_stop(self, mode, position, xl):
         self._mode = mode
-        if np.all(np.isfinite(position)):
-            self._reference_m = position.copy()
+        if all(map(math.isfinite, xl)):
+            self._reference_m = position
         if self._home_m is None and self._reference_m is not None:
-            self._home_m = self._reference_m.copy()
+            self._home_m = self._reference_m
 
     def _start_return(self, position):
-        self._reference_m = position.copy()
+        self._reference_m = position
         if self.params.release_behaviour is ReleaseBehaviour.STAY_WHERE_RELEASED:
-            self._home_m = position.copy()
+            self._home_m = position
 
     def _ramp_reference(self, dt_s):
+        if self._reference_m is self._home_m:
+            return
         gap_m = self._home_m - self._reference_m
-        distance_m = float(np.linalg.norm(gap_m))
+        distance_m = math.hypot(*gap_m.tolist())
         speed = self.params.return_speed_mps
         if speed is None or distance_m <= speed * dt_s:
-            self._reference_m = self._home_m.copy()
+            self._reference_m = self._home_m
         else:
-            self._reference_m = self._reference_m + gap_m * (speed * dt_s / distance_m)
+            self._reference_m = _frozen(self._reference_m + gap_m * (speed * dt_s / distance_m))
 
     def _settled(self, error_m, reading):
-        if not np.array_equal(self._reference_m, self._home_m):
+        if not _same(self._reference_m, self._home_m):
             return False
         near = error_m <= self.params.settle_position_tolerance_m
         quiet = not reading.above_drift
@@ -633,43 +669,52 @@ class ComplianceController:
             return near and quiet
         return near or quiet
 
-    def _force_wrench(self, filtered_n, velocity, pd):
+    def _force_wrench(self, filtered, vl, pdl):
         p = self.params
         damping = p.force_damping_nspm
-        drive_n = p.k_force * filtered_n
-        magnitude_n = float(np.linalg.norm(filtered_n))
+        fx, fy, fz = filtered
+        gain = p.k_force
+        magnitude_n = math.hypot(fx, fy, fz)
         if p.speed_limit_mps is not None and magnitude_n > 0.0:
             scale = min(1.0, p.speed_limit_mps * damping / ((1.0 + p.k_force) * magnitude_n))
-            drive_n = ((1.0 + p.k_force) * scale - 1.0) * filtered_n
-        wrench = np.zeros(6)
-        wrench[:3] = drive_n - damping * velocity
+            gain = (1.0 + p.k_force) * scale - 1.0
+        vx, vy, vz = vl
+        wrench = [gain * fx - damping * vx, gain * fy - damping * vy, gain * fz - damping * vz,
+                  0.0, 0.0, 0.0]
         if p.hold_orientation_in_force_mode:
-            wrench[3:] = pd[3:]
+            wrench[3:] = pdl[3:]
         return wrench
 
-    def _brake_output(self, t, velocity, position, reading, events):
-        wrench = np.zeros(6)
-        if np.all(np.isfinite(velocity)):
-            wrench[:3] = -self.params.brake_damping_nspm * velocity
-        return self._output(t, position, wrench, reading, np.zeros(3), events)
+    def _brake_output(self, t, vl, xl, reading, events):
+        wrench = [0.0] * 6
+        if all(map(math.isfinite, vl)):
+            d = self.params.brake_damping_nspm
+            wrench[0], wrench[1], wrench[2] = -d * vl[0], -d * vl[1], -d * vl[2]
+        return self._output(t, xl, wrench, reading, ZERO_FORCE_N, events)
 
-    def _output(self, t, position, wrench, reading, filtered, events):
-        reference = self._reference_m if self._reference_m is not None else np.full(3, np.nan)
-        home = self._home_m if self._home_m is not None else np.full(3, np.nan)
+    def _output(self, t, xl, wrench, reading, filtered_n, events):
+        # State arrays are read-only and never written in place: shared, not copied.
+        reference = self._reference_m if self._reference_m is not None else _NAN3
+        home = self._home_m if self._home_m is not None else _NAN3
         if reading is None:
-            detected, magnitude = np.full(3, np.nan), float("nan")
+            detected, magnitude = _NAN3, float("nan")
         else:
             detected = reading.detected_force_n
             magnitude = reading.magnitude_n
         return ComplianceOutput(
             time_s=t,
             mode=self._mode,
-            reference_position_m=_readonly(reference),
-            home_position_m=_readonly(home),
-            wrench_6=_readonly(wrench),
-            detected_force_n=_readonly(detected),
-            filtered_force_n=_readonly(filtered),
+            reference_position_m=reference,
+            home_position_m=home,
+            wrench_6=_frozen(np.array(wrench)),
+            detected_force_n=detected,
+            filtered_force_n=filtered_n,
             force_magnitude_n=magnitude,
-            position_error_m=float(np.linalg.norm(home - position)),
+            position_error_m=math.dist(home.tolist(), xl),
             event="; ".join(events) if events else None,
         )
+
+
+def _same(a, b):
+    """``a`` and ``b`` (3-vectors) hold the same values."""
+    return a is b or a.tolist() == b.tolist()

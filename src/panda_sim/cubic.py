@@ -12,15 +12,30 @@ composition that is not continuous in position and velocity at its joints.
 
 Units: whatever unit ``q`` carries (m, rad) per second; times are seconds. Everything is
 vectorised over time: ``t`` may be a scalar or any array, results have ``t``'s shape.
+
+A cubic must last at least :data:`MIN_DURATION_S` (1 us): its coefficients divide by the
+duration cubed, which overflows below about 1e-103 s, and far above that a micro-second
+rest-to-rest move already needs accelerations no arm can give.
 """
 from dataclasses import dataclass, field
 
 import numpy as np
 
+#: Shortest duration (s) of one cubic; shorter ones are refused with ``ValueError``.
+MIN_DURATION_S = 1e-6
+
 
 def _require_finite(name, value):
     if not np.isfinite(value):
         raise ValueError(f"{name} must be a finite number, got {value!r}")
+
+
+def _require_duration(t0_s, tf_s, what):
+    """Refuse an interval shorter than :data:`MIN_DURATION_S` (or reversed)."""
+    if not tf_s - t0_s >= MIN_DURATION_S:
+        raise ValueError(
+            f"{what} needs tf_s - t0_s >= {MIN_DURATION_S:g} s (a positive duration), got "
+            f"t0_s={t0_s}, tf_s={tf_s}")
 
 
 def solve_cubic_coefficients(t0_s, tf_s, q0, qf, v0=0.0, vf=0.0):
@@ -43,13 +58,13 @@ def solve_cubic_coefficients(t0_s, tf_s, q0, qf, v0=0.0, vf=0.0):
     Raises
     ------
     ValueError
-        If a value is not finite or the interval is empty or reversed.
+        If a value is not finite or the interval is shorter than :data:`MIN_DURATION_S`
+        (including empty or reversed).
     """
     for name, value in (("t0_s", t0_s), ("tf_s", tf_s), ("q0", q0), ("qf", qf),
                         ("v0", v0), ("vf", vf)):
         _require_finite(name, value)
-    if not tf_s > t0_s:
-        raise ValueError(f"the cubic needs tf_s > t0_s, got t0_s={t0_s}, tf_s={tf_s}")
+    _require_duration(float(t0_s), float(tf_s), "the cubic")
     t0, tf = float(t0_s), float(tf_s)
     matrix = np.array([
         [1.0, t0, t0 ** 2, t0 ** 3],
@@ -67,11 +82,16 @@ class CubicSegment:
     Parameters
     ----------
     t0_s, tf_s : float
-        Start and end time (s), ``tf_s > t0_s``.
+        Start and end time (s), ``tf_s - t0_s >= MIN_DURATION_S``.
     q0, qf : float
         Position at the start and at the end.
     v0, vf : float
         Velocity at the start and at the end (default 0: rest to rest, as in the thesis).
+
+    Raises
+    ------
+    ValueError
+        A value that is not finite, or a duration shorter than :data:`MIN_DURATION_S`.
 
     Notes
     -----
@@ -92,10 +112,7 @@ class CubicSegment:
             value = getattr(self, name)
             _require_finite(name, value)
             object.__setattr__(self, name, float(value))
-        if not self.tf_s > self.t0_s:
-            raise ValueError(
-                f"a cubic segment needs tf_s > t0_s (a positive duration), got "
-                f"t0_s={self.t0_s}, tf_s={self.tf_s}")
+        _require_duration(self.t0_s, self.tf_s, "a cubic segment")
         h = self.tf_s - self.t0_s
         d = self.qf - self.q0
         c2 = (3.0 * d - (2.0 * self.v0 + self.vf) * h) / h ** 2

@@ -36,8 +36,10 @@ Text/code choices (each one a parameter of :class:`ForceFilterParams`)
     0 reproduces the code. The security threshold is not delayed: a force at or above it is
     reported at once (:attr:`ForceReading.above_security`).
 ``lowpass_time_constant_s`` (default ``None``: off, as in the thesis)
-    An optional first-order low-pass ``y += (1 - exp(-dt / tau)) (x - y)`` applied before any
-    threshold, with ``dt`` from the time stamps.
+    An optional first-order low-pass ``y += (1 - exp(-dt / tau)) (x - y)`` applied before the
+    drift and minimum thresholds and Algorithm 1, with ``dt`` from the time stamps. The
+    security threshold always looks at the *measured* force, never the smoothed one, so the
+    low-pass cannot delay a safety stop (a 250 N step is caught on its first sample).
 
 Plain bug not copied: the code's drift check ``np.abs(f[0] > 2)`` takes the absolute value of a
 boolean, so a negative x or y force never counts; every check here uses ``|f_i|`` or ``|f|``.
@@ -63,6 +65,27 @@ class ThresholdNorm(str, enum.Enum):
     MAX_COMPONENT = "max_component"
 
 
+def _readonly(array):
+    """A read-only float copy of ``array`` (for values handed out in results)."""
+    out = np.array(array, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+def _frozen(array):
+    """``array`` itself, made read-only: only for a fresh array nobody else holds."""
+    array.setflags(write=False)
+    return array
+
+
+#: Shared read-only zeros for "no force".
+ZERO_FORCE_N = _readonly(np.zeros(3))
+
+
+def _size(fx, fy, fz, euclidean):
+    return math.hypot(fx, fy, fz) if euclidean else max(abs(fx), abs(fy), abs(fz))
+
+
 def force_magnitude_n(force_n, norm=ThresholdNorm.EUCLIDEAN):
     """Size of a force as compared with the thresholds.
 
@@ -80,6 +103,8 @@ def force_magnitude_n(force_n, norm=ThresholdNorm.EUCLIDEAN):
     """
     f = np.asarray(force_n, dtype=float)
     norm = ThresholdNorm(norm)
+    if f.size == 3:  # the same arithmetic as ForceFilter's thresholds
+        return _size(*f.ravel().tolist(), norm is ThresholdNorm.EUCLIDEAN)
     if norm is ThresholdNorm.EUCLIDEAN:
         return float(np.linalg.norm(f))
     return float(np.max(np.abs(f))) if f.size else 0.0
@@ -113,6 +138,15 @@ def dominant_axis_filter(force_n, keep_fraction):
         return np.zeros(3)
     keep = abs_f >= keep_fraction * largest_n
     return np.where(keep, f, 0.0)
+
+
+def _dominant_floats(fx, fy, fz, keep_fraction):
+    """:func:`dominant_axis_filter` on three floats (no checks), as a list."""
+    keep = keep_fraction * max(abs(fx), abs(fy), abs(fz))
+    if keep == 0.0 and fx == fy == fz == 0.0:
+        return [0.0, 0.0, 0.0]
+    return [fx if abs(fx) >= keep else 0.0, fy if abs(fy) >= keep else 0.0,
+            fz if abs(fz) >= keep else 0.0]
 
 
 @dataclass(frozen=True)
@@ -180,8 +214,11 @@ class ForceReading:
         (the thesis's ``detected_force``, Algorithm 1's input).
     magnitude_n : float
         Size of ``detected_force_n`` in the configured norm.
-    above_drift, above_minimum, above_security : bool
-        ``magnitude > drift``, ``magnitude > minimum``, ``magnitude >= security``.
+    above_drift, above_minimum : bool
+        ``magnitude_n > drift``, ``magnitude_n > minimum`` (the smoothed force).
+    above_security : bool
+        ``measured_magnitude_n >= security``: the *measured* force, not delayed by the
+        low-pass.
     held_s : float
         How long the force has been continuously above the minimum (0 when it is not).
     below_minimum_s : float
@@ -192,6 +229,11 @@ class ForceReading:
     filtered_force_n : numpy.ndarray, shape (3,)
         Algorithm 1's output: the dominant-axis filter of ``detected_force_n`` when the force
         counts (``persisted``), zeros otherwise.
+    measured_magnitude_n : float
+        Size of ``measured_force_n`` in the configured norm (equal to ``magnitude_n`` without
+        the low-pass); what the security threshold is compared with.
+
+    The arrays are read-only.
     """
 
     time_s: float
@@ -205,12 +247,7 @@ class ForceReading:
     below_minimum_s: float
     persisted: bool
     filtered_force_n: np.ndarray
-
-
-def _readonly(array):
-    out = np.array(array, dtype=float)
-    out.setflags(write=False)
-    return out
+    measured_magnitude_n: float = math.nan
 
 
 class ForceFilter:
@@ -237,7 +274,7 @@ class ForceFilter:
     def reset(self):
         """Forget the low-pass state, the timers and the last time stamp."""
         self._last_time_s = None
-        self._smoothed_n = None
+        self._smoothed = None
         self._above_since_s = None
         self._below_since_s = None
 
@@ -262,30 +299,40 @@ class ForceFilter:
             The filter's state is unchanged when it raises.
         """
         time_s = float(time_s)
-        f = np.asarray(force_n, dtype=float)
+        f = np.array(force_n, dtype=float)
         if f.shape != (3,):
             raise ValueError(f"force_n must have shape (3,), got {f.shape}")
         if not math.isfinite(time_s):
             raise ValueError(f"time_s must be finite, got {time_s}")
-        if not np.all(np.isfinite(f)):
-            raise ValueError(f"force_n must be finite, got {f.tolist()}")
+        values = f.tolist()
+        if not all(map(math.isfinite, values)):
+            raise ValueError(f"force_n must be finite, got {values}")
         if self._last_time_s is not None and time_s < self._last_time_s:
             raise ValueError(f"time went backwards: {time_s} s after {self._last_time_s} s")
-        p = self.params
+        return self._step(time_s, _frozen(f), values)
 
-        dt_s = 0.0 if self._last_time_s is None else time_s - self._last_time_s
+    def _step(self, time_s, f, values):
+        """:meth:`update` without the checks: ``f`` a read-only (3,) array nobody else
+        writes, ``values`` its finite entries as floats, ``time_s`` finite and not earlier
+        than the last one."""
+        p = self.params
+        euclidean = p.threshold_norm is ThresholdNorm.EUCLIDEAN
+        fx, fy, fz = values
+        measured_n = _size(fx, fy, fz, euclidean)
         tau = p.lowpass_time_constant_s
-        if tau is None or self._smoothed_n is None:
-            smoothed = f.copy()
+        if tau is None or self._smoothed is None:
+            smoothed, (sx, sy, sz), magnitude_n = f, values, measured_n
         else:
-            alpha = 1.0 - math.exp(-dt_s / tau)
-            smoothed = self._smoothed_n + alpha * (f - self._smoothed_n)
-        self._smoothed_n = smoothed
+            alpha = 1.0 - math.exp(-(time_s - self._last_time_s) / tau)
+            ox, oy, oz = self._smoothed
+            sx, sy, sz = ox + alpha * (fx - ox), oy + alpha * (fy - oy), oz + alpha * (fz - oz)
+            smoothed = _frozen(np.array([sx, sy, sz]))
+            magnitude_n = _size(sx, sy, sz, euclidean)
+        self._smoothed = (sx, sy, sz)
         self._last_time_s = time_s
 
-        magnitude_n = force_magnitude_n(smoothed, p.threshold_norm)
         above_minimum = magnitude_n > p.minimum_force_n
-        above_security = magnitude_n >= p.security_threshold_n
+        above_security = measured_n >= p.security_threshold_n
         if above_minimum:
             self._below_since_s = None
             if self._above_since_s is None:
@@ -298,12 +345,14 @@ class ForceFilter:
             held_s, below_s = 0.0, time_s - self._below_since_s
         persisted = (above_minimum and not above_security
                      and held_s >= p.detection_delay_s - TIME_TOLERANCE_S)
-        filtered = (dominant_axis_filter(smoothed, p.keep_fraction) if persisted
-                    else np.zeros(3))
+        if persisted:
+            filtered = _frozen(np.array(_dominant_floats(sx, sy, sz, p.keep_fraction)))
+        else:
+            filtered = ZERO_FORCE_N
         return ForceReading(
             time_s=time_s,
-            measured_force_n=_readonly(f),
-            detected_force_n=_readonly(smoothed),
+            measured_force_n=f,
+            detected_force_n=smoothed,
             magnitude_n=magnitude_n,
             above_drift=magnitude_n > p.drift_threshold_n,
             above_minimum=above_minimum,
@@ -311,5 +360,6 @@ class ForceFilter:
             held_s=held_s,
             below_minimum_s=below_s,
             persisted=persisted,
-            filtered_force_n=_readonly(filtered),
+            filtered_force_n=filtered,
+            measured_magnitude_n=measured_n,
         )

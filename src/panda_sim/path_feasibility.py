@@ -27,25 +27,46 @@ Approximations: the arm is a constant, configuration-independent Cartesian inert
 Coriolis terms, no coupling to the orientation loop, which the paths hold still); the joint
 check uses the minimum-norm ``pinv(J)`` solution, whereas the thesis's ``tau = J^T F`` leaves
 null-space motion to the dynamics; with a constant Jacobian ``ddq`` neglects ``dJ/dt dq``.
+
+Gains are :class:`panda_sim.task_space_control.TaskSpaceGains`, the controller's own; only
+``p_pos`` and ``d_pos`` matter here. Without ``inertia_kg`` the tracking check uses
+:func:`neutral_cartesian_inertia_kg`, the Panda's Cartesian inertia at the neutral pose from
+the identified model (about 4.3 kg along y, 5.1 kg along z, 11 kg along x: 4.7 kg for a circle
+in the y-z plane), so the default call does check tracking; pass the arm's actual inertia
+(:func:`cartesian_inertia_kg`) when it is known, or ``check_tracking=False`` to check the
+limits only.
+
+Cost: the prediction samples the path with at least ``min_samples`` points (more only if
+the loop is faster than the path) and the settling tail relative to the loop's own time scale
+(``0.2 / omega_n`` per step), with at most ``max_samples`` points in each, so its run time no
+longer grows as ``1 / duration``; the slow-down search is skipped when the limits alone need
+more than ``max_slow_down``.
 """
+import functools
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from panda_sim.kinematics import T_flange_hand, geometric_jacobian, link_transforms
 from panda_sim.panda_model import (
     CARTESIAN_MAX_ACCEL_MPS2,
     CARTESIAN_MAX_ANGULAR_SPEED_RADPS,
     CARTESIAN_MAX_SPEED_MPS,
+    IDENTIFIED_INERTIALS,
+    NEUTRAL_Q_RAD,
     PANDA_LIMITS,
 )
 from panda_sim.paths import time_scaled
+from panda_sim.task_space_control import TaskSpaceGains
 
 __all__ = [
-    "CartesianLimits", "ControllerGains", "ClosedLoopModel", "TrackingPrediction",
-    "FeasibilityResult", "closed_loop_model", "cartesian_inertia_kg", "predict_tracking",
+    "CartesianLimits", "ClosedLoopModel", "TrackingPrediction",
+    "FeasibilityResult", "closed_loop_model", "cartesian_inertia_kg",
+    "neutral_cartesian_inertia_kg", "predict_tracking",
     "predicted_tracking_error_m", "effective_inertia_kg", "dominant_frequency_radps",
-    "check_path_feasibility", "time_scaled",
+    "check_path_feasibility", "time_scaled", "TaskSpaceGains",
 ]
 
 
@@ -60,14 +81,12 @@ class CartesianLimits:
     rotation_velocity_radps: float = CARTESIAN_MAX_ANGULAR_SPEED_RADPS
 
 
-@dataclass(frozen=True)
-class ControllerGains:
-    """The thesis's task-space PD gains (appendix A.3, ``P_pos`` ... ``D_ori``)."""
-
-    p_pos_npm: float = 50.0
-    p_ori_nmprad: float = 25.0
-    d_pos_nspm: float = 10.0
-    d_ori_nmsprad: float = 1.0
+def _checked_gains(gains):
+    """Validated :class:`TaskSpaceGains`, or ``ValueError`` naming what was passed."""
+    if not isinstance(gains, TaskSpaceGains):
+        raise ValueError(f"gains must be a panda_sim.task_space_control.TaskSpaceGains, got "
+                         f"{type(gains).__name__} {gains!r}")
+    return gains.validated()
 
 
 # ----------------------------------------------------------------------------- closed loop
@@ -165,6 +184,60 @@ def cartesian_inertia_kg(jacobian, mass_matrix):
                          f"{M.shape}")
     inverse = J @ np.linalg.solve(M, J.T)
     return np.linalg.pinv(inverse, hermitian=True)[:3, :3]
+
+
+def _identified_mass_matrix(q_rad):
+    """Joint-space mass matrix (7x7, kg m^2) of the identified model (Gaz et al. 2019).
+
+    ``M = sum_b m_b Jv_b^T Jv_b + Jw_b^T R_b I_b R_b^T Jw_b`` over links 1-7, the hand and the
+    fingers (placed at the hand's centre line 0.0584 m out, their opening ignored: 15 g
+    each), with the DH kinematics. It agrees with PyBullet's ``calculateMassMatrix`` on the
+    simulator's URDF to about 5e-5 kg m^2.
+    """
+    Ts = link_transforms(q_rad)  # panda_link1 ... panda_link7, then the flange
+    hand = Ts[7] @ T_flange_hand()
+    fingers = hand.copy()
+    fingers[:3, 3] = hand[:3, 3] + 0.0584 * hand[:3, 2]
+    bodies = [(f"panda_link{i + 1}", Ts[i], i + 1) for i in range(7)]
+    bodies += [("panda_hand", hand, 7), ("panda_leftfinger", fingers, 7),
+               ("panda_rightfinger", fingers, 7)]
+    axes = [T[:3, 2] for T in Ts[:7]]
+    origins = [T[:3, 3] for T in Ts[:7]]
+    M = np.zeros((7, 7))
+    for name, T, moved_by in bodies:
+        inertial = IDENTIFIED_INERTIALS[name]
+        R = T[:3, :3]
+        com = T[:3, 3] + R @ np.asarray(inertial.com_m)
+        Jv, Jw = np.zeros((3, 7)), np.zeros((3, 7))
+        for i in range(moved_by):
+            Jv[:, i] = np.cross(axes[i], com - origins[i])
+            Jw[:, i] = axes[i]
+        ixx, iyy, izz, ixy, ixz, iyz = inertial.inertia
+        I_link = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+        M += inertial.mass_kg * Jv.T @ Jv + Jw.T @ (R @ I_link @ R.T) @ Jw
+    return M
+
+
+@functools.lru_cache(maxsize=1)
+def _neutral_inertia():
+    q = NEUTRAL_Q_RAD
+    inertia = cartesian_inertia_kg(geometric_jacobian(q), _identified_mass_matrix(q))
+    inertia = 0.5 * (inertia + inertia.T)
+    inertia.setflags(write=False)
+    return inertia
+
+
+def neutral_cartesian_inertia_kg():
+    """The Panda's translational Cartesian inertia at the neutral pose (3x3, kg, base frame).
+
+    ``cartesian_inertia_kg(J, M)`` at franka_ros_interface's neutral pose
+    (``panda_model.NEUTRAL_Q_RAD``) for the panda_hand point (panda_simulator's EE), with the
+    DH Jacobian and the identified model's mass matrix: about ``diag(11.0, 4.3, 5.1)`` kg
+    with a 1.1 kg x-z coupling, i.e. 4.7 kg along a circle in the y-z plane. The default of
+    :func:`check_path_feasibility` and :func:`predict_tracking` when no inertia is given.
+    Computed once (a few ms); returns a copy.
+    """
+    return _neutral_inertia().copy()
 
 
 def _modal_masses(inertia_kg):
@@ -272,8 +345,8 @@ class TrackingPrediction:
         return float(np.max(self.contour_error_m()))
 
 
-def predict_tracking(path, stiffness_npm, damping_nspm, inertia_kg, min_samples=2000,
-                     settle=True):
+def predict_tracking(path, stiffness_npm=None, damping_nspm=None, inertia_kg=None,
+                     min_samples=2000, settle=True, *, gains=None, max_samples=20000):
     """Integrate ``m ddx + D dx + P x = P r(t)`` exactly along ``path`` (per principal axis).
 
     The arm starts at rest on the path's start point. ``inertia_kg`` is a number or a 3x3
@@ -284,63 +357,102 @@ def predict_tracking(path, stiffness_npm, damping_nspm, inertia_kg, min_samples=
     ----------
     path : CartesianPath
     stiffness_npm, damping_nspm : float
-        ``P`` (N/m) and ``D`` (N s/m).
-    inertia_kg : float or (3, 3) array
-        Cartesian translational inertia at the path's pose (kg).
+        ``P`` (N/m) and ``D`` (N s/m); or give ``gains`` instead.
+    inertia_kg : float or (3, 3) array, optional
+        Cartesian translational inertia at the path's pose (kg); default
+        :func:`neutral_cartesian_inertia_kg`.
     min_samples : int
-        At least this many samples over the path (more if the loop is fast).
+        At least this many steps over the path (more if the loop is fast: a step is at most
+        ``0.2 / omega_n``).
     settle : bool
-        Also simulate after the end until the error has decayed (``4 / (zeta omega_n)``).
+        Also simulate after the end until the error has decayed (``4 / (zeta omega_n)``),
+        in steps of ``0.2 / omega_n`` (the goal is still there, so only the loop's time scale
+        matters).
+    gains : TaskSpaceGains, keyword only
+        The controller's gains: ``P = gains.p_pos``, ``D = gains.d_pos``.
+    max_samples : int, keyword only
+        At most this many steps over the path and again over the tail; the steps get longer
+        instead (the discretisation is exact for any step, only the input's linear
+        interpolation coarsens). Bounds the run time for any duration.
 
     Returns
     -------
     TrackingPrediction
+        Its ``time_s`` is uniform over the path and coarser over the tail.
 
     Raises
     ------
     ValueError
-        On non-positive gains or inertia, or a path with non-finite values.
+        On non-positive gains or inertia, wrong gains, or a path with a non-positive duration
+        or non-finite values.
     """
+    if gains is not None:
+        if stiffness_npm is not None or damping_nspm is not None:
+            raise ValueError("give either gains or stiffness_npm and damping_nspm, not both")
+        g = _checked_gains(gains)
+        stiffness_npm, damping_nspm = g.p_pos, g.d_pos
+    elif stiffness_npm is None or damping_nspm is None:
+        raise ValueError("predict_tracking needs gains=TaskSpaceGains(...) or both "
+                         "stiffness_npm and damping_nspm")
+    if inertia_kg is None:
+        inertia_kg = _neutral_inertia()
     masses, directions = _modal_masses(inertia_kg)
     models = [ClosedLoopModel(stiffness_npm, damping_nspm, m) for m in masses]
     omega_max = max(mo.natural_frequency_radps for mo in models)
     decay_min = min(mo.damping_ratio * mo.natural_frequency_radps for mo in models)
     duration = float(path.duration_s)
-    dt = min(duration / max(int(min_samples), 10), 0.2 / omega_max)
-    tail = 4.0 / decay_min if settle else 0.0
-    n = int(math.ceil((duration + tail) / dt)) + 1
-    t = np.arange(n) * dt
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ValueError(f"the path's duration must be finite and > 0, got {duration!r} s")
+    min_samples = max(int(min_samples), 10)
+    max_samples = max(int(max_samples), min_samples)
+    dt_loop = 0.2 / omega_max
+    n_path = min(max(min_samples, int(math.ceil(duration / dt_loop))), max_samples)
+    t = np.linspace(0.0, duration, n_path + 1)
+    dt = duration / n_path
+    n_tail, dt_tail = 0, dt_loop
+    if settle:
+        tail_s = 4.0 / decay_min
+        n_tail = min(int(math.ceil(tail_s / dt_loop)), max_samples)
+        dt_tail = tail_s / n_tail
+        t = np.concatenate([t, duration + dt_tail * np.arange(1, n_tail + 1)])
     r = path.position(t)
-    dr = path.velocity(t)
-    ddr = path.acceleration(t)
+    dr = path.velocity(t[:n_path + 1])
+    ddr = path.acceleration(t[:n_path + 1])
     if not (np.all(np.isfinite(r)) and np.all(np.isfinite(dr)) and np.all(np.isfinite(ddr))):
         raise ValueError("the path gives non-finite positions, velocities or accelerations")
     # Modal coordinates: columns of `directions` are the principal axes.
     dr_modal = dr @ directions
     ddr_modal = ddr @ directions
-    e_modal = np.empty((n, 3))
+    e_modal = np.empty((t.size, 3))
     for i, model in enumerate(models):
         phi, g0, g1 = _first_order_hold(model, dt)
         u = ddr_modal[:, i] + (model.damping_nspm / model.inertia_kg) * dr_modal[:, i]
         drive = np.outer(u[:-1], g0) + np.outer(np.diff(u), g1)
-        p00, p01, p10, p11 = (float(x) for x in phi.ravel())
+        p00, p01, p10, p11 = phi.ravel().tolist()
         e, de = 0.0, float(dr_modal[0, i])  # at rest on the start point: e = 0, de = dr(0)
-        column = e_modal[:, i]
-        column[0] = e
-        for k in range(n - 1):
-            e, de = p00 * e + p01 * de + drive[k, 0], p10 * e + p11 * de + drive[k, 1]
-            column[k + 1] = e
+        column = [e]
+        for d0, d1 in zip(drive[:, 0].tolist(), drive[:, 1].tolist()):
+            e, de = p00 * e + p01 * de + d0, p10 * e + p11 * de + d1
+            column.append(e)
+        if n_tail:  # the goal rests at the end point: the error decays freely (u = 0)
+            p00, p01, p10, p11 = _first_order_hold(model, dt_tail)[0].ravel().tolist()
+            for _ in range(n_tail):
+                e, de = p00 * e + p01 * de, p10 * e + p11 * de
+                column.append(e)
+        e_modal[:, i] = column
     response = r - e_modal @ directions.T
     return TrackingPrediction(t, r, response, duration)
 
 
-def predicted_tracking_error_m(path, stiffness_npm, damping_nspm, inertia_kg):
+def predicted_tracking_error_m(path, stiffness_npm=None, damping_nspm=None, inertia_kg=None, *,
+                               gains=None):
     """Largest predicted ``|r(t) - x(t)|`` (m) for the PD law on a Cartesian mass.
 
     For a sinusoid of angular frequency ``w`` and amplitude ``A`` in steady state this is
     ``A |1 - H(jw)|``; see :func:`predict_tracking` for the model and its arguments.
     """
-    return predict_tracking(path, stiffness_npm, damping_nspm, inertia_kg).max_error_m
+    return predict_tracking(path, stiffness_npm, damping_nspm, inertia_kg,
+                            gains=gains).max_error_m
 
 
 def effective_inertia_kg(path, inertia_kg, samples=2001):
@@ -379,7 +491,9 @@ class FeasibilityResult:
         True if every check that was run passed.
     slow_down_factor : float
         ``>= 1``; ``time_scaled(path, slow_down_factor)`` passes the same checks (1 if ``ok``;
-        ``inf`` if slowing down cannot help, e.g. a jump in the goal).
+        ``inf`` if slowing down cannot help, e.g. a jump in the goal). When the limits alone
+        need more than ``max_slow_down`` the tracking is not checked and this is the limits'
+        factor, a lower bound (the reasons say so).
     reasons : tuple of str
         Why the path is not ok, one sentence each (empty if ok).
     notes : tuple of str
@@ -498,26 +612,49 @@ def _limit_factor(ratios):
 
 
 def _tracking_errors(path, gains, inertia_kg):
-    prediction = predict_tracking(path, gains.p_pos_npm, gains.d_pos_nspm, inertia_kg)
-    return prediction.max_error_m, prediction.max_contour_error_m
+    prediction = predict_tracking(path, gains.p_pos, gains.d_pos, inertia_kg)
+    return prediction.max_error_m, prediction.max_contour_error_m, prediction.time_s.size
 
 
-def check_path_feasibility(path, *, inertia_kg=None, gains=ControllerGains(),
+_PATH_ATTRIBUTES = ("duration_s", "breakpoints_s", "position", "velocity", "acceleration")
+
+
+def _require_path(path):
+    missing = [a for a in _PATH_ATTRIBUTES if not hasattr(path, a)]
+    if missing or not all(callable(getattr(path, a)) for a in _PATH_ATTRIBUTES[2:]):
+        raise ValueError(f"path must be a CartesianPath (duration_s, breakpoints_s and "
+                         f"position/velocity/acceleration(t_s)), got {type(path).__name__}"
+                         + (f" without {missing}" if missing else ""))
+    try:
+        duration = float(path.duration_s)
+    except (TypeError, ValueError):
+        raise ValueError(f"the path's duration_s is not a number: {path.duration_s!r}") from None
+    return duration
+
+
+def check_path_feasibility(path, *, inertia_kg=None, gains=TaskSpaceGains(),
                            jacobian=None, q0_rad=None, cartesian_limits=CartesianLimits(),
                            joint_limits=PANDA_LIMITS, max_contour_error_m=0.01,
-                           max_tracking_error_m=None, samples=2001, max_slow_down=100.0):
+                           max_tracking_error_m=None, samples=2001, max_slow_down=100.0,
+                           check_tracking=True):
     """Check ``path`` before running it; never raises, returns a :class:`FeasibilityResult`.
+
+    Anything wrong with the arguments (a gains object that is not a ``TaskSpaceGains``,
+    something that is not a path, a bad Jacobian or inertia) gives a not-ok result whose
+    reason says what, never an exception.
 
     Parameters
     ----------
     path : CartesianPath
     inertia_kg : float or (3, 3) array, optional
         Cartesian translational inertia at the path's pose (kg), e.g. from
-        :func:`cartesian_inertia_kg`. Without it the tracking check is skipped (noted). The
-        prediction uses the full matrix; the reported omega_n and zeta use the
-        :func:`effective_inertia_kg` along the path's motion.
-    gains : ControllerGains
-        The active controller's gains (default: the thesis's).
+        :func:`cartesian_inertia_kg`. Default: :func:`neutral_cartesian_inertia_kg`, the
+        Panda at its neutral pose (noted in the result). The prediction uses the full
+        matrix; the reported omega_n and zeta use the :func:`effective_inertia_kg` along the
+        path's motion.
+    gains : TaskSpaceGains
+        The active controller's gains (default: the thesis's); ``p_pos`` and ``d_pos`` are
+        used.
     jacobian : (6, 7) or (3, 7) array, or callable q -> J, optional
         Jacobian at the path's pose, or a function of the joint position (then ``q0_rad`` is
         the joint position at the path's start). Without it joint limits are skipped (noted).
@@ -532,20 +669,30 @@ def check_path_feasibility(path, *, inertia_kg=None, gains=ControllerGains(),
     samples : int
         Samples for the limit checks (plus the path's breakpoints).
     max_slow_down : float
-        Largest slow-down factor searched for the tracking check.
+        Largest slow-down factor searched for the tracking check; if the limits alone need
+        more, the tracking is not checked (the result says so).
+    check_tracking : bool
+        False: check the limits only (noted), e.g. for a path the PD does not run.
     """
     try:
         return _check(path, inertia_kg, gains, jacobian, q0_rad, cartesian_limits, joint_limits,
-                      max_contour_error_m, max_tracking_error_m, samples, max_slow_down)
-    except (ValueError, TypeError, ArithmeticError, np.linalg.LinAlgError) as error:
+                      max_contour_error_m, max_tracking_error_m, samples, max_slow_down,
+                      check_tracking)
+    except ValueError as error:
         return FeasibilityResult(False, math.inf, (f"the feasibility check failed: {error}",))
+    except Exception as error:  # the promise to the node: a verdict, never an exception
+        return FeasibilityResult(False, math.inf, (
+            f"the feasibility check failed: {type(error).__name__}: {error}",))
 
 
 def _check(path, inertia_kg, gains, jacobian, q0_rad, cartesian_limits, joint_limits,
-           max_contour_error_m, max_tracking_error_m, samples, max_slow_down):
+           max_contour_error_m, max_tracking_error_m, samples, max_slow_down, check_tracking):
     reasons, notes = [], []
-    metrics = {"duration_s": float(path.duration_s)}
-    if not (math.isfinite(path.duration_s) and path.duration_s > 0.0):
+    gains = _checked_gains(gains)
+    duration = _require_path(path)
+    max_slow_down = _positive("max_slow_down", max_slow_down)
+    metrics = {"duration_s": duration}
+    if not (math.isfinite(duration) and duration > 0.0):
         return FeasibilityResult(False, math.inf, (f"the path's duration is "
                                                    f"{path.duration_s!r} s",))
     jumps = tuple(getattr(path, "joint_jumps", ()))
@@ -555,7 +702,7 @@ def _check(path, inertia_kg, gains, jacobian, q0_rad, cartesian_limits, joint_li
             tuple(f"the goal is discontinuous: {j.describe()}; no slow-down makes a step in "
                   f"the goal trackable (is this the thesis's first-lap bug?)" for j in jumps),
             metrics=metrics)
-    times = np.unique(np.concatenate([np.linspace(0.0, path.duration_s, int(samples)),
+    times = np.unique(np.concatenate([np.linspace(0.0, duration, int(samples)),
                                       np.asarray(path.breakpoints_s, dtype=float)]))
     positions = path.position(times)
     if not np.all(np.isfinite(positions)):
@@ -584,14 +731,33 @@ def _check(path, inertia_kg, gains, jacobian, q0_rad, cartesian_limits, joint_li
     # 2. Tracking.
     factor = limit_factor
     tracking_problem = False
-    if inertia_kg is None:
-        notes.append("tracking not checked: give inertia_kg, the arm's Cartesian inertia at "
-                     "the path's pose")
+    if not check_tracking:
+        notes.append("tracking not checked: check_tracking=False")
     elif not math.isfinite(limit_factor):
         notes.append("tracking not checked: no slow-down fixes the limit violation")
+    elif limit_factor > max_slow_down:
+        reasons.append(f"the Panda's limits alone need the path {limit_factor:.3g}x slower, "
+                       f"beyond max_slow_down = {max_slow_down:g}x: tracking not checked, so "
+                       f"{limit_factor:.3g}x is only a lower bound")
+        notes.append("tracking not checked: the limit slow-down exceeds max_slow_down")
+    elif gains.p_pos <= 0.0 or gains.d_pos <= 0.0:
+        tracking_problem = True
+        factor = math.inf
+        reasons.append(f"tracking problem: with P = {gains.p_pos:g} N/m and "
+                       f"D = {gains.d_pos:g} N s/m the position loop "
+                       + ("has no stiffness" if gains.p_pos <= 0.0 else "is undamped")
+                       + " and does not follow a moving goal")
     else:
+        if inertia_kg is None:
+            inertia_kg = _neutral_inertia()
+            metrics["inertia_source"] = "neutral pose model"
+            notes.append("tracking checked with the Panda's Cartesian inertia at the neutral "
+                         "pose (identified model; neutral_cartesian_inertia_kg()): pass "
+                         "inertia_kg for the arm's actual pose")
+        else:
+            metrics["inertia_source"] = "given"
         mass_kg = effective_inertia_kg(path, inertia_kg)
-        heaviest = ClosedLoopModel(gains.p_pos_npm, gains.d_pos_nspm, mass_kg)
+        heaviest = ClosedLoopModel(gains.p_pos, gains.d_pos, mass_kg)
         omega_path = dominant_frequency_radps(path)
         metrics.update({
             "effective_inertia_kg": mass_kg,
@@ -603,14 +769,16 @@ def _check(path, inertia_kg, gains, jacobian, q0_rad, cartesian_limits, joint_li
             # following exactly needs F = m a + D v (the PD's damping acts on the velocity);
             # the PD only produces it from an error of F / P
             "peak_force_demand_n": float(np.max(np.linalg.norm(
-                mass_kg * path.acceleration(times) + gains.d_pos_nspm * path.velocity(times),
+                mass_kg * path.acceleration(times) + gains.d_pos * path.velocity(times),
                 axis=-1))),
         })
-        metrics["quasi_static_error_m"] = metrics["peak_force_demand_n"] / gains.p_pos_npm
+        metrics["quasi_static_error_m"] = metrics["peak_force_demand_n"] / gains.p_pos
+        sample_counts = []
 
         def tracking_fails(f):
             scaled = path if f == 1.0 else time_scaled(path, f)
-            error, contour = _tracking_errors(scaled, gains, inertia_kg)
+            error, contour, count = _tracking_errors(scaled, gains, inertia_kg)
+            sample_counts.append(count)
             fails = contour > max_contour_error_m or (
                 max_tracking_error_m is not None and error > max_tracking_error_m)
             return fails, error, contour
@@ -630,8 +798,8 @@ def _check(path, inertia_kg, gains, jacobian, q0_rad, cartesian_limits, joint_li
             if max_tracking_error_m is not None:
                 tolerance += f" (goal distance {max_tracking_error_m * 1000:.3g} mm)"
             reasons.append(
-                f"tracking problem, {what}: with P = {gains.p_pos_npm:g} N/m, "
-                f"D = {gains.d_pos_nspm:g} N s/m and {mass_kg:.3g} kg along the motion the "
+                f"tracking problem, {what}: with P = {gains.p_pos:g} N/m, "
+                f"D = {gains.d_pos:g} N s/m and {mass_kg:.3g} kg along the motion the "
                 f"closed loop's "
                 f"natural frequency is {heaviest.natural_frequency_radps:.3g} rad/s "
                 f"(zeta {heaviest.damping_ratio:.2f}, bandwidth "
@@ -654,6 +822,8 @@ def _check(path, inertia_kg, gains, jacobian, q0_rad, cartesian_limits, joint_li
             fails, _, _ = tracking_fails(limit_factor)
             if fails:
                 factor = _tracking_factor(tracking_fails, limit_factor, max_slow_down)
+        metrics["prediction_samples"] = max(sample_counts)
+        metrics["predictions"] = len(sample_counts)
     ok = not reasons
     return FeasibilityResult(ok, 1.0 if ok else factor, tuple(reasons), tuple(notes),
                              limit_violation, tracking_problem, metrics)

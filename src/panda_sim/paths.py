@@ -32,7 +32,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from panda_sim.cubic import ContinuityTolerance, CubicSegment, PiecewiseCubic
+from panda_sim.cubic import MIN_DURATION_S, ContinuityTolerance, CubicSegment, PiecewiseCubic
 
 #: The thesis's end-effector start point (appendix A.3).
 _THESIS_X_M = 0.31091106
@@ -54,6 +54,16 @@ def _positive(name, value):
     value = _finite(name, value)
     if value <= 0.0:
         raise ValueError(f"{name} must be positive, got {value!r}")
+    return value
+
+
+def _duration(name, value, pieces=1):
+    """A positive duration whose ``1/pieces`` share is at least one cubic's minimum."""
+    value = _positive(name, value)
+    if value / pieces < MIN_DURATION_S:
+        share = "" if pieces == 1 else f" (its 1/{pieces} pieces are cubics of their own)"
+        raise ValueError(f"{name} must be at least {pieces * MIN_DURATION_S:g} s{share}, got "
+                         f"{value!r}")
     return value
 
 
@@ -263,6 +273,25 @@ class TrueCirclePath(CartesianPath):
         self._c = np.asarray(plane.origin_m)
         self._u = np.asarray(plane.axis_u)
         self._v = np.asarray(plane.axis_v)
+        # A jump of the angle law is a jump of the point on the circle (after minus before).
+        jumps = []
+        for jump in getattr(angle_rad, "joint_jumps", ()):
+            t = jump.time_s
+            after = angle_rad.segments[jump.index + 1]
+            before = angle_rad.segments[jump.index]
+            p_after = self._point(after.q0)
+            p_before = self._point(before.qf)
+            v_after = self.radius_m * after.v0 * self._tangent(after.q0)
+            v_before = self.radius_m * before.vf * self._tangent(before.qf)
+            jumps.append(PathJump(t, tuple((p_after - p_before).tolist()),
+                                  tuple((v_after - v_before).tolist())))
+        self.joint_jumps = tuple(jumps)
+
+    def _point(self, theta):
+        return self._c + self.radius_m * (math.cos(theta) * self._u + math.sin(theta) * self._v)
+
+    def _tangent(self, theta):
+        return -math.sin(theta) * self._u + math.cos(theta) * self._v
 
     def _radial_tangent(self, t_s):
         theta = np.asarray(self.angle_rad.position(t_s))[..., None]
@@ -296,6 +325,12 @@ class TimeScaledPath(CartesianPath):
         self.factor = _positive("factor", factor)
         self.path = path
         f = self.factor
+        pieces = np.diff(np.asarray(path.breakpoints_s, dtype=float))
+        pieces = pieces[pieces > 0.0]
+        if pieces.size and float(np.min(pieces)) * f < MIN_DURATION_S:
+            raise ValueError(f"time scale {f!r} makes the path's shortest piece "
+                             f"{float(np.min(pieces)) * f:.3g} s long, under the "
+                             f"{MIN_DURATION_S:g} s minimum of a cubic")
         self.duration_s = path.duration_s * f
         self.breakpoints_s = tuple(b * f for b in path.breakpoints_s)
         self.joint_jumps = tuple(
@@ -410,7 +445,7 @@ class LinearRoundTripParams:
         object.__setattr__(self, "start_m", tuple(start.tolist()))
         object.__setattr__(self, "end_m", tuple(end.tolist()))
         object.__setattr__(self, "leg_duration_s",
-                           _positive("leg_duration_s", self.leg_duration_s))
+                           _duration("leg_duration_s", self.leg_duration_s))
         object.__setattr__(self, "repeats", _count("repeats", self.repeats))
 
     def build(self):
@@ -468,7 +503,7 @@ class SinusoidalSweepParams:
             raise ValueError("amplitude_m must be non-zero")
         object.__setattr__(self, "amplitude_m", amplitude)
         object.__setattr__(self, "leg_duration_s",
-                           _positive("leg_duration_s", self.leg_duration_s))
+                           _duration("leg_duration_s", self.leg_duration_s))
         object.__setattr__(self, "step_m", _finite("step_m", self.step_m))
         object.__setattr__(self, "legs", _count("legs", self.legs))
         if self.horizontal_law not in ("steady", "stepwise"):
@@ -486,6 +521,25 @@ class SinusoidalSweepParams:
             u_vel[1:-1] = self.step_m / self.leg_duration_s
         u = PiecewiseCubic.from_knots(times, self.step_m * np.arange(n + 1), u_vel)
         return CubicAxesPath(self.origin_m, [self.axis_u, self.axis_v], [u, v])
+
+
+def _validate_circle_fields(params):
+    """Validate and normalise the fields every circle-like parameter set shares, in place.
+
+    ``center_m``, ``axis_u``, ``axis_v`` (a :class:`Plane`), ``radius_m`` (> 0),
+    ``lap_duration_s`` (> 0 and long enough for its quarter-lap cubics), ``laps`` (whole,
+    >= 1) and ``clockwise`` (bool), on a frozen dataclass in its ``__post_init__``.
+    """
+    plane = Plane(_vector3("center_m", params.center_m), params.axis_u, params.axis_v)
+    values = {
+        "center_m": plane.origin_m, "axis_u": plane.axis_u, "axis_v": plane.axis_v,
+        "radius_m": _positive("radius_m", params.radius_m),
+        "lap_duration_s": _duration("lap_duration_s", params.lap_duration_s, pieces=4),
+        "laps": _count("laps", params.laps),
+        "clockwise": _flag("clockwise", params.clockwise),
+    }
+    for name, value in values.items():
+        object.__setattr__(params, name, value)
 
 
 def _circle_u_pieces(radius_m, lap_duration_s, laps, clockwise, thesis_first_lap_bug=False):
@@ -564,15 +618,7 @@ class CubicCircleParams:
     thesis_first_lap_bug: bool = False
 
     def __post_init__(self):
-        plane = Plane(_vector3("center_m", self.center_m), self.axis_u, self.axis_v)
-        object.__setattr__(self, "center_m", plane.origin_m)
-        object.__setattr__(self, "axis_u", plane.axis_u)
-        object.__setattr__(self, "axis_v", plane.axis_v)
-        object.__setattr__(self, "radius_m", _positive("radius_m", self.radius_m))
-        object.__setattr__(self, "lap_duration_s",
-                           _positive("lap_duration_s", self.lap_duration_s))
-        object.__setattr__(self, "laps", _count("laps", self.laps))
-        object.__setattr__(self, "clockwise", _flag("clockwise", self.clockwise))
+        _validate_circle_fields(self)
         object.__setattr__(self, "thesis_first_lap_bug",
                            _flag("thesis_first_lap_bug", self.thesis_first_lap_bug))
 
@@ -615,11 +661,7 @@ class HelicoidalSweepParams:
     pitch_m: float = 0.05
 
     def __post_init__(self):
-        circle = CubicCircleParams(self.center_m, self.axis_u, self.axis_v, self.radius_m,
-                                   self.lap_duration_s, self.laps, self.clockwise)
-        for f in fields(circle):
-            if hasattr(self, f.name):
-                object.__setattr__(self, f.name, getattr(circle, f.name))
+        _validate_circle_fields(self)
         object.__setattr__(self, "pitch_m", _finite("pitch_m", self.pitch_m))
 
     def build(self):
@@ -663,11 +705,7 @@ class TrueCircleParams:
     start_angle_rad: float = -math.pi / 2.0
 
     def __post_init__(self):
-        circle = CubicCircleParams(self.center_m, self.axis_u, self.axis_v, self.radius_m,
-                                   self.lap_duration_s, self.laps, self.clockwise)
-        for f in fields(circle):
-            if hasattr(self, f.name):
-                object.__setattr__(self, f.name, getattr(circle, f.name))
+        _validate_circle_fields(self)
         object.__setattr__(self, "start_angle_rad",
                            _finite("start_angle_rad", self.start_angle_rad))
 
@@ -719,7 +757,10 @@ def path_from_params(params):
     Raises
     ------
     ValueError
-        On an unknown type or key, or any invalid value; the message names it.
+        On an unknown type or key, or any invalid value; the message names it. Durations
+        must leave every cubic piece at least ``cubic.MIN_DURATION_S`` (1 us): a leg at least
+        1 us, a lap at least 4 us (its quarter-lap pieces), and ``time_scale`` may not shrink
+        a piece below it.
     """
     if not isinstance(params, dict):
         raise ValueError(f"path parameters must be a dict, got {type(params).__name__}")

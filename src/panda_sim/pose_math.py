@@ -69,8 +69,6 @@ __all__ = [
 
 #: Smallest quaternion norm accepted before normalisation.
 _MIN_QUAT_NORM = 1e-9
-_EYE3 = np.eye(3)
-_EYE3.setflags(write=False)
 
 
 class Pose(NamedTuple):
@@ -121,26 +119,29 @@ def quat_to_xyzw(quat: np.quaternion) -> np.ndarray:
     return np.array([q.x, q.y, q.z, q.w])
 
 
-def quaternion_from_rotation_matrix(R: np.ndarray, tol: float = 1e-5) -> np.quaternion:
-    """Unit quaternion (``w >= 0``) of a 3x3 rotation matrix (Shepperd's method).
+def _rotation_to_wxyz(m00, m01, m02, m10, m11, m12, m20, m21, m22, tol):
+    """Shepperd's method on the nine (finite) entries of a rotation matrix, in scalars.
 
-    :param R: 3x3 rotation matrix, orthonormal with determinant +1 to within ``tol``.
-    :param tol: accepted max-abs deviation of ``R^T R`` from identity and of ``det R`` from 1.
-    :raises ValueError: wrong shape, non-finite entries, or not a proper rotation.
+    Checks ``det R = 1`` and ``max |R^T R - I| <= tol`` (the six distinct entries of the
+    symmetric ``R^T R``, column dot products) without building any array.
+
+    :returns: ``(w, x, y, z)``, unit norm, ``w >= 0``.
+    :raises ValueError: not a proper rotation within ``tol``.
     """
-    R = np.asarray(R, dtype=float)
-    if R.shape != (3, 3):
-        raise ValueError(f"rotation matrix must be 3x3, got shape {R.shape}")
-    if not np.all(np.isfinite(R)):
-        raise ValueError("rotation matrix has non-finite entries")
-    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = R.tolist()
     det = (
         m00 * (m11 * m22 - m12 * m21)
         - m01 * (m10 * m22 - m12 * m20)
         + m02 * (m10 * m21 - m11 * m20)
     )
-    if abs(det - 1.0) > tol or float(np.max(np.abs(R.T @ R - _EYE3))) > tol:
-        ortho_err = float(np.max(np.abs(R.T @ R - _EYE3)))
+    ortho_err = max(
+        abs(m00 * m00 + m10 * m10 + m20 * m20 - 1.0),
+        abs(m01 * m01 + m11 * m11 + m21 * m21 - 1.0),
+        abs(m02 * m02 + m12 * m12 + m22 * m22 - 1.0),
+        abs(m00 * m01 + m10 * m11 + m20 * m21),
+        abs(m00 * m02 + m10 * m12 + m20 * m22),
+        abs(m01 * m02 + m11 * m12 + m21 * m22),
+    )
+    if abs(det - 1.0) > tol or ortho_err > tol:
         raise ValueError(
             f"matrix is not a rotation: max|R^T R - I| = {ortho_err:.3g}, det = {det:.6g} "
             f"(tolerance {tol:g})"
@@ -161,7 +162,23 @@ def quaternion_from_rotation_matrix(R: np.ndarray, tol: float = 1e-5) -> np.quat
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
     norm = math.sqrt(w * w + x * x + y * y + z * z)
-    return np.quaternion(w / norm, x / norm, y / norm, z / norm)
+    return w / norm, x / norm, y / norm, z / norm
+
+
+def quaternion_from_rotation_matrix(R: np.ndarray, tol: float = 1e-5) -> np.quaternion:
+    """Unit quaternion (``w >= 0``) of a 3x3 rotation matrix (Shepperd's method).
+
+    :param R: 3x3 rotation matrix, orthonormal with determinant +1 to within ``tol``.
+    :param tol: accepted max-abs deviation of ``R^T R`` from identity and of ``det R`` from 1.
+    :raises ValueError: wrong shape, non-finite entries, or not a proper rotation.
+    """
+    R = np.asarray(R, dtype=float)
+    if R.shape != (3, 3):
+        raise ValueError(f"rotation matrix must be 3x3, got shape {R.shape}")
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = rows = R.tolist()
+    if not all(map(math.isfinite, rows[0] + rows[1] + rows[2])):
+        raise ValueError("rotation matrix has non-finite entries")
+    return np.quaternion(*_rotation_to_wxyz(m00, m01, m02, m10, m11, m12, m20, m21, m22, tol))
 
 
 def rotation_matrix_from_quaternion(quat: np.quaternion) -> np.ndarray:
@@ -192,11 +209,25 @@ def quatdiff_in_euler(quat_curr: np.quaternion, quat_des: np.quaternion) -> np.n
     """
     q_c = as_unit_quaternion(quat_curr, "quat_curr")
     q_d = as_unit_quaternion(quat_des, "quat_des")
-    q_err = q_d * q_c.conjugate()
-    vec = np.array([q_err.x, q_err.y, q_err.z])
-    if q_err.w < 0.0:
-        vec = -vec
-    return vec
+    return np.array(_quatdiff_wxyz((q_c.w, q_c.x, q_c.y, q_c.z), (q_d.w, q_d.x, q_d.y, q_d.z)))
+
+
+def _quatdiff_wxyz(curr, des):
+    """:func:`quatdiff_in_euler` on unit ``(w, x, y, z)`` tuples, as a list of 3 floats.
+
+    The vector part of ``q_des * conj(q_curr)``, negated when its scalar part is negative.
+    No validation: the caller passes unit quaternions (e.g. from :func:`_transform_parts`).
+    """
+    cw, cx, cy, cz = curr
+    dw, dx, dy, dz = des
+    # q_des * (cw, -cx, -cy, -cz)
+    w = dw * cw + dx * cx + dy * cy + dz * cz
+    x = -dw * cx + dx * cw - dy * cz + dz * cy
+    y = -dw * cy + dx * cz + dy * cw - dz * cx
+    z = -dw * cz - dx * cy + dy * cx + dz * cw
+    if w < 0.0:
+        return [-x, -y, -z]
+    return [x, y, z]
 
 
 def _check_finite_array(value, shape, name: str) -> np.ndarray:
@@ -208,6 +239,27 @@ def _check_finite_array(value, shape, name: str) -> np.ndarray:
     return arr
 
 
+def _transform_parts(T_base_ee, tol: float = 1e-5):
+    """Validated position and orientation of a 4x4 transform, as plain floats.
+
+    The one check of a measured transform: shape, finiteness (one pass over the 16 values),
+    bottom row and rotation block (see :func:`_rotation_to_wxyz`).
+
+    :returns: ``([x, y, z], (w, qx, qy, qz))``.
+    :raises ValueError: as :func:`pose_from_transform`.
+    """
+    T = np.asarray(T_base_ee, dtype=float)
+    if T.shape != (4, 4):
+        raise ValueError(f"T_base_ee must have shape (4, 4), got {T.shape}")
+    r0, r1, r2, r3 = T.tolist()
+    if not all(map(math.isfinite, r0 + r1 + r2 + r3)):
+        raise ValueError(f"T_base_ee has non-finite entries: {[r0, r1, r2, r3]}")
+    if max(abs(r3[0]), abs(r3[1]), abs(r3[2]), abs(r3[3] - 1.0)) > tol:
+        raise ValueError(f"T_base_ee bottom row must be [0, 0, 0, 1], got {r3}")
+    wxyz = _rotation_to_wxyz(r0[0], r0[1], r0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2], tol)
+    return [r0[3], r1[3], r2[3]], wxyz
+
+
 def pose_from_transform(T_base_ee: np.ndarray, tol: float = 1e-5) -> Pose:
     """Position and orientation of a 4x4 homogeneous transform.
 
@@ -215,10 +267,8 @@ def pose_from_transform(T_base_ee: np.ndarray, tol: float = 1e-5) -> Pose:
         3x3 block a rotation, both within ``tol``.
     :raises ValueError: wrong shape, non-finite entries, bad bottom row or rotation block.
     """
-    T = _check_finite_array(T_base_ee, (4, 4), "T_base_ee")
-    if float(np.max(np.abs(T[3] - np.array([0.0, 0.0, 0.0, 1.0])))) > tol:
-        raise ValueError(f"T_base_ee bottom row must be [0, 0, 0, 1], got {T[3].tolist()}")
-    return Pose(T[:3, 3].copy(), quaternion_from_rotation_matrix(T[:3, :3], tol=tol))
+    position, wxyz = _transform_parts(T_base_ee, tol)
+    return Pose(np.array(position), np.quaternion(*wxyz))
 
 
 def pose_from_column_major(o_t_ee: Sequence[float], tol: float = 1e-5) -> Pose:

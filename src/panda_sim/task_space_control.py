@@ -15,6 +15,28 @@ and ``e_ori`` the thesis's orientation error :func:`panda_sim.pose_math.quatdiff
 This module is the only PD loop of the code base; nodes call :class:`TaskSpaceController`.
 Gravity and Coriolis terms are not added here (panda_simulator, like the real Franka in
 torque mode, compensates gravity itself).
+
+Errors (what a node should expect)
+----------------------------------
+Everything here **raises** ``ValueError`` on a bad input and changes nothing: a mis-shaped or
+non-finite measurement (:meth:`TaskSpaceController.torques`, :func:`pose_error`,
+:func:`pd_wrench`, :func:`joint_torques`), a bad goal (:meth:`TaskSpaceController.set_goal`,
+also a goal beyond the arm's reach) or bad gains. A node catches it, sends no command for that
+cycle and reports it. This differs on purpose from
+:class:`panda_sim.compliance.ComplianceController`, a state machine, which turns non-finite
+input into its latched ``FAULT`` mode (braking until ``clear()``) and raises ``ValueError``
+only for wrong shapes; a node that composes both sees the ``ValueError`` from this module
+first, because it computes the PD wrench before calling ``ComplianceController.update``.
+
+Reach
+-----
+:class:`TaskSpaceController` refuses a goal farther than ``max_reach_m`` (default
+:data:`DEFAULT_MAX_REACH_M` = 1.005 m) from the shoulder :data:`PANDA_SHOULDER_M`, the point
+on joint 2's axis above the base: the Panda reaches :data:`PANDA_REACH_M` = 0.855 m from there
+to the flange, and the margin :data:`GOAL_REACH_MARGIN_M` covers the hand's TCP (0.1034 m
+beyond the flange) with 5 cm to spare. Without it a goal at 50 m would command
+``P_pos * 50 m`` = 2500 N. The check applies to the goal actually used (after the workspace
+limiter's clamp); ``max_reach_m=None`` disables it.
 """
 from __future__ import annotations
 
@@ -24,13 +46,19 @@ from typing import Optional, Protocol, Sequence
 
 import numpy as np
 
+from panda_sim.panda_model import DH_CRAIG
 from panda_sim.pose_math import (
+    _quatdiff_wxyz,
+    _transform_parts,
     as_unit_quaternion,
-    pose_from_transform,
     quatdiff_in_euler,
 )
 
 __all__ = [
+    "PANDA_SHOULDER_M",
+    "PANDA_REACH_M",
+    "GOAL_REACH_MARGIN_M",
+    "DEFAULT_MAX_REACH_M",
     "TaskSpaceGains",
     "pose_error",
     "pd_wrench",
@@ -39,6 +67,16 @@ __all__ = [
     "WorkspaceFilter",
     "TaskSpaceController",
 ]
+
+
+#: The Panda's shoulder in its base frame (m): joint 2's axis crosses joint 1's at d1 = 0.333 m.
+PANDA_SHOULDER_M = (0.0, 0.0, DH_CRAIG[0][1])
+#: Franka's datasheet reach of the Panda (m), shoulder to flange.
+PANDA_REACH_M = 0.855
+#: Slack on top of the reach for a goal (m): the hand's TCP sits 0.1034 m beyond the flange.
+GOAL_REACH_MARGIN_M = 0.15
+#: Farthest goal from :data:`PANDA_SHOULDER_M` that :class:`TaskSpaceController` accepts (m).
+DEFAULT_MAX_REACH_M = PANDA_REACH_M + GOAL_REACH_MARGIN_M
 
 
 @dataclass(frozen=True)
@@ -59,8 +97,14 @@ class TaskSpaceGains:
     def validated(self) -> "TaskSpaceGains":
         """Return a copy with float fields, or raise if any gain is unusable.
 
+        The instance is frozen, so the result is computed once and cached on it; later calls
+        (e.g. every :func:`pd_wrench`) cost an attribute lookup.
+
         :raises ValueError: a gain that is not a real number, is NaN/inf, or is negative.
         """
+        cached = self.__dict__.get("_validated")
+        if cached is not None:
+            return cached
         values = {}
         for f in fields(self):
             raw = getattr(self, f.name)
@@ -77,7 +121,29 @@ class TaskSpaceGains:
             if value < 0.0:
                 raise ValueError(f"TaskSpaceGains.{f.name} must be >= 0, got {value!r}")
             values[f.name] = value
-        return TaskSpaceGains(**values)
+        checked = TaskSpaceGains(**values)
+        object.__setattr__(checked, "_validated", checked)
+        object.__setattr__(self, "_validated", checked)
+        return checked
+
+
+def _finite_floats(value, size: int, name: str) -> list:
+    """``value`` as a list of ``size`` finite floats (any shape with ``size`` elements)."""
+    arr = np.asarray(value, dtype=float)
+    if arr.size != size:
+        raise ValueError(f"{name} must have {size} elements, got shape {np.shape(value)}")
+    values = arr.ravel().tolist()
+    if not all(map(math.isfinite, values)):
+        raise ValueError(f"{name} has non-finite entries: {values}")
+    return values
+
+
+def _pd_floats(e: list, v: list, g: tuple) -> list:
+    """``F = P e - D v`` on plain floats; ``g = (p_pos, p_ori, d_pos, d_ori)``, no checks."""
+    p_pos, p_ori, d_pos, d_ori = g
+    return [p_pos * e[0] - d_pos * v[0], p_pos * e[1] - d_pos * v[1],
+            p_pos * e[2] - d_pos * v[2], p_ori * e[3] - d_ori * v[3],
+            p_ori * e[4] - d_ori * v[4], p_ori * e[5] - d_ori * v[5]]
 
 
 def _vector(value, size: int, name: str) -> np.ndarray:
@@ -114,17 +180,14 @@ def pd_wrench(error_6: Sequence[float], twist_6: Sequence[float], gains: TaskSpa
 
     :param error_6: ``[dp (m); e_ori]`` as from :func:`pose_error`.
     :param twist_6: EE twist ``[v (m/s); omega (rad/s)]`` in the base frame.
-    :param gains: the PD gains (validated here).
+    :param gains: the PD gains (validated here; the check is cached on the frozen gains).
     :returns: (6,) ``[force_n; torque_nm]``.
     :raises ValueError: mis-shaped or non-finite inputs, invalid gains.
     """
-    e = _vector(error_6, 6, "error_6")
-    v = _vector(twist_6, 6, "twist_6")
+    e = _finite_floats(error_6, 6, "error_6")
+    v = _finite_floats(twist_6, 6, "twist_6")
     g = gains.validated()
-    F = np.empty(6)
-    F[:3] = g.p_pos * e[:3] - g.d_pos * v[:3]
-    F[3:] = g.p_ori * e[3:] - g.d_ori * v[3:]
-    return F
+    return np.array(_pd_floats(e, v, (g.p_pos, g.p_ori, g.d_pos, g.d_ori)))
 
 
 def joint_torques(jacobian_6x7: np.ndarray, wrench_6: Sequence[float]) -> np.ndarray:
@@ -199,19 +262,34 @@ class WorkspaceFilter(Protocol):
 class TaskSpaceController:
     """Holds gains and a goal pose; turns the measured state into joint torques.
 
-    :param gains: PD gains (validated on construction).
+    :param gains: PD gains (validated once, here and in :meth:`set_gains`).
     :param workspace: optional workspace limiter (see :class:`WorkspaceFilter`): goals are
         passed through its ``filter_goal`` and each wrench through ``correct_wrench``.
+    :param max_reach_m: refuse goals farther than this from ``shoulder_m`` (m; default
+        :data:`DEFAULT_MAX_REACH_M`, see the module docstring); ``None``: no reach check.
+    :param shoulder_m: the centre of the reach check, base frame (m).
+    :raises ValueError: invalid gains or reach parameters.
 
     Until a goal is set, the first call to :meth:`torques` adopts the measured pose as the
-    goal (the thesis starts with the goal at the start pose).
+    goal (the thesis starts with the goal at the start pose); that goal is not reach-checked
+    (the arm is there).
     """
 
-    def __init__(self, gains: TaskSpaceGains = TaskSpaceGains(), workspace: Optional[WorkspaceFilter] = None):
-        self._gains = gains.validated()
+    def __init__(self, gains: TaskSpaceGains = TaskSpaceGains(), workspace: Optional[WorkspaceFilter] = None,
+                 *, max_reach_m: Optional[float] = DEFAULT_MAX_REACH_M,
+                 shoulder_m: Sequence[float] = PANDA_SHOULDER_M):
+        self.set_gains(gains)
+        if max_reach_m is not None:
+            reach = float(max_reach_m)
+            if not (math.isfinite(reach) and reach > 0.0):
+                raise ValueError(f"max_reach_m must be None or finite and > 0, got {max_reach_m!r}")
+            max_reach_m = reach
+        self._max_reach_m = max_reach_m
+        self._shoulder_m = tuple(_finite_floats(shoulder_m, 3, "shoulder_m"))
         self._workspace = workspace
         self._goal_position_m: Optional[np.ndarray] = None
         self._goal_orientation_quat: Optional[np.quaternion] = None
+        self._goal_wxyz: Optional[tuple] = None
         self.last_error_6: Optional[np.ndarray] = None
         self.last_wrench_6: Optional[np.ndarray] = None
 
@@ -222,16 +300,34 @@ class TaskSpaceController:
 
     def set_gains(self, gains: TaskSpaceGains) -> None:
         """Replace the gains; on invalid gains raise ValueError and keep the old ones."""
-        self._gains = gains.validated()
+        if not isinstance(gains, TaskSpaceGains):
+            raise ValueError(f"gains must be a TaskSpaceGains, got {type(gains).__name__}")
+        g = gains.validated()
+        self._gains = g
+        self._g = (g.p_pos, g.p_ori, g.d_pos, g.d_ori)
+
+    @property
+    def max_reach_m(self) -> Optional[float]:
+        """Reach bound of goals from :attr:`shoulder_m` (m), ``None`` if unchecked."""
+        return self._max_reach_m
+
+    @property
+    def shoulder_m(self) -> np.ndarray:
+        return np.array(self._shoulder_m)
 
     @property
     def workspace(self) -> Optional[WorkspaceFilter]:
         return self._workspace
 
     def set_workspace(self, workspace: Optional[WorkspaceFilter]) -> None:
-        """Replace the workspace limiter (``None`` to remove); re-filters the current goal."""
+        """Replace the workspace limiter (``None`` to remove); re-filters the current goal.
+
+        :raises ValueError: the re-filtered goal is refused (e.g. beyond the reach); the
+            previous limiter and goal stay in place.
+        """
         if workspace is not None and self._goal_position_m is not None:
             new_goal = np.asarray(workspace.filter_goal(self._goal_position_m.copy()), dtype=float)
+            self._check_reach(new_goal.tolist())
             self._workspace = workspace
             self._goal_position_m = new_goal
         else:
@@ -250,59 +346,82 @@ class TaskSpaceController:
     def goal_orientation_quat(self) -> Optional[np.quaternion]:
         return self._goal_orientation_quat
 
+    def _check_reach(self, p: list) -> None:
+        if self._max_reach_m is None:
+            return
+        distance = math.dist(p, self._shoulder_m)
+        if not distance <= self._max_reach_m:
+            raise ValueError(
+                f"goal {[round(v, 4) for v in p]} m is {distance:.4g} m from the shoulder "
+                f"{list(self._shoulder_m)} m, beyond the reach bound {self._max_reach_m:g} m "
+                f"(the Panda reaches {PANDA_REACH_M} m): unreachable")
+
     def set_goal(self, position_m: Sequence[float], orientation_quat: np.quaternion) -> np.ndarray:
         """Set the goal pose (base frame).
 
-        The position is passed through the workspace limiter, if any.
+        The position is passed through the workspace limiter, if any, then checked against
+        the reach (``max_reach_m``).
 
         :returns: the goal position actually used (after workspace clamping).
-        :raises ValueError: NaN/inf or mis-shaped position, invalid quaternion; the previous
-            goal stays in place.
+        :raises ValueError: NaN/inf or mis-shaped position, invalid quaternion, a position the
+            workspace limiter refuses, or a goal beyond the reach; the previous goal stays in
+            place and the message starts with "goal refused, previous goal kept".
         """
         try:
-            p = _vector(position_m, 3, "goal position_m")
-        except ValueError as exc:
-            raise ValueError(f"goal refused, previous goal kept: {exc}") from None
-        try:
+            p = np.array(_finite_floats(position_m, 3, "goal position_m"))
             q = as_unit_quaternion(orientation_quat, "goal orientation_quat")
+            if self._workspace is not None:
+                p = np.array(self._workspace.filter_goal(p), dtype=float)
+            self._check_reach(p.tolist())
         except ValueError as exc:
             raise ValueError(f"goal refused, previous goal kept: {exc}") from None
-        if self._workspace is not None:
-            p = np.asarray(self._workspace.filter_goal(p), dtype=float)
-        self._goal_position_m = p.copy()
-        self._goal_orientation_quat = q
+        self._store_goal(p, q)
         return p.copy()
+
+    def _store_goal(self, p: np.ndarray, q: np.quaternion) -> None:
+        self._goal_position_m = p
+        self._goal_orientation_quat = q
+        self._goal_wxyz = (q.w, q.x, q.y, q.z)
 
     def clear_goal(self) -> None:
         """Forget the goal; the next :meth:`torques` call holds the pose it measures."""
         self._goal_position_m = None
         self._goal_orientation_quat = None
+        self._goal_wxyz = None
 
     # -- control ----------------------------------------------------------------------------
     def torques(self, T_base_ee_4x4: np.ndarray, twist_6: Sequence[float], jacobian_6x7: np.ndarray) -> np.ndarray:
         """Joint torques (7,) in Nm for the measured state.
 
+        Each input is checked once (shape, finiteness, a rigid transform); the law then runs
+        on plain floats with the gains validated in :meth:`set_gains`.
+
         :param T_base_ee_4x4: measured EE transform in the base frame.
         :param twist_6: measured EE twist ``[v (m/s); omega (rad/s)]`` in the base frame.
         :param jacobian_6x7: EE geometric Jacobian in the base frame.
-        :raises ValueError: mis-shaped or non-finite measurements (nothing is updated).
+        :raises ValueError: mis-shaped or non-finite measurements, or a transform that is not
+            rigid (nothing is updated). Unlike ``ComplianceController.update`` there is no
+            fault state: a node must catch this, skip the command and report it.
         """
-        pose = pose_from_transform(T_base_ee_4x4)
-        twist = _vector(twist_6, 6, "twist_6")
+        position, wxyz = _transform_parts(T_base_ee_4x4)
+        twist = _finite_floats(twist_6, 6, "twist_6")
         J = np.asarray(jacobian_6x7, dtype=float)
-        if J.shape != (6, 7) or not np.all(np.isfinite(J)):
+        if J.shape != (6, 7) or not np.isfinite(J).all():
             raise ValueError(f"jacobian_6x7 must be a finite (6, 7) array, got shape {J.shape}")
-        if self._goal_position_m is None:
-            self.set_goal(pose.position_m, pose.orientation_quat)
-        error = pose_error(
-            pose.position_m, pose.orientation_quat, self._goal_position_m, self._goal_orientation_quat
-        )
-        wrench = pd_wrench(error, twist, self._gains)
+        if self._goal_position_m is None:  # hold the measured pose (through the limiter)
+            p = np.array(position)
+            if self._workspace is not None:
+                p = np.array(self._workspace.filter_goal(p), dtype=float)
+            self._store_goal(p, np.quaternion(*wxyz))
+        gx, gy, gz = self._goal_position_m.tolist()
+        error = [gx - position[0], gy - position[1], gz - position[2]]
+        error += _quatdiff_wxyz(wxyz, self._goal_wxyz)
+        wrench = np.array(_pd_floats(error, twist, self._g))
         if self._workspace is not None:
             wrench = np.asarray(
-                self._workspace.correct_wrench(pose.position_m, twist[:3], wrench), dtype=float
-            )
-        tau = J.T @ wrench
-        self.last_error_6 = error
+                self._workspace.correct_wrench(np.array(position), np.array(twist[:3]), wrench),
+                dtype=float)
+        tau = wrench @ J
+        self.last_error_6 = np.array(error)
         self.last_wrench_6 = wrench
         return tau

@@ -15,7 +15,9 @@ Regions (all in the base frame, metres):
 Common interface (:class:`Region`): ``contains(p, tol=0)``, ``clamp(p)`` (nearest legal
 point; ``contains(clamp(p))`` holds with ``tol=0``), ``distance_to_boundary(p)`` (signed,
 negative inside), ``segment_inside(a, b, tol)``, ``waypoints(a, b)``.
-Degenerate regions raise :class:`ValueError` in the constructor.
+Degenerate regions raise :class:`ValueError` in the constructor; so does, in every method, a
+point that is not finite or has a coordinate beyond :data:`MAX_COORDINATE_M` (1000 km: not a
+physical position, and beyond about 1e154 m its norm overflows).
 
 Enforcement (two ways, thesis chapter 4.1):
 
@@ -42,6 +44,7 @@ from typing import List, Mapping, Optional, Sequence, Tuple
 import numpy as np
 
 __all__ = [
+    "MAX_COORDINATE_M",
     "Region",
     "ConvexRegion",
     "SphereRegion",
@@ -62,17 +65,27 @@ _FEAS_TOL_M = 1e-9
 _PROJ_TOL_M = 1e-14
 #: Tolerance on the segment parameter when checking that intervals cover [0, 1].
 _T_TOL = 1e-12
+#: Largest coordinate magnitude (m) accepted for a point: 1000 km. Beyond it a point is not a
+#: physical end-effector position, and the geometry loses precision and then overflows (the
+#: norm of a 1e200 m vector is inf, so a sphere would "project" it onto its centre).
+MAX_COORDINATE_M = 1e6
 
 
 def _point(value, name: str = "point_m") -> np.ndarray:
+    """``value`` as a finite (3,) float array with coordinates within ``MAX_COORDINATE_M``."""
     arr = np.asarray(value, dtype=float)
     if arr.shape != (3,):
         if arr.size == 3:
             arr = arr.reshape(3)
         else:
             raise ValueError(f"{name} must be a 3-vector, got shape {np.shape(value)}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} has non-finite entries: {arr.tolist()}")
+    x, y, z = arr.tolist()
+    if not (abs(x) <= MAX_COORDINATE_M and abs(y) <= MAX_COORDINATE_M
+            and abs(z) <= MAX_COORDINATE_M):  # also False for NaN
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+            raise ValueError(f"{name} has non-finite entries: {[x, y, z]}")
+        raise ValueError(f"{name} {[x, y, z]} has a coordinate beyond {MAX_COORDINATE_M:g} m: "
+                         "not a physical position")
     return arr
 
 
@@ -83,7 +96,7 @@ def _tolerance(tol) -> float:
     return t
 
 
-def _positive(value, name: str) -> float:
+def _positive(name: str, value) -> float:
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -216,7 +229,7 @@ class SphereRegion(ConvexRegion):
 
     def __init__(self, center_m: Sequence[float], radius_m: float = 0.5):
         self.center_m = _point(center_m, "sphere center_m")
-        self.radius_m = _positive(radius_m, "sphere radius_m")
+        self.radius_m = _positive("sphere radius_m", radius_m)
         self._c = tuple(self.center_m.tolist())
 
     def __repr__(self) -> str:
@@ -359,8 +372,8 @@ class CylinderRegion(ConvexRegion):
         axis: Sequence[float] = (0.0, 0.0, 1.0),
     ):
         self.center_m = _point(center_m, "cylinder center_m")
-        self.radius_m = _positive(radius_m, "cylinder radius_m")
-        self.height_m = _positive(height_m, "cylinder height_m")
+        self.radius_m = _positive("cylinder radius_m", radius_m)
+        self.height_m = _positive("cylinder height_m", height_m)
         ax = _point(axis, "cylinder axis")
         n = float(np.linalg.norm(ax))
         if n < 1e-9:

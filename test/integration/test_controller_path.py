@@ -24,8 +24,8 @@ import rostest
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from controller_client import CTRL, ControllerClient, cartesian_inertia_now_kg  # noqa: E402
 
-from panda_sim.path_feasibility import (ControllerGains, check_path_feasibility,  # noqa: E402
-                                        predict_tracking)
+from panda_sim.path_feasibility import check_path_feasibility, predict_tracking  # noqa: E402
+from panda_sim.task_space_control import TaskSpaceGains  # noqa: E402
 from panda_sim.paths import path_from_params  # noqa: E402
 
 
@@ -70,7 +70,7 @@ class PathTest(unittest.TestCase):
 
         prediction = predict_tracking(self.path, self.p_pos, self.d_pos, inertia0)
         predicted = prediction.error_m[prediction.time_s <= self.path.duration_s]
-        gains = ControllerGains(p_pos_npm=self.p_pos, d_pos_nspm=self.d_pos)
+        gains = TaskSpaceGains(p_pos=self.p_pos, d_pos=self.d_pos)
         verdict = check_path_feasibility(self.path, inertia_kg=inertia0, gains=gains)
         m0 = float(np.max(np.linalg.eigvalsh(inertia0)))
         m_ratio = max(1.0, max(float(m.max()) for m in masses) / m0)

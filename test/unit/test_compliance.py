@@ -433,31 +433,94 @@ def test_force_conversion_by_hand():
         force_env_on_robot_n([1.09, 2.16, -97.7], "environment_on_robot"), [1.09, 2.16, -97.7])
 
 
-force_samples = st.lists(
-    st.tuples(st.floats(-250.0, 250.0), st.floats(-250.0, 250.0), st.floats(-250.0, 250.0)),
-    min_size=1, max_size=25)
+class ReportingRobot:
+    """A simulated robot that reports the physical force (environment on robot) in its own
+    sign convention: unchanged (panda_simulator) or negated (libfranka's documentation)."""
+
+    def __init__(self, convention):
+        self.convention = ForceSignConvention(convention)
+
+    def report(self, force_env_on_robot):
+        f = np.asarray(force_env_on_robot, dtype=float)
+        return -f if self.convention is ForceSignConvention.ROBOT_ON_ENVIRONMENT else f.copy()
 
 
-@settings(max_examples=40, deadline=None)
-@given(force_samples, st.sampled_from(["damped", "thesis", "appendix_code"]))
-def test_flipping_the_convention_with_mirrored_input_changes_nothing(samples, profile):
+def run_with_robot(convention, profile, push_at, duration_s=2.0, mass_kg=5.0, dt_s=1e-3):
+    """Point mass pushed physically by ``push_at(t)``; the controller gets the robot's report
+    converted with the robot's convention. Returns positions, velocities and outputs."""
+    robot = ReportingRobot(convention)
+    ctrl = ComplianceController(getattr(ComplianceParams, profile)(), HOME)
+    x, v = HOME.copy(), ZERO3.copy()
+    xs, vs, outs = [], [], []
+    for k in range(int(round(duration_s / dt_s))):
+        t = k * dt_s
+        f_physical = np.asarray(push_at(t), dtype=float)
+        f = force_env_on_robot_n(robot.report(f_physical), robot.convention)
+        out = ctrl.update(t, f, x, v, pd_wrench(ctrl.reference_position_m, x, v))
+        vs.append(v.copy())  # the velocity this output was computed from
+        v = v + (out.wrench_6[:3] + f_physical) / mass_kg * dt_s  # the push acts physically
+        x = x + v * dt_s
+        xs.append(x.copy())
+        outs.append(out)
+    return np.array(xs), np.array(vs), outs
+
+
+PUSH_DIRECTIONS = [np.array([1.0, 0.0, 0.0]), np.array([0.0, -0.6, 0.8]),
+                   np.array([0.0, 0.0, -1.0])]
+
+
+@pytest.mark.parametrize("profile", ["damped", "appendix_code"])
+@pytest.mark.parametrize("direction", PUSH_DIRECTIONS, ids=["+x", "yz", "-z"])
+def test_both_conventions_give_the_same_behaviour_and_the_arm_follows_the_push(profile,
+                                                                              direction):
+    """A 40 N push for 0.6 s, then release. Reported with either sign and converted with the
+    matching convention, the controller must do the same thing, and that thing must be
+    physical: it follows the push (moves along it in FORCE). Fails if the conversion
+    ignores the convention (one robot then sees the push reversed) or swaps it (both are
+    driven against the push)."""
+    push = lambda t: 40.0 * direction if 0.1 <= t < 0.7 else ZERO3  # noqa: E731
+    xs_env, vs_env, outs_env = run_with_robot("environment_on_robot", profile, push, 1.0)
+    xs_rob, _, outs_rob = run_with_robot("robot_on_environment", profile, push, 1.0)
+    assert modes_in_order(outs_env) == modes_in_order(outs_rob)
+    assert ComplianceMode.FORCE in modes_in_order(outs_env)
+    assert [o.event for o in outs_env] == [o.event for o in outs_rob]
+    np.testing.assert_array_equal([o.wrench_6 for o in outs_env],
+                                  [o.wrench_6 for o in outs_rob])
+    np.testing.assert_array_equal(xs_env, xs_rob)
+    # physically right: on entering FORCE the command's drive (wrench + D v, below the speed
+    # limit) is k_force * 40 N = 48 N along the push, and the arm then moves with the push
     params = getattr(ComplianceParams, profile)()
-    a = ComplianceController(params, HOME)
-    b = ComplianceController(params, HOME)
-    for k, f in enumerate(samples):
-        f = np.array(f)
-        t = 0.1 * k
-        v = np.array([0.01 * k, -0.02, 0.0])
-        pd = np.array([1.0, -1.0, 0.5, 0.1, 0.0, 0.0])
-        out_a = a.update(t, force_env_on_robot_n(f, ForceSignConvention.ENVIRONMENT_ON_ROBOT),
-                         HOME, v, pd)
-        out_b = b.update(t, force_env_on_robot_n(-f, ForceSignConvention.ROBOT_ON_ENVIRONMENT),
-                         HOME, v, pd)
-        assert out_a.mode is out_b.mode
-        assert out_a.event == out_b.event
-        np.testing.assert_array_equal(out_a.wrench_6, out_b.wrench_6)
-        np.testing.assert_array_equal(out_a.filtered_force_n, out_b.filtered_force_n)
-        np.testing.assert_array_equal(out_a.reference_position_m, out_b.reference_position_m)
+    force_steps = [k for k, o in enumerate(outs_env) if o.mode is ComplianceMode.FORCE]
+    k = force_steps[0]
+    drive = outs_env[k].wrench_6[:3] + params.force_damping_nspm * vs_env[k]
+    np.testing.assert_allclose(drive, 48.0 * direction, atol=1e-9)
+    assert (xs_env[force_steps[-1]] - HOME) @ direction > 0.02  # several cm along the push
+
+
+@pytest.mark.parametrize("convention", list(ForceSignConvention))
+def test_a_small_push_yields_with_the_push_in_either_convention(convention):
+    # 5 N along -z held: stiffness mode, k_smoothen +0.1 adds 0.1 * (-5 N) along the push,
+    # so with the test PD's 1000 N/m the arm sags 5.5 N / 1000 N/m = 5.5 mm down
+    xs, _, outs = run_with_robot(convention, "damped", lambda t: np.array([0.0, 0.0, -5.0]),
+                                 2.0)
+    assert all(o.mode is ComplianceMode.STIFFNESS for o in outs)
+    assert xs[-1, 2] - HOME[2] == pytest.approx(-5.5e-3, rel=1e-3)
+
+
+def test_security_stop_is_not_delayed_by_the_lowpass():
+    """With a 0.5 s low-pass the smoothed force needs a long time to reach 200 N; the
+    security check looks at the measured force and stops on the first sample."""
+    params = dataclasses.replace(
+        ComplianceParams.damped(),
+        force_filter=dataclasses.replace(ComplianceParams.damped().force_filter,
+                                         lowpass_time_constant_s=0.5))
+    ctrl = ComplianceController(params, HOME)
+    step(ctrl, 0.0, ZERO3)
+    out = step(ctrl, 0.001, [250.0, 0.0, 0.0], velocity=[0.1, 0.0, 0.0])
+    assert out.mode is ComplianceMode.SAFETY_STOP
+    assert out.force_magnitude_n < 1.0  # the smoothed force has hardly moved
+    assert "force 250.0 N at or above the security threshold 200.0 N" in out.event
+    np.testing.assert_allclose(out.wrench_6, [-400.0 * 0.1, 0, 0, 0, 0, 0])
 
 
 # -- properties of the state machine ------------------------------------------------------

@@ -6,6 +6,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from panda_sim.cubic import (
+    MIN_DURATION_S,
     ContinuityTolerance,
     CubicSegment,
     PiecewiseCubic,
@@ -104,8 +105,26 @@ def test_bad_segments_are_rejected(kwargs, match):
         CubicSegment(**kwargs)
 
 
+@pytest.mark.parametrize("h", [1e-103, 1e-104, 1e-300, 5e-324, 9.9e-7])
+def test_a_segment_shorter_than_the_minimum_duration_is_refused(h):
+    # its coefficients divide by h^3: h <= 1e-103 used to raise ZeroDivisionError
+    with pytest.raises(ValueError, match=r"tf_s - t0_s >= 1e-06 s"):
+        CubicSegment(0.0, h, 0.0, 1.0)
+    with pytest.raises(ValueError, match=r"tf_s - t0_s >= 1e-06 s"):
+        solve_cubic_coefficients(0.0, h, 0.0, 1.0)
+    with pytest.raises(ValueError, match=r"tf_s - t0_s >= 1e-06 s"):
+        PiecewiseCubic.from_knots([0.0, 1.0, 1.0 + h], [0.0, 1.0, 2.0], [0.0, 0.0, 0.0])
+
+
+def test_the_minimum_duration_itself_is_accepted():
+    seg = CubicSegment(0.0, MIN_DURATION_S, 0.0, 1e-6)
+    assert MIN_DURATION_S == 1e-6
+    assert seg.position(MIN_DURATION_S) == pytest.approx(1e-6)
+    assert np.isfinite(seg.jerk)
+
+
 def test_bad_solve_is_rejected():
-    with pytest.raises(ValueError, match="tf_s > t0_s"):
+    with pytest.raises(ValueError, match="positive duration"):
         solve_cubic_coefficients(2.0, 2.0, 0.0, 1.0)
     with pytest.raises(ValueError, match="finite"):
         solve_cubic_coefficients(0.0, 1.0, 0.0, float("nan"))

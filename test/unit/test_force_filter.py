@@ -206,6 +206,42 @@ def test_lowpass_delays_the_threshold():
 
 # -- bad input and parameters -------------------------------------------------------------
 
+def test_lowpass_does_not_delay_the_security_threshold():
+    # "The security threshold is not delayed": it sees the measured force, not the smoothed
+    f = ForceFilter(ForceFilterParams(lowpass_time_constant_s=0.5))
+    f.update(0.0, [0.0, 0.0, 0.0])
+    r = f.update(0.001, [0.0, 0.0, -250.0])
+    assert r.above_security and not r.persisted
+    assert r.measured_magnitude_n == 250.0
+    assert r.magnitude_n == pytest.approx(250.0 * (1.0 - math.exp(-0.001 / 0.5)))  # 0.5 N
+    np.testing.assert_array_equal(r.filtered_force_n, [0.0, 0.0, 0.0])
+    # and it clears as soon as the measured force is below again, smoothed force or not
+    f2 = ForceFilter(ForceFilterParams(lowpass_time_constant_s=0.5))
+    for k in range(3000):
+        r = f2.update(k * 1e-3, [0.0, 0.0, 250.0])
+    assert r.magnitude_n > 200.0
+    r = f2.update(3.0, [0.0, 0.0, 150.0])
+    assert not r.above_security and r.magnitude_n > 200.0
+
+
+@pytest.mark.parametrize("norm", list(ThresholdNorm))
+def test_security_uses_the_configured_norm_of_the_measured_force(norm):
+    f = ForceFilter(ForceFilterParams(lowpass_time_constant_s=1.0, threshold_norm=norm))
+    r = f.update(0.0, [150.0, 150.0, 0.0])  # |f| = 212 N, largest component 150 N
+    assert r.above_security == (norm is ThresholdNorm.EUCLIDEAN)
+
+
+def test_readings_are_read_only():
+    r = ForceFilter(ForceFilterParams(detection_delay_s=0.0)).update(0.0, [30.0, 1.0, 0.0])
+    for array in (r.measured_force_n, r.detected_force_n, r.filtered_force_n):
+        with pytest.raises(ValueError, match="read-only"):
+            array[0] = 1.0
+    source = np.array([30.0, 1.0, 0.0])
+    r = ForceFilter().update(0.0, source)
+    source[0] = 99.0  # the caller's array is copied
+    assert r.measured_force_n[0] == 30.0
+
+
 @pytest.mark.parametrize("bad", [[np.nan, 0.0, 0.0], [0.0, np.inf, 0.0], [1.0, 2.0]])
 def test_bad_force_raises_and_leaves_state_unchanged(bad):
     f = ForceFilter(ForceFilterParams(detection_delay_s=0.3))

@@ -3,9 +3,10 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
-from panda_sim.cubic import rest_to_rest, PiecewiseCubic
+from panda_sim.cubic import CubicSegment, rest_to_rest, PiecewiseCubic
+from panda_sim.path_feasibility import check_path_feasibility
 from panda_sim.paths import (
     ConcatenatedPath,
     CubicAxesPath,
@@ -15,6 +16,7 @@ from panda_sim.paths import (
     Plane,
     SinusoidalSweepParams,
     TrueCircleParams,
+    TrueCirclePath,
     path_from_params,
     repeated,
     time_scaled,
@@ -273,6 +275,33 @@ def test_true_circle_has_constant_radius_and_cubic_angle():
     assert one.peak_speed_mps() == pytest.approx(1.5 * speed, rel=1e-6)
 
 
+def test_a_discontinuous_true_circle_lists_its_jump_and_is_refused():
+    """An angle law built with require_continuity=False (as the thesis's first-lap bug is):
+    the jump of the angle becomes a jump of the point, and the feasibility check refuses it
+    like any other discontinuous path (it used to be dropped)."""
+    angle = PiecewiseCubic([CubicSegment(0.0, 2.0, 0.0, math.pi / 2),
+                            CubicSegment(2.0, 4.0, math.pi, 2 * math.pi)],
+                           require_continuity=False)  # jumps by pi/2 rad at 2 s
+    plane = Plane((0.3, 0.0, 0.6), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    path = TrueCirclePath(plane, 0.1, angle)
+    (jump,) = path.joint_jumps
+    assert jump.time_s == 2.0
+    # from (u, v) = (0, r) at pi/2 to (-r, 0) at pi: the position jumps by (0, -r, -r)
+    np.testing.assert_allclose(jump.position_jump_m, [0.0, -0.1, -0.1], atol=1e-12)
+    np.testing.assert_allclose(jump.velocity_jump_mps, [0.0, 0.0, 0.0], atol=1e-12)
+    assert "jumps by 0.141421 m" in jump.describe()
+    result = check_path_feasibility(path)
+    assert not result.ok and result.slow_down_factor == math.inf
+    assert "discontinuous" in result.reasons[0]
+    assert len(time_scaled(path, 2.0).joint_jumps) == 1
+    # a rate jump alone (position continuous) is a velocity jump along the tangent
+    rate = PiecewiseCubic([CubicSegment(0.0, 1.0, 0.0, 1.0, 0.0, 1.0),
+                           CubicSegment(1.0, 2.0, 1.0, 2.0, 3.0, 0.0)], require_continuity=False)
+    (jump,) = TrueCirclePath(plane, 0.1, rate).joint_jumps
+    np.testing.assert_allclose(jump.position_jump_m, 0.0, atol=1e-12)
+    assert np.linalg.norm(jump.velocity_jump_mps) == pytest.approx(0.1 * 2.0)
+
+
 # --------------------------------------------------------------------- generic properties
 
 @pytest.mark.parametrize("path", all_default_paths(), ids=lambda p: type(p).__name__)
@@ -352,6 +381,150 @@ def test_random_cubic_circles_are_continuous_and_never_outside(radius, lap, laps
     assert np.min(r[(t >= lap / 4) & (t <= path.duration_s - lap / 4)]) >= radius * 0.972
 
 
+# --------------------------------------------------------------------- properties per path type
+
+#: In-plane axis pairs (orthonormal): the thesis's y-z plane, the x-y plane, a tilted one.
+PLANES = [((0.0, 1.0, 0.0), (0.0, 0.0, 1.0)), ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
+          ((0.0, math.sqrt(0.5), math.sqrt(0.5)), (1.0, 0.0, 0.0))]
+coordinate = st.floats(min_value=-0.6, max_value=0.6)
+point = st.tuples(coordinate, coordinate, st.floats(min_value=0.1, max_value=0.9))
+planes = st.sampled_from(PLANES)
+PATH_PROPS = settings(max_examples=15, deadline=None, suppress_health_check=QUIRK)
+
+
+def assert_continuous(path):
+    """Position and velocity join up at every interior breakpoint (no listed jumps): the
+    two sides ``eps`` away differ by no more than the motion over ``2 eps`` at the peak
+    speed (acceleration), plus rounding."""
+    assert path.joint_jumps == ()
+    eps = 1e-9 * path.duration_s
+    speed, accel = path.peak_speed_mps(), path.peak_acceleration_mps2()
+    for b in path.breakpoints_s[1:-1]:
+        left, right = path.position(np.array([b - eps, b + eps]))
+        vl, vr = path.velocity(np.array([b - eps, b + eps]))
+        assert np.linalg.norm(right - left) <= 2.0 * eps * speed * 1.01 + 1e-12
+        assert np.linalg.norm(vr - vl) <= 2.0 * eps * accel * 1.01 + 1e-9 * (1.0 + speed)
+
+
+def assert_at_rest_at_the_ends(path):
+    np.testing.assert_allclose(path.velocity(np.array([0.0, path.duration_s])), 0.0,
+                               atol=1e-12)
+    # and held, at rest, outside [0, T]
+    np.testing.assert_allclose(path.position(-1.0), path.position(0.0), atol=1e-15)
+    np.testing.assert_allclose(path.position(path.duration_s + 1.0),
+                               path.position(path.duration_s), atol=1e-15)
+    np.testing.assert_allclose(path.velocity(np.array([-1.0, path.duration_s + 1.0])), 0.0)
+
+
+@PATH_PROPS
+@given(start=point, end=point, leg=st.floats(min_value=0.05, max_value=10.0),
+       repeats=st.integers(min_value=1, max_value=3))
+def test_linear_round_trip_properties(start, end, leg, repeats):
+    start, end = np.array(start), np.array(end)
+    length = np.linalg.norm(end - start)
+    assume(length > 1e-3)
+    path = LinearRoundTripParams(start_m=start, end_m=end, leg_duration_s=leg,
+                                 repeats=repeats).build()
+    assert path.duration_s == pytest.approx(2 * repeats * leg)
+    knots = leg * np.arange(2 * repeats + 1)
+    expected = np.where((np.arange(2 * repeats + 1) % 2 == 1)[:, None], end, start)
+    np.testing.assert_allclose(path.position(knots), expected, atol=1e-12)
+    # rest to rest on every leg, peak speed 1.5 L / T at mid-leg
+    np.testing.assert_allclose(path.velocity(knots), 0.0, atol=1e-12)
+    assert np.linalg.norm(path.velocity(leg / 2)) == pytest.approx(1.5 * length / leg)
+    # never leaves the segment between the two ends
+    t = np.linspace(0.0, path.duration_s, 401)
+    along = (path.position(t) - start) @ ((end - start) / length)
+    off = np.linalg.norm(path.position(t) - start - np.outer(along, (end - start) / length),
+                         axis=1)
+    assert np.all(off < 1e-12) and along.min() >= -1e-12 and along.max() <= length + 1e-12
+    assert_continuous(path)
+    assert_at_rest_at_the_ends(path)
+
+
+@PATH_PROPS
+@given(origin=point, axes=planes, amplitude=st.floats(min_value=-0.4, max_value=0.4),
+       leg=st.floats(min_value=0.05, max_value=10.0), step=st.floats(-0.1, 0.1),
+       legs=st.integers(min_value=1, max_value=5), law=st.sampled_from(["steady", "stepwise"]))
+def test_sinusoidal_sweep_properties(origin, axes, amplitude, leg, step, legs, law):
+    assume(abs(amplitude) > 1e-3)
+    params = SinusoidalSweepParams(origin_m=origin, axis_u=axes[0], axis_v=axes[1],
+                                   amplitude_m=amplitude, leg_duration_s=leg, step_m=step,
+                                   legs=legs, horizontal_law=law)
+    path = params.build()
+    plane = Plane(origin, *axes)
+    knots = leg * np.arange(legs + 1)
+    uv = plane.to_plane_coordinates(path.position(knots))
+    k = np.arange(legs + 1)
+    np.testing.assert_allclose(uv[:, 0], step * k, atol=1e-12)
+    np.testing.assert_allclose(uv[:, 1], np.where(k % 2 == 1, amplitude, 0.0), atol=1e-12)
+    # the oscillation turns at rest at every knot; sideways it moves at step / leg between
+    # the first and the last knot (steady) or stops there too (stepwise)
+    duv = path.velocity(knots) @ np.array(axes).T
+    np.testing.assert_allclose(duv[:, 1], 0.0, atol=1e-12)
+    inner = step / leg if law == "steady" else 0.0
+    np.testing.assert_allclose(duv[1:-1, 0], inner, atol=1e-12)
+    # it stays in its plane
+    t = np.linspace(0.0, path.duration_s, 301)
+    normal = np.cross(*axes)
+    np.testing.assert_allclose((path.position(t) - np.array(origin)) @ normal, 0.0, atol=1e-12)
+    assert_continuous(path)
+    assert_at_rest_at_the_ends(path)
+
+
+@PATH_PROPS
+@given(centre=point, axes=planes, radius=st.floats(min_value=0.01, max_value=0.3),
+       lap=st.floats(min_value=0.1, max_value=20.0), laps=st.integers(min_value=1, max_value=3),
+       clockwise=st.booleans(), pitch=st.floats(-0.1, 0.1))
+def test_helicoidal_sweep_properties(centre, axes, radius, lap, laps, clockwise, pitch):
+    params = HelicoidalSweepParams(center_m=centre, axis_u=axes[0], axis_v=axes[1],
+                                   radius_m=radius, lap_duration_s=lap, laps=laps,
+                                   clockwise=clockwise, pitch_m=pitch)
+    path = params.build()
+    assert path.duration_s == pytest.approx(laps * lap)
+    plane = Plane(centre, *axes)
+    side = -1.0 if clockwise else 1.0
+    for k in range(laps):
+        # lap k: the bottom, the first side, the top and the other side of the circle
+        # centred k pitches along u, then the next lap's bottom
+        uv = plane.to_plane_coordinates(path.position(k * lap + lap * np.arange(5) / 4.0))
+        expected = [[k * pitch, -radius], [k * pitch + side * radius, 0.0],
+                    [k * pitch, radius], [k * pitch - side * radius, 0.0],
+                    [(k + 1) * pitch, -radius]]
+        np.testing.assert_allclose(uv, expected, atol=1e-12)
+    assert_continuous(path)
+    assert_at_rest_at_the_ends(path)
+
+
+@PATH_PROPS
+@given(centre=point, axes=planes, radius=st.floats(min_value=0.01, max_value=0.3),
+       lap=st.floats(min_value=0.1, max_value=20.0), laps=st.integers(min_value=1, max_value=4),
+       clockwise=st.booleans(), start=st.floats(-math.pi, math.pi))
+def test_true_circle_properties(centre, axes, radius, lap, laps, clockwise, start):
+    params = TrueCircleParams(center_m=centre, axis_u=axes[0], axis_v=axes[1], radius_m=radius,
+                              lap_duration_s=lap, laps=laps, clockwise=clockwise,
+                              start_angle_rad=start)
+    path = params.build()
+    u, v = np.array(axes)
+    start_point = np.array(centre) + radius * (math.cos(start) * u + math.sin(start) * v)
+    knots = lap * np.arange(laps + 1)
+    # every lap starts and ends on the start point; the angle rate at the inner joints is
+    # the mean rate, so the speed there is 2 pi r / T
+    np.testing.assert_allclose(path.position(knots), np.tile(start_point, (laps + 1, 1)),
+                               atol=1e-12)
+    speed = np.linalg.norm(path.velocity(knots), axis=-1)
+    np.testing.assert_allclose(speed[1:-1], 2 * math.pi * radius / lap, rtol=1e-12)
+    t = np.linspace(0.0, path.duration_s, 401)
+    np.testing.assert_allclose(np.linalg.norm(path.position(t) - np.array(centre), axis=-1),
+                               radius, rtol=1e-12)
+    # the sense of rotation: clockwise turns against u x v
+    sense = np.cross(path.position(t) - np.array(centre), path.velocity(t)) @ np.cross(u, v)
+    tol = 1e-12 * radius * path.peak_speed_mps()
+    assert np.all(sense <= tol) if clockwise else np.all(sense >= -tol)
+    assert_continuous(path)
+    assert_at_rest_at_the_ends(path)
+
+
 # --------------------------------------------------------------------- parameters
 
 def test_path_from_params_defaults_are_the_thesis():
@@ -398,6 +571,13 @@ def test_path_from_params_fields_and_time_scale():
     ({"type": "sinusoidal_sweep", "horizontal_law": "sine"}, "horizontal_law"),
     ({"type": "helicoidal_sweep", "pitch_m": float("nan")}, "pitch_m must be a finite"),
     ({"type": "true_circle", "radius_m": -0.1}, "radius_m must be positive"),
+    # shorter than a cubic's 1 us (the coefficients divide by the duration cubed)
+    ({"type": "cubic_circle", "lap_duration_s": 1e-300}, r"lap_duration_s must be at least 4e-06 s"),
+    ({"type": "helicoidal_sweep", "lap_duration_s": 3e-6}, "lap_duration_s must be at least"),
+    ({"type": "true_circle", "lap_duration_s": 1e-104}, "lap_duration_s must be at least"),
+    ({"type": "linear_round_trip", "leg_duration_s": 1e-7}, r"leg_duration_s must be at least 1e-06 s"),
+    ({"type": "sinusoidal_sweep", "leg_duration_s": 1e-300}, "leg_duration_s must be at least"),
+    ({"type": "cubic_circle", "time_scale": 1e-300}, "under the 1e-06 s minimum of a cubic"),
 ])
 def test_bad_parameters_are_rejected_clearly(params, match):
     with pytest.raises(ValueError, match=match):

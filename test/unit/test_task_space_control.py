@@ -1,4 +1,5 @@
 """Unit tests for panda_sim.task_space_control (hand-computed values + properties)."""
+import dataclasses
 import math
 
 import numpy as np
@@ -6,7 +7,12 @@ import pytest
 import quaternion  # noqa: F401  (registers np.quaternion)
 from hypothesis import given, settings, strategies as st
 
+from panda_sim.kinematics import T_base_ee
+from panda_sim.panda_model import PANDA_LIMITS
+from panda_sim.pose_math import pose_from_transform
 from panda_sim.task_space_control import (
+    DEFAULT_MAX_REACH_M,
+    PANDA_SHOULDER_M,
     TaskSpaceController,
     TaskSpaceGains,
     damping_ratios,
@@ -14,7 +20,7 @@ from panda_sim.task_space_control import (
     pd_wrench,
     pose_error,
 )
-from panda_sim.workspace import SphereRegion, WallParams, WorkspaceGuard
+from panda_sim.workspace import CylinderRegion, SphereRegion, WallParams, WorkspaceGuard
 
 S45 = math.sqrt(0.5)
 IDENTITY_Q = np.quaternion(1, 0, 0, 0)
@@ -56,8 +62,16 @@ def test_invalid_gain_raises_with_field_name(field, bad):
 
 
 def test_gains_are_frozen():
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         TaskSpaceGains().p_pos = 1.0
+
+
+def test_gains_are_validated_once():
+    g = TaskSpaceGains(p_pos=60, d_pos=np.float64(12.0))
+    checked = g.validated()
+    assert checked is g.validated() and checked.validated() is checked  # cached
+    assert type(checked.p_pos) is float and checked == TaskSpaceGains(60.0, 25.0, 12.0, 1.0)
+    assert "_validated" not in repr(checked)  # not a field: equality and repr unchanged
 
 
 # --- pose error, wrench, torques ------------------------------------------------------------
@@ -266,6 +280,112 @@ def test_controller_with_enforcing_workspace_applies_the_wall():
 
 def test_set_workspace_reclamps_the_current_goal():
     ctrl = TaskSpaceController()
-    ctrl.set_goal([1.3, 0.0, 0.5], IDENTITY_Q)
+    ctrl.set_goal([0.95, 0.0, 0.5], IDENTITY_Q)  # 0.965 m from the shoulder: reachable
     ctrl.set_workspace(WorkspaceGuard(SphereRegion([0.3, 0.0, 0.5], 0.5)))
     np.testing.assert_allclose(ctrl.goal_position_m, [0.8, 0.0, 0.5])
+
+
+def test_set_gains_refuses_a_non_gains_object():
+    ctrl = TaskSpaceController()
+    with pytest.raises(ValueError, match="TaskSpaceGains"):
+        ctrl.set_gains({"p_pos": 50.0})
+    assert ctrl.gains == TaskSpaceGains()
+
+
+# --- reach ------------------------------------------------------------------------------------
+
+
+def test_a_goal_beyond_the_reach_is_refused_and_the_old_one_kept():
+    ctrl = TaskSpaceController()
+    ctrl.set_goal([0.4, 0.0, 0.5], IDENTITY_Q)
+    with pytest.raises(ValueError, match=r"goal refused, previous goal kept: .*beyond the reach"):
+        ctrl.set_goal([50.0, 0.0, 0.0], IDENTITY_Q)  # would pull with 50 N/m * 50 m = 2500 N
+    np.testing.assert_allclose(ctrl.goal_position_m, [0.4, 0.0, 0.5])
+    tau = ctrl.torques(transform([0.3, 0.0, 0.5]), np.zeros(6), J_EYE)
+    np.testing.assert_allclose(tau[:3], [5.0, 0.0, 0.0], atol=1e-12)
+
+
+def test_reach_bound_is_the_panda_reach_plus_margin_from_the_shoulder():
+    assert PANDA_SHOULDER_M == (0.0, 0.0, 0.333)
+    assert DEFAULT_MAX_REACH_M == pytest.approx(0.855 + 0.15)
+    ctrl = TaskSpaceController()
+    shoulder = np.array(PANDA_SHOULDER_M)
+    direction = np.array([0.6, -0.48, 0.64])  # unit
+    ctrl.set_goal(shoulder + 1.004 * direction, IDENTITY_Q)  # just inside
+    with pytest.raises(ValueError, match="1.006 m from the shoulder"):
+        ctrl.set_goal(shoulder + 1.006 * direction, IDENTITY_Q)
+    # parameters: a tighter bound, another shoulder, or none
+    with pytest.raises(ValueError, match="beyond the reach bound 0.5 m"):
+        TaskSpaceController(max_reach_m=0.5).set_goal([0.3, 0.0, 0.9], IDENTITY_Q)
+    TaskSpaceController(shoulder_m=(10.0, 0.0, 0.0)).set_goal([10.5, 0, 0], IDENTITY_Q)
+    TaskSpaceController(max_reach_m=None).set_goal([50.0, 0.0, 0.0], IDENTITY_Q)
+    for bad in (0.0, -1.0, math.nan, "far"):
+        with pytest.raises(ValueError):
+            TaskSpaceController(max_reach_m=bad)
+
+
+def test_every_pose_the_arm_reaches_is_an_accepted_goal():
+    # the flange (panda_hand) and the hand TCP over random joint positions stay inside
+    rng = np.random.default_rng(7)
+    ctrl = TaskSpaceController()
+    for q in rng.uniform(PANDA_LIMITS.q_min_rad, PANDA_LIMITS.q_max_rad, size=(300, 7)):
+        for tcp in (False, True):
+            ctrl.set_goal(T_base_ee(q, tcp)[:3, 3], IDENTITY_Q)
+
+
+def test_the_reach_applies_to_the_clamped_goal():
+    guard = WorkspaceGuard(SphereRegion([0.3, 0.0, 0.5], 0.5), mode="goal_only")
+    ctrl = TaskSpaceController(workspace=guard)
+    np.testing.assert_allclose(ctrl.set_goal([50.0, 0.0, 0.5], IDENTITY_Q), [0.8, 0.0, 0.5])
+    # a region reaching past the arm does not make an unreachable goal acceptable
+    wide = WorkspaceGuard(SphereRegion([0.3, 0.0, 0.5], 2.0), mode="goal_only")
+    ctrl = TaskSpaceController(workspace=wide)
+    with pytest.raises(ValueError, match="beyond the reach"):
+        ctrl.set_goal([2.0, 0.0, 0.5], IDENTITY_Q)
+    assert not ctrl.has_goal
+
+
+@pytest.mark.parametrize("region", [SphereRegion([0.3, 0.0, 0.5], 0.5),
+                                    CylinderRegion([0.3, 0.0, 0.5], 0.3, 0.6)])
+@pytest.mark.parametrize("huge", [1e7, 1e200, -1e308])
+def test_a_non_physical_goal_is_refused_not_clamped_to_the_centre(region, huge):
+    ctrl = TaskSpaceController(workspace=WorkspaceGuard(region))
+    ctrl.set_goal([0.4, 0.0, 0.5], IDENTITY_Q)
+    with pytest.raises(ValueError, match="goal refused.*not a physical position"):
+        ctrl.set_goal([huge, 0.0, 0.5], IDENTITY_Q)
+    np.testing.assert_allclose(ctrl.goal_position_m, [0.4, 0.0, 0.5])
+
+
+def test_set_workspace_refusing_the_refiltered_goal_keeps_the_old_state():
+    ctrl = TaskSpaceController()
+    ctrl.set_goal([0.4, 0.0, 0.5], IDENTITY_Q)
+    far = WorkspaceGuard(SphereRegion([5.0, 0.0, 0.5], 0.5))  # entirely out of reach
+    with pytest.raises(ValueError, match="beyond the reach"):
+        ctrl.set_workspace(far)
+    assert ctrl.workspace is None
+    np.testing.assert_allclose(ctrl.goal_position_m, [0.4, 0.0, 0.5])
+
+
+# --- the controller's unchecked fast path equals the public functions ------------------------
+
+
+
+@PROPS
+@given(st.integers(0, 2**32 - 1))
+def test_torques_equal_the_public_law_step_by_step(seed):
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(PANDA_LIMITS.q_min_rad, PANDA_LIMITS.q_max_rad)
+    T = T_base_ee(q)
+    goal_q = np.quaternion(*rng.normal(size=4)).normalized()
+    goal_p = T[:3, 3] + rng.uniform(-0.2, 0.2, size=3)
+    twist, J = rng.normal(size=6), rng.normal(size=(6, 7))
+    gains = TaskSpaceGains(*rng.uniform(0.0, 100.0, size=4))
+    ctrl = TaskSpaceController(gains, max_reach_m=None)  # goals up to 0.35 m off the arm
+    ctrl.set_goal(goal_p, goal_q)
+    tau = ctrl.torques(T, twist, J)
+    pose = pose_from_transform(T)
+    error = pose_error(pose.position_m, pose.orientation_quat, goal_p, goal_q)
+    wrench = pd_wrench(error, twist, gains)
+    np.testing.assert_allclose(ctrl.last_error_6, error, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(ctrl.last_wrench_6, wrench, rtol=1e-12, atol=1e-10)
+    np.testing.assert_allclose(tau, joint_torques(J, wrench), rtol=1e-12, atol=1e-9)

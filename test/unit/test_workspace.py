@@ -240,6 +240,31 @@ def test_bad_points_raise():
         s.contains([0, 0, 0], tol=-1.0)
 
 
+@pytest.mark.parametrize("region", [SphereRegion([0.3, 0.0, 0.5], 0.5),
+                                    CylinderRegion([0.3, 0.0, 0.5], 0.3, 0.6),
+                                    BoxRegion([0, 0, 0], [1, 1, 1])])
+@pytest.mark.parametrize("huge", [1.000001e6, 1e200, -1e308, 1.7e308])
+def test_non_physical_points_are_refused_not_clamped_to_the_centre(region, huge):
+    # |(1e200, 0, 0)| overflows to inf: the sphere's v * (r / |v|) used to be the centre
+    for p in ([huge, 0.0, 0.5], [0.3, huge, huge]):
+        with pytest.raises(ValueError, match=r"beyond 1e\+06 m: not a physical position"):
+            region.clamp(p)
+        with pytest.raises(ValueError, match="not a physical position"):
+            region.contains(p)
+    guard = WorkspaceGuard(region)
+    with pytest.raises(ValueError, match="not a physical position"):
+        guard.filter_goal([huge, 0.0, 0.5])
+
+
+def test_far_but_physical_points_are_clamped_along_the_ray():
+    # 1000 km is still a (silly) position: the sphere projects it radially, as the thesis
+    s = SphereRegion([0.3, 0.0, 0.5], 0.5)
+    np.testing.assert_allclose(s.clamp([1e6, 0.0, 0.5]), [0.8, 0.0, 0.5], atol=1e-9)
+    np.testing.assert_allclose(s.clamp([0.3, -1e6, 0.5]), [0.3, -0.5, 0.5], atol=1e-9)
+    c = CylinderRegion([0.3, 0.0, 0.5], 0.3, 0.6)
+    np.testing.assert_allclose(c.clamp([0.3, 1e6, 1e6]), [0.3, 0.3, 0.8], atol=1e-9)
+
+
 # --- properties of clamp and distance -------------------------------------------------------------
 
 

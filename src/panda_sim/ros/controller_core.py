@@ -35,7 +35,7 @@ from typing import List, Optional
 import numpy as np
 
 from panda_sim.compliance import ComplianceController, ComplianceMode
-from panda_sim.path_feasibility import (ControllerGains, cartesian_inertia_kg,
+from panda_sim.path_feasibility import (cartesian_inertia_kg,
                                         check_path_feasibility)
 from panda_sim.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
 from panda_sim.task_space_control import (TaskSpaceController, joint_torques, pd_wrench,
@@ -184,12 +184,9 @@ def solve_small(A, B):
 
 def check_path(path, snapshot, tuning, max_contour_error_m):
     """``check_path_feasibility`` with the arm's inertia and Jacobian at ``snapshot``."""
-    g = tuning.gains
-    gains = ControllerGains(p_pos_npm=g.p_pos, p_ori_nmprad=g.p_ori, d_pos_nspm=g.d_pos,
-                            d_ori_nmsprad=g.d_ori)
     return check_path_feasibility(
         path, inertia_kg=cartesian_inertia_kg(snapshot.jacobian, snapshot.mass_matrix),
-        gains=gains, jacobian=snapshot.jacobian, max_contour_error_m=max_contour_error_m)
+        gains=tuning.gains, jacobian=snapshot.jacobian, max_contour_error_m=max_contour_error_m)
 
 
 def damping_period_limits_s(config, tuning, snapshot):
@@ -393,9 +390,14 @@ class FeatureController:
                     message = f"{message}; {extra}" if message else f"goal reached {extra}"
             except ValueError:
                 waypoints = [goal]
+        previous = (self.goal_orientation_quat, self._waypoints)
         self.goal_orientation_quat = q
+        try:
+            self._set_target(waypoints[0])
+        except ValueError as exc:  # e.g. beyond the arm's reach (TaskSpaceController)
+            self.goal_orientation_quat = previous[0]
+            return GoalResult(False, None, str(exc))
         self._waypoints = waypoints
-        self._set_target(self._waypoints[0])
         return GoalResult(True, goal.copy(), message, clamped)
 
     def _set_target(self, position_m):
