@@ -44,7 +44,6 @@ more than ``max_slow_down``.
 """
 import functools
 import math
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
