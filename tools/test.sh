@@ -20,6 +20,9 @@ grep -E '^\[ROSTEST\]|^ *\[(passed|FAILURE|ERROR)\]|SUMMARY|\* RESULT|\* TESTS|\
 echo "test: unit tests (pytest, no ROS master)"
 python3 -m pytest test/unit -q -p no:cacheprovider --junitxml="$results/panda_sim/pytest-unit.xml" || true
 
+echo "test: RViz screenshot under Xvfb (out/screenshots/)"
+python3 -m pytest test/screenshot -q -p no:cacheprovider --junitxml="$results/panda_sim/pytest-screenshot.xml" || true
+
 echo "test: results"
 rc=0
 catkin_test_results --verbose "$results" || rc=$?

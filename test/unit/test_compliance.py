@@ -628,12 +628,14 @@ def test_thesis_profile_accelerates_a_free_point_mass():
 # -- documentation ------------------------------------------------------------------------
 
 def test_state_diagram_in_docstring_and_docs_agree():
-    docs = pathlib.Path(__file__).resolve().parents[2] / "docs" / "compliance_state_machine.md"
+    root = pathlib.Path(__file__).resolve().parents[2]
+    docs = root / "docs" / "compliance_state_machine.md"
     pattern = re.compile(r"```mermaid\n(.*?)\n```", re.S)
     in_doc = pattern.findall(docs.read_text())
     in_module = pattern.findall(compliance.__doc__)
-    assert len(in_doc) == 1 and len(in_module) == 1
-    assert in_doc[0] == in_module[0]
+    in_readme = pattern.findall((root / "README.md").read_text())
+    assert len(in_doc) == 1 and len(in_module) == 1 and len(in_readme) == 1
+    assert in_doc[0] == in_module[0] == in_readme[0]
     assert in_doc[0].startswith("stateDiagram-v2")
     for mode in ComplianceMode:
         assert mode.name in in_doc[0]
