@@ -32,5 +32,5 @@
       <param name="publish_frequency" value="100.0"/>
     </node>
   </group>
-  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find panda_sim)/rviz/panda.rviz -f world"/>
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find panda_sim)/rviz/two_robots.rviz"/>
 </launch>
