@@ -1,13 +1,20 @@
 <?xml version="1.0"?>
-<!-- The main job (make run): every feature together (launch/all_features.launch: the arm runs the
-     thesis's circle with compliance on inside a 0.5 m sphere; push it with
-     /gazebo/apply_body_wrench or, in RViz, move the goal marker), RViz when rviz:=true, and a
-     console monitor that prints the robot's state every few seconds. -->
+<!-- The main job (make run): the thesis's circle path (launch/path.launch, appendix A.3) with
+     the task-space PD law, RViz when rviz:=true, and a console monitor that prints the robot's
+     state every few seconds. launch/all_features.launch adds compliance and the workspace
+     sphere (best in lockstep:=true on a loaded machine: see docs/nodes.md). -->
 <launch>
   <arg name="rviz" default="true"/>
-  <arg name="lockstep" default="false"/>
+  <!-- lockstep by default: on a loaded 2-core machine a Python controller in real time answers
+       late often enough to trip the joint-velocity reflex (see the README); lockstep runs at
+       about half real time here and behaves as the tests do -->
+  <arg name="lockstep" default="true"/>
   <arg name="monitor_period_s" default="2.0"/>
-  <include file="$(find panda_sim)/launch/all_features.launch">
+  <!-- 1 kHz: with the identified joint-7 inertia (0.0067 kg m^2) the thesis's orientation
+       damping (1 Nm s/rad) held for 10 ms between 100 Hz commands is unstable in real time -->
+  <arg name="rate_hz" default="1000.0"/>
+  <include file="$(find panda_sim)/launch/path.launch">
+    <arg name="rate_hz" value="$(arg rate_hz)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="lockstep" value="$(arg lockstep)"/>
   </include>
