@@ -274,8 +274,14 @@ class SimulatorNode:
         for r in self.robots:
             errors = r.robot.check_limits()
             if errors:
-                rospy.logerr("panda_sim: %sreflex at t=%.3f s: %s; the arm is braked and held",
-                             r.prefix, self.sim_time_s, ", ".join(sorted(errors)))
+                q, dq = r.arm.joint_state()
+                lim = r.robot.limits
+                bad = [f"panda_joint{i + 1} (q {q[i]:.3f} rad, dq {dq[i]:.3f} rad/s)"
+                       for i in range(7) if abs(dq[i]) > lim.dq_max_radps[i]
+                       or not lim.q_min_rad[i] <= q[i] <= lim.q_max_rad[i]]
+                rospy.logerr("panda_sim: %sreflex at t=%.3f s: %s at %s; the arm is braked and "
+                             "held", r.prefix, self.sim_time_s, ", ".join(sorted(errors)),
+                             ", ".join(bad))
         if self.pub_clock is not None:
             self.clock_msg.clock = rospy.Time.from_sec(self.sim_time_s)
             self.pub_clock.publish(self.clock_msg)
