@@ -315,6 +315,13 @@ class ControllerNode:
     def _on_feedback(self, fb):
         take = fb.event_type == InteractiveMarkerFeedback.MOUSE_UP or (
             self.config.goal_on_drag and fb.event_type == InteractiveMarkerFeedback.POSE_UPDATE)
+        p, q = fb.pose.position, fb.pose.orientation
+        if (fb.event_type == InteractiveMarkerFeedback.POSE_UPDATE
+                and not np.all(np.isfinite([p.x, p.y, p.z, q.x, q.y, q.z, q.w]))):
+            # the marker server has stored (and sent to RViz) the NaN/inf pose: put it back
+            self._report("goal/not_finite_drag", "marker dragged to a non-finite pose; put "
+                         "back on the goal")
+            self._restore_marker()
         if not take:
             return
         final = fb.event_type == InteractiveMarkerFeedback.MOUSE_UP
@@ -345,6 +352,13 @@ class ControllerNode:
             rospy.loginfo("panda_controller: new goal [%.4f, %.4f, %.4f] m", *result.position_m)
         if final and (not result.accepted or result.clamped):
             self._move_marker(goal_p, goal_q)
+
+    def _restore_marker(self):
+        with self.lock:
+            if self.core is None:
+                return
+            position_m, quat = self.core.final_goal_position_m, self.core.goal_orientation_quat
+        self._move_marker(position_m, quat)
 
     def _move_marker(self, position_m, quat):
         if self.marker_server is not None:
@@ -394,8 +408,11 @@ class ControllerNode:
                         self._period_limits = damping_period_limits_s(self.config, tuning,
                                                                       self.latest)
         if refusal is not None:
-            rospy.logerr("panda_controller: reconfigure refused, previous values kept: %s",
-                         refusal)
+            # throttled per set of parameters changed: a flood of bad updates is not a flood
+            # of log lines, and a different bad parameter is still reported at once
+            changed = sorted(n for n in values if not values[n] == self.tuning.values.get(n))
+            self._report("reconfigure/" + ",".join(changed),
+                         f"reconfigure refused, previous values kept: {refusal}")
             return copy.deepcopy(self._last_dr_config) if self._last_dr_config else config
         if self._last_dr_config is not None:
             changed = {k: v for k, v in tuning.values.items() if old.values[k] != v}
