@@ -33,7 +33,8 @@ def bag_sequences(path) -> Dict[tuple, TopicFigures]:
     with rosbag.Bag(str(path)) as bag:
         for topic, raw, t, conn in bag.read_messages(raw=True, return_connection_header=True):
             datatype, data, _md5, _pos, pytype = raw
-            key = (topic, conn.get("callerid", "?"))
+            caller = conn.get("callerid", b"?")
+            key = (topic, caller.decode() if isinstance(caller, bytes) else caller)
             counts[key] = counts.get(key, 0) + 1
             ts = t.to_sec()
             lo, hi = times.get(key, (ts, ts))
