@@ -39,6 +39,17 @@ Hold
     simulated time from when a command was received), the arm holds the pose where the hold
     began with the hold spring-damper.
 
+Stale torques
+    A TORQUE_MODE effort is a torque computed from one state (its damping from that state's
+    velocity); replayed for many cycles it is not what the controller would send now, and on a
+    light joint (joint 7: 0.0067 kg m^2 with the thesis's D_ori = 1 Nm s/rad) a few tens of ms
+    of it are a velocity reflex. Once the state the command answers (``set_command``'s
+    ``state_time_s``, else its reception) is more than ``command_stale_s`` old, the arm holds
+    where it is with the hold spring-damper instead (robot_mode IDLE, ``status.command_stale``);
+    the next fresh command resumes (MOVE). The timeout is unchanged. The other modes are
+    tracked by the robot's own joint controller on every step, as the real robot extrapolates
+    a motion generator's missing packets, so their commands do not go stale.
+
 Robot modes (``status.robot_mode``) and their transitions
     * IDLE -> MOVE: a fresh command arrives. MOVE -> IDLE: commands time out (hold).
     * IDLE/MOVE -> REFLEX: a joint crosses a position or velocity limit (:meth:`check_limits`):
@@ -163,6 +174,10 @@ class RobotParams:
         the :class:`SimulatedRobot` is built). Default 0.05.
     lift_limits_unphysical : bool
         No torque clip, no torque-rate limit, no reflexes (to reproduce the thesis only).
+    command_stale_s : float
+        A TORQUE_MODE command older than this (from the state it answers) is not replayed: the
+        arm holds instead (s, >= 0; 0 = replay until the timeout). Default 0.005 (five 1 kHz
+        cycles); the simulator node sets it from ``~command_stale_cycles`` state periods.
     """
 
     command_timeout_s: float = 0.2
@@ -176,6 +191,7 @@ class RobotParams:
     torque_sensor_noise_std_nm: float = 0.0
     torque_sensor_noise_seed: int = 0
     reference_smoothing_s: float = 0.05
+    command_stale_s: float = 0.005
 
     def __post_init__(self):
         for name in ("hold_stiffness_nmprad", "hold_damping_nmsprad",
@@ -186,6 +202,9 @@ class RobotParams:
                              f"{self.command_timeout_s!r}")
         if not 0.0 <= self.speed_ratio <= 1.0:
             raise ValueError(f"speed_ratio must be in [0, 1], got {self.speed_ratio!r}")
+        if not (np.isfinite(self.command_stale_s) and self.command_stale_s >= 0.0):
+            raise ValueError("command_stale_s must be finite and >= 0, got "
+                             f"{self.command_stale_s!r}")
         if not (np.isfinite(self.reference_smoothing_s) and self.reference_smoothing_s >= 0.0):
             raise ValueError("reference_smoothing_s must be finite and >= 0, got "
                              f"{self.reference_smoothing_s!r}")
@@ -206,7 +225,8 @@ class RobotStatus:
     tau_J_d: the user's effort in TORQUE_MODE, the controller's output minus gravity in the
     other modes, zero while holding. ``q_d_rad, dq_d_radps`` are the reference being tracked
     (the measured state in TORQUE_MODE). ``control_mode`` is the JointCommand mode being
-    executed, 0 while holding.
+    executed, 0 while holding. ``command_stale`` is True while a stale TORQUE_MODE command is
+    held instead of replayed; ``stale_holds`` counts those episodes, ``stale_steps`` their steps.
     """
 
     robot_mode: int = ROBOT_MODE_IDLE
@@ -223,6 +243,9 @@ class RobotStatus:
     torque_saturated: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS, bool))
     commanding: bool = False
     control_mode: int = 0
+    command_stale: bool = False
+    stale_holds: int = 0
+    stale_steps: int = 0
 
 
 class SimulatedRobot:
@@ -248,6 +271,7 @@ class SimulatedRobot:
         self.status = RobotStatus()
         self._command = None
         self._command_received_s = -np.inf
+        self._command_state_s = -np.inf
         self._hold_q = None
         self._tracking_ref = SmoothedJointReference(self.params.reference_smoothing_s, self.dt_s)
         self._impedance_offset = SmoothedJointReference(self.params.reference_smoothing_s,
@@ -276,6 +300,7 @@ class SimulatedRobot:
         self.arm.reset(q)
         self._command = None
         self._command_received_s = -np.inf
+        self._command_state_s = -np.inf
         self._hold_q = q.copy()
         self._control_mode = None
         self._recovery_allowed = False
@@ -284,12 +309,17 @@ class SimulatedRobot:
         g = self.arm.gravity_nm(q)
         self._tau_motor = g.copy()
         mode = ROBOT_MODE_USER_STOPPED if self._user_stop else ROBOT_MODE_IDLE
+        old = getattr(self, "status", None)
         self.status = RobotStatus(robot_mode=mode, tau_applied_nm=g.copy(),
                                   tau_measured_nm=g.copy(), tau_motor_nm=g.copy(),
                                   gravity_nm=g, q_d_rad=q.copy())
+        if old is not None:  # the stale-hold counters are totals of the run
+            self.status.stale_holds, self.status.stale_steps = old.stale_holds, old.stale_steps
 
-    def set_command(self, command: ParsedCommand, now_s):
-        """Take a validated command, received at simulated time ``now_s``.
+    def set_command(self, command: ParsedCommand, now_s, state_time_s=None):
+        """Take a validated command, received at simulated time ``now_s``, answering the state
+        of simulated time ``state_time_s`` (None: ``now_s``; a TORQUE_MODE command's age counts
+        from it, see *Stale torques*).
 
         Returns False (and drops it) while the user stop is active, else True. Raises
         ValueError for a command missing an array its mode needs (a caller's bug: use
@@ -303,6 +333,8 @@ class SimulatedRobot:
             return False
         self._command = command
         self._command_received_s = float(now_s)
+        self._command_state_s = float(now_s) if state_time_s is None else \
+            min(float(state_time_s), float(now_s))
         return True
 
     def set_command_timeout(self, timeout_s):
@@ -407,10 +439,21 @@ class SimulatedRobot:
         st = self.status
         st.gravity_nm = g
         braked = st.robot_mode in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED)
+        stale = False
         if not braked and self.command_is_fresh(now_s):
+            p = self.params
+            stale = (self._command.mode == TORQUE_MODE and p.command_stale_s > 0.0
+                     and now_s - self._command_state_s > p.command_stale_s + 1e-9)
+        if stale:
+            if not st.command_stale:
+                st.stale_holds += 1
+            st.stale_steps += 1
+            request = self._hold(q, dq, g, braked)
+        elif not braked and self.command_is_fresh(now_s):
             request = self._track_command(q, dq, g)
         else:
             request = self._hold(q, dq, g, braked)
+        st.command_stale = stale
         p = self.params
         if p.lift_limits_unphysical:
             tau_motor, saturated = request, np.zeros(N_JOINTS, bool)

@@ -12,6 +12,7 @@ from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 
+from panda_sim.command_watchdog import ERROR_COMMUNICATION, CommandWatchdog
 from panda_sim.contact_monitor import contact_flags
 from panda_sim.external_force_estimator import ExternalForceEstimator
 from panda_sim.joint_command import CommandRejection, parse_joint_command
@@ -19,7 +20,8 @@ from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResu
                            JointLimits, RobotState)
 from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
-from panda_sim.simulated_robot import SimulatedRobot
+from panda_sim.simulated_robot import (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED,
+                                       SimulatedRobot)
 from panda_sim.srv import ResetArm, ResetArmResponse
 
 
@@ -48,7 +50,7 @@ class RobotInterface:
     """
 
     def __init__(self, node, name, arm, params, robot_namespace, ee_tcp, finger_opening_m,
-                 initial_q, estimator_params, contact_thresholds):
+                 initial_q, estimator_params, contact_thresholds, watchdog_params=None):
         self.node = node
         self.name = name
         self.arm = arm
@@ -63,6 +65,8 @@ class RobotInterface:
         self.estimate = self.estimator.output
         self.contact_thresholds = contact_thresholds
         self.contact = contact_flags(np.zeros(7), np.zeros(6), contact_thresholds)
+        # the command stream: which state a command answers, old stamps, the success rate
+        self.watchdog = CommandWatchdog(watchdog_params)
         self.commands_since_state = 0  # lockstep: commands received since the last state
         self.controller_quiet = False  # lockstep: a connected controller stopped answering
         self.applied_wrench_o = np.zeros(6)  # ground truth, about the EE point, base frame
@@ -118,9 +122,31 @@ class RobotInterface:
             node.reject("joint_command/" + parsed.kind, f"{self.ns} JointCommand: "
                         + parsed.message + "; the arm keeps doing what it did")
             return
+        stamp = msg.header.stamp
+        wall_age_s = None if node.use_sim_time or stamp.is_zero() else \
+            (rospy.Time.now() - stamp).to_sec()
         with node.lock:
+            now = node.sim_time_s
+            state_s = None
+            if self.robot.status.robot_mode not in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED):
+                p = self.robot.params
+                verdict = self.watchdog.command_received(
+                    stamp.to_nsec(), now,
+                    now - stamp.to_sec() if node.use_sim_time else wall_age_s,
+                    max(p.command_timeout_s, p.command_stale_s))
+                if verdict.reflex:
+                    self.robot.trigger_reflex({ERROR_COMMUNICATION})
+                    rospy.logerr("panda_sim: %scommunication reflex at t=%.3f s: %s; the arm is "
+                                 "braked and held; clear with franka_control/error_recovery",
+                                 self.prefix, now, verdict.message)
+                    return
+                if not verdict.accept:
+                    node.reject("joint_command/" + verdict.kind, f"{self.ns} JointCommand: "
+                                + verdict.message + "; the arm keeps doing what it did")
+                    return
+                state_s = verdict.state_time_s
             try:
-                self.robot.set_command(parsed, node.sim_time_s)
+                self.robot.set_command(parsed, now, state_time_s=state_s)
             except ValueError as e:
                 node.reject("joint_command/invalid", f"{self.ns} JointCommand: {e}")
                 return
@@ -227,6 +253,11 @@ class RobotInterface:
                                         arm.T_base_ee(), J, M, c, est.tau_ext_filtered_nm,
                                         est.wrench_o, est.wrench_k, self.contact)
         self.commands_since_state = 0
+        robot = self.robot
+        if robot.status.robot_mode in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED) or \
+                not robot.command_is_fresh(self.node.sim_time_s):
+            self.watchdog.end_stream()
+        self.watchdog.state_published(stamp.to_nsec(), self.node.sim_time_s)
         self.pub_robot.publish(rs)
         self.pub_tip.publish(tip)
         self.pub_js.publish(js)

@@ -35,6 +35,7 @@ from std_srvs.srv import Trigger, TriggerResponse
 from tf2_ros import StaticTransformBroadcaster
 
 from panda_sim.body_wrench import BodyNames, WrenchSchedule
+from panda_sim.command_watchdog import WatchdogParams
 from panda_sim.contact_monitor import ContactThresholds
 from panda_sim.external_force_estimator import EstimatorParams
 from panda_sim.momentum_observer import MomentumObserverParams
@@ -48,6 +49,11 @@ from panda_sim.simulated_robot import ROBOT_MODE_REFLEX, RobotParams
 from panda_sim.srv import (ApplyBodyWrench, ApplyBodyWrenchResponse, BodyRequest,
                            BodyRequestResponse, StepSimulation, StepSimulationResponse)
 from panda_sim.throttle import ThrottledReporter
+
+
+#: The command success rate is taken over this much simulated time of states (s): longer than
+#: the command timeout, so that any gap short of it lies within the window.
+COMMAND_RATE_WINDOW_S = 0.5
 
 
 def robots_from_param(value):
@@ -94,7 +100,14 @@ class SimulatorNode:
         self._next_diagnostics_s = time.monotonic() + p["diagnostics_period_s"]
         self._dropped_steps = 0
 
+        if not (np.isfinite(p["command_stale_cycles"]) and p["command_stale_cycles"] >= 0):
+            raise ValueError(f"~command_stale_cycles must be >= 0, got {p['command_stale_cycles']!r}")
+        state_period_s = self.publish_every * self.dt_s
+        watchdog = WatchdogParams(
+            success_rate_min=p["command_success_rate_min"],
+            window_states=max(10, int(round(COMMAND_RATE_WINDOW_S / state_period_s))))
         params = dict(command_timeout_s=p["command_timeout_s"],
+                      command_stale_s=float(p["command_stale_cycles"]) * state_period_s,
                       hold_stiffness_nmprad=np.asarray(p["hold_stiffness_nmprad"], float),
                       hold_damping_nmsprad=np.asarray(p["hold_damping_nmsprad"], float),
                       lift_limits_unphysical=p["lift_limits_unphysical"],
@@ -131,7 +144,7 @@ class SimulatorNode:
                 p["torque_sensor_noise_seed"] + len(self.robots)))
             r = RobotInterface(self, name, arm, robot_params, p["robot_namespace"],
                                ee_tcp, p["finger_opening_m"], p["initial_joint_positions"],
-                               estimator_params, contact)
+                               estimator_params, contact, watchdog_params=watchdog)
             self.robots.append(r)
             for link, body in r.lumped.items():
                 lumped[f"{r.model_name}::{link}"] = f"{r.model_name}::{body}"
@@ -307,11 +320,19 @@ class SimulatorNode:
         statuses = []
         for r in self.robots:
             st = r.robot.status
+            wd = r.watchdog
             values = dict(figures, robot_mode=st.robot_mode,
-                          lockstep_controller_quiet=r.controller_quiet)
+                          lockstep_controller_quiet=r.controller_quiet,
+                          command_success_rate=wd.success_rate,
+                          stale_command_holds_total=st.stale_holds,
+                          stale_command_steps_total=st.stale_steps,
+                          stale_stamp_commands_total=wd.refused_stale_stamps,
+                          communication_reflexes_total=wd.communication_reflexes)
             level, message = DiagnosticStatus.OK, "running"
             if figures["late_commands"]:
                 level, message = DiagnosticStatus.WARN, f"{figures['late_commands']} late commands (> 1 ms)"
+            if st.command_stale:
+                level, message = DiagnosticStatus.WARN, "stale command: holding"
             if st.robot_mode == ROBOT_MODE_REFLEX:
                 level, message = DiagnosticStatus.ERROR, "reflex: " + ", ".join(sorted(st.errors))
             statuses.append(DiagnosticStatus(
