@@ -6,6 +6,14 @@ two different cycles. :class:`RobotStateListener` pairs the two by header stamp 
 the same stamp per cycle) and calls back once per pair with a :class:`RobotSnapshot` of numpy
 arrays, so a controller can pace itself off the robot's own state, in real time and in the
 simulator's lockstep alike.
+
+``latest_only=True`` (the controller node's choice) calls back from a worker thread with the
+newest pair only. A callback slower than the state rate would otherwise be called for every
+state in turn, and the states waiting in the sockets' buffers pile up: on a loaded machine a
+1 kHz robot's states reached the controller 1-3 s late, so its torques answered states that old
+(the simulator refuses them now: ``panda_sim.command_watchdog``). With it, the receiving
+threads only store the messages and a late callback skips to the newest state (``skipped``
+counts the states passed over).
 """
 import threading
 from dataclasses import dataclass
@@ -57,14 +65,22 @@ class RobotStateListener:
     """Calls ``callback(snapshot)`` once per robot cycle.
 
     :param robot_namespace: e.g. ``panda_simulator`` (relative names resolve in the node's ns).
+    :param latest_only: call back from a worker thread with the newest pair only (see the
+        module docstring).
     """
 
-    def __init__(self, callback, robot_namespace="panda_simulator"):
+    def __init__(self, callback, robot_namespace="panda_simulator", latest_only=False):
         self._callback = callback
         self._lock = threading.Lock()
         self._robot = None
         self._tip = None
         self.latest = None
+        self.skipped = 0
+        self._pending = None
+        self._wake = threading.Condition(self._lock) if latest_only else None
+        if latest_only:
+            threading.Thread(target=self._worker, name="robot_state_worker",
+                             daemon=True).start()
         ns = robot_namespace.rstrip("/") + "/custom_franka_state_controller/"
         self._subs = [
             rospy.Subscriber(ns + "robot_state", RobotState, self._on_robot, queue_size=1,
@@ -91,7 +107,22 @@ class RobotStateListener:
             snap = snapshot_from_messages(self._robot, self._tip)
             self._robot = self._tip = None
             self.latest = snap
+            if self._wake is not None:
+                if self._pending is not None:
+                    self.skipped += 1
+                self._pending = snap
+                self._wake.notify()
+                return
         self._callback(snap)
+
+    def _worker(self):
+        while not rospy.is_shutdown():
+            with self._lock:
+                while self._pending is None and not rospy.is_shutdown():
+                    self._wake.wait(0.1)
+                snap, self._pending = self._pending, None
+            if snap is not None:
+                self._callback(snap)
 
     def unregister(self):
         for s in self._subs:
