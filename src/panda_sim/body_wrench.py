@@ -17,13 +17,22 @@ What Gazebo does (gazebo_ros_api_plugin), and so what this module does:
 * several wrenches on one body add up.
 
 A request that names an unknown body or frame, or holds NaN/inf, is refused with a status
-message and changes nothing.
+message and changes nothing. Unlike Gazebo, so is a wrench beyond :data:`MAX_FORCE_N` /
+:data:`MAX_TORQUE_NM` (the moment of the reference point included; a finite 1e12 N would
+blow the physics up, not push the arm) and a request while :data:`MAX_SCHEDULED` wrenches are
+pending (a flood of "until cleared" requests would grow the schedule summed every step).
 """
 from dataclasses import dataclass
 
 import numpy as np
 
 WORLD_FRAMES = ("", "world", "map")
+#: Largest force and moment one request may apply (N, Nm): 25 times the thesis's 200 N
+#: security threshold, far beyond any push by hand or collision the simulation is meant for.
+MAX_FORCE_N = 5000.0
+MAX_TORQUE_NM = 1000.0
+#: Most wrenches pending at once (applied or scheduled, until they expire or are cleared).
+MAX_SCHEDULED = 64
 
 
 @dataclass(frozen=True)
@@ -108,9 +117,20 @@ class WrenchSchedule:
             R = np.asarray(frame_rotation(frame_body), dtype=float)
         if duration_s == 0.0:
             return WrenchRequestResult(True, "ApplyBodyWrench: duration is 0, nothing applied")
-        force = R @ np.asarray(force_n, dtype=float)
-        torque = R @ np.asarray(torque_nm, dtype=float) + np.cross(
-            R @ np.asarray(reference_point_m, dtype=float), force)
+        with np.errstate(over="ignore", invalid="ignore"):  # 1e300 N: refused just below
+            force = R @ np.asarray(force_n, dtype=float)
+            torque = R @ np.asarray(torque_nm, dtype=float) + np.cross(
+                R @ np.asarray(reference_point_m, dtype=float), force)
+            f_n, t_nm = float(np.linalg.norm(force)), float(np.linalg.norm(torque))
+        if not (f_n <= MAX_FORCE_N and t_nm <= MAX_TORQUE_NM):
+            return WrenchRequestResult(
+                False, f"ApplyBodyWrench: |force| {f_n:.4g} N and |torque| {t_nm:.4g} Nm (with "
+                f"the reference point's moment) must be at most {MAX_FORCE_N:g} N and "
+                f"{MAX_TORQUE_NM:g} Nm")
+        if len(self._wrenches) >= MAX_SCHEDULED:
+            return WrenchRequestResult(
+                False, f"ApplyBodyWrench: {len(self._wrenches)} wrenches are pending already "
+                f"(at most {MAX_SCHEDULED}); clear_body_wrenches first")
         start = max(float(start_s), float(now_s))
         end = np.inf if duration_s < 0 else start + float(duration_s)
         w = ScheduledWrench(body, force, torque, start, end)

@@ -166,6 +166,9 @@ from panda_sim.force_filter import (TIME_TOLERANCE_S, ZERO_FORCE_N, ForceFilter,
 
 #: Shared read-only "unknown" vector for outputs before a value exists.
 _NAN3 = _readonly(np.full(3, np.nan))
+#: Inputs (N, m, m/s, Nm) beyond this are a FAULT like non-finite ones: no sensor reads them,
+#: and gains of up to 1e9 times them stay finite.
+_MAX_INPUT = 1e9
 
 
 class ComplianceMode(str, enum.Enum):
@@ -633,6 +636,11 @@ class ComplianceController:
                                 ("pd_wrench_6", pdl)):
                 if not all(map(math.isfinite, value)):
                     return f"non-finite {name} {value}"
+        # finite but absurd (1e308 m/s): a gain times it would overflow to inf
+        for name, value in (("force_env_on_robot_n", fl), ("ee_position_m", xl),
+                            ("ee_velocity_mps", vl), ("pd_wrench_6", pdl)):
+            if not all(abs(v) <= _MAX_INPUT for v in value):
+                return f"non-physical {name} {value} (beyond {_MAX_INPUT:g})"
         if self._last_time_s is not None and t < self._last_time_s:
             return f"time went backwards ({t} s after {self._last_time_s} s)"
         return None
@@ -687,7 +695,7 @@ class ComplianceController:
 
     def _brake_output(self, t, vl, xl, reading, events):
         wrench = [0.0] * 6
-        if all(map(math.isfinite, vl)):
+        if all(abs(v) <= _MAX_INPUT for v in vl):   # False for NaN
             d = self.params.brake_damping_nspm
             wrench[0], wrench[1], wrench[2] = -d * vl[0], -d * vl[1], -d * vl[2]
         return self._output(t, xl, wrench, reading, ZERO_FORCE_N, events)

@@ -95,10 +95,14 @@ def as_unit_quaternion(quat: np.quaternion, name: str = "quaternion") -> np.quat
     w, x, y, z = quat.w, quat.x, quat.y, quat.z
     if not (math.isfinite(w) and math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         raise ValueError(f"{name} has non-finite components: {quat!r}")
-    norm = math.sqrt(w * w + x * x + y * y + z * z)
-    if norm < _MIN_QUAT_NORM:
+    # scaled by the largest component first: no overflow for components near 1e308
+    scale = max(abs(w), abs(x), abs(y), abs(z))
+    if scale < _MIN_QUAT_NORM:
+        norm = math.hypot(w, x, y, z)
         raise ValueError(f"{name} has (near) zero norm {norm:.3g}; it is not a rotation")
-    return np.quaternion(w / norm, x / norm, y / norm, z / norm)
+    w, x, y, z = w / scale, x / scale, y / scale, z / scale
+    n = math.hypot(w, x, y, z)   # in [1, 2]
+    return np.quaternion(w / n, x / n, y / n, z / n)
 
 
 def quat_from_xyzw(xyzw: Sequence[float]) -> np.quaternion:
