@@ -9,7 +9,8 @@ base_frame: panda_link0            # frame_id of everything published
 rate_hz: 1000.0                    # control rate (thesis: 100); states in between get the held command; 0 = every state
 
 # -- composition
-law: pd                            # pd (A.1-A.3: F = P e - D v, tau = J^T F) or compliance (A.4 state machine around the PD)
+law: pd                            # pd (A.1-A.3: F = P e - D v, tau = J^T F), compliance (A.4 state machine around the PD) or admittance (hand guiding: a virtual mass-damper driven by the force, tracked by the tuned OSC)
+profile: thesis                    # task-space law: thesis (the PD above, thesis gains) or tuned (operational-space control: inertia shaping, feed-forward; docs/tuned_profile.md)
 goal_source: marker                # marker (RViz, basic_control), path, or fixed
 marker_enabled: true               # goal_source path: run the marker too; it sets the goal orientation (as in A.3)
 goal_on_drag: false                # false: the goal is taken on MOUSE_UP (A.1); true: it follows while dragging
@@ -51,6 +52,11 @@ markers_topic: /panda_sim/markers  # rviz/panda.rviz and rviz/features.rviz show
 force_arrow_m_per_n: 0.005         # force arrows: metres per newton
 console_period_s: 2.0              # a one-line summary on the console every so often (robot time); 0 = off
 
+# -- tuned profile (OSC): how a step goal's reference moves (a path's points are tracked directly)
+osc_max_speed_mps: 0.25            # at most this fast
+osc_max_acceleration_mps2: 1.0     # accelerating / braking at most this much
+osc_max_angular_speed_radps: 0.5   # turning at most this fast
+
 # -- dynamic_reconfigure (cfg/Controller.cfg): start values; the callback validates every update
 p_pos: 50.0                        # N/m (thesis)
 p_ori: 25.0                        # Nm per unit of sin(theta/2) (thesis)
@@ -73,3 +79,14 @@ minimum_force_n: profile           # 20 N
 security_threshold_n: profile      # 200 N
 detection_delay_s: profile         # 0.3 s (appendix code: 0)
 keep_fraction: profile             # dominant-axis filter share (damped 0.3, thesis 0.2)
+# tuned profile (OSC): per-axis gains of the shaped loop ddx = a_d + Kd (v_d - v) + Kp e
+osc_kp_pos_per_s2: 1600.0          # 1/s^2 (omega_n 40 rad/s)
+osc_kd_pos_per_s: 80.0             # 1/s (critically damped: 2 sqrt(Kp))
+osc_kp_ori_per_s2: 1600.0          # 1/s^2
+osc_kd_ori_per_s: 80.0             # 1/s
+# admittance (law admittance): M_v a + D_v v = F_h; security_threshold_n and brake_damping_nspm as compliance
+admittance_mass_kg: 8.0            # virtual mass M_v (kg)
+admittance_damping_nspm: 50.0      # virtual damping D_v (N s/m): steady speed F / D_v
+admittance_dead_band_n: 3.0        # forces below this are ignored (N)
+admittance_force_time_constant_s: 0.02   # first-order low-pass on the force (s); 0 = off
+admittance_max_speed_mps: 0.5      # reference speed cap (m/s)

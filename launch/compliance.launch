@@ -36,6 +36,7 @@
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
   <arg name="ee_frame" default="hand"/>
   <arg name="lift_limits_unphysical" default="false"/>
+  <arg name="profile" default="thesis" doc="task-space law: thesis (PD, thesis gains) or tuned (operational-space control, 1 kHz; docs/tuned_profile.md)"/>
   <arg name="rate_hz" default="1000.0" doc="control rate: 1 kHz for the damped force mode"/>
   <arg name="law" default="compliance"/>
   <arg name="goal_source" default="marker"/>

@@ -9,7 +9,8 @@
   <arg name="robot_namespace" default="panda_simulator" doc="&lt;ns&gt;/custom_franka_state_controller/{robot_state,tip_state}, &lt;ns&gt;/motion_controller/arm/joint_commands"/>
   <arg name="base_frame" default="panda_link0" doc="frame_id of everything published"/>
   <arg name="rate_hz" default="1000.0" doc="control rate (thesis: 100); states in between get the held command; 0 = every state"/>
-  <arg name="law" default="pd" doc="pd (A.1-A.3: F = P e - D v, tau = J^T F) or compliance (A.4 state machine around the PD)"/>
+  <arg name="law" default="pd" doc="pd (A.1-A.3: F = P e - D v, tau = J^T F), compliance (A.4 state machine around the PD) or admittance (hand guiding: a virtual mass-damper driven by the force, tracked by the tuned OSC)"/>
+  <arg name="profile" default="thesis" doc="task-space law: thesis (the PD, thesis gains) or tuned (operational-space control: inertia shaping, feed-forward; needs 1 kHz; docs/tuned_profile.md)"/>
   <arg name="goal_source" default="marker" doc="marker (RViz, basic_control), path, or fixed"/>
   <arg name="marker_enabled" default="true" doc="goal_source path: run the marker too; it sets the goal orientation (as in A.3)"/>
   <arg name="goal_on_drag" default="false" doc="false: the goal is taken on MOUSE_UP (A.1); true: it follows while dragging"/>
@@ -42,6 +43,9 @@
   <arg name="markers_topic" default="/panda_sim/markers" doc="rviz/panda.rviz and rviz/features.rviz show it"/>
   <arg name="force_arrow_m_per_n" default="0.005" doc="force arrows: metres per newton"/>
   <arg name="console_period_s" default="2.0" doc="a one-line summary on the console every so often (robot time); 0 = off"/>
+  <arg name="osc_max_speed_mps" default="0.25" doc="tuned profile: a step goal's reference moves at most this fast"/>
+  <arg name="osc_max_acceleration_mps2" default="1.0" doc="tuned profile: ... accelerating / braking at most this much"/>
+  <arg name="osc_max_angular_speed_radps" default="0.5" doc="tuned profile: ... turning at most this fast"/>
   <arg name="p_pos" default="50.0" doc="N/m (thesis)"/>
   <arg name="p_ori" default="25.0" doc="Nm per unit of sin(theta/2) (thesis)"/>
   <arg name="d_pos" default="10.0" doc="N s/m (thesis)"/>
@@ -62,6 +66,15 @@
   <arg name="security_threshold_n" default="profile" doc="200 N"/>
   <arg name="detection_delay_s" default="profile" doc="0.3 s (appendix code: 0)"/>
   <arg name="keep_fraction" default="profile" doc="dominant-axis filter share (damped 0.3, thesis 0.2)"/>
+  <arg name="osc_kp_pos_per_s2" default="1600.0" doc="tuned profile: position stiffness per unit mass (1/s^2; omega_n 40 rad/s)"/>
+  <arg name="osc_kd_pos_per_s" default="80.0" doc="tuned profile: position damping per unit mass (1/s; critical: 2 sqrt(Kp))"/>
+  <arg name="osc_kp_ori_per_s2" default="1600.0" doc="tuned profile: orientation stiffness per unit inertia (1/s^2)"/>
+  <arg name="osc_kd_ori_per_s" default="80.0" doc="tuned profile: orientation damping per unit inertia (1/s)"/>
+  <arg name="admittance_mass_kg" default="8.0" doc="admittance: virtual mass M_v (kg)"/>
+  <arg name="admittance_damping_nspm" default="50.0" doc="admittance: virtual damping D_v (N s/m); steady speed F / D_v"/>
+  <arg name="admittance_dead_band_n" default="3.0" doc="admittance: forces below this are ignored (N)"/>
+  <arg name="admittance_force_time_constant_s" default="0.02" doc="admittance: low-pass on the force (s); 0 = off"/>
+  <arg name="admittance_max_speed_mps" default="0.5" doc="admittance: reference speed cap (m/s)"/>
 
   <node name="$(arg node_name)" pkg="panda_sim" type="panda_controller" output="$(arg output)" required="true">
     <!-- Debian's OpenBLAS (pthreads) spins a worker thread after every LAPACK call: one
@@ -71,6 +84,7 @@
     <param name="base_frame" type="str" value="$(arg base_frame)"/>
     <param name="rate_hz" value="$(arg rate_hz)"/>
     <param name="law" type="str" value="$(arg law)"/>
+    <param name="profile" type="str" value="$(arg profile)"/>
     <param name="goal_source" type="str" value="$(arg goal_source)"/>
     <param name="marker_enabled" value="$(arg marker_enabled)"/>
     <param name="goal_on_drag" value="$(arg goal_on_drag)"/>
@@ -103,6 +117,9 @@
     <param name="markers_topic" type="str" value="$(arg markers_topic)"/>
     <param name="force_arrow_m_per_n" value="$(arg force_arrow_m_per_n)"/>
     <param name="console_period_s" value="$(arg console_period_s)"/>
+    <param name="osc_max_speed_mps" value="$(arg osc_max_speed_mps)"/>
+    <param name="osc_max_acceleration_mps2" value="$(arg osc_max_acceleration_mps2)"/>
+    <param name="osc_max_angular_speed_radps" value="$(arg osc_max_angular_speed_radps)"/>
     <param name="p_pos" value="$(arg p_pos)"/>
     <param name="p_ori" value="$(arg p_ori)"/>
     <param name="d_pos" value="$(arg d_pos)"/>
@@ -123,5 +140,14 @@
     <param name="security_threshold_n" value="$(arg security_threshold_n)"/>
     <param name="detection_delay_s" value="$(arg detection_delay_s)"/>
     <param name="keep_fraction" value="$(arg keep_fraction)"/>
+    <param name="osc_kp_pos_per_s2" value="$(arg osc_kp_pos_per_s2)"/>
+    <param name="osc_kd_pos_per_s" value="$(arg osc_kd_pos_per_s)"/>
+    <param name="osc_kp_ori_per_s2" value="$(arg osc_kp_ori_per_s2)"/>
+    <param name="osc_kd_ori_per_s" value="$(arg osc_kd_ori_per_s)"/>
+    <param name="admittance_mass_kg" value="$(arg admittance_mass_kg)"/>
+    <param name="admittance_damping_nspm" value="$(arg admittance_damping_nspm)"/>
+    <param name="admittance_dead_band_n" value="$(arg admittance_dead_band_n)"/>
+    <param name="admittance_force_time_constant_s" value="$(arg admittance_force_time_constant_s)"/>
+    <param name="admittance_max_speed_mps" value="$(arg admittance_max_speed_mps)"/>
   </node>
 </launch>

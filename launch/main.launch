@@ -13,8 +13,11 @@
   <!-- 1 kHz: with the identified joint-7 inertia (0.0067 kg m^2) the thesis's orientation
        damping (1 Nm s/rad) held for 10 ms between 100 Hz commands is unstable in real time -->
   <arg name="rate_hz" default="1000.0"/>
+  <!-- thesis: the PD with the thesis's gains; tuned: operational-space control (docs/tuned_profile.md) -->
+  <arg name="profile" default="thesis"/>
   <include file="$(find panda_sim)/launch/path.launch">
     <arg name="rate_hz" value="$(arg rate_hz)"/>
+    <arg name="profile" value="$(arg profile)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="lockstep" value="$(arg lockstep)"/>
   </include>

@@ -24,7 +24,8 @@
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
   <arg name="ee_frame" default="hand"/>
   <arg name="lift_limits_unphysical" default="false"/>
-  <arg name="rate_hz" default="100.0" doc="control rate; the thesis's publish_rate is 100"/>
+  <arg name="profile" default="thesis" doc="task-space law: thesis (PD, thesis gains) or tuned (operational-space control, 1 kHz; docs/tuned_profile.md)"/>
+  <arg name="rate_hz" default="$(eval 1000.0 if arg('profile') == 'tuned' else 100.0)" doc="control rate; the thesis's publish_rate is 100 (profile tuned: 1000)"/>
   <arg name="law" default="pd"/>
   <arg name="goal_source" default="marker"/>
 

@@ -16,6 +16,11 @@ the joint torques of ``tau = J^T F`` and what to publish.
 * Laws: ``pd``, the library's :class:`~panda_sim.task_space_control.TaskSpaceController`;
   ``compliance``, :class:`~panda_sim.compliance.ComplianceController` composed with the
   library's PD wrench towards its reference, then the guard's wall, then ``J^T``.
+* Profiles: ``thesis`` is the PD above; ``tuned`` replaces it by
+  :class:`~panda_sim.operational_space_control.OperationalSpaceController` (inertia shaping,
+  Coriolis compensation, the path's velocity and acceleration as feed-forward, step goals
+  shaped, a dynamically consistent null space), for every law; ``admittance``
+  (:class:`~panda_sim.admittance.AdmittanceController`) always tracks its reference with it.
 * Path with compliance (thesis 4.2.3): while the state machine is in ``STIFFNESS`` the PD
   tracks the path; when the operator's push switches it out of ``STIFFNESS`` the path's
   clock stops and the point where it stopped becomes the compliance reference, so after the
@@ -34,7 +39,9 @@ from typing import List, Optional
 
 import numpy as np
 
+from panda_sim.admittance import AdmittanceController, brake_wrench
 from panda_sim.compliance import ComplianceController, ComplianceMode
+from panda_sim.operational_space_control import OperationalSpaceController
 from panda_sim.path_feasibility import (cartesian_inertia_kg,
                                         check_path_feasibility)
 from panda_sim.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
@@ -109,10 +116,22 @@ class PathRunner:
             return self.end_m.copy()
         return np.asarray(self.path.position(self.t_s), dtype=float)
 
-    def advance(self, dt_s, position_m, hold=False):
-        """Move the clock on by ``dt_s`` unless ``hold``; returns an event string or None."""
+    def feedforward(self, hold=False):
+        """``(velocity (3,), acceleration (3,))`` of the path now (m/s, m/s^2), or None when
+        the goal is not moving along it (approach, done, or the clock held)."""
+        if self.phase != "running" or hold:
+            return None
+        return (np.asarray(self.path.velocity(self.t_s), dtype=float),
+                np.asarray(self.path.acceleration(self.t_s), dtype=float))
+
+    def advance(self, dt_s, position_m, hold=False, ready=True):
+        """Move the clock on by ``dt_s`` unless ``hold``; returns an event string or None.
+
+        ``ready`` False keeps an approach going even within the tolerance (the tuned profile:
+        until its shaped reference has come to rest on the start)."""
         if self.phase == "approach":
-            if np.linalg.norm(np.asarray(position_m) - self.start_m) <= self.approach_tolerance_m:
+            if ready and np.linalg.norm(np.asarray(position_m) - self.start_m) <= \
+                    self.approach_tolerance_m:
                 self.phase, self.t_s = "running", 0.0
                 return f"path started (lap {self.laps + 1}, {self.path.duration_s:g} s)"
             return None
@@ -201,12 +220,15 @@ def damping_period_limits_s(config, tuning, snapshot):
             cartesian_inertia_kg(snapshot.jacobian, snapshot.mass_matrix))))
     except (ValueError, np.linalg.LinAlgError):
         return {}
-    terms = {"d_pos": tuning.gains.d_pos}
+    # the tuned profile's damping is per unit mass (Kd dt < 2 holds at any mass)
+    terms = {} if config.uses_osc else {"d_pos": tuning.gains.d_pos}
     if config.workspace_enabled and config.workspace_mode == "enforce":
         terms["wall_damping_n_s_per_m"] = tuning.wall.damping_n_s_per_m
     if config.law == "compliance":
         terms["force_damping_nspm"] = tuning.compliance.force_damping_nspm
         terms["brake_damping_nspm"] = tuning.compliance.brake_damping_nspm
+    if config.law == "admittance":
+        terms["brake_damping_nspm"] = tuning.admittance.brake_damping_nspm
     return {name: (2.0 * m_min / d if d > 0.0 else math.inf, d, m_min)
             for name, d in terms.items()}
 
@@ -312,7 +334,11 @@ class FeatureController:
             position = self.guard.filter_goal(position)
         self.goal_orientation_quat = as_unit_quaternion(orientation)
         self._waypoints = [position]
-        self.pd = TaskSpaceController(self.tuning.gains, workspace=self.guard)
+        if cfg.uses_osc:
+            self.pd = OperationalSpaceController(self.tuning.osc, workspace=self.guard,
+                                                 limits=cfg.reference_limits)
+        else:
+            self.pd = TaskSpaceController(self.tuning.gains, workspace=self.guard)
         self.pd.set_goal(position, self.goal_orientation_quat)
         # holding where the arm is: the first update's position is the home reference (a goal
         # given here, a fixed one, is ramped to from there)
@@ -320,6 +346,8 @@ class FeatureController:
         self.compliance = ComplianceController(
             self.tuning.compliance, reference_position_m=position if moved else None) \
             if cfg.law == "compliance" else None
+        self.admittance = AdmittanceController(self.tuning.admittance) \
+            if cfg.law == "admittance" else None
         if self.runner is not None:
             self.runner.restart()
         self.pacer.reset()
@@ -363,11 +391,12 @@ class FeatureController:
             q = as_unit_quaternion(orientation_quat, "goal orientation")
         except (ValueError, TypeError) as exc:
             return GoalResult(False, None, f"goal refused, previous goal kept: {exc}")
-        if self.runner is not None:
+        if self.runner is not None or self.admittance is not None:
             self.goal_orientation_quat = q
             self.pd.set_goal(self.pd.goal_position_m, q)
+            who = "the path" if self.runner is not None else "the operator's force (admittance)"
             return GoalResult(True, self.target_position_m,
-                              "the path sets the position; the marker's orientation is used")
+                              f"{who} sets the position; the marker's orientation is used")
         message, clamped = None, False
         goal = p
         if self.guard is not None and not self.guard.region.contains(p):
@@ -413,7 +442,9 @@ class FeatureController:
         if rebuild and comp.mode is not ComplianceMode.STIFFNESS:
             return (f"the force thresholds and delays can change in stiffness mode only "
                     f"(now {comp.mode.value}); nothing changed")
-        self.pd.set_gains(tuning.gains)
+        self.pd.set_gains(tuning.osc if self.config.uses_osc else tuning.gains)
+        if self.admittance is not None:
+            self.admittance.set_params(tuning.admittance)
         if self.guard is not None:
             self.guard = WorkspaceGuard(self.guard.region, self.guard.mode, tuning.wall)
             self.pd.set_workspace(self.guard)
@@ -429,10 +460,14 @@ class FeatureController:
 
     def clear_stop(self):
         """Leave a latched SAFETY_STOP / FAULT; True if there was one."""
+        if self.admittance is not None:
+            return self.admittance.clear()
         return self.compliance is not None and self.compliance.clear()
 
     @property
     def mode(self):
+        if self.admittance is not None:
+            return self.admittance.mode
         return None if self.compliance is None else self.compliance.mode.value
 
     # -- the cycle -------------------------------------------------------------------------------
@@ -462,7 +497,9 @@ class FeatureController:
             raise ValueError(f"time_s must be finite, got {t!r}")
         # the library validates the pose, twist and Jacobian (ValueError, nothing changed)
         events = []
-        if self.compliance is None:
+        if self.admittance is not None:
+            result = self._step_admittance(snapshot, t, force, events)
+        elif self.compliance is None:
             result = self._step_pd(snapshot, t, force, events)
         else:
             result = self._step_compliance(snapshot, t, force, events)
@@ -483,6 +520,12 @@ class FeatureController:
             self.q_rest_rad = np.asarray(q, dtype=float).copy()
         if k == 0.0 and d == 0.0:
             return
+        if self.config.uses_osc:  # dynamically consistent, from this cycle's J and M
+            projector = self.pd.null_space_projector()
+            if projector is not None:
+                result.tau_nm = result.tau_nm + null_space_torques(
+                    jacobian, q, dq, self.q_rest_rad, k, d, projector)
+            return
         if not (0.0 <= t - self._projector_s < self.PROJECTOR_REFRESH_S):
             self._projector = null_space_projector(jacobian)
             self._projector_s = t
@@ -498,19 +541,32 @@ class FeatureController:
             self._waypoints.pop(0)
             self._set_target(self._waypoints[0])
 
-    def _path_event(self, dt, position_m, hold, events):
+    def _path_event(self, dt, position_m, hold, events, ready=True):
         if self.runner is None or self.path_refused:
             return
-        event = self.runner.advance(dt, position_m, hold=hold)
+        event = self.runner.advance(dt, position_m, hold=hold, ready=ready)
         if event:
             events.append(event)
 
+    def _osc_ready(self):
+        """The tuned profile's path approach is over once its reference rests on the start."""
+        return not self.config.uses_osc or self.pd.shaper_at(self.target_position_m)
+
     def _step_pd(self, snapshot, t, force, events):
         T = snapshot.T_base_ee
+        ff = None
         if self.runner is not None and not self.path_refused:
-            self._path_event(self._dt(t), np.asarray(T, dtype=float)[:3, 3], False, events)
+            self._path_event(self._dt(t), np.asarray(T, dtype=float)[:3, 3], False, events,
+                             ready=self._osc_ready())
             self.pd.set_goal(self.runner.reference(), self.goal_orientation_quat)
-        tau = self.pd.torques(T, snapshot.twist, snapshot.jacobian)
+            ff = self.runner.feedforward()
+        if self.config.uses_osc:
+            v_ff, a_ff = (None, None) if ff is None else ff
+            tau = self.pd.torques(T, snapshot.twist, snapshot.jacobian, snapshot.mass_matrix,
+                                  _coriolis(snapshot), time_s=t, velocity_ff_3=v_ff,
+                                  acceleration_ff_3=a_ff)
+        else:
+            tau = self.pd.torques(T, snapshot.twist, snapshot.jacobian)
         return CycleResult(tau, self.pd.last_wrench_6, self.pd.goal_position_m,
                            self.goal_orientation_quat, force, np.zeros(3))
 
@@ -522,19 +578,32 @@ class FeatureController:
         follow_path = self.runner is not None and not self.path_refused
         stiff = comp.mode is ComplianceMode.STIFFNESS
         if follow_path:
-            self._path_event(self._dt(t), x, not stiff, events)
+            self._path_event(self._dt(t), x, not stiff, events, ready=self._osc_ready())
+        ff = None
         if follow_path and stiff:
             reference = self.target_position_m
+            ff = self.runner.feedforward()
         else:
             reference = comp.reference_position_m
             if reference is None:  # the first update: hold where the arm is
                 reference = x
-        error = pose_error(x, pose.orientation_quat, reference, self.goal_orientation_quat)
-        pd = pd_wrench(error, twist, self.tuning.gains)
         J = np.asarray(snapshot.jacobian, dtype=float)
+        if self.config.uses_osc:
+            v_ff, a_ff = (None, None) if ff is None else ff
+            pd = self.pd.wrench(t, snapshot.T_base_ee, twist, snapshot.jacobian,
+                                snapshot.mass_matrix, reference=(reference, None),
+                                velocity_ff_3=v_ff, acceleration_ff_3=a_ff)
+            coriolis = _coriolis(snapshot)
+        else:
+            error = pose_error(x, pose.orientation_quat, reference, self.goal_orientation_quat)
+            pd = pd_wrench(error, twist, self.tuning.gains)
+            coriolis = None
         if J.shape != (6, 7) or not np.isfinite(J).all():  # before the state machine moves on
             raise ValueError(f"jacobian must be a finite 6x7 array, got shape {J.shape}")
         out = comp.update(t, force, x, v, pd)
+        if self.config.uses_osc and out.mode not in (ComplianceMode.STIFFNESS,
+                                                     ComplianceMode.RETURNING):
+            self.pd.hold_arm_state(snapshot.T_base_ee, twist, t)  # a bumpless return
         if out.event:
             events.append(out.event)
         if follow_path and stiff and out.mode is not ComplianceMode.STIFFNESS:
@@ -545,6 +614,52 @@ class FeatureController:
         if self.guard is not None:
             wrench = self.guard.correct_wrench(x, v, wrench)
         tau = joint_torques(J, wrench)
+        if coriolis is not None:
+            tau = tau + coriolis
         return CycleResult(tau, wrench, np.asarray(reference, dtype=float).copy(),
                            self.goal_orientation_quat, np.asarray(out.detected_force_n),
                            np.asarray(out.filtered_force_n), out.mode.value)
+
+    def _step_admittance(self, snapshot, t, force, events):
+        """The virtual mass-damper moves the reference, the tuned OSC tracks it; a stop
+        brakes as the compliance's safety stop does."""
+        adm = self.admittance
+        pose = pose_from_transform(snapshot.T_base_ee)
+        twist = np.asarray(snapshot.twist, dtype=float).reshape(-1)
+        x, v = pose.position_m, twist[:3]
+        clamp = self.guard.filter_goal if self.guard is not None else None
+        out = adm.update(t, force, x, v, clamp=clamp)
+        if out.event:
+            events.append(out.event)
+        J = np.asarray(snapshot.jacobian, dtype=float)
+        coriolis = _coriolis(snapshot)
+        if out.stopped:
+            self.pd.wrench(t, snapshot.T_base_ee, twist, snapshot.jacobian,
+                           snapshot.mass_matrix)  # validates the state, keeps J, M current
+            self.pd.hold_arm_state(snapshot.T_base_ee, twist, t)
+            wrench = brake_wrench(v, adm.params.brake_damping_nspm)
+            goal = x
+        else:
+            wrench = self.pd.wrench(t, snapshot.T_base_ee, twist, snapshot.jacobian,
+                                    snapshot.mass_matrix,
+                                    reference=(out.reference_position_m, None),
+                                    velocity_ff_3=out.reference_velocity_mps,
+                                    acceleration_ff_3=out.reference_acceleration_mps2)
+            goal = out.reference_position_m
+        if self.guard is not None:
+            wrench = self.guard.correct_wrench(x, v, wrench)
+        tau = joint_torques(J, wrench) + coriolis
+        detected = np.nan_to_num(out.detected_force_n)
+        return CycleResult(tau, np.asarray(wrench, dtype=float), np.asarray(goal).copy(),
+                           self.goal_orientation_quat, detected, out.driving_force_n, out.mode)
+
+
+def _coriolis(snapshot):
+    """The state's Coriolis/centrifugal torques (7,), zeros if it carries none."""
+    c = getattr(snapshot, "coriolis_nm", None)
+    if c is None:
+        return np.zeros(7)
+    c = np.asarray(c, dtype=float).reshape(-1)
+    if c.shape != (7,) or not np.isfinite(c).all():
+        raise ValueError(f"coriolis must be 7 finite numbers, got {c.tolist()}")
+    return c

@@ -102,8 +102,9 @@ class ControllerNode:
         self.pub_markers = rospy.Publisher(cfg.markers_topic, MarkerArray, queue_size=1)
         self.pub_events = rospy.Publisher("~events", String, queue_size=20)
         self.pub_path = rospy.Publisher("~path", Path, queue_size=1, latch=True)
+        if cfg.law in ("compliance", "admittance"):  # ~compliance/mode, ~admittance/mode
+            self.pub_mode = rospy.Publisher(f"~{cfg.law}/mode", String, queue_size=5, latch=True)
         if cfg.law == "compliance":
-            self.pub_mode = rospy.Publisher("~compliance/mode", String, queue_size=5, latch=True)
             self.pub_profile = rospy.Publisher("~compliance/profile", String, queue_size=1,
                                                latch=True)
         self.marker_server = None
@@ -210,6 +211,10 @@ class ControllerNode:
             warning = period_warning(self._period_limits, 1.0 / cfg.rate_hz)
             if warning:
                 rospy.logwarn("panda_controller: at ~rate_hz %g: %s", cfg.rate_hz, warning)
+        if cfg.uses_osc and 0.0 < cfg.rate_hz < 500.0:
+            rospy.logwarn("panda_controller: the tuned profile (OSC, omega_n = sqrt(Kp)) is "
+                          "designed for 1 kHz; at ~rate_hz %g the zero-order hold costs phase "
+                          "margin and stiffness", cfg.rate_hz)
         start = self.core.start_position_m
         rospy.loginfo("panda_controller: started at EE [%.4f, %.4f, %.4f] m (t = %.3f s)",
                       *start, snap.time_s)
@@ -295,9 +300,10 @@ class ControllerNode:
 
     def _mode_text(self, r):
         if r.mode is None:
-            text = "PD"
+            text = "OSC" if self.config.uses_osc else "PD"
         else:
-            text = f"{r.mode.upper()} ({self.config.compliance_profile})"
+            text = r.mode.upper() + ("" if self.config.law == "admittance"
+                                     else f" ({self.config.compliance_profile})")
         runner = self.core.runner
         if runner is not None:
             text += f"  path {runner.phase} {runner.t_s:.1f}/{runner.path.duration_s:g} s"

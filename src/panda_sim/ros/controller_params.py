@@ -22,7 +22,9 @@ from typing import Optional
 
 import numpy as np
 
+from panda_sim.admittance import AdmittanceParams
 from panda_sim.compliance import (ComplianceParams, ForceSignConvention, ReleaseBehaviour)
+from panda_sim.operational_space_control import OscGains, ReferenceLimits
 from panda_sim.paths import path_param_types
 from panda_sim.task_space_control import TaskSpaceGains
 from panda_sim.workspace import WallParams
@@ -32,7 +34,8 @@ STATIC_DEFAULTS = dict(
     robot_namespace="panda_simulator",   # <ns>/custom_franka_state_controller/... topics
     base_frame="panda_link0",            # frame_id of everything published
     rate_hz=1000.0,                      # control rate; faster states get the held command
-    law="pd",                            # "pd" (A.1-A.3) or "compliance" (A.4)
+    law="pd",                            # "pd" (A.1-A.3), "compliance" (A.4) or "admittance"
+    profile="thesis",                    # task-space law: "thesis" (PD) or "tuned" (OSC)
     goal_source="marker",                # "marker", "path" or "fixed"
     marker_enabled=True,                 # with goal_source path: the marker sets the orientation
     goal_on_drag=False,                  # marker: follow while dragging, not only on MOUSE_UP
@@ -65,6 +68,9 @@ STATIC_DEFAULTS = dict(
     markers_topic="/panda_sim/markers",  # MarkerArray topic (rviz/panda.rviz shows it)
     force_arrow_m_per_n=0.005,           # force arrows' length per newton
     console_period_s=2.0,                # console summary period (sim time); 0 = off
+    osc_max_speed_mps=0.25,              # tuned: a step goal's reference moves this fast at most
+    osc_max_acceleration_mps2=1.0,       # tuned: ... and accelerates this much at most
+    osc_max_angular_speed_radps=0.5,     # tuned: ... and turns this fast at most
 )
 
 #: Compliance entries of the tuning set and their field in the library.
@@ -75,6 +81,23 @@ _COMPLIANCE_FILTER = ("drift_threshold_n", "minimum_force_n", "security_threshol
 COMPLIANCE_TUNING = _COMPLIANCE_TOP + _COMPLIANCE_FILTER
 #: Entries where 0 means "none" (the library's ``None``).
 _ZERO_MEANS_NONE = ("speed_limit_mps", "return_speed_mps")
+
+#: Upper ends of the sane ranges of the tuning set (the library checks the lower ends: >= 0,
+#: > 0, the drift < minimum < security order). Finite but absurd values would otherwise pass:
+#: a P of 1e12 N/m makes the discrete loop unstable at any control rate (the drives' limits
+#: then shake the arm into a reflex), a security threshold of 1e9 N switches the safety stop
+#: off. Generous: an order of magnitude or more above every profile and launch file.
+SANE_MAXIMA = dict(
+    p_pos=1e4, p_ori=1e3, d_pos=2e3, d_ori=2e2,       # D dt / m < 2 at 1 kHz on about 1 kg
+    wall_stiffness_n_per_m=1e6, wall_damping_n_s_per_m=1e4,
+    null_space_stiffness_nmprad=1e3, null_space_damping_nmsprad=1e2,
+    k_force=10.0, force_damping_nspm=1e4, brake_damping_nspm=1e4,
+    speed_limit_mps=1.7, return_speed_mps=1.7,        # the Panda's Cartesian speed limit
+    release_delay_s=10.0, detection_delay_s=10.0,
+    security_threshold_n=1e3,                        # thesis 200 N
+)
+#: |k_smoothen| at most this: a share of the force (thesis +0.1, appendix code -0.1).
+K_SMOOTHEN_MAX_ABS = 1.0
 
 #: The dynamic_reconfigure parameters (cfg/Controller.cfg) and their start-up defaults.
 TUNING_DEFAULTS = dict(
@@ -87,6 +110,24 @@ TUNING_DEFAULTS = dict(
     null_space_stiffness_nmprad=10.0,
     null_space_damping_nmsprad=2.0,
     **{name: "profile" for name in COMPLIANCE_TUNING},
+    osc_kp_pos_per_s2=OscGains().kp_pos_per_s2,
+    osc_kd_pos_per_s=OscGains().kd_pos_per_s,
+    osc_kp_ori_per_s2=OscGains().kp_ori_per_s2,
+    osc_kd_ori_per_s=OscGains().kd_ori_per_s,
+    admittance_mass_kg=AdmittanceParams().virtual_mass_kg,
+    admittance_damping_nspm=AdmittanceParams().virtual_damping_nspm,
+    admittance_dead_band_n=AdmittanceParams().dead_band_n,
+    admittance_force_time_constant_s=AdmittanceParams().force_time_constant_s,
+    admittance_max_speed_mps=AdmittanceParams().max_speed_mps,
+)
+
+#: Upper ends of the tuned profile's and the admittance's entries: an OSC gain beyond these is
+#: unstable at 1 kHz (``Kd dt < 2``, ``omega_n dt`` about 0.3), a speed beyond the Panda's
+#: Cartesian limit 1.7 m/s.
+OSC_ADMITTANCE_MAXIMA = dict(
+    osc_kp_pos_per_s2=1e5, osc_kd_pos_per_s=1e3, osc_kp_ori_per_s2=1e5, osc_kd_ori_per_s=1e3,
+    admittance_mass_kg=1e3, admittance_damping_nspm=1e4, admittance_dead_band_n=1e2,
+    admittance_force_time_constant_s=10.0, admittance_max_speed_mps=1.7,
 )
 
 PROFILES = {
@@ -96,7 +137,8 @@ PROFILES = {
 }
 
 _CHOICES = dict(
-    law=("pd", "compliance"),
+    law=("pd", "compliance", "admittance"),
+    profile=("thesis", "tuned"),
     goal_source=("marker", "path", "fixed"),
     workspace_mode=("enforce", "goal_only"),
     workspace_goal_policy=("clamp", "reject"),
@@ -108,7 +150,8 @@ _CHOICES = dict(
 )
 _POSITIVE = ("marker_scale_m", "wall_activation_margin_m", "wall_force_ramp_m",
              "wall_max_force_n", "waypoint_tolerance_m", "path_time_scale",
-             "path_approach_tolerance_m", "path_max_contour_error_m")
+             "path_approach_tolerance_m", "path_max_contour_error_m", "osc_max_speed_mps",
+             "osc_max_acceleration_mps2", "osc_max_angular_speed_radps")
 _NON_NEGATIVE = ("rate_hz", "wall_approach_speed_mps", "force_lowpass_time_constant_s",
                  "status_rate_hz", "marker_rate_hz", "force_arrow_m_per_n", "console_period_s")
 
@@ -165,6 +208,7 @@ class ControllerConfig:
     base_frame: str
     rate_hz: float
     law: str
+    profile: str
     goal_source: str
     marker_enabled: bool
     goal_on_drag: bool
@@ -197,6 +241,21 @@ class ControllerConfig:
     markers_topic: str
     force_arrow_m_per_n: float
     console_period_s: float
+    osc_max_speed_mps: float
+    osc_max_acceleration_mps2: float
+    osc_max_angular_speed_radps: float
+
+    @property
+    def uses_osc(self):
+        """Is the task-space law the operational-space controller (``profile`` tuned, or the
+        admittance, which always tracks its reference with it)?"""
+        return self.profile == "tuned" or self.law == "admittance"
+
+    @property
+    def reference_limits(self):
+        """The tuned profile's :class:`ReferenceLimits` (step-goal shaping)."""
+        return ReferenceLimits(self.osc_max_speed_mps, self.osc_max_acceleration_mps2,
+                               self.osc_max_angular_speed_radps).validated()
 
     @property
     def path_dict(self):
@@ -258,6 +317,8 @@ class Tuning:
     gains: TaskSpaceGains
     wall: WallParams
     compliance: ComplianceParams
+    osc: OscGains = OscGains()
+    admittance: AdmittanceParams = AdmittanceParams()
 
     @property
     def null_space_stiffness_nmprad(self):
@@ -320,6 +381,12 @@ def tuning_from_values(values, config):
         if not _is_number(v) or not math.isfinite(float(v)):
             raise ValueError(f"{name} must be a finite number, got {v!r}")
         clean[name] = float(v)
+        if name in SANE_MAXIMA and clean[name] > SANE_MAXIMA[name]:
+            raise ValueError(f"{name} must be at most {SANE_MAXIMA[name]:g} (a sane range), "
+                             f"got {clean[name]!r}")
+    if abs(clean["k_smoothen"]) > K_SMOOTHEN_MAX_ABS:
+        raise ValueError(f"k_smoothen must be within +-{K_SMOOTHEN_MAX_ABS:g} (a share of the "
+                         f"force), got {clean['k_smoothen']!r}")
     gains = TaskSpaceGains(p_pos=clean["p_pos"], p_ori=clean["p_ori"], d_pos=clean["d_pos"],
                            d_ori=clean["d_ori"]).validated()
     wall = WallParams(stiffness_n_per_m=clean["wall_stiffness_n_per_m"],
@@ -346,7 +413,21 @@ def tuning_from_values(values, config):
                for n in _COMPLIANCE_TOP})
     except ValueError as exc:
         raise ValueError(str(exc)) from None
-    return Tuning(values=clean, gains=gains, wall=wall, compliance=compliance)
+    for name, maximum in OSC_ADMITTANCE_MAXIMA.items():
+        if clean[name] > maximum:
+            raise ValueError(f"{name} must be at most {maximum:g}, got {clean[name]!r}")
+    osc = OscGains(clean["osc_kp_pos_per_s2"], clean["osc_kd_pos_per_s"],
+                   clean["osc_kp_ori_per_s2"], clean["osc_kd_ori_per_s"]).validated()
+    admittance = AdmittanceParams(
+        virtual_mass_kg=clean["admittance_mass_kg"],
+        virtual_damping_nspm=clean["admittance_damping_nspm"],
+        dead_band_n=clean["admittance_dead_band_n"],
+        force_time_constant_s=clean["admittance_force_time_constant_s"],
+        max_speed_mps=clean["admittance_max_speed_mps"],
+        security_threshold_n=clean["security_threshold_n"],
+        brake_damping_nspm=clean["brake_damping_nspm"])
+    return Tuning(values=clean, gains=gains, wall=wall, compliance=compliance, osc=osc,
+                  admittance=admittance)
 
 
 def tuning_description(tuning, profile):
@@ -357,6 +438,6 @@ def tuning_description(tuning, profile):
     return profile + (f" (tuned: {', '.join(changed)})" if changed else "")
 
 
-__all__ = ["STATIC_DEFAULTS", "TUNING_DEFAULTS", "COMPLIANCE_TUNING", "PROFILES",
+__all__ = ["STATIC_DEFAULTS", "TUNING_DEFAULTS", "COMPLIANCE_TUNING", "PROFILES", "SANE_MAXIMA",
            "ControllerConfig", "config_from_params", "Tuning", "profile_values",
            "resolve_tuning_values", "tuning_from_values", "tuning_description"]
