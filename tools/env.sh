@@ -5,7 +5,8 @@ set +u
 # shellcheck disable=SC1091
 source "$_PANDA_SIM_ROOT/.ws/devel/setup.bash"
 export PATH="$_PANDA_SIM_ROOT/.venv/bin:$PATH"
-export ROS_HOSTNAME="${ROS_HOSTNAME:-localhost}"
+# loopback only, unless an address was chosen (ROS_IP or ROS_HOSTNAME; docs/safety_input.md)
+[ -n "${ROS_IP:-}" ] || export ROS_HOSTNAME="${ROS_HOSTNAME:-localhost}"
 export ROS_MASTER_URI="${ROS_MASTER_URI:-http://localhost:11311}"
 export PYTHONDONTWRITEBYTECODE=1
 # Debian's OpenBLAS (pthreads) keeps a worker thread spinning after each LAPACK call: a 1 kHz
