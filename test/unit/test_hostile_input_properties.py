@@ -241,3 +241,32 @@ def test_wrench_bounds_include_the_reference_points_moment(force, point, ok):
     s = WrenchSchedule(BodyNames({"panda_link7": "panda_link7"}))
     res = s.apply("panda_link7", "", point, force, (0, 0, 0), 0.0, 1.0, 0.0, lambda b: np.eye(3))
     assert res.success is ok, res.status_message
+
+
+# -- counting rejections from several callback threads ------------------------------------------
+
+def test_throttled_reporter_counts_every_report_from_many_threads():
+    import threading
+
+    from panda_sim.throttle import ThrottledReporter
+    r = ThrottledReporter(period_s=2.0)
+    errors = []
+
+    def flood(kind):
+        for i in range(2000):
+            r.report(kind, i * 1e-4)
+
+    def read():   # the simulator's diagnostics iterate the counts while callbacks add kinds
+        try:
+            for _ in range(300):
+                sum(r.counts_snapshot().values())
+        except RuntimeError as exc:
+            errors.append(exc)
+    threads = [threading.Thread(target=flood, args=(f"k{i % 3}/{i}",)) for i in range(8)]
+    threads += [threading.Thread(target=read) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    assert sum(r.counts_snapshot().values()) == 8 * 2000

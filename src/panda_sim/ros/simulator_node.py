@@ -315,7 +315,7 @@ class SimulatorNode:
         figures = self.stats.take(wall_s, self.sim_time_s)
         figures["sim_time_s"] = self.sim_time_s
         figures["dropped_steps_total"] = self._dropped_steps
-        for kind, n in self.reporter.counts.items():
+        for kind, n in self.reporter.counts_snapshot().items():  # callbacks add kinds
             figures["rejected/" + kind] = n
         statuses = []
         for r in self.robots:
