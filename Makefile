@@ -1,5 +1,5 @@
 # The two commands of the README. Both install what is missing first (tools/setup.sh).
-.PHONY: run test test-long setup bench
+.PHONY: run test test-long setup bench reproduce
 run:          ## the main job: the simulated Panda (RViz if a display is available)
 	bash tools/run.sh
 test:         ## the whole default test suite
@@ -10,3 +10,5 @@ setup:        ## install and build only
 	bash tools/setup.sh
 bench:        ## the performance benchmark (prints figures)
 	bash tools/setup.sh && bash -c 'source tools/env.sh && python3 tools/benchmark.py $(BENCH_ARGS)'
+reproduce:    ## every thesis experiment, headless, into OUT (default out/reproduce): plots, CSV, RESULTS.md
+	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim reproduce --out $(or $(OUT),out/reproduce) $(REPRODUCE_ARGS)'

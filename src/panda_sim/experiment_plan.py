@@ -1,0 +1,233 @@
+"""What each experiment of ``reproduce`` runs: launch files, args, scenarios (no rospy).
+
+An :class:`Experiment` is a list of :class:`Run` s recorded into one bag; each run starts its
+launch file with its args (headless, lockstep, so sim time), then the scenario driver
+(:mod:`panda_sim.ros.experiment_drivers`) does ``scenario`` with ``params``. ``short=True`` gives
+the few-seconds versions the tests run. Runs that need the tuned profile or the admittance law
+carry ``needs``; the runner marks them "not available" when the controller lacks them.
+"""
+from dataclasses import dataclass, field
+from typing import Optional, Tuple
+
+SIM = "/panda_simulator/"
+STATE = SIM + "custom_franka_state_controller/"
+TIP_STATE = STATE + "tip_state"
+ROBOT_STATE = STATE + "robot_state"
+JOINT_STATES = "/joint_states"
+APPLIED = SIM + "applied_wrench"
+CTRL = "/panda_controller/"
+GOAL = CTRL + "goal"
+PATH = CTRL + "path"
+EVENTS = CTRL + "events"
+MODE = CTRL + "compliance/mode"
+ROSOUT = "/rosout"
+RUN_MARKER = "/reproduce/run"
+
+#: Topics of a controller experiment (the run marker is published by the driver).
+CONTROLLER_TOPICS = (TIP_STATE, APPLIED, GOAL, PATH, EVENTS, MODE, ROSOUT, RUN_MARKER)
+#: Topics of the force detection experiment (no controller; the states at 100 Hz).
+FORCE_TOPICS = (TIP_STATE, ROBOT_STATE, JOINT_STATES, APPLIED, ROSOUT, RUN_MARKER)
+
+#: The default EE position at the neutral pose (panda_hand), m: the workspace sphere's centre.
+DEFAULT_EE_M = (0.3069, 0.0, 0.5903)
+#: The thesis's sphere radius, and the one used: with the hand pointing down the arm reaches
+#: about 0.40 m along +x from the default EE pose, so a 0.5 m sphere's +x boundary is out of
+#: reach; 0.35 m is the largest radius whose +x point the arm reaches away from the
+#: stretched-elbow singularity.
+THESIS_SPHERE_RADIUS_M = 0.5
+REACHABLE_SPHERE_RADIUS_M = 0.35
+
+COMMON_ARGS = dict(lockstep="true", lockstep_timeout_s="1.0", rviz="false")
+CONTROLLER_ARGS = dict(COMMON_ARGS, console_period_s="0.0", rate_hz="1000.0")
+TUNED = dict(profile="tuned")
+
+#: Fig. 4.9's forces (N) in its order.
+FORCE_ROWS = ((0.0, 0.0, -100.0), (0.0, 0.0, -200.0), (0.0, 0.0, -300.0), (0.0, 0.0, -400.0),
+              (0.0, 100.0, 0.0), (0.0, 200.0, 0.0), (100.0, 0.0, 0.0), (200.0, 0.0, 0.0))
+#: Torque-sensor noise for the trials (Nm, std): "noise on", so trials differ.
+TRIAL_NOISE_NM = 0.03
+#: The realistic estimator model error: link masses off by 10 % (the real Panda's 1.5 N at rest).
+REALISTIC_MASS_ERROR = 0.1
+
+
+@dataclass(frozen=True)
+class Run:
+    label: str
+    launch: str
+    args: dict
+    scenario: str
+    params: dict = field(default_factory=dict)
+    needs: Optional[str] = None      # "tuned" or "admittance": a controller feature
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Experiment:
+    name: str
+    number: int
+    title: str
+    topics: Tuple[str, ...]
+    runs: Tuple[Run, ...]
+
+
+def _force_detection(short):
+    configs = [("lifted limits (UNPHYSICAL), ideal model", "true", 0.0),
+               ("lifted limits (UNPHYSICAL), model error 10 %", "true", REALISTIC_MASS_ERROR),
+               ("Panda limits, ideal model", "false", 0.0),
+               ("Panda limits, model error 10 %", "false", REALISTIC_MASS_ERROR)]
+    if short:
+        configs = configs[:1]
+    params = dict(forces=[list(f) for f in FORCE_ROWS], trials=5, onset_s=1.0,
+                  duration_s=1.0, tail_s=0.1, settle_after_onset_s=0.3)
+    if short:
+        params.update(forces=[[0.0, 0.0, -100.0]], trials=1, onset_s=0.5, duration_s=0.5,
+                      settle_after_onset_s=0.25)
+    runs = []
+    for i, (label, lift, err) in enumerate(configs):
+        args = dict(COMMON_ARGS, rate="100.0", lift_limits_unphysical=lift,
+                    estimator_mass_error_fraction=str(err),
+                    torque_sensor_noise_std_nm=str(TRIAL_NOISE_NM),
+                    torque_sensor_noise_seed=str(10 + i))
+        runs.append(Run(label, "sim.launch", args, "force_trials", dict(params),
+                        note="states at 100 Hz (the thesis's 100 samples per second)"))
+    return Experiment("force_detection", 1, "Force detection (thesis 4.3.1, Fig. 4.9)",
+                      FORCE_TOPICS, tuple(runs))
+
+
+def _workspace(short):
+    r = REACHABLE_SPHERE_RADIUS_M
+    goal = [round(DEFAULT_EE_M[0] + 0.8, 4), DEFAULT_EE_M[1], DEFAULT_EE_M[2]]
+    base = dict(CONTROLLER_ARGS, goal_source="fixed", fixed_goal_position_m=str(goal),
+                workspace_enabled="true",
+                workspace_region=f"{{type: sphere, center: start, radius: {r}}}")
+    params = dict(run_s=2.5 if short else 8.0, radius_m=r, goal_m=goal)
+    runs = [Run("thesis gains, virtual wall (ours)", "workspace_limit.launch",
+                dict(base, workspace_mode="enforce"), "hold", params)]
+    if not short:
+        runs += [Run("thesis gains, goals clamped only (A.2)", "workspace_limit.launch",
+                     dict(base, workspace_mode="goal_only"), "hold", params),
+                 Run("tuned, virtual wall", "workspace_limit.launch",
+                     dict(base, workspace_mode="enforce", **TUNED), "hold", params,
+                     needs="tuned")]
+    return Experiment("workspace", 2, "Workspace limitation (thesis 5.1, Fig. 5.2)",
+                      CONTROLLER_TOPICS, tuple(runs))
+
+
+def _path(short):
+    def run(label, lap_s, extra, needs=None):
+        args = dict(CONTROLLER_ARGS, path_type="cubic_circle", path_loop="false",
+                    path_params=f"{{lap_duration_s: {lap_s}, laps: 1}}", **extra)
+        watch = 2.0 if short else lap_s + 0.5
+        return Run(label, "path.launch", args, "path_lap",
+                   dict(lap_duration_s=lap_s, watch_s=watch), needs=needs)
+    if short:  # the test: the tuned profile's target (RMS < 2 mm)
+        return Experiment("path", 3, "Path planning: the circle of A.3 (thesis 5.2, Fig. 5.3)",
+                          CONTROLLER_TOPICS, (run("tuned, 10 s lap", 10.0, TUNED, "tuned"),))
+    runs = [run("thesis gains, 10 s lap", 10.0, {}),
+            run("thesis gains, 2 s lap (rhomboid)", 2.0, {}),
+            run("tuned, 10 s lap", 10.0, TUNED, "tuned"),
+            run("tuned, 2 s lap", 2.0, TUNED, "tuned")]
+    return Experiment("path", 3, "Path planning: the circle of A.3 (thesis 5.2, Fig. 5.3)",
+                      CONTROLLER_TOPICS, tuple(runs))
+
+
+def _stiffness(short):
+    base = dict(CONTROLLER_ARGS, law="compliance", compliance_profile="thesis")
+    params = dict(force_n=[0.0, 0.0, -5.0], settle_s=0.3 if short else 0.5,
+                  duration_s=0.8 if short else 2.0, tail_s=0.1 if short else 1.5)
+    tuned = Run("tuned, thesis compliance", "compliance.launch", dict(base, **TUNED), "push",
+                params, needs="tuned")
+    runs = (tuned,) if short else (
+        Run("thesis gains, thesis compliance", "compliance.launch", base, "push", params), tuned)
+    return Experiment("stiffness", 4, "Stiffness control: 5 N down for 2 s (thesis 5.3, Fig. 5.4)",
+                      CONTROLLER_TOPICS, runs)
+
+
+def _force_control(short):
+    params = dict(force_n=[0.0, 0.0, -25.0], settle_s=0.3 if short else 0.5, duration_s=0.5,
+                  tail_s=0.7 if short else 2.0)
+    comp = dict(CONTROLLER_ARGS, law="compliance")
+    runs = [Run("damped compliance (our default)", "compliance.launch",
+                dict(comp, compliance_profile="damped"), "push", params)]
+    if not short:
+        runs = [Run("without compliance (PD, thesis gains)", "compliance.launch",
+                    dict(CONTROLLER_ARGS, law="pd"), "push", params),
+                Run("thesis compliance, reflexes relaxed (lift_limits_unphysical)",
+                    "compliance.launch", dict(comp, compliance_profile="thesis",
+                                              lift_limits_unphysical="true"), "push", params,
+                    note="UNPHYSICAL: a real Panda would stop in a joint-velocity reflex"),
+                runs[0],
+                Run("tuned, without compliance", "compliance.launch",
+                    dict(CONTROLLER_ARGS, law="pd", **TUNED), "push", params, needs="tuned"),
+                Run("tuned, damped compliance", "compliance.launch",
+                    dict(comp, compliance_profile="damped", **TUNED), "push", params,
+                    needs="tuned")]
+    return Experiment("force_control", 5,
+                      "Force control: 25 N on z for 0.5 s (thesis 5.3, Fig. 5.5)",
+                      CONTROLLER_TOPICS, tuple(runs))
+
+
+#: Human-like push profiles (N along +y, trapezoids with 0.1 s ramps): short pushes, steady pulls.
+PUSH_PROFILES = (
+    dict(name="short push 20 N", force_n=20.0, hold_s=0.3, rest_s=2.0),
+    dict(name="short push 50 N", force_n=50.0, hold_s=0.3, rest_s=2.0),
+    dict(name="short push 100 N", force_n=100.0, hold_s=0.3, rest_s=2.0),
+    dict(name="short push 150 N", force_n=150.0, hold_s=0.3, rest_s=2.0),
+    dict(name="steady pull 20 N", force_n=20.0, hold_s=2.0, rest_s=2.0),
+    dict(name="steady pull 40 N", force_n=40.0, hold_s=2.0, rest_s=2.0),
+)
+PUSH_DIRECTION = (0.0, 1.0, 0.0)
+PUSH_RAMP_S = 0.1
+
+
+def _hand_guiding(short):
+    profiles = [dict(p) for p in PUSH_PROFILES]
+    if short:
+        profiles = [dict(name="short push 50 N", force_n=50.0, hold_s=0.3, rest_s=0.8)]
+    params = dict(profiles=profiles, direction=list(PUSH_DIRECTION), ramp_s=PUSH_RAMP_S,
+                  settle_s=0.2)
+    comp = dict(CONTROLLER_ARGS, law="compliance")
+    admittance = Run("admittance hand guiding", "compliance.launch",
+                     dict(CONTROLLER_ARGS, law="admittance", **TUNED), "push_profiles", params,
+                     needs="admittance")
+    runs = [admittance]
+    if not short:
+        runs = [Run("damped compliance (our default)", "compliance.launch",
+                    dict(comp, compliance_profile="damped"), "push_profiles", params),
+                admittance]
+        runs.insert(0, Run("thesis compliance (threshold-based), limits lifted",
+                           "compliance.launch",
+                           dict(comp, compliance_profile="thesis", lift_limits_unphysical="true"),
+                           "push_profiles", params,
+                           note="UNPHYSICAL: its undamped force mode trips the joint-velocity "
+                                "reflex on a real Panda"))
+    return Experiment("hand_guiding", 6,
+                      "Hand guiding: thesis compliance vs admittance (proposed, chapter 6)",
+                      CONTROLLER_TOPICS, tuple(runs))
+
+
+_BUILDERS = (_force_detection, _workspace, _path, _stiffness, _force_control, _hand_guiding)
+NAMES = ("force_detection", "workspace", "path", "stiffness", "force_control", "hand_guiding")
+
+
+def experiments(short=False, only=None):
+    """The experiments in order (``only``: a collection of names to keep)."""
+    out = [b(short) for b in _BUILDERS]
+    if only:
+        unknown = set(only) - set(NAMES)
+        if unknown:
+            raise ValueError(f"unknown experiment(s) {sorted(unknown)}; known: {list(NAMES)}")
+        out = [e for e in out if e.name in only]
+    return out
+
+
+def trapezoid_layers(force_n, start_s, hold_s, ramp_s, layers=10):
+    """A trapezoidal push as stacked constant wrenches (start, duration, force share): layer k
+    starts ``k ramp/layers`` after ``start_s`` and ends as much before the end, so their sum
+    rises over ``ramp_s``, holds ``force_n`` for ``hold_s`` and falls over ``ramp_s``."""
+    if layers < 1 or ramp_s < 0 or hold_s < 0:
+        raise ValueError("layers >= 1, ramp_s >= 0 and hold_s >= 0 required")
+    total = 2.0 * ramp_s + hold_s
+    step = ramp_s / layers
+    share = float(force_n) / layers
+    return [(start_s + k * step, total - 2.0 * k * step, share) for k in range(layers)]

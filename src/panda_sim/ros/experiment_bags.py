@@ -1,0 +1,120 @@
+"""Read a bag of an experiment (or a user's own ``rosbag record``) into arrays per run.
+
+``reproduce`` publishes JSON markers on ``/reproduce/run`` (``start`` / ``end`` of a run, plus
+``trial``, ``window`` and ``profile`` events with their simulated times); a run's data is
+everything recorded after the previous run's ``end`` up to its own. A bag without markers
+(recorded by a user from the main job) is one run. Times are the messages' header stamps (the
+robot's clock), never the bag's receive times.
+"""
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+import rosbag
+
+from panda_sim.experiment_plan import (APPLIED, EVENTS, GOAL, JOINT_STATES, PATH, ROBOT_STATE,
+                                       ROSOUT, RUN_MARKER, TIP_STATE)
+from panda_sim.panda_model import ARM_JOINT_NAMES
+
+
+@dataclass
+class RunData:
+    """One run's series (empty arrays when a topic was not recorded)."""
+    label: str
+    meta: dict = field(default_factory=dict)
+    markers: list = field(default_factory=list)      # JSON dicts: trial / window / profile
+    tip_t: np.ndarray = None                          # (N,) s
+    tip_position_m: np.ndarray = None                 # (N, 3) O_T_EE translation
+    tip_force_n: np.ndarray = None                    # (N, 3) O_F_ext_hat_K force
+    applied_t: np.ndarray = None
+    applied_force_n: np.ndarray = None                # ground truth (N, 3)
+    goal_t: np.ndarray = None
+    goal_position_m: np.ndarray = None
+    path_m: np.ndarray = None                         # the latched ~path (M, 3)
+    events: list = field(default_factory=list)       # controller ~events texts
+    logs: list = field(default_factory=list)         # (stamp s, node, level, text)
+    mode_t: np.ndarray = None                         # robot_state robot_mode
+    robot_mode: np.ndarray = None
+    effort_t: np.ndarray = None                       # /joint_states arm efforts (N, 7)
+    effort_nm: np.ndarray = None
+
+    def markers_of(self, event):
+        return [m for m in self.markers if m.get("event") == event]
+
+    def logs_containing(self, needle, node=None):
+        return [m for m in self.logs if needle in m[3] and (node is None or m[1] == node)]
+
+
+class _Collector:
+    def __init__(self):
+        self.tip, self.applied, self.goal, self.mode, self.effort = [], [], [], [], []
+        self.path, self.events, self.logs, self.markers = None, [], [], []
+        self.start = None
+
+    def add(self, topic, msg):
+        if topic == TIP_STATE:
+            T = msg.O_T_EE
+            f = msg.O_F_ext_hat_K.wrench.force
+            self.tip.append((msg.header.stamp.to_sec(), T[12], T[13], T[14], f.x, f.y, f.z))
+        elif topic == APPLIED:
+            f = msg.wrench.force
+            self.applied.append((msg.header.stamp.to_sec(), f.x, f.y, f.z))
+        elif topic == GOAL:
+            p = msg.pose.position
+            self.goal.append((msg.header.stamp.to_sec(), p.x, p.y, p.z))
+        elif topic == PATH:
+            self.path = np.array([[q.pose.position.x, q.pose.position.y, q.pose.position.z]
+                                  for q in msg.poses]).reshape(-1, 3)
+        elif topic == EVENTS:
+            self.events.append(msg.data)
+        elif topic == ROSOUT:
+            self.logs.append((msg.header.stamp.to_sec(), msg.name, msg.level, msg.msg))
+        elif topic == ROBOT_STATE:
+            self.mode.append((msg.header.stamp.to_sec(), msg.robot_mode))
+        elif topic == JOINT_STATES:
+            idx = {n: i for i, n in enumerate(msg.name)}
+            if all(n in idx for n in ARM_JOINT_NAMES) and len(msg.effort) == len(msg.name):
+                self.effort.append((msg.header.stamp.to_sec(),
+                                    *[msg.effort[idx[n]] for n in ARM_JOINT_NAMES]))
+
+    def finish(self, label, meta):
+        def arr(rows, width):
+            a = np.asarray(rows, float).reshape(-1, width)
+            order = np.argsort(a[:, 0], kind="stable")
+            return a[order]
+        tip = arr(self.tip, 7)
+        applied = arr(self.applied, 4)
+        goal = arr(self.goal, 4)
+        mode = arr(self.mode, 2)
+        effort = arr(self.effort, 8)
+        return RunData(label=label, meta=meta, markers=self.markers,
+                       tip_t=tip[:, 0], tip_position_m=tip[:, 1:4], tip_force_n=tip[:, 4:7],
+                       applied_t=applied[:, 0], applied_force_n=applied[:, 1:4],
+                       goal_t=goal[:, 0], goal_position_m=goal[:, 1:4],
+                       path_m=self.path if self.path is not None else np.zeros((0, 3)),
+                       events=self.events, logs=self.logs, mode_t=mode[:, 0],
+                       robot_mode=mode[:, 1].astype(int), effort_t=effort[:, 0],
+                       effort_nm=effort[:, 1:8])
+
+
+def read_runs(bag_path, default_label="bag"):
+    """The runs of a bag, in order."""
+    runs, col, saw_marker = [], _Collector(), False
+    with rosbag.Bag(bag_path) as bag:
+        for topic, msg, _t in bag.read_messages():
+            if topic == RUN_MARKER:
+                saw_marker = True
+                m = json.loads(msg.data)
+                if m.get("event") == "start":
+                    col.start = m
+                elif m.get("event") == "end":
+                    start = col.start or {}
+                    runs.append(col.finish(start.get("label", m.get("label", "run")), start))
+                    col = _Collector()
+                else:
+                    col.markers.append(m)
+                continue
+            col.add(topic, msg)
+    if not saw_marker:
+        runs.append(col.finish(default_label, {}))
+    return runs

@@ -1,0 +1,508 @@
+"""From a bag to figures: per experiment a PNG, CSV rows, a Markdown table and a JSON summary.
+
+``analyze(name, runs)`` turns the :class:`~panda_sim.ros.experiment_bags.RunData` of one bag
+into a :class:`Report`; ``write(report, out_dir)`` writes ``NAME.png``, ``NAME.csv``,
+``NAME.md`` and ``NAME.json``; ``results_markdown(reports)`` is ``RESULTS.md``. The figures
+themselves are :mod:`panda_sim.experiment_metrics`; this module only picks the windows.
+"""
+import csv
+import json
+import math
+import os
+import re
+from dataclasses import dataclass, field
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from panda_sim import experiment_metrics as em  # noqa: E402
+from panda_sim import thesis_results as thesis  # noqa: E402
+from panda_sim.panda_model import PANDA_LIMITS  # noqa: E402
+
+ROBOT_MODE_REFLEX = 4
+NOT_AVAILABLE = "not available"
+
+
+@dataclass
+class Report:
+    name: str
+    title: str
+    columns: list                       # (key, header)
+    rows: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+    thesis: str = ""
+    figure: object = None
+
+    def row(self, label):
+        """The first row whose ``run`` is ``label``."""
+        return next((r for r in self.rows if r.get("run") == label), None)
+
+
+def _fmt(v):
+    if v is None:
+        return "-"
+    if isinstance(v, (bool, np.bool_)):
+        return "yes" if v else "no"
+    if isinstance(v, (float, np.floating)):
+        if not math.isfinite(v):
+            return "-"
+        return f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+    return str(v)
+
+
+def markdown_table(report):
+    head = "| " + " | ".join(h for _, h in report.columns) + " |"
+    sep = "|" + "---|" * len(report.columns)
+    lines = [head, sep]
+    for r in report.rows:
+        lines.append("| " + " | ".join(_fmt(r.get(k)) for k, _ in report.columns) + " |")
+    return "\n".join(lines)
+
+
+def write(report, out_dir):
+    """Write NAME.png (if there is a figure), NAME.csv, NAME.md, NAME.json into ``out_dir``."""
+    os.makedirs(out_dir, exist_ok=True)
+    base = os.path.join(out_dir, report.name)
+    if report.figure is not None:
+        report.figure.savefig(base + ".png", dpi=100)
+        plt.close(report.figure)
+    with open(base + ".csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow([h for _, h in report.columns])
+        for r in report.rows:
+            w.writerow([_fmt(r.get(k)) for k, _ in report.columns])
+    with open(base + ".md", "w") as f:
+        f.write(section_markdown(report, image=report.name + ".png"))
+    with open(base + ".json", "w") as f:
+        json.dump(dict(name=report.name, title=report.title, rows=report.rows,
+                       notes=report.notes), f, indent=1, default=_json_default)
+    return base
+
+
+def _json_default(v):
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    return str(v)
+
+
+def section_markdown(report, image=None, heading="##"):
+    parts = [f"{heading} {report.title}", ""]
+    if report.thesis:
+        parts += [f"Thesis: {report.thesis}", ""]
+    if image:
+        parts += [f"![{report.name}]({image})", ""]
+    parts += [markdown_table(report), ""]
+    parts += [f"* {n}" for n in report.notes]
+    return "\n".join(parts) + "\n"
+
+
+def results_markdown(reports, header=""):
+    out = ["# Reproduction of the thesis's results", ""]
+    if header:
+        out += [header, ""]
+    for r in reports:
+        out.append(section_markdown(r, image=r.name + ".png"))
+    return "\n".join(out)
+
+
+def not_available_row(report, label, reason):
+    report.rows.append(dict(run=label, status=f"{NOT_AVAILABLE}: {reason}"))
+
+
+# -- helpers ---------------------------------------------------------------------------------
+def _slice(t, *arrays, start=-np.inf, end=np.inf):
+    m = em.window_mask(t, start, end)
+    return (t[m],) + tuple(a[m] for a in arrays)
+
+
+def _reflex_logs(run):
+    return [m for m in run.logs if "reflex" in m[3].lower() and m[2] >= 4]
+
+
+def _fig(n, title, ncols=None, size=(11.0, 4.0)):
+    ncols = ncols or n
+    nrows = int(math.ceil(n / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(size[0], size[1] * nrows), squeeze=False)
+    fig.suptitle(title)
+    return fig, axes.ravel()
+
+
+# -- 1 force detection -------------------------------------------------------------------------
+def analyze_force_detection(runs):
+    rep = Report("force_detection", "1. Force detection (thesis 4.3.1, Fig. 4.9)", [
+        ("run", "configuration"), ("applied", "applied F (N)"), ("detected", "detected mean (N)"),
+        ("ratio_pct", "along F %"), ("leak_pct", "leak %"), ("spread_pct", "trial spread %"),
+        ("thesis_detected", "thesis detected (N)"), ("thesis_ratio_pct", "thesis along F %"),
+        ("thesis_leak_pct", "thesis leak %"), ("saturated", "saturated trials"),
+        ("reflex", "reflex trials"), ("moved_mm", "EE moved (mm)"), ("status", "note")])
+    rep.thesis = ("the wrist force read from Gazebo's simulated robot: 97/90/86/80 % of "
+                  "-100/-200/-300/-400 N on z, leakage up to 27 % at 200 N; at rest "
+                  f"{list(thesis.AT_REST_RESIDUAL_N)} N. Ours is a momentum observer on the "
+                  "measured joint torques (torque-sensor noise 0.03 Nm on, so trials differ).")
+    tau_max = PANDA_LIMITS.tau_max_nm
+    series = {}
+    for run in runs:
+        trials = run.markers_of("trial")
+        by_force, residuals = {}, []
+        for m in trials:
+            onset = m["t0"] + m["onset_s"]
+            end = onset + m["duration_s"]
+            refl = em.first_time(*_slice(run.mode_t, run.robot_mode == ROBOT_MODE_REFLEX,
+                                         start=onset, end=end + 0.2)) if run.mode_t.size else None
+            w_end = min(end, refl) if refl is not None else end
+            t, f = _slice(run.tip_t, run.tip_force_n, start=onset + m["settle_after_onset_s"],
+                          end=w_end)
+            detected = f.mean(axis=0) if len(t) else np.full(3, np.nan)
+            tr, fr = _slice(run.tip_t, run.tip_force_n, start=m["t0"] + 0.3, end=onset - 0.05)
+            if len(tr):
+                residuals.append(fr.mean(axis=0))
+            _, e = _slice(run.effort_t, run.effort_nm, start=onset, end=end)
+            saturated = bool(len(e) and (np.abs(e) >= 0.99 * tau_max).any())
+            tp, xp = _slice(run.tip_t, run.tip_position_m, start=onset - 0.01, end=end)
+            moved = float(em.displacement_m(xp, xp[0]).max()) if len(tp) else float("nan")
+            by_force.setdefault(tuple(m["force_n"]), []).append(
+                (detected, saturated, refl is not None, moved))
+            if m["trial"] == 0:
+                ts, fs = _slice(run.tip_t, run.tip_force_n, start=m["t0"], end=end + 0.1)
+                series.setdefault(run.label, []).append((tuple(m["force_n"]), ts - m["t0"], fs))
+        for force, items in by_force.items():
+            det = np.array([i[0] for i in items])
+            ok = np.all(np.isfinite(det), axis=1)
+            mean = det[ok].mean(axis=0) if ok.any() else np.full(3, np.nan)
+            ratios = [em.detection_ratio(d, force)[0] for d in det[ok]]
+            along, leak = em.detection_ratio(mean, force) if ok.any() else (np.nan, np.nan)
+            th = thesis.thesis_detected_n(force)
+            th_along, th_leak = em.detection_ratio(th, force) if th else (None, None)
+            n = len(items)
+            note = ""
+            if not ok.all():
+                note = "reflex before the settled window"
+            rep.rows.append(dict(
+                run=run.label, applied=list(force), detected=[round(v, 2) for v in mean],
+                ratio_pct=100 * along, leak_pct=100 * leak,
+                spread_pct=100 * (max(ratios) - min(ratios)) if ratios else None,
+                thesis_detected=[round(v, 2) for v in th] if th else None,
+                thesis_ratio_pct=100 * th_along if th else None,
+                thesis_leak_pct=100 * th_leak if th else None,
+                saturated=f"{sum(i[1] for i in items)}/{n}",
+                reflex=f"{sum(i[2] for i in items)}/{n}",
+                moved_mm=1000 * float(np.nanmax([i[3] for i in items])), status=note))
+        if residuals:
+            res = np.mean(residuals, axis=0)
+            rep.rows.append(dict(run=run.label, applied=[0.0, 0.0, 0.0],
+                                 detected=[round(v, 3) for v in res],
+                                 thesis_detected=list(thesis.AT_REST_RESIDUAL_N),
+                                 status="at rest (residual)"))
+    rep.notes += [
+        "along F: the mean detected force projected on the applied direction over the settled "
+        "window (0.3 s after onset to the end of the 1 s push; cut at a reflex), as a share of "
+        "|F|; leak: the largest cross-axis component as a share of |F|; mean of 5 trials.",
+        "lifted limits = lift_limits_unphysical:=true (no torque/rate limits, no reflexes): not "
+        "a Panda any more, but what the thesis's Gazebo arm did; with Panda limits the joints "
+        "saturate at 87/12 Nm for the larger forces, the arm gives way (EE moved) and may end in "
+        "a joint-limit reflex (the estimate is averaged until then).",
+        "model error 10 %: the estimator's link masses are off by +-10 % "
+        "(estimator_mass_error_fraction 0.1), the real Panda's 1.5 N residual at rest.",
+    ]
+    if series:
+        fig, axes = _fig(2, rep.title)
+        labels = [r.label for r in runs]
+        forces = [f for f in thesis.FIG_4_9_DETECTED_N]
+        width = 0.8 / (len(labels) + 1)
+        xs = np.arange(len(forces))
+        th = [100 * em.detection_ratio(thesis.FIG_4_9_DETECTED_N[f], f)[0] for f in forces]
+        axes[0].bar(xs, th, width, label="thesis (Gazebo)", color="0.6")
+        for i, lab in enumerate(labels):
+            vals = []
+            for f in forces:
+                r = next((r for r in rep.rows if r["run"] == lab and tuple(r["applied"]) == f), None)
+                vals.append(r["ratio_pct"] if r and r.get("ratio_pct") is not None else np.nan)
+            axes[0].bar(xs + (i + 1) * width, vals, width, label=lab)
+        axes[0].set_xticks(xs + width * len(labels) / 2)
+        axes[0].set_xticklabels([f"{[int(v) for v in f]}" for f in forces], rotation=30,
+                                fontsize=7)
+        axes[0].set_ylabel("detected along F (% of |F|)")
+        axes[0].set_ylim(0, 115)
+        axes[0].legend(fontsize=6)
+        lab = labels[-1]
+        for force, ts, fs in series.get(lab, []):
+            axis = int(np.argmax(np.abs(force)))
+            axes[1].plot(ts, fs[:, axis], label=f"{[int(v) for v in force]} N")
+        axes[1].set_title(f"trial 1, {lab}", fontsize=8)
+        axes[1].set_xlabel("t (s)")
+        axes[1].set_ylabel("estimate along F's axis (N)")
+        axes[1].legend(fontsize=6)
+        fig.tight_layout()
+        rep.figure = fig
+    return rep
+
+
+# -- 2 workspace ---------------------------------------------------------------------------------
+def analyze_workspace(runs):
+    rep = Report("workspace", "2. Workspace limitation (thesis 5.1, Fig. 5.2)", [
+        ("run", "run"), ("radius_m", "sphere radius (m)"),
+        ("steady_mm", "steady-state distance to boundary (mm)"),
+        ("excursion_mm", "max excursion beyond (mm)"), ("reach_s", "time to 5 mm of boundary (s)"),
+        ("status", "note")])
+    rep.thesis = thesis.CHAPTER5_CLAIMS["workspace"]
+    fig, axes = _fig(1, rep.title, size=(9.0, 4.0))
+    for run in runs:
+        for m in run.markers_of("window") or [dict(t0=run.tip_t[0], run_s=run.tip_t[-1] -
+                                                   run.tip_t[0], radius_m=_radius_from_logs(run))]:
+            t, x = _slice(run.tip_t, run.tip_position_m, start=m["t0"], end=m["t0"] + m["run_s"])
+            if len(t) < 2:
+                continue
+            d = em.distance_to_sphere_surface_m(x, x[0], m["radius_m"])
+            steady = float(em.window_mean(t, d, t[-1] - 1.0, t[-1]))
+            reach = em.first_time(t, d >= -0.005)
+            rep.rows.append(dict(run=run.label, radius_m=m["radius_m"], steady_mm=1000 * steady,
+                                 excursion_mm=1000 * float(d.max()),
+                                 reach_s=None if reach is None else reach - t[0], status=""))
+            axes[0].plot(t - t[0], 1000 * d, label=run.label)
+    axes[0].axhline(0.0, color="k", lw=0.8)
+    axes[0].set_xlabel("t (s)")
+    axes[0].set_ylabel("EE distance to the boundary (mm, > 0 beyond)")
+    axes[0].set_ylim(-60, 40)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    rep.figure = fig
+    rep.notes += [
+        f"the thesis's sphere is 0.5 m around the default EE pose with the goal on +x beyond it; "
+        f"with the hand pointing down the Panda reaches only about 0.40 m along +x from there, "
+        f"so the sphere used is the largest reachable one (see the radius column); goal 0.8 m "
+        f"along +x, clamped onto the sphere.",
+        "steady state: mean distance to the surface over the last 1 s (negative = inside); "
+        "excursion: the largest distance beyond it (must be <= 0; the virtual wall's spring "
+        "yields about a millimetre at the arrival speed).",
+    ]
+    return rep
+
+
+def _radius_from_logs(run):
+    for _, _, _, text in run.logs:
+        m = re.search(r"radius[^0-9]*([0-9.]+)", text)
+        if "workspace" in text and m:
+            return float(m.group(1))
+    return 0.5
+
+
+# -- 3 path --------------------------------------------------------------------------------------
+_STARTED = re.compile(r"\[t=([\d.]+) s\] path started \(lap \d+, ([\d.]+) s\)")
+
+
+def _path_window(run):
+    """(t0, t1) of one lap: the reproduce marker, else the controller's 'path started' log."""
+    marks = run.markers_of("window")
+    if marks:
+        m = marks[0]
+        return m["t0"], m["t0"] + min(m["watch_s"], m["lap_duration_s"])
+    for text in list(run.events) + [lg[3] for lg in run.logs]:
+        g = _STARTED.search(text)
+        if g:
+            return float(g.group(1)), float(g.group(1)) + float(g.group(2))
+    if run.goal_t.size:
+        return run.goal_t[0], run.goal_t[-1]
+    return run.tip_t[0], run.tip_t[-1]
+
+
+def _feasibility(run):
+    for _, node, _, text in run.logs:
+        if "panda_controller: path" in text and ("feasible" in text):
+            body = text.split(": ", 2)[-1]
+            head = body.split("  ")[0].split(" - ")[0]
+            return head.strip(), body
+    return None, None
+
+
+def path_report_for(runs):
+    rep = Report("path", "3. Path planning: the 10 s circle of A.3 (thesis 5.2, Fig. 5.3)", [
+        ("run", "run"), ("rms_mm", "RMS tracking error (mm)"), ("max_mm", "max tracking (mm)"),
+        ("contour_rms_mm", "RMS contour error (mm)"), ("contour_max_mm", "max contour (mm)"),
+        ("feasibility", "feasibility check"), ("status", "note")])
+    rep.thesis = thesis.CHAPTER5_CLAIMS["path"]
+    n = max(1, len(runs))
+    fig, axes = _fig(n, rep.title, ncols=min(n, 4), size=(3.2 * min(n, 4), 3.4))
+    for ax, run in zip(axes, runs):
+        t0, t1 = _path_window(run)
+        tg, xg = _slice(run.goal_t, run.goal_position_m, start=t0, end=t1)
+        ta, xa = _slice(run.tip_t, run.tip_position_m, start=t0, end=t1)
+        if len(tg) < 2 or len(ta) < 2:
+            rep.rows.append(dict(run=run.label, status="no data in the lap window"))
+            continue
+        err = em.tracking_errors_m(tg, xg, ta, xa)
+        curve = run.path_m if len(run.path_m) > 1 else xg
+        contour = em.contour_errors_m(xa, curve)
+        head, full = _feasibility(run)
+        rep.rows.append(dict(run=run.label, rms_mm=1000 * em.rms(err), max_mm=1000 * err.max(),
+                             contour_rms_mm=1000 * em.rms(contour),
+                             contour_max_mm=1000 * contour.max(),
+                             feasibility=head or "-", status="", feasibility_text=full))
+        ax.plot(curve[:, 1], curve[:, 2], "k--", lw=1, label="desired path")
+        ax.plot(xa[:, 1], xa[:, 2], lw=1.2, label="actual EE")
+        ax.set_title(run.label, fontsize=8)
+        ax.set_xlabel("y (m)")
+        ax.set_ylabel("z (m)")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.legend(fontsize=6)
+    for ax in axes[len(runs):]:
+        ax.axis("off")
+    fig.tight_layout()
+    rep.figure = fig
+    rep.notes += [
+        "tracking error: distance from the EE to the path point of the same instant (the "
+        "controller's ~goal, 50 Hz); contour error: distance from the EE to the nearest point "
+        "of the desired curve (the shape; a short travel time flattens the circle into the "
+        "thesis's 'rhomboid').",
+        "feasibility check: the controller's own check at start (Panda limits and the PD's "
+        "predicted tracking), read from /rosout in the bag.",
+    ]
+    return rep
+
+
+# -- 4 stiffness / 5 force control -----------------------------------------------------------------
+def _push_window(run):
+    marks = run.markers_of("window")
+    if marks:
+        m = marks[0]
+        return m["t0"], m["onset_s"], m["onset_s"] + m["duration_s"], \
+            m["onset_s"] + m["duration_s"] + m["tail_s"]
+    on, off = em.step_interval_s(run.applied_t, run.applied_force_n, 0.5)
+    if on is None:
+        return run.tip_t[0], run.tip_t[0], run.tip_t[-1], run.tip_t[-1]
+    return max(run.tip_t[0], on - 0.5), on, off, run.tip_t[-1]
+
+
+def analyze_stiffness(runs):
+    rep = Report("stiffness", "4. Stiffness control: 5 N down for 2 s (thesis 5.3, Fig. 5.4)", [
+        ("run", "run"), ("max_dev_mm", "max deviation (mm)"),
+        ("end_dev_mm", "deviation at the end of the push (mm)"),
+        ("after_mm", "deviation 1 s after release (mm)"), ("status", "note")])
+    rep.thesis = thesis.CHAPTER5_CLAIMS["stiffness"]
+    fig, axes = _fig(1, rep.title, size=(9.0, 4.0))
+    for run in runs:
+        t0, on, off, end = _push_window(run)
+        tb, xb = _slice(run.tip_t, run.tip_position_m, start=on - 0.2, end=on)
+        t, x = _slice(run.tip_t, run.tip_position_m, start=t0, end=end)
+        if len(tb) == 0 or len(t) < 2:
+            rep.rows.append(dict(run=run.label, status="no data"))
+            continue
+        x0 = xb.mean(axis=0)
+        dev = em.displacement_m(x, x0)
+        push = em.window_mask(t, on, off)
+        after = em.window_mask(t, off + 1.0 - 0.05, off + 1.0 + 0.05)
+        rep.rows.append(dict(run=run.label, max_dev_mm=1000 * dev[push].max(),
+                             end_dev_mm=1000 * dev[push][-1],
+                             after_mm=1000 * dev[after].mean() if after.any() else None,
+                             status=""))
+        axes[0].plot(t - on, 1000 * (x[:, 2] - x0[2]), label=f"{run.label}: z error")
+    axes[0].axvspan(0.0, off - on, color="0.9")
+    axes[0].set_xlabel("t from the push onset (s)")
+    axes[0].set_ylabel("EE position error (mm)")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    rep.figure = fig
+    rep.notes += ["deviation: distance of the EE from where it rested before the push "
+                  "(the thesis's 'error'); grey band: the push."]
+    return rep
+
+
+def analyze_force_control(runs):
+    rep = Report("force_control", "5. Force control: 25 N on z for 0.5 s (thesis 5.3, Fig. 5.5)", [
+        ("run", "run"), ("peak_speed_mps", "peak speed (m/s)"), ("peak_vz_mps", "peak v_z (m/s)"),
+        ("max_disp_mm", "max displacement (mm)"), ("final_disp_mm", "displacement at the end (mm)"),
+        ("reflex", "reflex"), ("status", "note")])
+    rep.thesis = thesis.CHAPTER5_CLAIMS["force_control"]
+    fig, axes = _fig(1, rep.title, size=(9.0, 4.0))
+    for run in runs:
+        t0, on, off, end = _push_window(run)
+        t, x = _slice(run.tip_t, run.tip_position_m, start=on - 0.2, end=end)
+        if len(t) < 3:
+            rep.rows.append(dict(run=run.label, status="no data"))
+            continue
+        v = em.velocity_from_positions(t, x)
+        disp = em.displacement_m(x, x[0])
+        refl = _reflex_logs(run)
+        rep.rows.append(dict(run=run.label, peak_speed_mps=em.peak_norm(v),
+                             peak_vz_mps=float(v[np.argmax(np.abs(v[:, 2])), 2]),
+                             max_disp_mm=1000 * disp.max(), final_disp_mm=1000 * disp[-1],
+                             reflex=bool(refl), status=refl[0][3][:80] if refl else ""))
+        axes[0].plot(t - on, v[:, 2], label=run.label)
+    axes[0].axvspan(0.0, 0.5, color="0.9")
+    axes[0].set_xlabel("t from the push onset (s)")
+    axes[0].set_ylabel("EE velocity v_z (m/s)")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    rep.figure = fig
+    rep.notes += ["velocity: central differences of the EE position (1 kHz); the push acts "
+                  "downwards (-z) on panda_link7; grey band: the push."]
+    return rep
+
+
+# -- 6 hand guiding -------------------------------------------------------------------------------
+def analyze_hand_guiding(runs):
+    rep = Report("hand_guiding", "6. Hand guiding: thesis compliance vs admittance (chapter 6)", [
+        ("run", "controller"), ("profile", "push profile"), ("work_j", "operator work (J)"),
+        ("force_10cm_n", "peak force to move 10 cm (N)"), ("max_disp_mm", "max displacement (mm)"),
+        ("overshoot_mm", "overshoot after release (mm)"), ("peak_speed_mps", "peak speed (m/s)"),
+        ("status", "note")])
+    rep.thesis = thesis.CHAPTER5_CLAIMS["hand_guiding"]
+    profiles = []
+    for run in runs:
+        for m in run.markers_of("profile"):
+            if m["name"] not in profiles:
+                profiles.append(m["name"])
+    fig, axes = _fig(max(1, len(profiles)), rep.title, ncols=min(3, max(1, len(profiles))),
+                     size=(12.0, 3.4))
+    for run in runs:
+        for m in run.markers_of("profile"):
+            end = m["release_s"] + m["rest_s"]
+            t, x = _slice(run.tip_t, run.tip_position_m, start=m["onset_s"] - 0.05, end=end)
+            if len(t) < 3 or run.applied_t.size < 2:
+                rep.rows.append(dict(run=run.label, profile=m["name"], status="no data"))
+                continue
+            f = em.interpolate(t, run.applied_t, run.applied_force_n)
+            pf = em.push_figures(t, f, x, m["release_s"])
+            refl = _reflex_logs(run)
+            stop = [e for e in run.events if "SAFETY_STOP" in e]
+            note = "; ".join(s for s in (refl[0][3][:60] if refl else "",
+                                         "safety stop" if stop else "") if s)
+            rep.rows.append(dict(run=run.label, profile=m["name"], work_j=pf.work_j,
+                                 force_10cm_n=pf.force_to_move_10cm_n
+                                 if pf.force_to_move_10cm_n is not None else "not reached",
+                                 max_disp_mm=1000 * pf.max_displacement_m,
+                                 overshoot_mm=1000 * pf.overshoot_m,
+                                 peak_speed_mps=pf.peak_speed_mps, status=note))
+            ax = axes[profiles.index(m["name"])]
+            ax.plot(t - m["onset_s"], 1000 * em.displacement_m(x, x[0]), label=run.label)
+            ax.set_title(m["name"], fontsize=8)
+    for ax in axes[:len(profiles)]:
+        ax.set_xlabel("t from onset (s)")
+        ax.set_ylabel("displacement (mm)")
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    rep.figure = fig
+    rep.notes += [
+        "push profiles: trapezoids along +y on panda_link7 (0.1 s ramps), like a hand's short "
+        "pushes and steady pulls; operator work: the integral of F . v (applied force, EE "
+        "velocity) from the onset until 'rest' after release; peak force to move 10 cm: the "
+        "largest force applied until the tool was 10 cm from its start; overshoot: travel along "
+        "the push after the release."]
+    return rep
+
+
+ANALYZERS = dict(force_detection=analyze_force_detection, workspace=analyze_workspace,
+                 path=path_report_for, stiffness=analyze_stiffness,
+                 force_control=analyze_force_control, hand_guiding=analyze_hand_guiding)
+
+
+def analyze(name, runs):
+    if name not in ANALYZERS:
+        raise ValueError(f"unknown experiment {name!r}; known: {sorted(ANALYZERS)}")
+    return ANALYZERS[name](runs)

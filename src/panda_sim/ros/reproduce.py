@@ -1,0 +1,216 @@
+"""``rosrun panda_sim reproduce --out DIR [--only NAME ...] [--short]``: every experiment of the
+thesis, headless, in lockstep (sim time), each recorded into a bag and computed from it alone.
+
+It starts its own ROS master on a free localhost port (never a user's graph), then per
+experiment: ``rosbag record`` of the experiment's topic list, and per run its launch file and
+scenario driver (:mod:`panda_sim.ros.experiment_drivers`); then it reads the bag back
+(:mod:`panda_sim.ros.experiment_bags`) and writes ``NAME.png/.csv/.md/.json`` and
+``RESULTS.md`` into DIR (:mod:`panda_sim.ros.experiment_report`). Runs that need a controller
+feature not present (the tuned profile, the admittance law) are listed as "not available".
+"""
+import argparse
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+from panda_sim import experiment_plan as plan
+
+
+def free_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("localhost", 0))
+        return s.getsockname()[1]
+
+
+def controller_features():
+    """Which optional controller features exist: {"tuned": bool, "admittance": bool}."""
+    try:
+        from panda_sim.ros import controller_params as cp
+    except Exception:  # noqa: BLE001 - a broken import means: not available
+        return dict(tuned=False, admittance=False)
+    tuned = "profile" in cp.STATIC_DEFAULTS
+    admittance = tuned and "admittance_mass_kg" in cp.TUNING_DEFAULTS
+    return dict(tuned=tuned, admittance=admittance)
+
+
+class Progress:
+    def __init__(self, stream=sys.stdout):
+        self.stream = stream
+        self.t0 = time.monotonic()
+        self.prefix = ""
+
+    def __call__(self, text):
+        self.stream.write(f"[reproduce {time.monotonic() - self.t0:6.0f} s] {self.prefix}{text}\n")
+        self.stream.flush()
+
+
+class Processes:
+    """Child processes in their own sessions, stopped with SIGINT, then harder."""
+
+    def __init__(self, env, log_dir):
+        self.env, self.log_dir = env, log_dir
+        os.makedirs(log_dir, exist_ok=True)
+
+    def start(self, args, log_name):
+        log = open(os.path.join(self.log_dir, log_name), "w")
+        return subprocess.Popen(args, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, start_new_session=True)
+
+    @staticmethod
+    def stop(proc, timeout_s=20.0):
+        if proc is None or proc.poll() is not None:
+            return
+        for sig, wait in ((signal.SIGINT, timeout_s), (signal.SIGTERM, 5.0),
+                          (signal.SIGKILL, 5.0)):
+            try:
+                os.killpg(proc.pid, sig)
+            except ProcessLookupError:
+                return
+            try:
+                proc.wait(wait)
+                return
+            except subprocess.TimeoutExpired:
+                continue
+
+
+def _wait_master(uri, timeout_s=30.0):
+    import rosgraph
+    master = rosgraph.Master("/reproduce", master_uri=uri)
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            master.getPid()
+            return master
+        except Exception:  # noqa: BLE001 - not up yet
+            time.sleep(0.2)
+    raise RuntimeError(f"the ROS master at {uri} did not start")
+
+
+def _wait_subscribed(master, node, topic, timeout_s=30.0):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        _, subs, _ = master.getSystemState()
+        if any(t == topic and node in nodes for t, nodes in subs):
+            return
+        time.sleep(0.2)
+    raise RuntimeError(f"{node} did not subscribe {topic}")
+
+
+def run_experiment(exp, out_dir, procs, master, features, progress):
+    """Record one experiment's bag; return (bag path, [(run, reason)] not run)."""
+    import rospy
+    from panda_sim.ros.experiment_drivers import DRIVERS, RunContext
+    bag_dir = os.path.join(out_dir, "bags")
+    os.makedirs(bag_dir, exist_ok=True)
+    bag = os.path.join(bag_dir, exp.name + ".bag")
+    skipped = []
+    try:
+        master.deleteParam("/use_sim_time")  # the recorder stamps the bag in wall time
+    except Exception:  # noqa: BLE001 - not set
+        pass
+    recorder_name = f"reproduce_record_{exp.name}"
+    rec = procs.start(["rosbag", "record", "-O", bag, f"__name:={recorder_name}",
+                       *exp.topics], f"{exp.name}_record.log")
+    try:
+        _wait_subscribed(master, "/" + recorder_name, plan.RUN_MARKER)
+        for i, run in enumerate(exp.runs):
+            if run.needs and not features.get(run.needs):
+                skipped.append((run, f"the controller has no {run.needs!r} yet"))
+                progress(f"run {i + 1}/{len(exp.runs)} '{run.label}': not available "
+                         f"(no {run.needs})")
+                continue
+            progress(f"run {i + 1}/{len(exp.runs)} '{run.label}': starting {run.launch}")
+            for ns in ("/panda_controller", "/panda_simulator"):
+                try:
+                    master.deleteParam(ns)
+                except Exception:  # noqa: BLE001 - not set
+                    pass
+            args = [f"{k}:={v}" for k, v in run.args.items()]
+            launch = procs.start(["roslaunch", "--wait", "panda_sim", run.launch, *args],
+                                 f"{exp.name}_{i}.log")
+            ctx = RunContext(progress=lambda text: progress(text))
+            try:
+                ctx.wait_ready(controller=run.launch != "sim.launch")
+                ctx.mark("start", label=run.label, launch=run.launch, args=run.args,
+                         scenario=run.scenario, note=run.note)
+                time.sleep(0.3)
+                DRIVERS[run.scenario](ctx, run.params, run.label)
+                ctx.mark("end", label=run.label)
+                time.sleep(0.5)
+            finally:
+                ctx.close()
+                Processes.stop(launch)
+                if rospy.is_shutdown():
+                    raise RuntimeError("interrupted")
+    finally:
+        Processes.stop(rec)
+    return bag, skipped
+
+
+def analyze_bag(name, bag, out_dir, skipped=()):
+    from panda_sim.ros import experiment_report as report
+    from panda_sim.ros.experiment_bags import read_runs
+    rep = report.analyze(name, read_runs(bag, default_label=name))
+    for run, reason in skipped:
+        report.not_available_row(rep, run.label, reason)
+    report.write(rep, out_dir)
+    return rep
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", required=True, help="output folder (plots, CSV, tables, bags)")
+    ap.add_argument("--only", nargs="+", metavar="NAME", choices=plan.NAMES,
+                    help=f"only these experiments ({', '.join(plan.NAMES)})")
+    ap.add_argument("--short", action="store_true", help="a few seconds each (the tests)")
+    a = ap.parse_args(argv)
+    out_dir = os.path.abspath(a.out)
+    os.makedirs(out_dir, exist_ok=True)
+    exps = plan.experiments(short=a.short, only=a.only)
+    features = controller_features()
+    progress = Progress()
+    port = free_port()
+    uri = f"http://localhost:{port}"
+    env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOSTNAME="localhost",
+               OPENBLAS_NUM_THREADS="1")
+    env.pop("ROS_IP", None)
+    os.environ.update(ROS_MASTER_URI=uri, ROS_HOSTNAME="localhost")
+    os.environ.pop("ROS_IP", None)
+    procs = Processes(env, os.path.join(out_dir, "logs"))
+    progress(f"{len(exps)} experiment(s), master {uri}, features {features}, out {out_dir}")
+    core = procs.start(["roscore", "-p", str(port)], "roscore.log")
+    reports = []
+    try:
+        master = _wait_master(uri)
+        import rospy
+        rospy.init_node("reproduce", anonymous=False, disable_signals=True)
+        for k, exp in enumerate(exps):
+            progress.prefix = f"{k + 1}/{len(exps)} {exp.name}: "
+            t = time.monotonic()
+            bag, skipped = run_experiment(exp, out_dir, procs, master, features, progress)
+            progress("analysing the bag")
+            reports.append(analyze_bag(exp.name, bag, out_dir, skipped))
+            progress(f"done in {time.monotonic() - t:.0f} s -> {exp.name}.png/.csv/.md")
+        progress.prefix = ""
+        from panda_sim.ros.experiment_report import results_markdown
+        header = (f"`reproduce{' --short' if a.short else ''}` on {time.strftime('%Y-%m-%d %H:%M')}"
+                  f" ({os.uname().nodename}); controller features: "
+                  + ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in features.items())
+                  + ". Every figure is computed from the bag in bags/.")
+        with open(os.path.join(out_dir, "RESULTS.md"), "w") as f:
+            f.write(results_markdown(reports, header))
+        with open(os.path.join(out_dir, "features.json"), "w") as f:
+            json.dump(features, f)
+        progress(f"wrote {os.path.join(out_dir, 'RESULTS.md')}")
+    finally:
+        try:
+            import rospy
+            rospy.signal_shutdown("reproduce finished")
+        except Exception:  # noqa: BLE001
+            pass
+        Processes.stop(core)
+    return 0
