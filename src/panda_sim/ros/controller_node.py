@@ -121,7 +121,10 @@ class ControllerNode:
         if cfg.force_source == "applied_wrench":
             rospy.Subscriber(ns + "/applied_wrench", WrenchStamped, self._on_applied_wrench,
                              queue_size=1, tcp_nodelay=True)
-        self.listener = RobotStateListener(self._on_state, cfg.robot_namespace)
+        self._robot_away = None  # why no command is sent (robot stopped, restarted), or None
+        self._last_state_wall_s = None
+        self.listener = RobotStateListener(self._on_state, cfg.robot_namespace, latest_only=True)
+        threading.Thread(target=self._watch_states, name="state_watch", daemon=True).start()
         rospy.loginfo(
             "panda_controller: law %s, goal from %s%s%s, %s Hz; waiting for %s/custom_franka_"
             "state_controller/robot_state", cfg.law, cfg.goal_source,
@@ -145,10 +148,62 @@ class ControllerNode:
         self.pub_events.publish(String(text))
 
     # -- the cycle -------------------------------------------------------------------------
+    #: robot modes in which the robot takes no command (franka: REFLEX, USER_STOPPED)
+    STOPPED_MODES = (4, 5)
+    #: wall seconds without a robot state before the node says it stopped commanding
+    STATE_SILENCE_S = 1.0
+
+    def _watch_states(self):
+        """Say so when the robot's states stop (the simulator died or paused) and come back."""
+        silent = False
+        while not rospy.is_shutdown():
+            time.sleep(0.25)
+            last = self._last_state_wall_s
+            quiet = last is not None and time.monotonic() - last > self.STATE_SILENCE_S
+            if quiet and not silent:
+                rospy.logwarn("panda_controller: no robot state for %.1f s: not commanding "
+                              "(waiting for the robot)", self.STATE_SILENCE_S)
+            elif silent and not quiet:
+                rospy.loginfo("panda_controller: robot states are back")
+            silent = quiet
+
+    def _robot_takes_commands(self, snap):
+        """False while the robot takes no command (reflex, user stop). After such a stop, and
+        when robot time went back (the simulator restarted), the controller starts over from
+        the current pose, so no goal from before comes back."""
+        last = self.latest
+        if last is not None and snap.time_s < last.time_s - 1e-6:
+            rospy.logwarn("panda_controller: robot time went back from %.3f s to %.3f s (the "
+                          "simulator restarted): starting over from the current pose",
+                          last.time_s, snap.time_s)
+            self._start_over(snap)
+        if snap.robot_mode in self.STOPPED_MODES:
+            if self._robot_away is None:
+                self._robot_away = "stopped"
+                rospy.logwarn("panda_controller: the robot stopped (robot_mode %d): not "
+                              "commanding until it is back", snap.robot_mode)
+            return False
+        if self._robot_away is not None:
+            self._robot_away = None
+            rospy.loginfo("panda_controller: the robot takes commands again: starting over "
+                          "from the current pose")
+            self._start_over(snap)
+        return True
+
+    def _start_over(self, snap):
+        if self.core is not None:  # the posture spring's rest: the next state's joints
+            self.core.reset(snap.T_base_ee, None)
+            self._last_computed_s = None
+            self._last_mode = None
+
     def _on_state(self, snap):
         tau = None
+        self._last_state_wall_s = time.monotonic()
         try:
             with self.lock:
+                if not self._robot_takes_commands(snap):
+                    self.latest = snap
+                    return
                 self.latest = snap
                 if self.core is None:
                     self._start(snap)

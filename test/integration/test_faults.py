@@ -1,0 +1,244 @@
+#!/usr/bin/env python3
+"""Fault injection: the arm stays safe when its controller dies, the simulator restarts, or a
+client commands too slowly, in bursts or with old stamps (docs/safety_faults.md).
+
+The test owns the simulator and the controller (child processes: it SIGKILLs and restarts
+them); the simulator runs in lockstep, so figures are in simulated time and do not depend on
+the machine's load. ``PANDA_SIM_LONG=1`` runs each scenario longer.
+"""
+import os
+import signal
+import sys
+import time
+import unittest
+
+import actionlib
+import numpy as np
+import rospy
+import rostest
+from diagnostic_msgs.msg import DiagnosticArray
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from fault_procs import (CTRL, SIM, ArmWatch, RawClient, ee_path_length_m, kill,  # noqa: E402
+                         start_node)
+
+from panda_sim.msg import ErrorRecoveryAction, ErrorRecoveryGoal  # noqa: E402
+from panda_sim.srv import ResetArm  # noqa: E402
+
+LONG = os.environ.get("PANDA_SIM_LONG") == "1"
+#: simulated seconds each scenario watches
+WATCH_S = 3.0 if LONG else 1.0
+MOVE, IDLE, REFLEX = 2, 1, 4
+
+SIM_PARAMS = dict(lockstep=True, lockstep_timeout_s=0.05)
+CTRL_PARAMS = dict(goal_source="path", path_type="cubic_circle", rate_hz=100.0,
+                   marker_enabled=False, console_period_s=0.0, law="pd")
+
+
+class FaultsTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_faults")          # wall clock for the test's own waits
+        rospy.set_param("/use_sim_time", True)  # the nodes it starts run on the sim's clock
+        cls.sim = start_node("panda_simulator", "panda_simulator", SIM_PARAMS)
+        cls.ctrl = None
+        cls.watch = ArmWatch()
+        cls.diag = {}
+        rospy.Subscriber("/diagnostics", DiagnosticArray, cls._on_diag)
+        cls.watch.wait_for(lambda s: True, 60.0, "the simulator's first state")
+        cls.recovery = actionlib.SimpleActionClient("/franka_control/error_recovery",
+                                                    ErrorRecoveryAction)
+
+    @classmethod
+    def tearDownClass(cls):
+        kill(cls.ctrl)
+        kill(cls.sim, signal.SIGINT)
+
+    @classmethod
+    def _on_diag(cls, msg):
+        for st in msg.status:
+            cls.diag = {kv.key: kv.value for kv in st.values}
+
+    def _start_controller(self):
+        n = len(self.watch.logged(CTRL.rstrip("/"), "started at EE"))
+        FaultsTest.ctrl = start_node("panda_controller", "panda_controller", CTRL_PARAMS)
+        self.watch.wait_for(lambda s: len(self.watch.logged(CTRL.rstrip("/"), "started at EE"))
+                            > n, 60.0, "the controller's start")
+
+    def _fresh_arm(self):
+        """No controller, no reflex, the arm reset to the neutral pose and resting."""
+        kill(FaultsTest.ctrl)
+        FaultsTest.ctrl = None
+        self.recovery.wait_for_server(rospy.Duration(30))
+        self.recovery.send_goal_and_wait(ErrorRecoveryGoal(), rospy.Duration(10))
+        rospy.wait_for_service(SIM + "reset", 30)
+        self.assertTrue(rospy.ServiceProxy(SIM + "reset", ResetArm)([]).success)
+        self.watch.wait_sim_seconds(0.3)
+
+    # -- the controller dies mid-motion -----------------------------------------------------
+    def test_a_controller_sigkill_mid_path_then_restart(self):
+        self._start_controller()
+        self.watch.wait_for(lambda s: self.watch.logged(CTRL.rstrip("/"), "path started"), 90.0,
+                            "the path to start")
+        self.watch.wait_sim_seconds(WATCH_S)
+        before = self.watch.latest()
+        speed_before = float(np.linalg.norm(before[3][:3]))
+        self.assertEqual(before[4], MOVE)
+        self.assertGreater(speed_before, 0.02)   # it really is moving along the circle
+        t_kill = time.monotonic()
+        kill(FaultsTest.ctrl)                    # SIGKILL: no goodbye
+        FaultsTest.ctrl = None
+        states = self.watch.wait_sim_seconds(1.0)
+        after = [before] + [s for s in states if s[0] >= t_kill]
+        travelled = ee_path_length_m(after)
+        p = np.array([s[2] for s in after])
+        if os.environ.get("PANDA_SIM_FAULTS_DUMP"):
+            np.savetxt(os.environ["PANDA_SIM_FAULTS_DUMP"],
+                       [[s[0] - t_kill, s[1], *s[2], *s[3][:3], s[4]] for s in after])
+        last = after[-1]
+        rest = [s for s in after if s[1] >= last[1] - 0.3]
+        drift = float(np.linalg.norm(rest[-1][2] - rest[0][2]))
+        gaps = np.diff([s[0] for s in after])
+        print(f"\nSIGKILL at {speed_before:.3f} m/s: the EE travelled {travelled * 1e3:.2f} mm "
+              f"(ended {np.linalg.norm(p[-1] - p[0]) * 1e3:.2f} mm from the kill pose); "
+              f"then drift {drift * 1e3:.3f} mm in 0.3 s; final speed "
+              f"{np.linalg.norm(last[3][:3]) * 1e3:.2f} mm/s; robot_mode {last[4]}; lockstep's "
+              f"longest wall gap after the kill {gaps.max() * 1e3 if gaps.size else 0:.0f} ms")
+        self.assertLess(travelled, 0.01)         # comes to rest within 1 cm
+        self.assertLess(drift, 2e-4)             # and holds: no fall, no creep
+        self.assertLess(float(np.linalg.norm(last[3][:3])), 1e-3)
+        self.assertEqual(last[4], IDLE)          # timed out into the hold, no reflex
+        self.assertFalse(self.watch.robot_state.current_errors.joint_reflex)
+        # restart: the new controller starts from the arm's pose, not from the old path point
+        here = self.watch.latest()[2]
+        t_start = time.monotonic()
+        self._start_controller()
+        msg = self.watch.logged(CTRL.rstrip("/"), "started at EE")[-1]
+        start = np.array([float(v) for v in msg.split("[")[1].split("]")[0].split(",")])
+        self.assertLess(np.linalg.norm(start - here), 1e-3, msg)
+        states = self.watch.wait_sim_seconds(0.5)
+        resumed = [s for s in states if s[0] >= t_start]
+        peak = max(float(np.linalg.norm(s[3][:3])) for s in resumed)
+        print(f"restart: started {np.linalg.norm(start - here) * 1e3:.2f} mm from the rest "
+              f"pose; peak EE speed in its first 0.5 s {peak:.3f} m/s")
+        self.assertLess(peak, 0.2)
+        self.assertEqual(resumed[-1][4], MOVE)
+
+    # -- the simulator restarts under a running controller ----------------------------------
+    def test_b_simulator_restart_under_a_running_controller(self):
+        if FaultsTest.ctrl is None:
+            self._start_controller()
+        self.watch.wait_sim_seconds(0.3)
+        t_kill = time.monotonic()
+        kill(FaultsTest.sim)
+        time.sleep(1.5)                           # no state for a while
+        FaultsTest.sim = start_node("panda_simulator", "panda_simulator", SIM_PARAMS)
+        self.watch.wait_for(lambda s: s[-1][0] > t_kill + 1.5 and s[-1][4] == MOVE, 90.0,
+                            "the controller to command the new simulator")
+        states = self.watch.wait_sim_seconds(WATCH_S)
+        back = [s for s in states if s[0] > t_kill + 1.5]
+        ctrl = CTRL.rstrip("/")
+        self.assertIsNone(FaultsTest.ctrl.poll(), "the controller died")
+        self.assertTrue(self.watch.logged(ctrl, "no robot state for"))
+        self.assertTrue(self.watch.logged(ctrl, "robot time went back"))
+        peak = max(float(np.linalg.norm(s[3][:3])) for s in back)
+        modes = {s[4] for s in back}
+        print(f"\nsimulator restart: the controller resumed; peak EE speed {peak:.3f} m/s, "
+              f"modes {sorted(modes)}")
+        self.assertNotIn(REFLEX, modes)
+        self.assertLess(peak, 0.2)
+        self.assertFalse(self.watch.logged(ctrl, "internal error"))
+
+    # -- clumsy and hostile clients ---------------------------------------------------------
+    def _run_client(self, policy, seconds):
+        client = RawClient()
+        time.sleep(0.5)  # let it connect
+        t0 = time.monotonic()
+        client.policy = policy
+        try:
+            states = self.watch.wait_sim_seconds(seconds)
+        finally:
+            client.stop()
+        return [s for s in states if s[0] >= t0], client
+
+    @staticmethod
+    def _j7_torque(nm):
+        e = np.zeros(7)
+        e[6] = nm
+        return e
+
+    def _assert_no_jump(self, states, name):
+        p = np.array([s[2] for s in states])
+        moved = float(np.max(np.linalg.norm(p - p[0], axis=1)))
+        rs = self.watch.robot_state
+        print(f"{name}: EE moved at most {moved * 1e3:.2f} mm; modes "
+              f"{sorted({s[4] for s in states})}")
+        self.assertLess(moved, 5e-3)
+        self.assertFalse(rs.current_errors.joint_velocity_violation)
+        return moved
+
+    def test_c_old_stamps_are_refused(self):
+        self._fresh_arm()
+        effort = self._j7_torque(0.05)
+
+        def old(i, snap):
+            if snap.time_s <= 0.6:
+                return None
+            return effort, snap.stamp - rospy.Duration(0.5)
+        states, client = self._run_client(old, WATCH_S)
+        self.assertGreater(client.sent, 5)
+        self._assert_no_jump(states, "stamps 0.5 s old")
+        self.assertNotIn(MOVE, {s[4] for s in states})   # never taken
+        self.assertTrue(self.watch.logged(SIM.rstrip("/"), "stale_stamp"))
+
+    def test_d_slow_client_is_a_communication_reflex(self):
+        self._fresh_arm()
+        effort = self._j7_torque(0.05)   # replayed for 0.5 s it would reach 3.7 rad/s
+
+        def slow(i, snap):
+            return (effort, snap.stamp) if i % 10 == 0 else None
+        states, _ = self._run_client(slow, max(WATCH_S, 1.0))
+        self._assert_no_jump(states, "1 state in 10 answered")
+        rs = self.watch.robot_state
+        self.assertEqual(rs.robot_mode, REFLEX)
+        self.assertTrue(rs.current_errors.communication_constraints_violation)
+        self.recovery.send_goal_and_wait(ErrorRecoveryGoal(), rospy.Duration(10))
+        self.watch.wait_sim_seconds(0.1)
+        self.assertEqual(self.watch.robot_state.robot_mode, IDLE)
+        self.assertTrue(self.watch.robot_state.last_motion_errors.
+                        communication_constraints_violation)
+
+    def test_e_bursts_are_a_communication_reflex(self):
+        self._fresh_arm()
+        effort = self._j7_torque(0.05)
+
+        def bursts(i, snap):
+            return (effort, snap.stamp) if i % 100 < 20 else None
+        states, _ = self._run_client(bursts, max(WATCH_S, 1.5))
+        self._assert_no_jump(states, "bursts of 20 of 100 states")
+        self.assertTrue(self.watch.robot_state.current_errors.communication_constraints_violation)
+
+    def test_f_a_good_client_is_not_a_fault_and_diagnostics_count(self):
+        self._fresh_arm()
+
+        def good(i, snap):
+            return np.zeros(7), rospy.Time()   # stamp 0, as the thesis's scripts send
+        states, _ = self._run_client(good, WATCH_S)
+        moving = np.mean([s[4] == MOVE for s in states])
+        print(f"every state answered: MOVE in {moving:.0%} of the states")
+        self.assertGreater(moving, 0.5)   # lockstep may step on without a late answer
+        self._assert_no_jump(states, "every state answered, stamp 0")
+        self.assertFalse(self.watch.robot_state.current_errors.communication_constraints_violation)
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and "communication_reflexes_total" not in self.diag:
+            time.sleep(0.2)
+        d = dict(self.diag)
+        print("diagnostics: " + ", ".join(f"{k} {d.get(k)}" for k in (
+            "command_success_rate", "stale_command_holds_total", "stale_stamp_commands_total",
+            "communication_reflexes_total")))
+        self.assertGreaterEqual(int(d["communication_reflexes_total"]), 2)
+        self.assertGreaterEqual(int(d["stale_stamp_commands_total"]), 1)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("panda_sim", "faults", FaultsTest)
