@@ -23,6 +23,9 @@ python3 -m pytest test/unit -q -p no:cacheprovider --junitxml="$results/panda_si
 echo "test: RViz screenshot under Xvfb (out/screenshots/)"
 python3 -m pytest test/screenshot -q -p no:cacheprovider --junitxml="$results/panda_sim/pytest-screenshot.xml" || true
 
+echo "test: short reproduce experiments (own master on a free port; docs/reproduce.md)"
+python3 -m pytest test/experiments -q -p no:cacheprovider --junitxml="$results/panda_sim/pytest-experiments.xml" || true
+
 echo "test: results"
 rc=0
 catkin_test_results --verbose "$results" || rc=$?

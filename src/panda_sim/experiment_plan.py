@@ -100,7 +100,7 @@ def _workspace(short):
     base = dict(CONTROLLER_ARGS, goal_source="fixed", fixed_goal_position_m=str(goal),
                 workspace_enabled="true",
                 workspace_region=f"{{type: sphere, center: start, radius: {r}}}")
-    params = dict(run_s=2.5 if short else 8.0, radius_m=r, goal_m=goal)
+    params = dict(run_s=4.0 if short else 8.0, radius_m=r, goal_m=goal)
     runs = [Run("thesis gains, virtual wall (ours)", "workspace_limit.launch",
                 dict(base, workspace_mode="enforce"), "hold", params)]
     if not short:
@@ -147,21 +147,23 @@ def _force_control(short):
     params = dict(force_n=[0.0, 0.0, -25.0], settle_s=0.3 if short else 0.5, duration_s=0.5,
                   tail_s=0.7 if short else 2.0)
     comp = dict(CONTROLLER_ARGS, law="compliance")
-    runs = [Run("damped compliance (our default)", "compliance.launch",
-                dict(comp, compliance_profile="damped"), "push", params)]
+    relaxed = "UNPHYSICAL: a real Panda would stop in a joint-velocity reflex"
+    tuned = Run("tuned, damped compliance", "compliance.launch",
+                dict(comp, compliance_profile="damped", **TUNED), "push", params, needs="tuned")
+    runs = [tuned]
     if not short:
-        runs = [Run("without compliance (PD, thesis gains)", "compliance.launch",
-                    dict(CONTROLLER_ARGS, law="pd"), "push", params),
-                Run("thesis compliance, reflexes relaxed (lift_limits_unphysical)",
-                    "compliance.launch", dict(comp, compliance_profile="thesis",
+        runs = [Run("thesis gains, without compliance (PD), reflexes relaxed",
+                    "compliance.launch", dict(CONTROLLER_ARGS, law="pd",
                                               lift_limits_unphysical="true"), "push", params,
-                    note="UNPHYSICAL: a real Panda would stop in a joint-velocity reflex"),
-                runs[0],
+                    note=relaxed),
+                Run("thesis gains, thesis compliance, reflexes relaxed", "compliance.launch",
+                    dict(comp, compliance_profile="thesis", lift_limits_unphysical="true"),
+                    "push", params, note=relaxed),
+                Run("thesis gains, damped compliance (our default), Panda limits",
+                    "compliance.launch", dict(comp, compliance_profile="damped"), "push", params),
                 Run("tuned, without compliance", "compliance.launch",
                     dict(CONTROLLER_ARGS, law="pd", **TUNED), "push", params, needs="tuned"),
-                Run("tuned, damped compliance", "compliance.launch",
-                    dict(comp, compliance_profile="damped", **TUNED), "push", params,
-                    needs="tuned")]
+                tuned]
     return Experiment("force_control", 5,
                       "Force control: 25 N on z for 0.5 s (thesis 5.3, Fig. 5.5)",
                       CONTROLLER_TOPICS, tuple(runs))

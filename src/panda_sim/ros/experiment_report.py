@@ -254,12 +254,14 @@ def analyze_workspace(runs):
     rep.thesis = thesis.CHAPTER5_CLAIMS["workspace"]
     fig, axes = _fig(1, rep.title, size=(9.0, 4.0))
     for run in runs:
+        center, radius = _sphere_from_logs(run)
         for m in run.markers_of("window") or [dict(t0=run.tip_t[0], run_s=run.tip_t[-1] -
-                                                   run.tip_t[0], radius_m=_radius_from_logs(run))]:
+                                                   run.tip_t[0], radius_m=radius)]:
             t, x = _slice(run.tip_t, run.tip_position_m, start=m["t0"], end=m["t0"] + m["run_s"])
             if len(t) < 2:
                 continue
-            d = em.distance_to_sphere_surface_m(x, x[0], m["radius_m"])
+            d = em.distance_to_sphere_surface_m(x, x[0] if center is None else center,
+                                                radius or m["radius_m"])
             steady = float(em.window_mean(t, d, t[-1] - 1.0, t[-1]))
             reach = em.first_time(t, d >= -0.005)
             rep.rows.append(dict(run=run.label, radius_m=m["radius_m"], steady_mm=1000 * steady,
@@ -285,12 +287,16 @@ def analyze_workspace(runs):
     return rep
 
 
-def _radius_from_logs(run):
+_SPHERE = re.compile(r"SphereRegion\(center_m=\[([^\]]+)\], radius_m=([0-9.eE+-]+)\)")
+
+
+def _sphere_from_logs(run):
+    """The controller's sphere as it logged it at start (centre, radius), or (None, None)."""
     for _, _, _, text in run.logs:
-        m = re.search(r"radius[^0-9]*([0-9.]+)", text)
-        if "workspace" in text and m:
-            return float(m.group(1))
-    return 0.5
+        m = _SPHERE.search(text)
+        if m:
+            return np.array([float(v) for v in m.group(1).split(",")]), float(m.group(2))
+    return None, None
 
 
 # -- 3 path --------------------------------------------------------------------------------------

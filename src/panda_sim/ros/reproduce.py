@@ -161,18 +161,50 @@ def analyze_bag(name, bag, out_dir, skipped=()):
     return rep
 
 
+def _write_results(reports, out_dir, features, progress, short):
+    from panda_sim.ros.experiment_report import results_markdown
+    header = (f"`reproduce{' --short' if short else ''}`, {time.strftime('%Y-%m-%d %H:%M')}"
+              f" on {os.uname().nodename} ({os.cpu_count()} cores); controller features: "
+              + ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in features.items())
+              + ". Every figure is computed from the experiment's bag (bags/NAME.bag) alone.")
+    with open(os.path.join(out_dir, "RESULTS.md"), "w") as f:
+        f.write(results_markdown(reports, header))
+    with open(os.path.join(out_dir, "features.json"), "w") as f:
+        json.dump(features, f)
+    progress(f"wrote {os.path.join(out_dir, 'RESULTS.md')}")
+
+
+def _analyze_only(exps, out_dir, features, progress, short):
+    reports = []
+    for exp in exps:
+        bag = os.path.join(out_dir, "bags", exp.name + ".bag")
+        if not os.path.exists(bag):
+            progress(f"{exp.name}: no {bag}, skipped")
+            continue
+        skipped = [(r, f"the controller has no {r.needs!r} yet") for r in exp.runs
+                   if r.needs and not features.get(r.needs)]
+        reports.append(analyze_bag(exp.name, bag, out_dir, skipped))
+        progress(f"{exp.name}: analysed {bag}")
+    _write_results(reports, out_dir, features, progress, short)
+    return 0
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", required=True, help="output folder (plots, CSV, tables, bags)")
     ap.add_argument("--only", nargs="+", metavar="NAME", choices=plan.NAMES,
                     help=f"only these experiments ({', '.join(plan.NAMES)})")
     ap.add_argument("--short", action="store_true", help="a few seconds each (the tests)")
+    ap.add_argument("--analyze-only", action="store_true",
+                    help="no runs: recompute every output from the bags already in DIR/bags")
     a = ap.parse_args(argv)
     out_dir = os.path.abspath(a.out)
     os.makedirs(out_dir, exist_ok=True)
     exps = plan.experiments(short=a.short, only=a.only)
     features = controller_features()
     progress = Progress()
+    if a.analyze_only:
+        return _analyze_only(exps, out_dir, features, progress, a.short)
     port = free_port()
     uri = f"http://localhost:{port}"
     env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOSTNAME="localhost",
@@ -196,16 +228,7 @@ def main(argv=None):
             reports.append(analyze_bag(exp.name, bag, out_dir, skipped))
             progress(f"done in {time.monotonic() - t:.0f} s -> {exp.name}.png/.csv/.md")
         progress.prefix = ""
-        from panda_sim.ros.experiment_report import results_markdown
-        header = (f"`reproduce{' --short' if a.short else ''}` on {time.strftime('%Y-%m-%d %H:%M')}"
-                  f" ({os.uname().nodename}); controller features: "
-                  + ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in features.items())
-                  + ". Every figure is computed from the bag in bags/.")
-        with open(os.path.join(out_dir, "RESULTS.md"), "w") as f:
-            f.write(results_markdown(reports, header))
-        with open(os.path.join(out_dir, "features.json"), "w") as f:
-            json.dump(features, f)
-        progress(f"wrote {os.path.join(out_dir, 'RESULTS.md')}")
+        _write_results(reports, out_dir, features, progress, a.short)
     finally:
         try:
             import rospy
