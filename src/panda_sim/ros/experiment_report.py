@@ -130,7 +130,7 @@ def _fig(n, title, ncols=None, size=(11.0, 4.0)):
     ncols = ncols or n
     nrows = int(math.ceil(n / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(size[0], size[1] * nrows), squeeze=False)
-    fig.suptitle(title)
+    fig.suptitle(title, fontsize=11)
     return fig, axes.ravel()
 
 
@@ -334,7 +334,7 @@ def path_report_for(runs):
         ("feasibility", "feasibility check"), ("status", "note")])
     rep.thesis = thesis.CHAPTER5_CLAIMS["path"]
     n = max(1, len(runs))
-    fig, axes = _fig(n, rep.title, ncols=min(n, 4), size=(3.2 * min(n, 4), 3.4))
+    fig, axes = _fig(n, rep.title, ncols=min(n, 4), size=(max(6.4, 3.2 * min(n, 4)), 3.6))
     for ax, run in zip(axes, runs):
         t0, t1 = _path_window(run)
         tg, xg = _slice(run.goal_t, run.goal_position_m, start=t0, end=t1)
