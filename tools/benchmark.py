@@ -233,6 +233,12 @@ class Diagnostics:
             rows = self.windows.get(name) or next(iter(self.windows.values()), [])
             return [w for t, w in rows if t0 < t <= t1]
 
+    def modes_between(self, t0, t1):
+        """robot_mode values any robot reported in (t0, t1]."""
+        with self.lock:
+            return sorted({int(w["robot_mode"]) for rows in self.windows.values()
+                           for t, w in rows if t0 < t <= t1 and isinstance(w.get("robot_mode"), float)})
+
     def latest(self, name="panda_sim: simulator"):
         with self.lock:
             rows = self.windows.get(name) or next(iter(self.windows.values()), [])
@@ -264,7 +270,8 @@ def window_figures(windows):
     late, timed = col("late_commands").sum(), col("commands_timed").sum()
     sim = col("sim_time_s")
     wall = col("window_s").sum()
-    modes = sorted({int(w["robot_mode"]) for w in windows if isinstance(w.get("robot_mode"), float)})
+    modes = sorted({int(w["robot_mode"]) for w in windows if isinstance(w.get("robot_mode"), float)}
+                   | set(windows[-1].get("all_modes", []) if windows else []))
     dropped = col("dropped_steps_total")
     return {
         "windows": len(windows),
@@ -295,7 +302,10 @@ def measure(graph, diag, seconds, settle_s):
     time.sleep(seconds)
     t1 = time.monotonic()
     time.sleep(0.05)
-    return t0, t1, cpu.stop(), diag.between(t0 + 0.5, t1 + 0.05)
+    windows = diag.between(t0 + 0.5, t1 + 0.05)
+    if windows:
+        windows[-1] = dict(windows[-1], all_modes=diag.modes_between(t0 + 0.5, t1 + 0.05))
+    return t0, t1, cpu.stop(), windows
 
 
 # -- phases (each runs in its own process) --------------------------------------------------
@@ -434,19 +444,23 @@ class PoseLatencyProbe:
 
     def __init__(self):
         import rospy
+        from sensor_msgs.msg import JointState
         from panda_sim.msg import EndPointState, JointCommand
-        self.states, self.latencies, self.positions = {}, [], []
+        self.states, self.latencies, self.poses, self.joints = {}, [], [], []
         self.lock = threading.Lock()
         self.subs = [rospy.Subscriber(STATE_NS + "tip_state", EndPointState, self._on_tip,
                                       queue_size=100, tcp_nodelay=True),
                      rospy.Subscriber(CMD_TOPIC, JointCommand, self._on_cmd, queue_size=100,
-                                      tcp_nodelay=True)]
+                                      tcp_nodelay=True),
+                     rospy.Subscriber(STATE_NS + "joint_states", JointState,
+                                      lambda m: self.joints.append(np.asarray(m.position[:7])),
+                                      queue_size=10)]
 
     def _on_tip(self, msg):
         now = time.monotonic()
         with self.lock:
             self.states[msg.header.stamp.to_nsec()] = now
-            self.positions.append(np.asarray(msg.O_T_EE, float)[12:15])
+            self.poses.append(np.asarray(msg.O_T_EE, float).reshape(4, 4, order="F"))
             if len(self.states) > 10000:
                 self.states.clear()
 
@@ -461,8 +475,10 @@ class PoseLatencyProbe:
         for s in self.subs:
             s.unregister()
         lat = 1e3 * np.asarray(self.latencies)
-        pos = np.asarray(self.positions)
-        return {"position_m": pos[-200:].mean(axis=0).tolist() if len(pos) else None,
+        last = self.poses[-1] if self.poses else None
+        return {"position_m": last[:3, 3].tolist() if last is not None else None,
+                "rotation": last[:3, :3].tolist() if last is not None else None,
+                "joints_rad": self.joints[-1].tolist() if self.joints else None,
                 "latency_p50_ms": float(np.percentile(lat, 50)) if lat.size else None,
                 "latency_p99_ms": float(np.percentile(lat, 99)) if lat.size else None,
                 "latency_max_ms": float(lat.max()) if lat.size else None,
@@ -501,16 +517,22 @@ def phase_soak(a):
         sample()
         wall0 = time.monotonic()
         next_print = wall0
-        while diag.latest().get("sim_time_s", 0.0) < target_s - a.seconds * max(start["rtf_mean"], 0.05):
-            time.sleep(5.0)
-            row = sample()
-            if time.monotonic() >= next_print:
-                next_print += 60.0
-                print(f"soak: {row['sim_s']:7.1f} of {target_s:.0f} simulated s, "
-                      f"{row['wall_s'] - wall0:6.0f} wall s", file=sys.stderr, flush=True)
+        stopped_early = False
+        try:
+            while diag.latest().get("sim_time_s", 0.0) < \
+                    target_s - a.seconds * max(start["sim_s_per_wall_s"], 0.05):
+                time.sleep(5.0)
+                row = sample()
+                if time.monotonic() >= next_print:
+                    next_print += 60.0
+                    print(f"soak: {row['sim_s']:7.1f} of {target_s:.0f} simulated s, "
+                          f"{row['wall_s'] - wall0:6.0f} wall s", file=sys.stderr, flush=True)
+        except KeyboardInterrupt:   # SIGINT/SIGTERM: end now, with the figures so far
+            stopped_early = True
         end = window()
         sample()
-    return {"start": start, "end": end, "samples": samples, "target_s": target_s}
+    return {"start": start, "end": end, "samples": samples, "target_s": target_s,
+            "stopped_early": stopped_early}
 
 
 PHASES = {"realtime": phase_realtime, "circle": phase_circle, "robots": phase_robots,
@@ -527,14 +549,37 @@ def run_phase(name, a, **kw):
         argv.append("--keep-bags")
     if a.bag_dir:
         argv += ["--bag-dir", a.bag_dir]
-    out = subprocess.run(argv, stdout=subprocess.PIPE, text=True)
-    if out.returncode != 0:
-        print(f"  phase {name} {kw} failed (exit {out.returncode})", flush=True)
+    # its own session: a Ctrl-C reaches this process only, which passes it on once
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, text=True, start_new_session=True)
+    while True:
+        try:
+            stdout, _ = proc.communicate()
+            break
+        except KeyboardInterrupt:   # the soak ends early with its figures; others abort
+            INTERRUPTED.set()
+            with contextlib.suppress(ProcessLookupError):
+                proc.send_signal(signal.SIGINT)
+    if proc.returncode != 0:
+        print(f"  phase {name} {kw} failed (exit {proc.returncode})", flush=True)
         return None
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return json.loads(stdout.strip().splitlines()[-1])
+
+
+INTERRUPTED = threading.Event()
 
 
 # -- printing -------------------------------------------------------------------------------
+MODE_NAMES = {0: "OTHER", 1: "IDLE", 2: "MOVE", 3: "GUIDING", 4: "REFLEX", 5: "USER_STOPPED"}
+
+
+def mode_note(f):
+    """'' when every robot stayed IDLE/MOVE, else which modes were seen (a reflex, say)."""
+    odd = [m for m in f["robot_modes"] if m not in (1, 2)]
+    if not odd:
+        return ""
+    return " [robot modes seen: " + ", ".join(MODE_NAMES.get(m, str(m)) for m in f["robot_modes"]) + "]"
+
+
 def fmt_ms(v):
     return "-" if v is None else f"{v:.3f}"
 
@@ -555,7 +600,7 @@ def report_realtime(a, results):
     print(f"real time, 1 kHz torque client in the loop, {f['windows']} windows of 1 s:")
     print(f"  state rate       mean {f['state_rate_hz_mean']:7.1f} Hz   min {f['state_rate_hz_min']:7.1f} Hz")
     print(f"  real-time factor mean {f['rtf_mean']:7.4f}      min {f['rtf_min']:7.4f}")
-    print(f"  steps dropped beyond the catch-up bound: {f['dropped_steps']}")
+    print(f"  steps dropped beyond the catch-up bound: {f['dropped_steps']}{mode_note(f)}")
     print(f"  state-to-command latency: p50 {fmt_ms(f['latency_p50_ms'])} ms, p99 "
           f"{fmt_ms(f['latency_p99_ms'])} ms (median of windows; worst window "
           f"{fmt_ms(f['latency_p99_worst_ms'])} ms), max {fmt_ms(f['latency_max_ms'])} ms")
@@ -581,7 +626,7 @@ def report_circle(a, results):
             continue
         results["circle"][variant] = r
         f = r["figures"]
-        modes = "" if f["robot_modes"] in ([], [1], [2]) else f"  robot modes seen {f['robot_modes']}"
+        modes = mode_note(f)
         print(f"  {label:40s} {f['sim_s_per_wall_s']:6.3f} simulated s per wall s "
               f"(windows {f['rtf_min']:.3f}-{f['rtf_max']:.3f}), state rate "
               f"{f['state_rate_hz_mean']:6.0f} Hz{modes}")
@@ -614,7 +659,7 @@ def report_robots(a, results):
             print(f"  {n:6d} {f['state_rate_hz_mean']:8.0f} Hz {ans:>28s} {f['rtf_min']:8.3f} "
                   f"{fmt_ms(f['latency_p50_ms']):>6s}/{fmt_ms(f['latency_p99_ms']):<7s} "
                   f"{100 * sim_cpu:7.0f}% {100 * sum(r['cpu'].values()):7.0f}%  "
-                  f"{'yes' if ok else 'NO'}")
+                  f"{'yes' if ok else 'NO'}{mode_note(f)}")
         print(f"  holds (every robot answered >= 95 % of {rate:.0f} Hz, real-time factor >= 0.95 "
               f"in every window) up to: {last_holding if last_holding else 'none'} robot(s)")
 
@@ -633,7 +678,7 @@ def report_bag(a, results):
         expected = sum(t["expected"] or 0 for t in r["topics"] if t["numbered"])
         print(f"  ~publish_rate_hz {rate:g}: bag {r['bag_mb']:.0f} MB over {r['record_s']:.0f} s "
               f"(read in {r['read_s']:.1f} s); simulator state rate {f['state_rate_hz_mean']:.0f} Hz, "
-              f"RTF min {f['rtf_min']:.3f}; lost {lost} of {expected} numbered messages")
+              f"RTF min {f['rtf_min']:.3f}; lost {lost} of {expected} numbered messages{mode_note(f)}")
         print(f"    {'topic':62s} {'msgs':>7s} {'Hz':>7s} {'lost':>6s}")
         for t in r["topics"]:
             if t["messages"] < 2 and not t["lost"]:
@@ -666,7 +711,8 @@ def report_soak(a, results):
     s, e = r["start"], r["end"]
     first, last = r["samples"][0], r["samples"][-1]
     wall = last["wall_s"] - first["wall_s"]
-    print(f"  ran {e['sim_s'] - s['sim_s']:.0f} simulated s in {wall:.0f} wall s")
+    early = " (stopped early by a signal)" if r.get("stopped_early") else ""
+    print(f"  ran {e['sim_s'] - s['sim_s']:.0f} simulated s in {wall:.0f} wall s{early}")
     for label, w in (("start", s), ("end", e)):
         print(f"  {label:5s} (sim t {w['sim_s']:7.1f} s): {w['sim_s_per_wall_s']:.3f} simulated s per "
               f"wall s; state-to-command latency (wall clock, seen by a probe) p50 "
@@ -674,8 +720,14 @@ def report_soak(a, results):
               f"{fmt_ms(w['latency_max_ms'])} ms ({w['latency_samples']} samples)")
     if s["position_m"] and e["position_m"]:
         drift = np.linalg.norm(np.subtract(e["position_m"], s["position_m"]))
-        print(f"  drift of the held EE position: {1e6 * drift:.3f} um "
-              f"({e['sim_s'] - s['sim_s']:.0f} simulated s)")
+        rot = np.asarray(s["rotation"]).T @ np.asarray(e["rotation"])
+        angle = np.arccos(np.clip((np.trace(rot) - 1.0) / 2.0, -1.0, 1.0))
+        print(f"  drift of the held pose over {e['sim_s'] - s['sim_s']:.0f} simulated s: EE "
+              f"position {1e6 * drift:.4f} um, orientation {1e6 * angle:.4f} urad", end="")
+        if s["joints_rad"] and e["joints_rad"]:
+            dq = np.abs(np.subtract(e["joints_rad"], s["joints_rad"])).max()
+            print(f", largest joint {1e6 * dq:.4f} urad (the null space is free)", end="")
+        print()
     print(f"  RSS per node (MB): {'start':>8s} {'end':>8s} {'max':>8s}")
     for name in sorted(first["rss_mb"]):
         vals = [row["rss_mb"].get(name) for row in r["samples"] if name in row["rss_mb"]]
@@ -715,6 +767,9 @@ def main():
     parser.add_argument("--variant", default="", help=argparse.SUPPRESS)
     parser.add_argument("--robots-n", dest="robots_n", type=int, default=1, help=argparse.SUPPRESS)
     a = parser.parse_args()
+    # a shell starts background jobs with SIGINT ignored: take it (and SIGTERM) back
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
 
     if a.phase:
         if a.phase == "robots":
@@ -746,6 +801,8 @@ def main():
         if a.json:
             with open(a.json, "w") as f:
                 json.dump(results, f, indent=1)
+        if INTERRUPTED.is_set():
+            break
 
 
 if __name__ == "__main__":
