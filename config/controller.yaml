@@ -89,4 +89,4 @@ admittance_mass_kg: 8.0            # virtual mass M_v (kg)
 admittance_damping_nspm: 50.0      # virtual damping D_v (N s/m): steady speed F / D_v
 admittance_dead_band_n: 3.0        # forces below this are ignored (N)
 admittance_force_time_constant_s: 0.02   # first-order low-pass on the force (s); 0 = off
-admittance_max_speed_mps: 0.5      # reference speed cap (m/s)
+admittance_max_speed_mps: 0.25     # reference speed cap (m/s; ISO 10218-1 hand guiding at reduced speed, as the damped compliance)

@@ -74,7 +74,7 @@
   <arg name="admittance_damping_nspm" default="50.0" doc="admittance: virtual damping D_v (N s/m); steady speed F / D_v"/>
   <arg name="admittance_dead_band_n" default="3.0" doc="admittance: forces below this are ignored (N)"/>
   <arg name="admittance_force_time_constant_s" default="0.02" doc="admittance: low-pass on the force (s); 0 = off"/>
-  <arg name="admittance_max_speed_mps" default="0.5" doc="admittance: reference speed cap (m/s)"/>
+  <arg name="admittance_max_speed_mps" default="0.25" doc="admittance: reference speed cap (m/s; ISO 10218-1 hand guiding at reduced speed, as the damped compliance)"/>
 
   <node name="$(arg node_name)" pkg="panda_sim" type="panda_controller" output="$(arg output)" required="true">
     <!-- Debian's OpenBLAS (pthreads) spins a worker thread after every LAPACK call: one

@@ -13,7 +13,8 @@ arm, at once and proportionally (steady speed ``F_h / D_v``, time constant ``M_v
 Typical values for human hand guiding in the literature are a virtual mass of a few to ten
 kilograms and a damping of 20-70 N s/m (e.g. Lecours, Mayer-St-Onge and Gosselin, ICRA 2012;
 Ficuciello, Villani and Siciliano, IEEE T-RO 2015); the defaults, 8 kg and 50 N s/m, give a
-0.16 s time constant and 0.4 m/s for a 20 N push, capped at 0.5 m/s.
+0.16 s time constant and 0.2 m/s for a 13 N push; the speed is capped at 0.25 m/s, the
+reduced speed of ISO 10218-1 for hand guiding (the damped compliance profile's limit too).
 
 Dead band: ``F_h = f (1 - d/|f|)`` for ``|f| > d``, else 0: continuous, so a force that rises
 through the band does not jolt the reference. The low-pass and the security check are the
@@ -57,7 +58,7 @@ class AdmittanceParams:
     virtual_damping_nspm: float = 50.0
     dead_band_n: float = 3.0
     force_time_constant_s: float = 0.02      # 0 = no low-pass
-    max_speed_mps: float = 0.5
+    max_speed_mps: float = 0.25              # ISO 10218-1 reduced speed for hand guiding
     security_threshold_n: float = 200.0
     brake_damping_nspm: float = 400.0
 

@@ -77,9 +77,9 @@ def test_compliance_on_the_tuned_profile_holds_stiffly_and_still_switches():
 def test_admittance_follows_the_force_and_stops_at_the_security_threshold():
     ctrl, plant = controller("admittance", admittance_force_time_constant_s=0.0)
     rec = []
-    run(ctrl, plant, 2.0, force=lambda t: np.array([0.0, 23.0, 0.0]), record=rec)
+    run(ctrl, plant, 2.0, force=lambda t: np.array([0.0, 13.0, 0.0]), record=rec)
     v_arm = (rec[-1][1][1] - rec[-101][1][1]) / 0.1
-    assert v_arm == pytest.approx((23.0 - 3.0) / 50.0, rel=0.03)
+    assert v_arm == pytest.approx((13.0 - 3.0) / 50.0, rel=0.03)   # under the 0.25 m/s cap
     assert rec[-1][2].mode == "guiding"
     # the marker cannot move it: the operator's force does
     res = ctrl.request_goal(START + [0.1, 0.0, 0.0], np.quaternion(1, 0, 0, 0))
