@@ -618,7 +618,9 @@ def report_circle(a, results):
     print(f"circle experiment (launch/path.launch), headless, lockstep, as fast as it goes "
           f"({a.circle_seconds:.0f} s of wall time each):")
     results["circle"] = {}
+    fastest = None
     for variant, label in (("1000/1000", "state 1 kHz, control 1 kHz (main job)"),
+                           ("250/250", "state 250 Hz, control 250 Hz"),
                            ("100/100", "state 100 Hz, control 100 Hz (thesis)"),
                            ("none", "simulator alone, 1 kHz, no controller")):
         r = run_phase("circle", a, seconds=a.circle_seconds, variant=variant)
@@ -632,6 +634,12 @@ def report_circle(a, results):
               f"{f['state_rate_hz_mean']:6.0f} Hz{modes}")
         top = sorted(r["cpu"].items(), key=lambda kv: -kv[1])[:3]
         print("      CPU " + ", ".join(f"{n} {100 * s:.0f} %" for n, s in top))
+        if variant != "none" and 4 not in f["robot_modes"] and \
+                (fastest is None or f["sim_s_per_wall_s"] > fastest[1]):
+            fastest = (label, f["sim_s_per_wall_s"])
+    if fastest:
+        print(f"  fastest circle run without a reflex: {fastest[1]:.3f} simulated s per wall s "
+              f"({fastest[0]}); one 10 s lap takes {10.0 / max(fastest[1], 1e-9):.0f} wall s")
 
 
 def holds(f, answered, rate_hz):

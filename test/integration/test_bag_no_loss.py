@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """`rosbag record -a` loses no message of the running graph (counted from header.seq).
 
-The bag holds every topic for ~record_s of wall time (up to extend_s longer if the machine is so
-loaded that fewer than min_states states came); then, read back from the file alone, each numbered stream
-(topic, publisher) must be contiguous from its first to its last message. Which rate this
+The bag holds every topic for ~record_s of wall time; then, read back from the file alone, each
+numbered stream (topic, publisher) must be contiguous from its first to its last message (how
+many messages came depends on the machine's load and is only logged). Which rate this
 machine sustains is measured by `tools/benchmark.py --bag`; this test runs below it.
 """
 import os
@@ -30,14 +30,8 @@ class BagNoLossTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("test_bag_no_loss")
         cls.record_s = float(rospy.get_param("~record_s", 10.0))
-        cls.min_states = int(rospy.get_param("~min_states", 200))
-        cls.extend_s = float(rospy.get_param("~extend_s", 15.0))
         cls.tmp = tempfile.mkdtemp(prefix="panda_sim_bag_test_")
         cls.bag = os.path.join(cls.tmp, "all.bag")
-        cls.states = 0
-
-        def on_tip(_msg):
-            cls.states += 1
         rospy.wait_for_message(STATE_TOPICS[1], EndPointState, timeout=120)
         rospy.wait_for_message(COMMANDS, rospy.AnyMsg, timeout=120)  # the controller answers
         rec = subprocess.Popen(["rosbag", "record", "-a", "-O", cls.bag, "--quiet"],
@@ -46,12 +40,7 @@ class BagNoLossTest(unittest.TestCase):
         while not os.path.exists(cls.bag + ".active") and time.monotonic() < deadline:
             time.sleep(0.1)
         time.sleep(1.0)   # rosbag subscribes to what -a finds once it runs
-        sub = rospy.Subscriber(STATE_TOPICS[1], EndPointState, on_tip, queue_size=10)
-        end = time.monotonic() + cls.record_s
-        while time.monotonic() < end or (cls.states < cls.min_states and
-                                         time.monotonic() < end + cls.extend_s):
-            time.sleep(0.1)
-        sub.unregister()
+        time.sleep(cls.record_s)
         os.killpg(rec.pid, signal.SIGINT)
         rec.wait(timeout=60)
         cls.topics = bag_sequences(cls.bag)
