@@ -8,9 +8,11 @@ Phases (each in its own process with its own ROS master; none selected = all but
             p50/p99/max (the simulator's /diagnostics), late commands, CPU per node
             (utime + stime from /proc/PID/stat over the window).
 --circle    the thesis's 10 s circle (launch/path.launch, the controller node) headless in
-            lockstep, as fast as it goes: simulated s per wall s, at 1 kHz state/control (the
-            main job's) and at 100 Hz (the thesis's), plus the simulator alone (lockstep
-            with no controller connected: it does not wait, so physics + publishing only).
+            lockstep, as fast as it goes: simulated s per wall s, with state and control at
+            1 kHz (the main job's), 250 Hz and 100 Hz (the thesis's), plus the simulator alone
+            (lockstep with no controller connected: it does not wait; physics + publishing).
+            Lockstep is the unbounded mode: ~real_time_factor > 1 paces to a multiple of wall
+            time, and when the machine falls behind it publishes one state per catch-up batch.
 --robots    1, 2 and 4 robots in namespaces in one world, real time at 1 kHz, a client per
             robot: the rate each robot's loop keeps, real-time factor, latency, CPU; where it
             stops holding.
@@ -410,7 +412,7 @@ def phase_bag(a):
         with Graph(a.port, ["panda_sim", "task_space.launch", "rviz:=true", "lockstep:=false",
                             f"rate:={a.rate}", "rate_hz:=1000", "console_period_s:=0"],
                    env_extra={"DISPLAY": display}) as g:
-            g.procs.append(xvfb)   # stopped (last) with the graph; counted in CPU
+            g.procs.append(xvfb)   # counted in CPU, stopped with the graph
             diag = Diagnostics()
             diag.wait_first()
             time.sleep(8.0)        # RViz and the controller up, every topic advertised
@@ -426,6 +428,9 @@ def phase_bag(a):
         topics = bag_sequences(bag)
         read_s = time.monotonic() - t_read
     finally:
+        if xvfb.poll() is None:
+            xvfb.terminate()
+            xvfb.wait(timeout=30)
         if not a.keep_bags:
             shutil.rmtree(tmp, ignore_errors=True)
     rows = [{"topic": f.topic, "publisher": f.publisher, "type": f.datatype,
@@ -642,8 +647,9 @@ def report_circle(a, results):
               f"({fastest[0]}); one 10 s lap takes {10.0 / max(fastest[1], 1e-9):.0f} wall s")
 
 
-def holds(f, answered, rate_hz):
-    return f["rtf_min"] >= 0.95 and min(answered) >= 0.95 * rate_hz
+def holds(f, rate_hz):
+    """The world keeps its rate: state rate >= 95 % of it and real time in every window."""
+    return f["rtf_min"] >= 0.95 and f["state_rate_hz_mean"] >= 0.95 * rate_hz
 
 
 def report_robots(a, results):
@@ -660,7 +666,7 @@ def report_robots(a, results):
                 continue
             results["robots"][f"{n}@{rate:.0f}"] = r
             f = r["figures"]
-            ok = holds(f, r["answered_hz"], rate)
+            ok = holds(f, rate)
             last_holding = n if ok else last_holding
             ans = " ".join(f"{x:.0f}" for x in r["answered_hz"])
             sim_cpu = r["cpu"].get("panda_simulator", 0.0)
@@ -668,8 +674,9 @@ def report_robots(a, results):
                   f"{fmt_ms(f['latency_p50_ms']):>6s}/{fmt_ms(f['latency_p99_ms']):<7s} "
                   f"{100 * sim_cpu:7.0f}% {100 * sum(r['cpu'].values()):7.0f}%  "
                   f"{'yes' if ok else 'NO'}{mode_note(f)}")
-        print(f"  holds (every robot answered >= 95 % of {rate:.0f} Hz, real-time factor >= 0.95 "
-              f"in every window) up to: {last_holding if last_holding else 'none'} robot(s)")
+        print(f"  holds (state rate >= 95 % of {rate:.0f} Hz and real-time factor >= 0.95 in every "
+              f"window) up to: {last_holding if last_holding else 'no'} robot(s); 'answered' is "
+              f"the rate each robot's Python client kept")
 
 
 def report_bag(a, results):
@@ -768,7 +775,7 @@ def main():
     parser.add_argument("--soak-minutes", type=float, default=None, help="simulated minutes (30)")
     parser.add_argument("--soak-window-seconds", type=float, default=None,
                         help="wall seconds of the start and end windows (20)")
-    parser.add_argument("--rate", type=float, default=1000.0, help="state rate of the soak")
+    parser.add_argument("--rate", type=float, default=1000.0, help="state rate of the soak (1000)")
     parser.add_argument("--json", default=None, help="also write every figure to this file")
     parser.add_argument("--phase", choices=sorted(PHASES), help=argparse.SUPPRESS)
     parser.add_argument("--port", type=int, default=11411, help=argparse.SUPPRESS)
