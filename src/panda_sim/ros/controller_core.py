@@ -201,11 +201,15 @@ def solve_small(A, B):
     return M[:, n:]
 
 
-def check_path(path, snapshot, tuning, max_contour_error_m):
-    """``check_path_feasibility`` with the arm's inertia and Jacobian at ``snapshot``."""
+def check_path(path, snapshot, tuning, max_contour_error_m, tracking=True):
+    """``check_path_feasibility`` with the arm's inertia and Jacobian at ``snapshot``.
+
+    ``tracking`` False checks the limits only: the tuned profile tracks the path with its
+    velocity and acceleration fed forward, which the PD prediction does not model."""
     return check_path_feasibility(
         path, inertia_kg=cartesian_inertia_kg(snapshot.jacobian, snapshot.mass_matrix),
-        gains=tuning.gains, jacobian=snapshot.jacobian, max_contour_error_m=max_contour_error_m)
+        gains=tuning.gains, jacobian=snapshot.jacobian, max_contour_error_m=max_contour_error_m,
+        check_tracking=tracking)
 
 
 def damping_period_limits_s(config, tuning, snapshot):

@@ -126,8 +126,9 @@ class ControllerNode:
         self.listener = RobotStateListener(self._on_state, cfg.robot_namespace, latest_only=True)
         threading.Thread(target=self._watch_states, name="state_watch", daemon=True).start()
         rospy.loginfo(
-            "panda_controller: law %s, goal from %s%s%s, %s Hz; waiting for %s/custom_franka_"
-            "state_controller/robot_state", cfg.law, cfg.goal_source,
+            "panda_controller: law %s, profile %s, goal from %s%s%s, %s Hz; waiting for "
+            "%s/custom_franka_state_controller/robot_state", cfg.law,
+            "tuned (OSC)" if cfg.uses_osc else "thesis (PD)", cfg.goal_source,
             f" ({cfg.path_type})" if self.path is not None else "",
             f", workspace {cfg.workspace_region.get('type')} ({cfg.workspace_mode})"
             if cfg.workspace_enabled else "",
@@ -292,7 +293,8 @@ class ControllerNode:
             self.marker_server.applyChanges()
 
     def _check_path(self, snap):
-        result = check_path(self.path, snap, self.tuning, self.config.path_max_contour_error_m)
+        result = check_path(self.path, snap, self.tuning, self.config.path_max_contour_error_m,
+                            tracking=not self.config.uses_osc)
         text = result.summary().replace("\n", " ")
         if result.ok:
             rospy.loginfo("panda_controller: path %s: %s", self.config.path_type, text)
