@@ -23,6 +23,7 @@
   <arg name="start_paused" default="false"/>
   <arg name="diagnostics_period_s" default="1.0"/>
   <arg name="robots" default="[]" doc="several robots: see launch/two_robots.launch"/>
+  <arg name="obstacles" default="[]" doc="static boxes the arm can hit: [{name: wall, position: [x, y, z], size: [sx, sy, sz]}] (world frame, m)"/>
   <arg name="force_sign" default="environment_on_robot"/>
   <arg name="observer_gain_per_s" default="100.0"/>
   <arg name="observer_filter_s" default="0.005"/>
@@ -68,6 +69,7 @@
     <param name="start_paused" value="$(arg start_paused)"/>
     <param name="diagnostics_period_s" value="$(arg diagnostics_period_s)"/>
     <rosparam param="robots" subst_value="true">$(arg robots)</rosparam>
+    <rosparam param="obstacles" subst_value="true">$(arg obstacles)</rosparam>
     <param name="force_sign" value="$(arg force_sign)"/>
     <param name="observer_gain_per_s" value="$(arg observer_gain_per_s)"/>
     <param name="observer_filter_s" value="$(arg observer_filter_s)"/>

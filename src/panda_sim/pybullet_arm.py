@@ -35,6 +35,20 @@ class PyBulletWorld:
         self.arms.append(arm)
         return arm
 
+    def add_box(self, position_m, size_m, orientation_xyzw=(0.0, 0.0, 0.0, 1.0)):
+        """A static box (an obstacle: :mod:`panda_sim.obstacles`); returns its body id."""
+        half = [0.5 * float(v) for v in size_m]
+        shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half,
+                                              physicsClientId=self.client)
+        visual = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=half,
+                                            rgbaColor=[0.6, 0.45, 0.3, 1.0],
+                                            physicsClientId=self.client)
+        return pybullet.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape,
+                                        baseVisualShapeIndex=visual,
+                                        basePosition=[float(v) for v in position_m],
+                                        baseOrientation=[float(v) for v in orientation_xyzw],
+                                        physicsClientId=self.client)
+
     def step(self):
         pybullet.stepSimulation(physicsClientId=self.client)
 

@@ -24,6 +24,7 @@ SIM_DEFAULTS = dict(
     start_paused=False,
     diagnostics_period_s=1.0,
     robots=[],
+    obstacles=[],
     force_sign="environment_on_robot",
     observer_gain_per_s=100.0,
     observer_filter_s=0.005,

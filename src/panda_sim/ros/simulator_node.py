@@ -33,6 +33,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_ros import StaticTransformBroadcaster
+from visualization_msgs.msg import Marker, MarkerArray
 
 from panda_sim.body_wrench import BodyNames, WrenchSchedule
 from panda_sim.command_watchdog import WatchdogParams
@@ -40,6 +41,7 @@ from panda_sim.contact_monitor import ContactThresholds
 from panda_sim.external_force_estimator import EstimatorParams
 from panda_sim.momentum_observer import MomentumObserverParams
 from panda_sim.loop_stats import LoopStats
+from panda_sim.obstacles import obstacles_from_param
 from panda_sim.pybullet_arm import PyBulletWorld
 from panda_sim.realtime_pacer import RealtimePacer
 from panda_sim.ros.params import get_private
@@ -85,6 +87,7 @@ class SimulatorNode:
         if err:
             raise ValueError("~initial_joint_positions: " + err)
         robots = robots_from_param(p["robots"])
+        obstacles = obstacles_from_param(p["obstacles"])
         self.p = p
         self.dt_s = 1.0 / p["physics_rate_hz"]
         self.publish_every = max(1, int(round(p["physics_rate_hz"] / p["publish_rate_hz"])))
@@ -119,6 +122,11 @@ class SimulatorNode:
             rospy.logwarn("~lift_limits_unphysical is true: torque limits, torque-rate limit and "
                           "reflexes are OFF. This is not a Panda any more.")
         self.world = PyBulletWorld(time_step_s=self.dt_s, gui=p["gui"])
+        for box in obstacles:
+            self.world.add_box(box.position_m, box.size_m, box.orientation_xyzw)
+            rospy.loginfo("panda_sim: obstacle %s: box %s m at %s m", box.name,
+                          list(box.size_m), list(box.position_m))
+        self.obstacles = obstacles
         ee_tcp = p["ee_frame"] == "tcp"
         estimator_params = EstimatorParams(
             observer=MomentumObserverParams(gain_per_s=p["observer_gain_per_s"],
@@ -154,6 +162,9 @@ class SimulatorNode:
         self.wrenches = WrenchSchedule(BodyNames(lumped, model_name=None))
         if len(self.robots) > 1 or robots[0][0]:
             self._broadcast_bases()
+        if obstacles:
+            self._publish_obstacles(frame="world" if len(self.robots) > 1 or robots[0][0]
+                                    else "panda_link0")
 
         self.pub_clock = rospy.Publisher("/clock", Clock, queue_size=1, tcp_nodelay=True) \
             if self.use_sim_time else None
@@ -170,6 +181,23 @@ class SimulatorNode:
                       "lockstep" if p["lockstep"] else f"real time x{p['real_time_factor']}",
                       p["physics_rate_hz"], p["physics_rate_hz"] / self.publish_every,
                       p["ee_frame"], ", paused" if self.paused else "")
+
+    def _publish_obstacles(self, frame):
+        """The obstacles as latched RViz cubes on ``/panda_sim/obstacles``."""
+        arr = MarkerArray()
+        for i, box in enumerate(self.obstacles):
+            m = Marker(type=Marker.CUBE, action=Marker.ADD, ns="obstacles", id=i)
+            m.header.frame_id = frame
+            m.pose.position.x, m.pose.position.y, m.pose.position.z = box.position_m
+            o = m.pose.orientation
+            o.x, o.y, o.z, o.w = box.orientation_xyzw
+            m.scale.x, m.scale.y, m.scale.z = box.size_m
+            m.color.r, m.color.g, m.color.b, m.color.a = 0.6, 0.45, 0.3, 0.8
+            m.text = box.name
+            arr.markers.append(m)
+        self.pub_obstacles = rospy.Publisher("/panda_sim/obstacles", MarkerArray, queue_size=1,
+                                             latch=True)
+        self.pub_obstacles.publish(arr)
 
     def _broadcast_bases(self):
         self._static_tf = StaticTransformBroadcaster()

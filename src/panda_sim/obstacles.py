@@ -1,0 +1,76 @@
+"""Static obstacles in the simulated world (a table, a wall) that the arm can hit (no ROS).
+
+The simulator's ``~obstacles`` parameter is a list of boxes, world frame (the single robot's
+base sits at the world origin)::
+
+    [{name: table, position: [0.6, 0.0, 0.2], size: [0.6, 1.0, 0.4]},
+     {name: wall, position: [0.0, 0.5, 0.5], size: [1.0, 0.02, 1.0],
+      orientation_xyzw: [0, 0, 0, 1]}]
+
+``position`` is the box's centre (m), ``size`` its full edge lengths (m, each > 0),
+``orientation_xyzw`` optional (unit quaternion; default none). Default: no obstacle. The arm's
+collision meshes touch them in the physics; the force is then measured as any external force
+(the joint torques, the momentum observer), never read from the contact.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+#: a bound on sizes and positions (m): beyond it a value is a typo, not a table
+MAX_EXTENT_M = 100.0
+
+
+@dataclass(frozen=True)
+class Box:
+    name: str
+    position_m: tuple
+    size_m: tuple
+    orientation_xyzw: tuple = (0.0, 0.0, 0.0, 1.0)
+
+
+def _vector(value, n, what):
+    try:
+        v = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be {n} numbers, got {value!r}") from None
+    if v.shape != (n,) or not np.all(np.isfinite(v)):
+        raise ValueError(f"{what} must be {n} finite numbers, got {value!r}")
+    return v
+
+
+def obstacles_from_param(value):
+    """``~obstacles`` as a list of :class:`Box`; ValueError with the entry's index if bad."""
+    if not value:
+        return []
+    if not isinstance(value, (list, tuple)):
+        raise ValueError(f"~obstacles must be a list of boxes, got {value!r}")
+    boxes = []
+    for i, entry in enumerate(value):
+        where = f"~obstacles[{i}]"
+        if not isinstance(entry, dict):
+            raise ValueError(f"{where} must be a dict, got {entry!r}")
+        unknown = set(entry) - {"name", "type", "position", "size", "orientation_xyzw"}
+        if unknown:
+            raise ValueError(f"{where}: unknown keys {sorted(unknown)}")
+        if entry.get("type", "box") != "box":
+            raise ValueError(f"{where}: only type 'box' is supported, got {entry.get('type')!r}")
+        position = _vector(entry.get("position"), 3, where + ".position")
+        size = _vector(entry.get("size"), 3, where + ".size")
+        if np.any(size <= 0.0) or np.any(size > MAX_EXTENT_M) or \
+                np.any(np.abs(position) > MAX_EXTENT_M):
+            raise ValueError(f"{where}: size must be in (0, {MAX_EXTENT_M}] m and position "
+                             f"within {MAX_EXTENT_M} m, got size {size.tolist()}, position "
+                             f"{position.tolist()}")
+        quat = _vector(entry.get("orientation_xyzw", [0.0, 0.0, 0.0, 1.0]), 4,
+                       where + ".orientation_xyzw")
+        norm = float(np.linalg.norm(quat))
+        if abs(norm - 1.0) > 1e-3:
+            raise ValueError(f"{where}.orientation_xyzw must be a unit quaternion, got "
+                             f"{quat.tolist()} (norm {norm:.4f})")
+        name = str(entry.get("name", f"obstacle{i}"))
+        boxes.append(Box(name, tuple(position.tolist()), tuple(size.tolist()),
+                         tuple((quat / norm).tolist())))
+    names = [b.name for b in boxes]
+    if len(set(names)) != len(names):
+        raise ValueError(f"~obstacles names repeat: {names}")
+    return boxes
