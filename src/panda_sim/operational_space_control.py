@@ -173,9 +173,14 @@ def cartesian_inertia(jacobian_6x7, mass_matrix_7x7, regularisation=INERTIA_REGU
     J = _matrix(jacobian_6x7, (6, 7), "jacobian_6x7")
     M = _matrix(mass_matrix_7x7, (7, 7), "mass_matrix_7x7")
     try:
-        np.linalg.cholesky(M)
         Minv_Jt = np.linalg.solve(M, J.T)
-        Lambda = np.linalg.inv(J @ Minv_Jt + float(regularisation) * np.eye(6))
+        inverse = J @ Minv_Jt
+        # J M^-1 J^T of a positive definite M has a positive diagonal (unless J has a zero
+        # row, where the regularisation keeps the inverse finite)
+        if not (np.diagonal(inverse) >= 0.0).all() or not (np.diagonal(M) > 0.0).all():
+            raise np.linalg.LinAlgError("negative Cartesian mobility")
+        inverse[np.diag_indices(6)] += float(regularisation)
+        Lambda = np.linalg.inv(inverse)
     except np.linalg.LinAlgError as exc:
         raise ValueError(f"mass matrix not positive definite ({exc})") from None
     return 0.5 * (Lambda + Lambda.T), Minv_Jt
@@ -249,54 +254,64 @@ class ReferenceShaper:
 
         :returns: ``(position (3,), quat, twist_ff (6,), acceleration_ff (6,))``.
         """
-        lim = self.limits
         dt = min(max(float(dt_s), 0.0), MAX_SHAPER_STEP_S)
+        r, v, a = self.step_position(dt, goal_position_m)
+        q, omega = self.step_orientation(dt, goal_quat)
+        return (r.copy(), q, np.concatenate([v, omega]), np.concatenate([a, np.zeros(3)]))
+
+    def step_position(self, dt, goal_position_m):
+        """The position part of :meth:`step` (``dt`` already clamped): ``(r, v, a)``."""
+        lim = self.limits
         g = np.asarray(goal_position_m, dtype=float)
         r, v = self.position_m, self.velocity_mps
+        if dt <= 0.0:
+            return r, v, np.zeros(3)
+        if not v.any() and np.array_equal(r, g):      # at rest on the goal: the usual case
+            return r, v, np.zeros(3)
         gap = g - r
-        d = float(np.linalg.norm(gap))
-        a = np.zeros(3)
-        if dt > 0.0:
-            if d <= lim.max_acceleration_mps2 * dt * dt and \
-                    float(np.linalg.norm(v)) <= lim.max_acceleration_mps2 * dt:
-                r, v_new = g.copy(), np.zeros(3)
-            else:
-                # the braking curve sqrt(2 a d) in discrete time: braking by a dt per step
-                # from this speed stops on the goal (no overshoot, no chatter)
-                adt = lim.max_acceleration_mps2 * dt
-                speed = min(lim.max_speed_mps,
-                            adt * (math.sqrt(0.25 + 2.0 * d / (adt * dt)) - 0.5))
-                v_want = gap * (speed / d) if d > 0.0 else np.zeros(3)
-                dv = v_want - v
-                n = float(np.linalg.norm(dv))
-                if n > lim.max_acceleration_mps2 * dt:
-                    dv = dv * (lim.max_acceleration_mps2 * dt / n)
-                v_new = v + dv
-                r = r + v_new * dt
-            a = (v_new - v) / dt
-            v = v_new
-        self.position_m, self.velocity_mps = r, v
-        omega = np.zeros(3)
+        d = math.sqrt(float(gap @ gap))
+        adt = lim.max_acceleration_mps2 * dt
+        if d <= adt * dt and math.sqrt(float(v @ v)) <= adt:
+            r_new, v_new = g.copy(), np.zeros(3)
+        else:
+            # the braking curve sqrt(2 a d) in discrete time: braking by a dt per step
+            # from this speed stops on the goal (no overshoot, no chatter)
+            speed = min(lim.max_speed_mps, adt * (math.sqrt(0.25 + 2.0 * d / (adt * dt)) - 0.5))
+            v_want = gap * (speed / d) if d > 0.0 else np.zeros(3)
+            dv = v_want - v
+            n = math.sqrt(float(dv @ dv))
+            if n > adt:
+                dv = dv * (adt / n)
+            v_new = v + dv
+            r_new = r + v_new * dt
+        a = (v_new - v) / dt
+        self.position_m, self.velocity_mps = r_new, v_new
+        return r_new, v_new, a
+
+    def step_orientation(self, dt, goal_quat):
+        """The orientation part of :meth:`step`: ``(quat, omega (3,))``."""
         q = self.orientation_quat
-        goal_q = as_unit_quaternion(goal_quat) if goal_quat is not None else q
+        goal_q = q if goal_quat is None else goal_quat
         if q is None:
+            self.orientation_quat = as_unit_quaternion(goal_q)
+            return self.orientation_quat, np.zeros(3)
+        if dt <= 0.0 or goal_q is q or goal_q == q:
+            return q, np.zeros(3)
+        goal_q = as_unit_quaternion(goal_q)
+        rotvec = np.asarray(orientation_error_rad(
+            (q.w, q.x, q.y, q.z), (goal_q.w, goal_q.x, goal_q.y, goal_q.z)))
+        s = math.sqrt(float(rotvec @ rotvec))
+        if s == 0.0:
+            return q, np.zeros(3)
+        # 2 vec(q_err) = 2 sin(theta/2) u: the exact angle from its size
+        theta = 2.0 * math.asin(min(1.0, 0.5 * s))
+        turn = min(theta, self.limits.max_angular_speed_radps * dt)
+        if turn >= theta:
             q = goal_q
-        elif dt > 0.0:
-            rotvec = np.asarray(orientation_error_rad(
-                (q.w, q.x, q.y, q.z), (goal_q.w, goal_q.x, goal_q.y, goal_q.z)))
-            s = float(np.linalg.norm(rotvec))
-            if s > 0.0:
-                # 2 vec(q_err) = 2 sin(theta/2) u: the exact angle from its size
-                theta = 2.0 * math.asin(min(1.0, 0.5 * s))
-                turn = min(theta, lim.max_angular_speed_radps * dt)
-                if turn >= theta:
-                    q = goal_q
-                else:
-                    u = rotvec / s
-                    q = quaternion.from_rotation_vector(u * turn) * q
-                omega = rotvec / s * (turn / dt)
+        else:
+            q = quaternion.from_rotation_vector(rotvec * (turn / s)) * q
         self.orientation_quat = q
-        return (r.copy(), q, np.concatenate([v, omega]), np.concatenate([a, np.zeros(3)]))
+        return q, rotvec * (turn / (s * dt))
 
 
 class OperationalSpaceController(TaskSpaceController):
@@ -374,11 +389,11 @@ class OperationalSpaceController(TaskSpaceController):
             vd = np.asarray(_finite_floats(velocity_ff_3, 3, "velocity_ff_3"))
             ad = np.zeros(3) if acceleration_ff_3 is None else np.asarray(
                 _finite_floats(acceleration_ff_3, 3, "acceleration_ff_3"))
-            _, ref_q, ff_v, ff_a = self.shaper.step(dt, goal_p, goal_q)
+            ref_q, omega = self.shaper.step_orientation(min(dt, MAX_SHAPER_STEP_S), goal_q)
             self.shaper.follow(goal_p, vd)
             ref_p = np.asarray(goal_p, dtype=float)
-            ff_v = np.concatenate([vd, ff_v[3:]])
-            ff_a = np.concatenate([ad, ff_a[3:]])
+            ff_v = np.concatenate([vd, omega])
+            ff_a = np.concatenate([ad, np.zeros(3)])
         else:
             ref_p, ref_q, ff_v, ff_a = self.shaper.step(dt, goal_p, goal_q)
         error = [ref_p[0] - position[0], ref_p[1] - position[1], ref_p[2] - position[2]]
