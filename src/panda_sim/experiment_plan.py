@@ -101,11 +101,16 @@ def _workspace(short):
                 workspace_enabled="true",
                 workspace_region=f"{{type: sphere, center: start, radius: {r}}}")
     params = dict(run_s=4.0 if short else 8.0, radius_m=r, goal_m=goal)
-    runs = [Run("thesis gains, virtual wall (ours)", "workspace_limit.launch",
-                dict(base, workspace_mode="enforce"), "hold", params)]
+    relaxed = dict(lift_limits_unphysical="true")
+    note = "UNPHYSICAL: with the Panda's limits the thesis gains trip a joint-velocity reflex"
+    runs = [Run("thesis gains, virtual wall (ours), reflexes relaxed", "workspace_limit.launch",
+                dict(base, workspace_mode="enforce", **relaxed), "hold", params, note=note)]
     if not short:
-        runs += [Run("thesis gains, goals clamped only (A.2)", "workspace_limit.launch",
-                     dict(base, workspace_mode="goal_only"), "hold", params),
+        runs += [Run("thesis gains, goals clamped only (A.2), reflexes relaxed",
+                     "workspace_limit.launch", dict(base, workspace_mode="goal_only", **relaxed),
+                     "hold", params, note=note),
+                 Run("thesis gains, virtual wall, Panda limits", "workspace_limit.launch",
+                     dict(base, workspace_mode="enforce"), "hold", params),
                  Run("tuned, virtual wall", "workspace_limit.launch",
                      dict(base, workspace_mode="enforce", **TUNED), "hold", params,
                      needs="tuned")]

@@ -69,7 +69,7 @@ def test_force_detection_within_2_percent_with_limits_lifted(results):
 
 def test_workspace_never_beyond_the_boundary(results):
     rep = _report(results, "workspace")
-    r = _row(rep, "thesis gains, virtual wall (ours)")
+    r = _row(rep, "thesis gains, virtual wall (ours), reflexes relaxed")
     print(f"excursion {r['excursion_mm']:.2f} mm, steady {r['steady_mm']:.1f} mm")
     assert r["excursion_mm"] <= 2.0        # the wall's spring at the arrival speed
     assert r["excursion_mm"] > -20.0       # it got to the boundary (the goal lies beyond)

@@ -126,6 +126,21 @@ def _reflex_logs(run):
     return [m for m in run.logs if "reflex" in m[3].lower() and m[2] >= 4]
 
 
+def _event_time(text, default):
+    """The robot time of a controller event '[t=12.345 s] ...'."""
+    m = re.match(r"\[t=([\d.]+) s\]", text)
+    return float(m.group(1)) if m else default
+
+
+def _reflex_note(reflex_logs):
+    """'reflex at t=1.208 s: joint_velocity_violation at panda_joint4' from the simulator's log."""
+    if not reflex_logs:
+        return ""
+    text = reflex_logs[0][3]
+    m = re.search(r"reflex at t=([\d.]+) s: [a-z_]+, ([a-z_]+) at (panda_joint\d)", text)
+    return f"reflex at t={m.group(1)} s: {m.group(2)} at {m.group(3)}" if m else text[:80]
+
+
 def _fig(n, title, ncols=None, size=(11.0, 4.0)):
     ncols = ncols or n
     nrows = int(math.ceil(n / ncols))
@@ -140,7 +155,7 @@ def analyze_force_detection(runs):
         ("run", "configuration"), ("applied", "applied F (N)"), ("detected", "detected mean (N)"),
         ("ratio_pct", "along F %"), ("leak_pct", "leak %"), ("spread_pct", "trial spread %"),
         ("thesis_detected", "thesis detected (N)"), ("thesis_ratio_pct", "thesis along F %"),
-        ("thesis_leak_pct", "thesis leak %"), ("saturated", "saturated trials"),
+        ("thesis_leak_pct", "thesis leak %"), ("saturated", "trials over the torque limits"),
         ("reflex", "reflex trials"), ("moved_mm", "EE moved (mm)"), ("status", "note")])
     rep.thesis = ("the wrist force read from Gazebo's simulated robot: 97/90/86/80 % of "
                   "-100/-200/-300/-400 N on z, leakage up to 27 % at 200 N; at rest "
@@ -156,10 +171,13 @@ def analyze_force_detection(runs):
             end = onset + m["duration_s"]
             refl = em.first_time(*_slice(run.mode_t, run.robot_mode == ROBOT_MODE_REFLEX,
                                          start=onset, end=end + 0.2)) if run.mode_t.size else None
-            w_end = min(end, refl) if refl is not None else end
             t, f = _slice(run.tip_t, run.tip_force_n, start=onset + m["settle_after_onset_s"],
-                          end=w_end)
+                          end=end if refl is None else min(end, refl))
             detected = f.mean(axis=0) if len(t) else np.full(3, np.nan)
+            if refl is not None and refl < onset + m["settle_after_onset_s"]:
+                # a reflex before the settled window: the estimate as the reflex struck
+                t, f = _slice(run.tip_t, run.tip_force_n, start=onset, end=refl)
+                detected = f[-1] if len(t) else np.full(3, np.nan)
             tr, fr = _slice(run.tip_t, run.tip_force_n, start=m["t0"] + 0.3, end=onset - 0.05)
             if len(tr):
                 residuals.append(fr.mean(axis=0))
@@ -168,7 +186,8 @@ def analyze_force_detection(runs):
             tp, xp = _slice(run.tip_t, run.tip_position_m, start=onset - 0.01, end=end)
             moved = float(em.displacement_m(xp, xp[0]).max()) if len(tp) else float("nan")
             by_force.setdefault(tuple(m["force_n"]), []).append(
-                (detected, saturated, refl is not None, moved))
+                (detected, saturated, refl is not None, moved,
+                 None if refl is None else refl - onset))
             if m["trial"] == 0:
                 ts, fs = _slice(run.tip_t, run.tip_force_n, start=m["t0"], end=end + 0.1)
                 series.setdefault(run.label, []).append((tuple(m["force_n"]), ts - m["t0"], fs))
@@ -182,8 +201,10 @@ def analyze_force_detection(runs):
             th_along, th_leak = em.detection_ratio(th, force) if th else (None, None)
             n = len(items)
             note = ""
-            if not ok.all():
-                note = "reflex before the settled window"
+            delays = [i[4] for i in items if i[4] is not None]
+            if delays:
+                note = (f"joint velocity reflex {1000 * min(delays):.0f}-"
+                        f"{1000 * max(delays):.0f} ms after onset: the estimate as it struck")
             rep.rows.append(dict(
                 run=run.label, applied=list(force), detected=[round(v, 2) for v in mean],
                 ratio_pct=100 * along, leak_pct=100 * leak,
@@ -202,12 +223,15 @@ def analyze_force_detection(runs):
                                  status="at rest (residual)"))
     rep.notes += [
         "along F: the mean detected force projected on the applied direction over the settled "
-        "window (0.3 s after onset to the end of the 1 s push; cut at a reflex), as a share of "
+        "window (0.3 s after onset to the end of the 1 s push; a reflex before that: the "
+        "estimate at the reflex, still rising: the observer needs about 45 ms), as a share of "
         "|F|; leak: the largest cross-axis component as a share of |F|; mean of 5 trials.",
         "lifted limits = lift_limits_unphysical:=true (no torque/rate limits, no reflexes): not "
-        "a Panda any more, but what the thesis's Gazebo arm did; with Panda limits the joints "
-        "saturate at 87/12 Nm for the larger forces, the arm gives way (EE moved) and may end in "
-        "a joint-limit reflex (the estimate is averaged until then).",
+        "a Panda any more, but what the thesis's Gazebo arm did; 'trials over the torque "
+        "limits' counts trials whose measured joint torque reached 87/12 Nm (with the limits "
+        "lifted: would have saturated a Panda); with the Panda's limits those joints saturate, "
+        "the arm gives way (EE moved, the simulator's hold spring behind it) and may end in a "
+        "joint-limit reflex (the estimate is averaged until then).",
         "model error 10 %: the estimator's link masses are off by +-10 % "
         "(estimator_mass_error_fraction 0.1), the real Panda's 1.5 N residual at rest.",
     ]
@@ -264,9 +288,11 @@ def analyze_workspace(runs):
                                                 radius or m["radius_m"])
             steady = float(em.window_mean(t, d, t[-1] - 1.0, t[-1]))
             reach = em.first_time(t, d >= -0.005)
+            refl = _reflex_logs(run)
             rep.rows.append(dict(run=run.label, radius_m=m["radius_m"], steady_mm=1000 * steady,
                                  excursion_mm=1000 * float(d.max()),
-                                 reach_s=None if reach is None else reach - t[0], status=""))
+                                 reach_s=None if reach is None else reach - t[0],
+                                 status=_reflex_note(refl)))
             axes[0].plot(t - t[0], 1000 * d, label=run.label)
     axes[0].axhline(0.0, color="k", lw=0.8)
     axes[0].set_xlabel("t (s)")
@@ -438,7 +464,7 @@ def analyze_force_control(runs):
         rep.rows.append(dict(run=run.label, peak_speed_mps=em.peak_norm(v),
                              peak_vz_mps=float(v[np.argmax(np.abs(v[:, 2])), 2]),
                              max_disp_mm=1000 * disp.max(), final_disp_mm=1000 * disp[-1],
-                             reflex=bool(refl), status=refl[0][3][:80] if refl else ""))
+                             reflex=bool(refl), status=_reflex_note(refl)))
         axes[0].plot(t - on, v[:, 2], label=run.label)
     axes[0].axvspan(0.0, 0.5, color="0.9")
     axes[0].set_xlabel("t from the push onset (s)")
@@ -475,9 +501,10 @@ def analyze_hand_guiding(runs):
                 continue
             f = em.interpolate(t, run.applied_t, run.applied_force_n)
             pf = em.push_figures(t, f, x, m["release_s"])
-            refl = _reflex_logs(run)
-            stop = [e for e in run.events if "SAFETY_STOP" in e]
-            note = "; ".join(s for s in (refl[0][3][:60] if refl else "",
+            refl = [lg for lg in _reflex_logs(run) if m["onset_s"] - 0.01 <= lg[0] <= end]
+            stop = [e for e in run.events if "SAFETY_STOP" in e
+                    and m["onset_s"] <= _event_time(e, -1.0) <= end]
+            note = "; ".join(s for s in (_reflex_note(refl),
                                          "safety stop" if stop else "") if s)
             rep.rows.append(dict(run=run.label, profile=m["name"], work_j=pf.work_j,
                                  force_10cm_n=pf.force_to_move_10cm_n
