@@ -49,6 +49,10 @@ CLK = os.sysconf("SC_CLK_TCK")
 PAGE = os.sysconf("SC_PAGE_SIZE")
 #: this tool's ROS master ports (the project's convention: one pool per helper tool)
 PORTS = (11411, 11412) + tuple(range(11461, 11470))
+#: as the rostests: on a loaded machine a client can take longer than the default 50 ms to
+#: answer, and the simulator would step on without it (and, answered too rarely, brake the arm
+#: in a communication reflex); 0.5 s keeps the loop a true lockstep
+LOCKSTEP_TIMEOUT = "lockstep_timeout_s:=0.5"
 STATE_NS = "/panda_simulator/custom_franka_state_controller/"
 CMD_TOPIC = "/panda_simulator/motion_controller/arm/joint_commands"
 
@@ -201,8 +205,11 @@ class Graph:
     def __enter__(self):
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, exc_type, *exc):
         self.stop()
+        self.log.close()
+        if exc_type is None:   # kept (its name is in the error) when the phase failed
+            os.unlink(self.log.name)
 
 
 class Diagnostics:
@@ -327,7 +334,7 @@ def phase_circle(a):
         args = ["panda_sim", "sim.launch", "lockstep:=true"]
     else:
         state_hz, control_hz = a.variant.split("/")
-        args = ["panda_sim", "path.launch", "lockstep:=true", "rviz:=false",
+        args = ["panda_sim", "path.launch", "lockstep:=true", LOCKSTEP_TIMEOUT, "rviz:=false",
                 f"rate:={state_hz}", f"rate_hz:={control_hz}", "console_period_s:=0"]
     with Graph(a.port, args) as g:
         diag = Diagnostics()
@@ -493,14 +500,16 @@ class PoseLatencyProbe:
 def phase_soak(a):
     target_s = 60.0 * a.soak_minutes
     samples = []
-    with Graph(a.port, ["panda_sim", "sim.launch", "lockstep:=true", f"rate:={a.rate}"]) as g:
+    with Graph(a.port, ["panda_sim", "sim.launch", "lockstep:=true", LOCKSTEP_TIMEOUT,
+                        f"rate:={a.rate}"]) as g:
         diag = Diagnostics()
         diag.wait_first()
         g.spawn(client_argv())
 
         def sample():
-            row = {"wall_s": time.monotonic(), "sim_s": diag.latest().get("sim_time_s", 0.0),
-                   "rss_mb": {}}
+            now = time.monotonic()
+            row = {"wall_s": now, "sim_s": diag.latest().get("sim_time_s", 0.0), "rss_mb": {},
+                   "modes": diag.modes_between(samples[-1]["wall_s"] if samples else 0.0, now)}
             for n, p in g.pids().items():
                 with contextlib.suppress(OSError):
                     row["rss_mb"][n] = rss_bytes(p) / 1e6
@@ -732,7 +741,9 @@ def report_soak(a, results):
         print(f"  {label:5s} (sim t {w['sim_s']:7.1f} s): {w['sim_s_per_wall_s']:.3f} simulated s per "
               f"wall s; state-to-command latency (wall clock, seen by a probe) p50 "
               f"{fmt_ms(w['latency_p50_ms'])} ms, p99 {fmt_ms(w['latency_p99_ms'])} ms, max "
-              f"{fmt_ms(w['latency_max_ms'])} ms ({w['latency_samples']} samples)")
+              f"{fmt_ms(w['latency_max_ms'])} ms ({w['latency_samples']} samples){mode_note(w)}")
+    modes = sorted(set().union(*(row.get("modes", []) for row in r["samples"])))
+    print("  robot modes during the soak: " + ", ".join(MODE_NAMES.get(m, str(m)) for m in modes))
     if s["position_m"] and e["position_m"]:
         drift = np.linalg.norm(np.subtract(e["position_m"], s["position_m"]))
         rot = np.asarray(s["rotation"]).T @ np.asarray(e["rotation"])
