@@ -440,7 +440,6 @@ class HostileInputTest(unittest.TestCase):
               f"({len(self.dr_kinds)} reconfigure kinds)")
         self.assertGreaterEqual(len(ctrl_lines), 1)
         self.assertLessEqual(len(ctrl_lines), kinds * per_kind_max)
-        self.assertLess(len(ctrl_lines), sent / 2)
 
     def test_e_refused_reconfigures_leave_the_values_in_use_unchanged(self):
         self.assertGreater(len(self.dr_refusals), 3)
@@ -469,6 +468,33 @@ class HostileInputTest(unittest.TestCase):
         self.assertGreater(felt, 10.0)            # the controller saw the push ...
         self.assertEqual(self.modes[n_modes:], [])  # ... and stayed in stiffness mode
         self.assertEqual(self.modes[-1], "stiffness")
+
+    def test_f_a_burst_of_one_bad_goal_or_update_is_one_line(self):
+        """Timing-independent: a burst shorter than the 2 s period logs at most two lines
+        (one, or two if a period boundary falls inside it), whatever the burst's size."""
+        c = self.client
+        time.sleep(THROTTLE_PERIOD_S + 0.1)   # a fresh period for both kinds
+        x0, q0 = start_pose()
+        t0 = time.monotonic()
+        for _ in range(40):
+            c.send_goal([NAN, x0[1], x0[2]], q0)
+            time.sleep(0.003)
+        t1 = time.monotonic()
+        for _ in range(4):                      # a service call each: slower
+            self.dr.update_configuration({"p_pos": NAN})
+        t2 = time.monotonic()
+        time.sleep(0.5)
+        goal_lines = self.rec.lines("/panda_controller", t0, "position must be 3 finite")
+        dr_lines = self.rec.lines("/panda_controller", t0, "p_pos must be a finite number")
+        print(f"\nbursts: 40 NaN goals in {t1 - t0:.2f} s -> {len(goal_lines)} lines, 4 NaN "
+              f"p_pos updates in {t2 - t1:.2f} s -> {len(dr_lines)} lines")
+        checked = 0
+        for took, lines in ((t1 - t0, goal_lines), (t2 - t1, dr_lines)):
+            if took < THROTTLE_PERIOD_S:
+                self.assertIn(len(lines), (1, 2))
+                checked += 1
+        if not checked:
+            self.skipTest("both bursts took longer than the throttle period")
 
 
 if __name__ == "__main__":
