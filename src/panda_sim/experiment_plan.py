@@ -122,14 +122,14 @@ def _path(short):
     def run(label, lap_s, extra, needs=None):
         args = dict(CONTROLLER_ARGS, path_type="cubic_circle", path_loop="false",
                     path_params=f"{{lap_duration_s: {lap_s}, laps: 1}}", **extra)
-        watch = 2.0 if short else lap_s + 0.5
+        watch = 2.0 if short else lap_s + 1.5
         return Run(label, "path.launch", args, "path_lap",
                    dict(lap_duration_s=lap_s, watch_s=watch), needs=needs)
     if short:  # the test: the tuned profile's target (RMS < 2 mm)
         return Experiment("path", 3, "Path planning: the circle of A.3 (thesis 5.2, Fig. 5.3)",
                           CONTROLLER_TOPICS, (run("tuned, 10 s lap", 10.0, TUNED, "tuned"),))
     runs = [run("thesis gains, 10 s lap", 10.0, {}),
-            run("thesis gains, 2 s lap (rhomboid)", 2.0, {}),
+            run("thesis gains, 2 s lap (the thesis's 'rhomboid' case)", 2.0, {}),
             run("tuned, 10 s lap", 10.0, TUNED, "tuned"),
             run("tuned, 2 s lap", 2.0, TUNED, "tuned")]
     return Experiment("path", 3, "Path planning: the circle of A.3 (thesis 5.2, Fig. 5.3)",

@@ -17,6 +17,10 @@ from panda_sim.experiment_plan import (APPLIED, EVENTS, GOAL, JOINT_STATES, PATH
 from panda_sim.panda_model import ARM_JOINT_NAMES
 
 
+#: A step back in robot time larger than this starts a new session.
+RESTART_JUMP_S = 0.5
+
+
 @dataclass
 class RunData:
     """One run's series (empty arrays when a topic was not recorded)."""
@@ -80,6 +84,11 @@ class _Collector:
     def finish(self, label, meta):
         def arr(rows, width):
             a = np.asarray(rows, float).reshape(-1, width)
+            # robot time going back (a simulator restart; or the previous run's nodes still
+            # publishing while they shut down): keep the last session only
+            back = np.nonzero(np.diff(a[:, 0]) < -RESTART_JUMP_S)[0]
+            if back.size:
+                a = a[back[-1] + 1:]
             order = np.argsort(a[:, 0], kind="stable")
             return a[order]
         tip = arr(self.tip, 7)

@@ -253,9 +253,9 @@ def analyze_force_detection(runs):
         axes[0].set_xticklabels([f"{[int(v) for v in f]}" for f in forces], rotation=30,
                                 fontsize=7)
         axes[0].set_ylabel("detected along F (% of |F|)")
-        axes[0].set_ylim(0, 115)
-        axes[0].legend(fontsize=6)
-        lab = labels[-1]
+        axes[0].set_ylim(0, 140)
+        axes[0].legend(fontsize=6, loc="upper center", ncol=2)
+        lab = labels[1] if len(labels) > 1 else labels[0]  # limits lifted, model error on
         for force, ts, fs in series.get(lab, []):
             axis = int(np.argmax(np.abs(force)))
             axes[1].plot(ts, fs[:, axis], label=f"{[int(v) for v in force]} N")
@@ -330,18 +330,20 @@ _STARTED = re.compile(r"\[t=([\d.]+) s\] path started \(lap \d+, ([\d.]+) s\)")
 
 
 def _path_window(run):
-    """(t0, t1) of one lap: the reproduce marker, else the controller's 'path started' log."""
+    """(t0, t1, t_plot) of one lap: the reproduce marker, else the controller's 'path started'
+    log; the plot shows the EE until t_plot (after the lap, as it catches up)."""
     marks = run.markers_of("window")
     if marks:
         m = marks[0]
-        return m["t0"], m["t0"] + min(m["watch_s"], m["lap_duration_s"])
+        return m["t0"], m["t0"] + min(m["watch_s"], m["lap_duration_s"]), m["t0"] + m["watch_s"]
     for text in list(run.events) + [lg[3] for lg in run.logs]:
         g = _STARTED.search(text)
         if g:
-            return float(g.group(1)), float(g.group(1)) + float(g.group(2))
+            t0, lap = float(g.group(1)), float(g.group(2))
+            return t0, t0 + lap, t0 + lap
     if run.goal_t.size:
-        return run.goal_t[0], run.goal_t[-1]
-    return run.tip_t[0], run.tip_t[-1]
+        return run.goal_t[0], run.goal_t[-1], run.goal_t[-1]
+    return run.tip_t[0], run.tip_t[-1], run.tip_t[-1]
 
 
 def _feasibility(run):
@@ -362,7 +364,7 @@ def path_report_for(runs):
     n = max(1, len(runs))
     fig, axes = _fig(n, rep.title, ncols=min(n, 4), size=(max(6.4, 3.2 * min(n, 4)), 3.6))
     for ax, run in zip(axes, runs):
-        t0, t1 = _path_window(run)
+        t0, t1, t_plot = _path_window(run)
         tg, xg = _slice(run.goal_t, run.goal_position_m, start=t0, end=t1)
         ta, xa = _slice(run.tip_t, run.tip_position_m, start=t0, end=t1)
         if len(tg) < 2 or len(ta) < 2:
@@ -377,7 +379,8 @@ def path_report_for(runs):
                              contour_max_mm=1000 * contour.max(),
                              feasibility=head or "-", status="", feasibility_text=full))
         ax.plot(curve[:, 1], curve[:, 2], "k--", lw=1, label="desired path")
-        ax.plot(xa[:, 1], xa[:, 2], lw=1.2, label="actual EE")
+        _, xp = _slice(run.tip_t, run.tip_position_m, start=t0, end=t_plot)
+        ax.plot(xp[:, 1], xp[:, 2], lw=1.2, label="actual EE")
         ax.set_title(run.label, fontsize=8)
         ax.set_xlabel("y (m)")
         ax.set_ylabel("z (m)")

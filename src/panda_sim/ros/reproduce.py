@@ -139,11 +139,11 @@ def run_experiment(exp, out_dir, procs, master, features, progress):
                          scenario=run.scenario, note=run.note)
                 time.sleep(0.3)
                 DRIVERS[run.scenario](ctx, run.params, run.label)
+            finally:
+                Processes.stop(launch)  # first: nothing of this run after its end marker
                 ctx.mark("end", label=run.label)
                 time.sleep(0.5)
-            finally:
                 ctx.close()
-                Processes.stop(launch)
                 if rospy.is_shutdown():
                     raise RuntimeError("interrupted")
     finally:
