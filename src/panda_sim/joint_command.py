@@ -22,6 +22,7 @@ its limits with an error (``joint_motion_generator_position_limits_violation``) 
 moving somewhere else than asked. Here the command is dropped and the arm keeps doing what it
 did; the rejection's message names the joints.
 """
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,6 +57,14 @@ class CommandRejection:
     message: str
 
 
+def _is_given(values):
+    """An optional array counts when it is not empty (None counts as empty)."""
+    try:
+        return len(values) > 0
+    except TypeError:
+        return values is not None
+
+
 def parse_joint_command(mode, names, position=(), velocity=(), effort=(),
                         supported_modes=ALL_MODES, joint_names=ARM_JOINT_NAMES,
                         limits=PANDA_LIMITS):
@@ -81,7 +90,7 @@ def parse_joint_command(mode, names, position=(), velocity=(), effort=(),
     -------
     ParsedCommand or CommandRejection
     """
-    if mode not in MODE_NAMES:
+    if not isinstance(mode, numbers.Integral) or mode not in MODE_NAMES:
         return CommandRejection("unknown_mode", f"unknown mode {mode!r}; expected one of "
                                 f"{sorted(MODE_NAMES)} ({', '.join(MODE_NAMES.values())})")
     if mode not in supported_modes:
@@ -102,9 +111,14 @@ def parse_joint_command(mode, names, position=(), velocity=(), effort=(),
     order = [names.index(n) for n in joint_names]
     arrays = {"position": position, "velocity": velocity, "effort": effort}
     out = {}
-    fields = REQUIRED_FIELDS[mode] + tuple(f for f in OPTIONAL_FIELDS[mode] if len(arrays[f]))
+    fields = REQUIRED_FIELDS[mode] + tuple(f for f in OPTIONAL_FIELDS[mode]
+                                           if _is_given(arrays[f]))
     for field in fields:
-        values = np.asarray(arrays[field], dtype=float).ravel()
+        try:  # a ROS message holds floats; a Python caller may pass anything
+            values = np.asarray(arrays[field], dtype=float).ravel()
+        except (TypeError, ValueError, OverflowError) as exc:
+            return CommandRejection("not_a_number", f"'{field}' is not an array of numbers: "
+                                    f"{exc}")
         if values.shape[0] != len(names):
             return CommandRejection("wrong_length", f"{MODE_NAMES[mode]} needs {len(names)} "
                                     f"'{field}' values, got {values.shape[0]}")

@@ -64,18 +64,19 @@ def test_a_torque_command_in_any_order_is_taken_exactly_when_finite(perm, effort
 
 
 @PROPS
-@given(values=st.lists(st.one_of(st.integers(-10**400, 10**400), st.text(max_size=3),
-                                  st.none()), min_size=7, max_size=7))
-def test_joint_command_arrays_of_other_types_raise_only_value_or_type_error(values):
-    # a ROS message carries floats only; called from Python with anything else the parser
-    # refuses, or raises ValueError/TypeError/OverflowError (never something else)
-    try:
-        out = parse_joint_command(3, ARM_JOINT_NAMES, effort=values)
-    except (ValueError, TypeError, OverflowError):
-        return
+@given(mode=st.one_of(st.integers(0, 9), st.text(max_size=3), st.none(), st.floats()),
+       values=st.one_of(st.lists(st.one_of(st.integers(-10**400, 10**400), st.text(max_size=3),
+                                           st.none(), st.lists(st.floats(), max_size=2)),
+                                 min_size=7, max_size=7),
+                        st.text(max_size=7), st.none(), st.integers()))
+def test_joint_command_parsing_never_raises_whatever_python_passes(mode, values):
+    # a ROS message carries ints and floats only; from Python anything is refused, not raised
+    out = parse_joint_command(mode, ARM_JOINT_NAMES, position=values, velocity=values,
+                              effort=values)
     assert isinstance(out, (ParsedCommand, CommandRejection))
     if isinstance(out, ParsedCommand):
-        assert np.all(np.isfinite(out.effort))
+        assert all(np.all(np.isfinite(a)) for a in (out.position, out.velocity, out.effort)
+                   if a is not None)
 
 
 # -- the drives -------------------------------------------------------------------------------
