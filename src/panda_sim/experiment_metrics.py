@@ -60,11 +60,14 @@ def detection_ratio(detected_n, applied_n):
 
 
 def velocity_from_positions(t_s, position_m):
-    """EE velocity by central differences (one-sided at the ends); positions (N, 3)."""
+    """EE velocity by central differences (one-sided at the ends); positions (N, 3), times
+    non-decreasing (a repeated time gets the velocity of its first sample)."""
     t, x = _as_series(t_s, position_m)
-    if t.size < 2:
+    # a repeated stamp (a state published again while paused) would divide by zero
+    tu, first, inverse = np.unique(t, return_index=True, return_inverse=True)
+    if tu.size < 2:
         return np.zeros_like(x)
-    return np.gradient(x, t, axis=0)
+    return np.gradient(x[first], tu, axis=0)[inverse]
 
 
 def interpolate(t_query_s, t_s, x):

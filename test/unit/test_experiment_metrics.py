@@ -36,6 +36,11 @@ def test_velocity_and_operator_work_of_a_constant_push():
     assert em.operator_work_j(t, f, v) == pytest.approx(2.0, rel=1e-6)
     # against the motion the work is negative
     assert em.operator_work_j(t, -f, v) == pytest.approx(-2.0, rel=1e-6)
+    # a state published twice with one stamp (paused simulator) gives no inf/nan
+    t2, x2 = np.insert(t, 500, t[500]), np.insert(x, 500, x[500], axis=0)
+    v2 = em.velocity_from_positions(t2, x2)
+    assert np.isfinite(v2).all()
+    np.testing.assert_allclose(v2[:, 1], 0.2, atol=1e-9)
 
 
 def test_tracking_and_contour_errors():

@@ -123,7 +123,8 @@ def _slice(t, *arrays, start=-np.inf, end=np.inf):
 
 
 def _reflex_logs(run):
-    return [m for m in run.logs if "reflex" in m[3].lower() and m[2] >= 4]
+    """The simulator's 'reflex at t=...' errors."""
+    return [m for m in run.logs if "reflex at t=" in m[3] and m[2] >= 4]
 
 
 def _event_time(text, default):
