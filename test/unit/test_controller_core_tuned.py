@@ -121,3 +121,17 @@ def test_reconfigured_osc_gains_change_the_stiffness():
     assert ctrl.apply_tuning(tuning_from_values(values, cfg)) is None
     run(ctrl, plant, 1.5, force=lambda t: np.array([0.0, 5.0, 0.0]))
     assert plant.x[1] - START[1] == pytest.approx(5.0 / (M_KG * 400.0), rel=0.03)
+
+
+def test_tuned_goal_outside_the_sphere_ends_on_its_surface_never_beyond():
+    ctrl, plant = controller(profile="tuned", workspace_enabled=True)
+    r = ctrl.request_goal(START + [0.0, 0.8, 0.0], np.quaternion(1, 0, 0, 0))
+    assert r.accepted and r.clamped
+    record = []
+    run(ctrl, plant, 3.5, record=record)      # 0.5 m at 0.25 m/s: about 2.3 s
+    beyond = max(np.linalg.norm(x - START) - 0.5 for _, x, _ in record)
+    assert beyond < 0.2e-3, f"{beyond * 1e3:.2f} mm beyond the surface"
+    assert abs(np.linalg.norm(plant.x - START) - 0.5) < 0.2e-3
+    # the shaped reference asks about m a_max (3 N), not m Kp 0.5 m (2400 N)
+    forces = [np.linalg.norm(r.wrench_6[:3]) for _, _, r in record]
+    assert max(forces) < 2.0 * M_KG * 1.0 + 5.0
