@@ -21,6 +21,13 @@ from panda_sim.srv import ApplyBodyWrench, BodyRequest, ResetArm
 
 BODY = "panda::panda_link7"
 
+#: Set by reproduce's SIGINT/SIGTERM handler: every wait ends with :class:`Interrupted`.
+STOP = threading.Event()
+
+
+class Interrupted(Exception):
+    """The user stopped reproduce (not a failed run: nothing further is run)."""
+
 
 class RunContext:
     """The services and clock one run's driver uses; ``progress(text)`` reports."""
@@ -87,8 +94,8 @@ class RunContext:
         deadline = time.monotonic() + timeout_s
         with self._cond:
             while not predicate():
-                if rospy.is_shutdown():
-                    raise RuntimeError("shut down")
+                if rospy.is_shutdown() or STOP.is_set():
+                    raise Interrupted("stopped")
                 if time.monotonic() > deadline:
                     raise RuntimeError(f"{what} within {timeout_s:.0f} s of wall time")
                 self._cond.wait(0.2)
@@ -99,8 +106,8 @@ class RunContext:
         deadline = time.monotonic() + self.wall_timeout_s
         with self._cond:
             while self._now_s is None or self._now_s < t_s:
-                if rospy.is_shutdown():
-                    raise RuntimeError("shut down")
+                if rospy.is_shutdown() or STOP.is_set():
+                    raise Interrupted("stopped")
                 if time.monotonic() > deadline:
                     raise RuntimeError(f"simulated time stuck at {self._now_s} s "
                                        f"(waiting for {t_s:.2f} s)")

@@ -101,13 +101,14 @@ def _wait_subscribed(master, node, topic, timeout_s=30.0):
 
 
 def run_experiment(exp, out_dir, procs, master, features, progress):
-    """Record one experiment's bag; return (bag path, [(run, reason)] not run)."""
+    """Record one experiment's bag; return (bag path, [(run, reason)] not run,
+    [(run, error)] failed)."""
     import rospy
-    from panda_sim.ros.experiment_drivers import DRIVERS, RunContext
+    from panda_sim.ros.experiment_drivers import DRIVERS, STOP, RunContext
     bag_dir = os.path.join(out_dir, "bags")
     os.makedirs(bag_dir, exist_ok=True)
     bag = os.path.join(bag_dir, exp.name + ".bag")
-    skipped = []
+    skipped, failed = [], []
     try:
         master.deleteParam("/use_sim_time")  # the recorder stamps the bag in wall time
     except Exception:  # noqa: BLE001 - not set
@@ -139,24 +140,31 @@ def run_experiment(exp, out_dir, procs, master, features, progress):
                          scenario=run.scenario, note=run.note)
                 time.sleep(0.3)
                 DRIVERS[run.scenario](ctx, run.params, run.label)
+            except (RuntimeError, rospy.ROSException, rospy.ServiceException) as e:
+                # one run failing (e.g. a reflex stops the arm before a path starts) must not
+                # lose the others: it is listed as failed, its data stays in the bag
+                progress(f"run {i + 1}/{len(exp.runs)} '{run.label}' FAILED: {e}")
+                failed.append((run, str(e)))
             finally:
                 Processes.stop(launch)  # first: nothing of this run after its end marker
                 ctx.mark("end", label=run.label)
                 time.sleep(0.5)
                 ctx.close()
-                if rospy.is_shutdown():
-                    raise RuntimeError("interrupted")
+                if rospy.is_shutdown() or STOP.is_set():
+                    raise SystemExit(130)
     finally:
         Processes.stop(rec)
-    return bag, skipped
+    return bag, skipped, failed
 
 
-def analyze_bag(name, bag, out_dir, skipped=()):
+def analyze_bag(name, bag, out_dir, skipped=(), failed=()):
     from panda_sim.ros import experiment_report as report
     from panda_sim.ros.experiment_bags import read_runs
     rep = report.analyze(name, read_runs(bag, default_label=name))
     for run, reason in skipped:
         report.not_available_row(rep, run.label, reason)
+    for run, error in failed:
+        rep.notes.append(f"run '{run.label}' failed: {error}")
     report.write(rep, out_dir)
     return rep
 
@@ -213,6 +221,13 @@ def main(argv=None):
     os.environ.update(ROS_MASTER_URI=uri, ROS_HOSTNAME="localhost")
     os.environ.pop("ROS_IP", None)
     procs = Processes(env, os.path.join(out_dir, "logs"))
+    from panda_sim.ros.experiment_drivers import STOP
+
+    def on_signal(signum, _frame):
+        progress(f"signal {signum}: stopping after cleaning up")
+        STOP.set()
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
     progress(f"{len(exps)} experiment(s), master {uri}, features {features}, out {out_dir}")
     core = procs.start(["roscore", "-p", str(port)], "roscore.log")
     reports = []
@@ -221,11 +236,14 @@ def main(argv=None):
         import rospy
         rospy.init_node("reproduce", anonymous=False, disable_signals=True)
         for k, exp in enumerate(exps):
+            if STOP.is_set():
+                raise SystemExit(130)
             progress.prefix = f"{k + 1}/{len(exps)} {exp.name}: "
             t = time.monotonic()
-            bag, skipped = run_experiment(exp, out_dir, procs, master, features, progress)
+            bag, skipped, failed = run_experiment(exp, out_dir, procs, master, features,
+                                                  progress)
             progress("analysing the bag")
-            reports.append(analyze_bag(exp.name, bag, out_dir, skipped))
+            reports.append(analyze_bag(exp.name, bag, out_dir, skipped, failed))
             progress(f"done in {time.monotonic() - t:.0f} s -> {exp.name}.png/.csv/.md")
         progress.prefix = ""
         _write_results(reports, out_dir, features, progress, a.short)
