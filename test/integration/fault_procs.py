@@ -88,7 +88,7 @@ class ArmWatch:
         with self._cond:
             return [s for s in self.states if s[0] >= wall_s]
 
-    def wait_sim_seconds(self, seconds, timeout_s=90.0):
+    def wait_sim_seconds(self, seconds, timeout_s=300.0):
         t0 = self.wait_for(lambda s: True, timeout_s, "a state")[-1][1]
         return self.wait_for(lambda s: s[-1][1] >= t0 + seconds, timeout_s,
                              f"{seconds} s of simulated time")

@@ -193,6 +193,7 @@ class ControllerNode:
 
     def _start_over(self, snap):
         if self.core is not None:  # the posture spring's rest: the next state's joints
+            self._joints = None        # (not the old robot's: they arrive on another topic)
             self.core.reset(snap.T_base_ee, None)
             self._last_computed_s = None
             self._last_mode = None
