@@ -174,7 +174,8 @@ def _force_control(short):
                       CONTROLLER_TOPICS, tuple(runs))
 
 
-#: Human-like push profiles (N along +y, trapezoids with 0.1 s ramps): short pushes, steady pulls.
+#: Human-like push profiles (N along +y, trapezoids with 0.1 s ramps unless ``ramp_s`` says
+#: otherwise): short pushes, steady pulls, a slow ramp.
 PUSH_PROFILES = (
     dict(name="short push 20 N", force_n=20.0, hold_s=0.3, rest_s=2.0),
     dict(name="short push 50 N", force_n=50.0, hold_s=0.3, rest_s=2.0),
@@ -182,6 +183,8 @@ PUSH_PROFILES = (
     dict(name="short push 150 N", force_n=150.0, hold_s=0.3, rest_s=2.0),
     dict(name="steady pull 20 N", force_n=20.0, hold_s=2.0, rest_s=2.0),
     dict(name="steady pull 40 N", force_n=40.0, hold_s=2.0, rest_s=2.0),
+    # a force growing slowly until the tool has moved: what it takes to move it 10 cm
+    dict(name="slow ramp to 60 N", force_n=60.0, hold_s=0.0, rest_s=1.0, ramp_s=3.0),
 )
 PUSH_DIRECTION = (0.0, 1.0, 0.0)
 PUSH_RAMP_S = 0.1

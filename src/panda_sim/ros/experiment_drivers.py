@@ -201,10 +201,12 @@ def push_profiles(ctx, p, label):
         ctx.paused_restart(controller=True)
         t0 = ctx.now_s
         onset = t0 + p["settle_s"]
+        ramp_s = prof.get("ramp_s", p["ramp_s"])
+        layers = max(10, int(round(ramp_s / 0.05)))  # steps of at most 50 ms
         for start, duration, share in trapezoid_layers(prof["force_n"], onset, prof["hold_s"],
-                                                       p["ramp_s"]):
+                                                       ramp_s, layers=layers):
             ctx.push([share * d for d in p["direction"]], start, duration)
-        release = onset + 2 * p["ramp_s"] + prof["hold_s"]
+        release = onset + 2 * ramp_s + prof["hold_s"]  # the force is back to zero
         ctx.mark("profile", t0=t0, onset_s=onset, release_s=release, **prof)
         ctx.resume()
         ctx.wait_until_sim(release + prof["rest_s"],

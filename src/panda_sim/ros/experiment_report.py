@@ -308,8 +308,10 @@ def analyze_workspace(runs):
         f"so the sphere used is the largest reachable one (see the radius column); goal 0.8 m "
         f"along +x, clamped onto the sphere.",
         "steady state: mean distance to the surface over the last 1 s (negative = inside); "
-        "excursion: the largest distance beyond it (must be <= 0; the virtual wall's spring "
-        "yields about a millimetre at the arrival speed).",
+        "excursion: the largest distance beyond it (must be <= 0; the virtual wall is a "
+        "spring-damper, 3000 N/m and 150 N s/m, that yields a few millimetres to an arm "
+        "arriving as fast as the thesis gains bring it; A.2's goal clamping alone lets the "
+        "underdamped PD overshoot by centimetres).",
     ]
     return rep
 
@@ -394,8 +396,9 @@ def path_report_for(runs):
     rep.notes += [
         "tracking error: distance from the EE to the path point of the same instant (the "
         "controller's ~goal, 50 Hz); contour error: distance from the EE to the nearest point "
-        "of the desired curve (the shape; a short travel time flattens the circle into the "
-        "thesis's 'rhomboid').",
+        "of the desired curve (the shape). With a too short travel time the thesis saw a "
+        "'rhomboid'; here the thesis PD (0.2 s behind the goal, D/P) cannot follow a 2 s lap: "
+        "the EE cuts inside the curve and trails it, and the feasibility check says so.",
         "feasibility check: the controller's own check at start (Panda limits and the PD's "
         "predicted tracking), read from /rosout in the bag.",
     ]
@@ -498,7 +501,7 @@ def analyze_hand_guiding(runs):
                      size=(12.0, 3.4))
     for run in runs:
         for m in run.markers_of("profile"):
-            end = m["release_s"] + m["rest_s"]
+            end = m["release_s"] + m["rest_s"] - 0.02  # the next profile's reset comes after
             t, x = _slice(run.tip_t, run.tip_position_m, start=m["onset_s"] - 0.05, end=end)
             if len(t) < 3 or run.applied_t.size < 2:
                 rep.rows.append(dict(run=run.label, profile=m["name"], status="no data"))
