@@ -169,9 +169,11 @@ class ControllerNode:
             silent = quiet
 
     def _robot_takes_commands(self, snap):
-        """False while the robot takes no command (reflex, user stop). After such a stop, and
-        when robot time went back (the simulator restarted), the controller starts over from
-        the current pose, so no goal from before comes back."""
+        """False while the robot takes no command (reflex, user stop): the law still runs (its
+        state machine sees the forces) but nothing is sent. After such a stop, and when robot
+        time went back (the simulator restarted), the controller starts over from the current
+        pose, so no goal from before comes back; a latched safety stop or fault stays latched
+        (``~clear_stop``)."""
         last = self.latest
         if last is not None and snap.time_s < last.time_s - 1e-6:
             rospy.logwarn("panda_controller: robot time went back from %.3f s to %.3f s (the "
@@ -186,9 +188,13 @@ class ControllerNode:
             return False
         if self._robot_away is not None:
             self._robot_away = None
-            rospy.loginfo("panda_controller: the robot takes commands again: starting over "
-                          "from the current pose")
-            self._start_over(snap)
+            if self.core is not None and self.core.mode in ("safety_stop", "fault"):
+                rospy.loginfo("panda_controller: the robot takes commands again; the %s stays "
+                              "latched (~clear_stop)", self.core.mode)
+            else:
+                rospy.loginfo("panda_controller: the robot takes commands again: starting "
+                              "over from the current pose")
+                self._start_over(snap)
         return True
 
     def _start_over(self, snap):
@@ -203,9 +209,7 @@ class ControllerNode:
         self._last_state_wall_s = time.monotonic()
         try:
             with self.lock:
-                if not self._robot_takes_commands(snap):
-                    self.latest = snap
-                    return
+                send = self._robot_takes_commands(snap)
                 self.latest = snap
                 if self.core is None:
                     self._start(snap)
@@ -224,7 +228,7 @@ class ControllerNode:
             self._report("internal",
                          f"internal error, no command sent: {type(exc).__name__}: {exc}")
             return
-        if tau is not None:
+        if tau is not None and send:
             self.cmd.header.stamp = snap.stamp
             self.cmd.effort = tau.tolist()
             self.pub_cmd.publish(self.cmd)
