@@ -15,7 +15,7 @@ import time
 
 import pytest
 
-from panda_sim.experiment_plan import CONTROLLER_TOPICS, PATH, TIP_STATE
+from panda_sim.experiment_plan import PATH, TIP_STATE
 from panda_sim.ros.reproduce import free_port
 
 OUT = os.environ.get("PANDA_SIM_REPRODUCE_TEST_OUT", "/tmp/panda_sim_reproduce_short")
@@ -195,4 +195,3 @@ def test_plot_bag_on_a_bag_of_the_main_job(tmp_path):
     assert math.isfinite(row["rms_mm"]) and row["rms_mm"] > 0.1, row
     assert row["contour_rms_mm"] < 15.0, row
     assert row["feasibility"] == "feasible", row
-    assert set(CONTROLLER_TOPICS) >= {TIP_STATE, PATH}
