@@ -12,7 +12,7 @@ initial_joint_positions: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]  # rad, n
 ee_frame: hand                     # 'hand' (panda_hand, panda_simulator's tip) or 'tcp' (+0.1034 m)
 finger_opening_m: 0.04             # each finger's distance from the hand centre, [0, 0.04]
 command_timeout_s: 0.2             # hold when no command for this long (sim time), [0, 1]
-command_stale_cycles: 5.0          # a TORQUE command answering a state older than this many state periods is held, not replayed (0 = off)
+command_stale_cycles: 5.0          # a TORQUE command is held, not replayed, once the state it answers is one state period + (this - 1) physics steps old: 5 ms at 1 kHz, 14 ms at 100 Hz (0 = off)
 command_success_rate_min: 0.5      # a command arriving while fewer of the last 0.5 s of states were answered is a communication reflex (0 = off)
 lift_limits_unphysical: false      # UNPHYSICAL: no torque/rate limits, no reflexes (thesis runs)
 hold_stiffness_nmprad: [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]

@@ -15,7 +15,7 @@
   <arg name="ee_frame" default="hand" doc="'hand' (panda_hand, panda_simulator's tip) or 'tcp'"/>
   <arg name="finger_opening_m" default="0.04"/>
   <arg name="command_timeout_s" default="0.2"/>
-  <arg name="command_stale_cycles" default="5.0" doc="a TORQUE command older than this many state periods is held, not replayed (0 = off)"/>
+  <arg name="command_stale_cycles" default="5.0" doc="a TORQUE command is held, not replayed, once its state is one state period + (this - 1) physics steps old (0 = off)"/>
   <arg name="command_success_rate_min" default="0.5" doc="below this share of answered states (last 0.5 s) a command is a communication reflex (0 = off)"/>
   <arg name="lift_limits_unphysical" default="false" doc="UNPHYSICAL: no torque limits, no reflexes"/>
   <arg name="hold_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]"/>

@@ -110,7 +110,11 @@ class SimulatorNode:
             success_rate_min=p["command_success_rate_min"],
             window_states=max(10, int(round(COMMAND_RATE_WINDOW_S / state_period_s))))
         params = dict(command_timeout_s=p["command_timeout_s"],
-                      command_stale_s=float(p["command_stale_cycles"]) * state_period_s,
+                      # one state period (a command answers one state) plus the rest of the
+                      # allowance in physics steps: the danger is replaying a torque for tens
+                      # of ms, whatever the state rate (5 ms at 1 kHz, 14 ms at 100 Hz)
+                      command_stale_s=0.0 if p["command_stale_cycles"] == 0 else
+                      state_period_s + max(float(p["command_stale_cycles"]) - 1.0, 0.0) * self.dt_s,
                       hold_stiffness_nmprad=np.asarray(p["hold_stiffness_nmprad"], float),
                       hold_damping_nmsprad=np.asarray(p["hold_damping_nmsprad"], float),
                       lift_limits_unphysical=p["lift_limits_unphysical"],
