@@ -53,9 +53,9 @@ force_arrow_m_per_n: 0.005         # force arrows: metres per newton
 console_period_s: 2.0              # a one-line summary on the console every so often (robot time); 0 = off
 
 # -- tuned profile (OSC): how a step goal's reference moves (a path's points are tracked directly)
-osc_max_speed_mps: 0.25            # at most this fast
+osc_max_speed_mps: 0.15            # at most this fast (also the cap of the position correction: no fast catch-up after a stall)
 osc_max_acceleration_mps2: 1.0     # accelerating / braking at most this much
-osc_max_angular_speed_radps: 0.5   # turning at most this fast
+osc_max_angular_speed_radps: 0.5   # turning at most this fast (also the cap of the orientation correction)
 
 # -- dynamic_reconfigure (cfg/Controller.cfg): start values; the callback validates every update
 p_pos: 50.0                        # N/m (thesis)

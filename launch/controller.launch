@@ -43,9 +43,9 @@
   <arg name="markers_topic" default="/panda_sim/markers" doc="rviz/panda.rviz and rviz/features.rviz show it"/>
   <arg name="force_arrow_m_per_n" default="0.005" doc="force arrows: metres per newton"/>
   <arg name="console_period_s" default="2.0" doc="a one-line summary on the console every so often (robot time); 0 = off"/>
-  <arg name="osc_max_speed_mps" default="0.25" doc="tuned profile: a step goal's reference moves at most this fast"/>
+  <arg name="osc_max_speed_mps" default="0.15" doc="tuned profile: a step goal's reference moves at most this fast (also the cap of the position correction: no fast catch-up after a stall)"/>
   <arg name="osc_max_acceleration_mps2" default="1.0" doc="tuned profile: ... accelerating / braking at most this much"/>
-  <arg name="osc_max_angular_speed_radps" default="0.5" doc="tuned profile: ... turning at most this fast"/>
+  <arg name="osc_max_angular_speed_radps" default="0.5" doc="tuned profile: ... turning at most this fast (also the cap of the orientation correction)"/>
   <arg name="p_pos" default="50.0" doc="N/m (thesis)"/>
   <arg name="p_ori" default="25.0" doc="Nm per unit of sin(theta/2) (thesis)"/>
   <arg name="d_pos" default="10.0" doc="N s/m (thesis)"/>

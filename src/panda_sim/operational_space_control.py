@@ -143,7 +143,7 @@ class OscGains:
 class ReferenceLimits:
     """How fast :class:`ReferenceShaper` moves a reference towards a step goal."""
 
-    max_speed_mps: float = 0.25
+    max_speed_mps: float = 0.15
     max_acceleration_mps2: float = 1.0
     max_angular_speed_radps: float = 0.5
 
@@ -200,8 +200,22 @@ def orientation_error_rad(wxyz, goal_wxyz):
     return [2.0 * v for v in _quatdiff_wxyz(wxyz, goal_wxyz)]
 
 
-def osc_acceleration(error_6, twist_6, gains, velocity_ff_6=None, acceleration_ff_6=None):
-    """``a_cmd = a_d + Kd (v_d - v) + Kp e`` (6,), m/s^2 and rad/s^2."""
+def _saturated(vector, limit):
+    n = math.sqrt(float(vector @ vector))
+    return vector * (limit / n) if n > limit else vector
+
+
+def osc_acceleration(error_6, twist_6, gains, velocity_ff_6=None, acceleration_ff_6=None,
+                     limits=None):
+    """``a_cmd = a_d + Kd (v_d - v) + Kp e`` (6,), m/s^2 and rad/s^2.
+
+    With ``limits`` (:class:`ReferenceLimits`) the correction is velocity-saturated (Khatib
+    1987): ``a_cmd = a_d + Kd (v_d + sat(Kp/Kd e, v_max) - v)``, the same law while
+    ``|Kp/Kd e| <= v_max`` (7.5 mm at the defaults, 1.4 deg for the orientation), and beyond
+    it the arm is pulled back towards its reference at ``v_max`` at most (relative to
+    ``v_d``), however large the error: after a stall of the commands, or a push that moved the
+    arm far, no catch-up at the joints' velocity limits.
+    """
     e = np.asarray(_finite_floats(error_6, 6, "error_6"))
     v = np.asarray(_finite_floats(twist_6, 6, "twist_6"))
     vd = np.zeros(6) if velocity_ff_6 is None else np.asarray(
@@ -209,7 +223,12 @@ def osc_acceleration(error_6, twist_6, gains, velocity_ff_6=None, acceleration_f
     ad = np.zeros(6) if acceleration_ff_6 is None else np.asarray(
         _finite_floats(acceleration_ff_6, 6, "acceleration_ff_6"))
     kp, kd = gains.as_arrays()
-    return ad + kd * (vd - v) + kp * e
+    if limits is None or gains.kd_pos_per_s == 0.0 or gains.kd_ori_per_s == 0.0:
+        return ad + kd * (vd - v) + kp * e
+    correction = (kp / kd) * e
+    correction = np.concatenate([_saturated(correction[:3], limits.max_speed_mps),
+                                 _saturated(correction[3:], limits.max_angular_speed_radps)])
+    return ad + kd * (vd + correction - v)
 
 
 class ReferenceShaper:
@@ -398,7 +417,7 @@ class OperationalSpaceController(TaskSpaceController):
             ref_p, ref_q, ff_v, ff_a = self.shaper.step(dt, goal_p, goal_q)
         error = [ref_p[0] - position[0], ref_p[1] - position[1], ref_p[2] - position[2]]
         error += orientation_error_rad(wxyz, (ref_q.w, ref_q.x, ref_q.y, ref_q.z))
-        accel = osc_acceleration(error, twist, self._gains, ff_v, ff_a)
+        accel = osc_acceleration(error, twist, self._gains, ff_v, ff_a, self.shaper.limits)
         F = Lambda @ accel
         self._t_prev_s = t
         self.last_inertia_6x6 = Lambda

@@ -23,7 +23,7 @@ def test_tuned_step_goal_is_shaped_and_a_push_deflects_by_f_over_m_kp():
     log = []
     run(ctrl, plant, 1.0, record=log)
     x = np.array([p[0] for _, p, _ in log])
-    # 5 cm at 1 m/s^2 (peak 0.22 m/s, under the 0.25 m/s cap) take 2 sqrt(d / a) = 0.45 s
+    # 5 cm at 1 m/s^2 and 0.15 m/s take d / v + v / a = 0.48 s
     arrived = next(t for t, p, _ in log if abs(p[0] - goal[0]) < 0.5e-3)
     assert 0.4 < arrived < 0.6
     assert x.max() < goal[0] + 0.3e-3                       # no overshoot
@@ -128,7 +128,7 @@ def test_tuned_goal_outside_the_sphere_ends_on_its_surface_never_beyond():
     r = ctrl.request_goal(START + [0.0, 0.8, 0.0], np.quaternion(1, 0, 0, 0))
     assert r.accepted and r.clamped
     record = []
-    run(ctrl, plant, 3.5, record=record)      # 0.5 m at 0.25 m/s: about 2.3 s
+    run(ctrl, plant, 5.0, record=record)      # 0.5 m at 0.15 m/s: about 3.5 s
     beyond = max(np.linalg.norm(x - START) - 0.5 for _, x, _ in record)
     assert beyond < 0.2e-3, f"{beyond * 1e3:.2f} mm beyond the surface"
     assert abs(np.linalg.norm(plant.x - START) - 0.5) < 0.2e-3

@@ -68,7 +68,7 @@ STATIC_DEFAULTS = dict(
     markers_topic="/panda_sim/markers",  # MarkerArray topic (rviz/panda.rviz shows it)
     force_arrow_m_per_n=0.005,           # force arrows' length per newton
     console_period_s=2.0,                # console summary period (sim time); 0 = off
-    osc_max_speed_mps=0.25,              # tuned: a step goal's reference moves this fast at most
+    osc_max_speed_mps=0.15,              # tuned: a step goal's reference moves this fast at most
     osc_max_acceleration_mps2=1.0,       # tuned: ... and accelerates this much at most
     osc_max_angular_speed_radps=0.5,     # tuned: ... and turns this fast at most
 )
