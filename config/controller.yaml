@@ -44,6 +44,7 @@ compliance_release: return_to_reference   # or stay_where_released
 force_source: estimate             # estimate: tip_state.O_F_ext_hat_K; applied_wrench: the simulator's ground truth <ns>/applied_wrench (experiments)
 force_sign: environment_on_robot   # how the estimate is signed (the simulator's ~force_sign; libfranka: robot_on_environment)
 force_lowpass_time_constant_s: 0.0 # first-order low-pass on the force; 0 = off
+torque_limit_scaling: true         # scale the whole command so that, with the simulator's gravity share, no joint exceeds its torque limit (per-joint clipping by the drives would turn a brake into a spin); false with lift_limits_unphysical
 
 # -- what it shows
 status_rate_hz: 50.0               # ~goal, ~force/detected, ~force/filtered (robot time)

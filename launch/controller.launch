@@ -38,6 +38,7 @@
   <arg name="force_source" default="estimate" doc="estimate: tip_state.O_F_ext_hat_K; applied_wrench: the simulator's ground truth &lt;ns&gt;/applied_wrench (experiments)"/>
   <arg name="force_sign" default="environment_on_robot" doc="how the estimate is signed (the simulator's ~force_sign; libfranka: robot_on_environment)"/>
   <arg name="force_lowpass_time_constant_s" default="0.0" doc="first-order low-pass on the force; 0 = off"/>
+  <arg name="torque_limit_scaling" default="true" doc="scale the whole command so that no drive clips it (keeps its direction); false with lift_limits_unphysical"/>
   <arg name="status_rate_hz" default="50.0" doc="~goal, ~force/detected, ~force/filtered (robot time)"/>
   <arg name="marker_rate_hz" default="10.0" doc="the MarkerArray"/>
   <arg name="markers_topic" default="/panda_sim/markers" doc="rviz/panda.rviz and rviz/features.rviz show it"/>
@@ -112,6 +113,7 @@
     <param name="force_source" type="str" value="$(arg force_source)"/>
     <param name="force_sign" type="str" value="$(arg force_sign)"/>
     <param name="force_lowpass_time_constant_s" value="$(arg force_lowpass_time_constant_s)"/>
+    <param name="torque_limit_scaling" value="$(arg torque_limit_scaling)"/>
     <param name="status_rate_hz" value="$(arg status_rate_hz)"/>
     <param name="marker_rate_hz" value="$(arg marker_rate_hz)"/>
     <param name="markers_topic" type="str" value="$(arg markers_topic)"/>

@@ -40,6 +40,9 @@ REACHABLE_SPHERE_RADIUS_M = 0.35
 COMMON_ARGS = dict(lockstep="true", lockstep_timeout_s="1.0", rviz="false")
 CONTROLLER_ARGS = dict(COMMON_ARGS, console_period_s="0.0", rate_hz="1000.0")
 TUNED = dict(profile="tuned")
+#: the thesis's Gazebo arm: no torque limits, no reflexes (UNPHYSICAL), and so no need for the
+#: controller to scale its command into the limits either
+LIFTED = dict(lift_limits_unphysical="true", torque_limit_scaling="false")
 
 #: Fig. 4.9's forces (N) in its order.
 FORCE_ROWS = ((0.0, 0.0, -100.0), (0.0, 0.0, -200.0), (0.0, 0.0, -300.0), (0.0, 0.0, -400.0),
@@ -101,7 +104,7 @@ def _workspace(short):
                 workspace_enabled="true",
                 workspace_region=f"{{type: sphere, center: start, radius: {r}}}")
     params = dict(run_s=4.0 if short else 8.0, radius_m=r, goal_m=goal)
-    relaxed = dict(lift_limits_unphysical="true")
+    relaxed = dict(LIFTED)
     note = "UNPHYSICAL: with the Panda's limits the thesis gains trip a joint-velocity reflex"
     runs = [Run("thesis gains, virtual wall (ours), reflexes relaxed", "workspace_limit.launch",
                 dict(base, workspace_mode="enforce", **relaxed), "hold", params, note=note)]
@@ -159,10 +162,10 @@ def _force_control(short):
     if not short:
         runs = [Run("thesis gains, without compliance (PD), reflexes relaxed",
                     "compliance.launch", dict(CONTROLLER_ARGS, law="pd",
-                                              lift_limits_unphysical="true"), "push", params,
+                                              **LIFTED), "push", params,
                     note=relaxed),
                 Run("thesis gains, thesis compliance, reflexes relaxed", "compliance.launch",
-                    dict(comp, compliance_profile="thesis", lift_limits_unphysical="true"),
+                    dict(comp, compliance_profile="thesis", **LIFTED),
                     "push", params, note=relaxed),
                 Run("thesis gains, damped compliance (our default), Panda limits",
                     "compliance.launch", dict(comp, compliance_profile="damped"), "push", params),
@@ -207,7 +210,7 @@ def _hand_guiding(short):
                 admittance]
         runs.insert(0, Run("thesis compliance (threshold-based), limits lifted",
                            "compliance.launch",
-                           dict(comp, compliance_profile="thesis", lift_limits_unphysical="true"),
+                           dict(comp, compliance_profile="thesis", **LIFTED),
                            "push_profiles", params,
                            note="UNPHYSICAL: its undamped force mode trips the joint-velocity "
                                 "reflex on a real Panda"))

@@ -404,3 +404,34 @@ def test_feature_launch_files_include_the_simulator_and_the_controller(launch):
         if name in sim_args and name not in ("rviz", "rviz_config"):
             assert yaml.safe_load(default) == yaml.safe_load(sim_args[name]), name
     assert "thresholds relied on" in open(os.path.join(ROOT, f"launch/{launch}.launch")).read()
+
+
+# ----------------------------------------------------------------------------- torque limits
+
+SnapG = namedtuple("SnapG", "time_s T_base_ee twist jacobian mass_matrix gravity_nm")
+
+
+def test_command_scaled_into_the_torque_limits_keeping_its_direction():
+    """A 200 N pull (p_pos 1e4 N/m, 2 cm away) asks joints 1-3 for more than 87 Nm once the
+    gravity share is added: the whole command is scaled, not clipped joint by joint."""
+    gravity = np.array([0.0, -30.0, 0.0, 10.0, 0.0, 0.5, 0.0])
+    results = {}
+    for scaling in (True, False):
+        ctrl, plant = controller(p_pos=1e4, d_pos=100.0, torque_limit_scaling=scaling)
+        ctrl.request_goal(START + [0.02, 0.0, 0.0], np.quaternion(1, 0, 0, 0))
+        s = plant.snap()
+        results[scaling] = ctrl.step(SnapG(*s, gravity), np.zeros(3))
+    raw, scaled = results[False].tau_nm, results[True].tau_nm
+    assert np.max(np.abs(raw + gravity) - [87, 87, 87, 87, 12, 12, 12]) > 50.0  # would clip
+    assert 0.0 < results[True].torque_scale < 0.5
+    np.testing.assert_allclose(scaled, results[True].torque_scale * raw, atol=1e-9)
+    assert np.all(np.abs(scaled + gravity) <= np.array([87, 87, 87, 87, 12, 12, 12]) + 1e-9)
+    assert results[False].torque_scale == 1.0
+
+
+def test_torque_limit_scaling_leaves_small_commands_alone():
+    ctrl, plant = controller()
+    ctrl.request_goal(START + [0.02, 0.0, 0.0], np.quaternion(1, 0, 0, 0))
+    s = plant.snap()
+    r = ctrl.step(SnapG(*s, np.zeros(7)), np.zeros(3))
+    assert r.torque_scale == 1.0 and abs(r.tau_nm[0]) == pytest.approx(50.0 * 0.02, rel=1e-6)

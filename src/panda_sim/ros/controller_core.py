@@ -42,11 +42,13 @@ import numpy as np
 from panda_sim.admittance import AdmittanceController, brake_wrench
 from panda_sim.compliance import ComplianceController, ComplianceMode
 from panda_sim.operational_space_control import OperationalSpaceController
+from panda_sim.panda_model import PANDA_LIMITS
 from panda_sim.path_feasibility import (cartesian_inertia_kg,
                                         check_path_feasibility)
 from panda_sim.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
 from panda_sim.task_space_control import (TaskSpaceController, joint_torques, pd_wrench,
                                           pose_error)
+from panda_sim.torque_shaping import scale_into_limits
 from panda_sim.workspace import WorkspaceGuard, region_from_params
 
 #: Tolerance (s) when comparing robot time stamps.
@@ -287,6 +289,8 @@ class CycleResult:
     filtered_force_n: np.ndarray
     mode: Optional[str] = None
     events: List[str] = field(default_factory=list)
+    #: the share of the command sent (< 1: scaled so that no drive clips it)
+    torque_scale: float = 1.0
 
 
 class FeatureController:
@@ -509,6 +513,10 @@ class FeatureController:
             result = self._step_compliance(snapshot, t, force, events)
         if q_rad is not None and dq_radps is not None:
             self._add_null_space(t, snapshot.jacobian, q_rad, dq_radps, result)
+        gravity = getattr(snapshot, "gravity_nm", None)
+        if self.config.torque_limit_scaling and gravity is not None:
+            result.tau_nm, result.torque_scale = scale_into_limits(
+                result.tau_nm, gravity, PANDA_LIMITS.tau_max_nm)
         self._t_prev_s = t
         self._advance_waypoints(np.asarray(snapshot.T_base_ee, dtype=float)[:3, 3])
         result.events = events

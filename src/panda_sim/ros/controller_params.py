@@ -63,6 +63,7 @@ STATIC_DEFAULTS = dict(
     force_source="estimate",             # "estimate" (tip_state.O_F_ext_hat_K) or "applied_wrench"
     force_sign="environment_on_robot",   # the estimate's sign convention (the simulator's default)
     force_lowpass_time_constant_s=0.0,   # low-pass on the force, s; 0 = off
+    torque_limit_scaling=True,           # scale the command so that no drive clips (keeps its direction)
     status_rate_hz=50.0,                 # goal and force topics
     marker_rate_hz=10.0,                 # /panda_sim/markers
     markers_topic="/panda_sim/markers",  # MarkerArray topic (rviz/panda.rviz shows it)
@@ -236,6 +237,7 @@ class ControllerConfig:
     force_source: str
     force_sign: str
     force_lowpass_time_constant_s: float
+    torque_limit_scaling: bool
     status_rate_hz: float
     marker_rate_hz: float
     markers_topic: str
