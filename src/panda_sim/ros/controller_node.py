@@ -94,11 +94,12 @@ class ControllerNode:
 
         ns = cfg.robot_namespace.rstrip("/")
         self.pub_cmd = rospy.Publisher(ns + "/motion_controller/arm/joint_commands", JointCommand,
-                                       queue_size=1, tcp_nodelay=True)
+                                       queue_size=10, tcp_nodelay=True)  # 10: a recorder keeps up
+                                       # through a stall (the simulator reads only the newest)
         self.cmd = JointCommand(mode=JointCommand.TORQUE_MODE, names=list(ARM_JOINT_NAMES))
-        self.pub_goal = rospy.Publisher("~goal", PoseStamped, queue_size=1)
-        self.pub_detected = rospy.Publisher("~force/detected", WrenchStamped, queue_size=1)
-        self.pub_filtered = rospy.Publisher("~force/filtered", WrenchStamped, queue_size=1)
+        self.pub_goal = rospy.Publisher("~goal", PoseStamped, queue_size=10)
+        self.pub_detected = rospy.Publisher("~force/detected", WrenchStamped, queue_size=10)
+        self.pub_filtered = rospy.Publisher("~force/filtered", WrenchStamped, queue_size=10)
         self.pub_markers = rospy.Publisher(cfg.markers_topic, MarkerArray, queue_size=1)
         self.pub_events = rospy.Publisher("~events", String, queue_size=20)
         self.pub_path = rospy.Publisher("~path", Path, queue_size=1, latch=True)

@@ -41,6 +41,12 @@ def validate_joint_positions(q):
     return None
 
 
+#: Outgoing queue of the 1 kHz state publishers, per subscriber: how many messages a slow
+#: subscriber (rosbag record, RViz) may fall behind during a stall of the machine before one is
+#: dropped. With 1, rospy replaced any message not yet written when the next came (about 1 % lost
+#: in a bag under load). Controllers are not slowed by it: their subscribers keep the newest state.
+STATE_QUEUE_SIZE = 100
+
 class RobotInterface:
     """Topics and services of one arm.
 
@@ -79,18 +85,23 @@ class RobotInterface:
         ns = root + robot_namespace.strip("/") + "/"
         self.ns = ns
         state_ns = ns + "custom_franka_state_controller/"
-        self.pub_robot = rospy.Publisher(state_ns + "robot_state", RobotState, queue_size=1,
+        self.pub_robot = rospy.Publisher(state_ns + "robot_state", RobotState,
+                                         queue_size=STATE_QUEUE_SIZE,
                                          tcp_nodelay=True)
-        self.pub_tip = rospy.Publisher(state_ns + "tip_state", EndPointState, queue_size=1,
+        self.pub_tip = rospy.Publisher(state_ns + "tip_state", EndPointState,
+                                       queue_size=STATE_QUEUE_SIZE,
                                        tcp_nodelay=True)
-        self.pub_js = rospy.Publisher(root + "joint_states", JointState, queue_size=1,
+        self.pub_js = rospy.Publisher(root + "joint_states", JointState,
+                                      queue_size=STATE_QUEUE_SIZE,
                                       tcp_nodelay=True)
-        self.pub_js_twin = rospy.Publisher(state_ns + "joint_states", JointState, queue_size=1,
+        self.pub_js_twin = rospy.Publisher(state_ns + "joint_states", JointState,
+                                           queue_size=STATE_QUEUE_SIZE,
                                            tcp_nodelay=True)
         self.pub_limits = rospy.Publisher(ns + "joint_limits", JointLimits, queue_size=1,
                                           latch=True)
         self.pub_limits.publish(joint_limits_message(self.prefix))
-        self.pub_truth = rospy.Publisher(ns + "applied_wrench", WrenchStamped, queue_size=1)
+        self.pub_truth = rospy.Publisher(ns + "applied_wrench", WrenchStamped,
+                                         queue_size=STATE_QUEUE_SIZE)
         self.truth_msg = WrenchStamped()
         self.truth_msg.header.frame_id = self.prefix + "panda_link0"
         self.sub_cmd = rospy.Subscriber(ns + "motion_controller/arm/joint_commands", JointCommand,
