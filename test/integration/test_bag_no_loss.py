@@ -43,6 +43,12 @@ class BagNoLossTest(unittest.TestCase):
         time.sleep(cls.record_s)
         os.killpg(rec.pid, signal.SIGINT)
         rec.wait(timeout=60)
+        # `rosbag record` is a wrapper around the recorder process, which may still be closing
+        # the bag (and renaming all.bag.active) when the wrapper has exited
+        deadline = time.monotonic() + 60
+        while (not os.path.exists(cls.bag) or os.path.exists(cls.bag + ".active")) \
+                and time.monotonic() < deadline:
+            time.sleep(0.1)
         cls.topics = bag_sequences(cls.bag)
         cls.by_topic = {}
         for f in cls.topics.values():
