@@ -16,6 +16,7 @@ import time
 import pytest
 
 from panda_sim.experiment_plan import PATH, TIP_STATE
+from panda_sim.ros.experiment_bags import wait_for_closed_bag
 from panda_sim.ros.reproduce import free_port
 
 OUT = os.environ.get("PANDA_SIM_REPRODUCE_TEST_OUT", "/tmp/panda_sim_reproduce_short")
@@ -179,7 +180,7 @@ def test_plot_bag_on_a_bag_of_the_main_job(tmp_path):
         _stop(core)
         logs.close()
     assert reached, (tmp_path / "graph.log").read_text()[-3000:]
-    assert bag.exists(), "rosbag record wrote no bag"
+    assert wait_for_closed_bag(str(bag)), "rosbag record wrote no bag"
     out_dir = tmp_path / "plots"
     proc = subprocess.run(["rosrun", "panda_sim", "plot_bag", str(bag), "--experiment", "path",
                            "--out", str(out_dir)], env=env, stdout=subprocess.PIPE,

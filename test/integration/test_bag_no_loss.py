@@ -19,6 +19,7 @@ import rostest
 
 from panda_sim.msg import EndPointState
 from panda_sim.ros.bag_sequences import bag_sequences
+from panda_sim.ros.experiment_bags import wait_for_closed_bag
 
 STATE_TOPICS = [f"/panda_simulator/custom_franka_state_controller/{t}"
                 for t in ("robot_state", "tip_state", "joint_states")] + ["/joint_states"]
@@ -43,12 +44,7 @@ class BagNoLossTest(unittest.TestCase):
         time.sleep(cls.record_s)
         os.killpg(rec.pid, signal.SIGINT)
         rec.wait(timeout=60)
-        # `rosbag record` is a wrapper around the recorder process, which may still be closing
-        # the bag (and renaming all.bag.active) when the wrapper has exited
-        deadline = time.monotonic() + 60
-        while (not os.path.exists(cls.bag) or os.path.exists(cls.bag + ".active")) \
-                and time.monotonic() < deadline:
-            time.sleep(0.1)
+        wait_for_closed_bag(cls.bag)
         cls.topics = bag_sequences(cls.bag)
         cls.by_topic = {}
         for f in cls.topics.values():

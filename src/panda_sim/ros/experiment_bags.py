@@ -7,6 +7,8 @@ everything recorded after the previous run's ``end`` up to its own. A bag withou
 robot's clock), never the bag's receive times.
 """
 import json
+import os
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -20,6 +22,20 @@ from panda_sim.panda_model import ARM_JOINT_NAMES
 #: A step back in robot time larger than this starts a new session.
 RESTART_JUMP_S = 0.5
 
+
+
+def wait_for_closed_bag(path, timeout_s=60.0):
+    """Wait until ``rosbag record`` has closed ``path`` (True) or ``timeout_s`` passed (False).
+
+    ``rosbag record`` is a wrapper around the recorder process: after a SIGINT the wrapper can
+    exit while the recorder still writes the index and renames ``path.active`` to ``path``.
+    """
+    deadline = time.monotonic() + timeout_s
+    while not os.path.exists(path) or os.path.exists(path + ".active"):
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.1)
+    return True
 
 @dataclass
 class RunData:

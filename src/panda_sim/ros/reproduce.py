@@ -104,6 +104,7 @@ def run_experiment(exp, out_dir, procs, master, features, progress):
     """Record one experiment's bag; return (bag path, [(run, reason)] not run,
     [(run, error)] failed)."""
     import rospy
+    from panda_sim.ros.experiment_bags import wait_for_closed_bag
     from panda_sim.ros.experiment_drivers import DRIVERS, STOP, RunContext
     bag_dir = os.path.join(out_dir, "bags")
     os.makedirs(bag_dir, exist_ok=True)
@@ -154,6 +155,7 @@ def run_experiment(exp, out_dir, procs, master, features, progress):
                     raise SystemExit(130)
     finally:
         Processes.stop(rec)
+        wait_for_closed_bag(bag)
     return bag, skipped, failed
 
 
