@@ -5,20 +5,9 @@ import pytest
 from panda_sim.command_watchdog import CommandWatchdog, WatchdogParams
 from panda_sim.joint_command import TORQUE_MODE, POSITION_MODE, ParsedCommand
 from panda_sim.panda_model import NEUTRAL_Q_RAD
-from panda_sim.pybullet_arm import PyBulletWorld
-from panda_sim.simulated_robot import ROBOT_MODE_IDLE, ROBOT_MODE_MOVE, SimulatedRobot
+from panda_sim.simulated_robot import ROBOT_MODE_IDLE, ROBOT_MODE_MOVE
 
 DT = 1e-3
-
-
-@pytest.fixture
-def sim():
-    world = PyBulletWorld(time_step_s=DT)
-    arm = world.add_arm()
-    robot = SimulatedRobot(arm, DT)
-    robot.reset(NEUTRAL_Q_RAD)
-    yield world, arm, robot
-    world.close()
 
 
 def _pd_joint7(arm, q_goal, k=25.0, d=1.0):

@@ -21,16 +21,6 @@ from panda_sim.simulated_robot import (ERROR_JOINT_POSITION, ERROR_JOINT_REFLEX,
 DT = 1e-3
 
 
-@pytest.fixture
-def sim():
-    world = PyBulletWorld(time_step_s=DT)
-    arm = world.add_arm()
-    robot = SimulatedRobot(arm, DT)
-    robot.reset(NEUTRAL_Q_RAD)
-    yield world, arm, robot
-    world.close()
-
-
 def run(world, robot, seconds, t0=0.0, effort=None, push=None, arm=None):
     """Step for ``seconds``; with ``effort`` a fresh torque command every step."""
     n = int(round(seconds / DT))
