@@ -441,14 +441,20 @@ def analyze_stiffness(runs):
                              after_mm=1000 * dev[after].mean() if after.any() else None,
                              status=""))
         axes[0].plot(t - on, 1000 * (x[:, 2] - x0[2]), label=f"{run.label}: z error")
-    axes[0].axvspan(0.0, off - on, color="0.9")
-    axes[0].set_xlabel("t from the push onset (s)")
-    axes[0].set_ylabel("EE position error (mm)")
-    axes[0].legend(fontsize=7)
+    return _finish_push_plot(rep, fig, axes[0], off - on, "EE position error (mm)",
+                             "deviation: distance of the EE from where it rested before the push "
+                             "(the thesis's 'error'); grey band: the push.")
+
+
+def _finish_push_plot(rep, fig, ax, push_s, ylabel, note):
+    """The push experiments' plot: the push as a grey band from its onset, labels, the note."""
+    ax.axvspan(0.0, push_s, color="0.9")
+    ax.set_xlabel("t from the push onset (s)")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7)
     fig.tight_layout()
     rep.figure = fig
-    rep.notes += ["deviation: distance of the EE from where it rested before the push "
-                  "(the thesis's 'error'); grey band: the push."]
+    rep.notes += [note]
     return rep
 
 
@@ -473,15 +479,9 @@ def analyze_force_control(runs):
                              max_disp_mm=1000 * disp.max(), final_disp_mm=1000 * disp[-1],
                              reflex=bool(refl), status=_reflex_note(refl)))
         axes[0].plot(t - on, v[:, 2], label=run.label)
-    axes[0].axvspan(0.0, 0.5, color="0.9")
-    axes[0].set_xlabel("t from the push onset (s)")
-    axes[0].set_ylabel("EE velocity v_z (m/s)")
-    axes[0].legend(fontsize=7)
-    fig.tight_layout()
-    rep.figure = fig
-    rep.notes += ["velocity: central differences of the EE position (1 kHz); the push acts "
-                  "downwards (-z) on panda_link7; grey band: the push."]
-    return rep
+    return _finish_push_plot(rep, fig, axes[0], 0.5, "EE velocity v_z (m/s)",
+                             "velocity: central differences of the EE position (1 kHz); the push "
+                             "acts downwards (-z) on panda_link7; grey band: the push.")
 
 
 # -- 6 hand guiding -------------------------------------------------------------------------------
