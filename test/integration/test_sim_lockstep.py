@@ -105,8 +105,14 @@ class SimLockstepTest(unittest.TestCase):
             "missing_joint": dict(effort=[1.0] * 6, names=names[:6]),
         }
         for kind, fields in bad.items():
-            for _ in range(20):
+            # 20 of each; on a starved machine the simulator's queue of one can drop a whole
+            # burst, so go on (at most 3 s: at most two throttled lines) until one is logged
+            deadline = time.monotonic() + 3.0
+            sent = 0
+            while sent < 20 or (not self.client.errors_logged("rejected joint_command/" + kind)
+                                and time.monotonic() < deadline):
                 self.client.command(**fields)
+                sent += 1
                 time.sleep(0.01)
         timeout_pub = rospy.Publisher(NS + "motion_controller/arm/joint_command_timeout", Float64,
                                       queue_size=1)
