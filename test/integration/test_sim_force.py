@@ -34,7 +34,7 @@ class Latest:
         with self.lock:
             self.msg = msg
 
-    def after(self, sim_time_s, timeout_s=10.0):
+    def after(self, sim_time_s, timeout_s=30.0):  # wall clock: generous on a loaded machine
         """The latest message stamped at or after ``sim_time_s``."""
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
