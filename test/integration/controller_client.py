@@ -244,3 +244,29 @@ def estimator_reading_n(client, force_n=(0.0, 30.0, 0.0), steps=60):
     reading = float(np.linalg.norm(client.states[-1][2]))
     client.resume()
     return reading
+
+
+#: an estimate below this under estimator_reading_n's 30 N push means there is no estimator
+MIN_READING_N = 5.0
+
+
+def estimator_skip_reason(client):
+    """None when the simulator's force estimate reads a 30 N push; else why the force tests
+    skip (printed either way)."""
+    reading = estimator_reading_n(client)
+    if reading < MIN_READING_N:
+        reason = (f"the simulator's external wrench estimate tip_state.O_F_ext_hat_K reads "
+                  f"{reading:.2f} N under a 30 N push: no estimator yet; these tests pass once "
+                  f"it lands")
+        print("\nSKIPPED: " + reason)
+        return reason
+    print(f"\nestimator: {reading:.1f} N read 60 ms into a 30 N push")
+    return None
+
+
+def node_path():
+    """The path the controller node runs, from its ~path_type and ~path_params."""
+    from panda_sim.paths import path_from_params
+    params = dict(rospy.get_param(CTRL + "path_params", {}) or {})
+    params["type"] = rospy.get_param(CTRL + "path_type")
+    return path_from_params(params)

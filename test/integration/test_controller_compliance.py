@@ -27,9 +27,8 @@ import rospy
 import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from controller_client import CTRL, ControllerClient, estimator_reading_n  # noqa: E402
+from controller_client import CTRL, ControllerClient, estimator_skip_reason  # noqa: E402
 
-MIN_READING_N = 5.0  # of a 30 N push
 
 
 def event_time(events, needle, after_s=-1.0):
@@ -53,15 +52,7 @@ class ComplianceTest(unittest.TestCase):
             "detection_delay_s", "release_delay_s", "security_threshold_n",
             "wall_stiffness_n_per_m", "return_speed_mps")}
         cls.region = rospy.get_param(CTRL + "workspace_region")
-        reading = estimator_reading_n(cls.client)
-        if reading < MIN_READING_N:
-            cls.skip_reason = (
-                f"the simulator's external wrench estimate tip_state.O_F_ext_hat_K reads "
-                f"{reading:.2f} N under a 30 N push: no estimator yet; these tests pass once "
-                f"it lands")
-            print("\nSKIPPED: " + cls.skip_reason)
-        else:
-            print(f"\nestimator: {reading:.1f} N read 60 ms into a 30 N push")
+        cls.skip_reason = estimator_skip_reason(cls.client)
 
     def setUp(self):
         if self.skip_reason:

@@ -22,11 +22,11 @@ import rospy
 import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from controller_client import CTRL, ControllerClient, cartesian_inertia_now_kg  # noqa: E402
+from controller_client import (CTRL, ControllerClient, cartesian_inertia_now_kg,  # noqa: E402
+                               node_path)
 
 from panda_sim.path_feasibility import check_path_feasibility, predict_tracking  # noqa: E402
 from panda_sim.task_space_control import TaskSpaceGains  # noqa: E402
-from panda_sim.paths import path_from_params  # noqa: E402
 
 
 def rms(values):
@@ -38,9 +38,7 @@ class PathTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("test_controller_path")
         cls.client = ControllerClient()
-        params = dict(rospy.get_param(CTRL + "path_params", {}) or {})
-        params["type"] = rospy.get_param(CTRL + "path_type")
-        cls.path = path_from_params(params)
+        cls.path = node_path()
         cls.p_pos = rospy.get_param(CTRL + "p_pos")
         cls.d_pos = rospy.get_param(CTRL + "d_pos")
         cls.rate_hz = rospy.get_param(CTRL + "rate_hz")

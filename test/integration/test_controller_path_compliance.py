@@ -17,10 +17,10 @@ import rospy
 import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from controller_client import CTRL, ControllerClient, estimator_reading_n  # noqa: E402
-from test_controller_compliance import MIN_READING_N, event_time  # noqa: E402
+from controller_client import (CTRL, ControllerClient, estimator_skip_reason,  # noqa: E402
+                               node_path)
+from test_controller_compliance import event_time  # noqa: E402
 
-from panda_sim.paths import path_from_params  # noqa: E402
 
 
 class PathComplianceTest(unittest.TestCase):
@@ -30,17 +30,9 @@ class PathComplianceTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("test_controller_path_compliance")
         cls.client = ControllerClient()
-        params = dict(rospy.get_param(CTRL + "path_params", {}) or {})
-        params["type"] = rospy.get_param(CTRL + "path_type")
-        cls.path = path_from_params(params)
+        cls.path = node_path()
         cls.return_speed = rospy.get_param(CTRL + "return_speed_mps")
-        reading = estimator_reading_n(cls.client)
-        if reading < MIN_READING_N:
-            cls.skip_reason = (
-                f"the simulator's external wrench estimate tip_state.O_F_ext_hat_K reads "
-                f"{reading:.2f} N under a 30 N push: no estimator yet; this test passes once "
-                f"it lands")
-            print("\nSKIPPED: " + cls.skip_reason)
+        cls.skip_reason = estimator_skip_reason(cls.client)
 
     def setUp(self):
         if self.skip_reason:
