@@ -4,6 +4,7 @@
 <launch>
   <arg name="robot_namespace" default="panda_simulator"/>
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
+  <arg name="plant" default="identified" doc="the simulated arm: 'identified' (model = plant) or 'gazebo' (panda_simulator's damped arm with friction, as the thesis ran it)"/>
   <arg name="physics_rate_hz" default="1000.0"/>
   <arg name="rate" default="1000.0" doc="state publish rate (Hz); panda_simulator: 100"/>
   <arg name="real_time_factor" default="1.0"/>
@@ -51,6 +52,7 @@
   <node name="panda_simulator" pkg="panda_sim" type="panda_simulator" output="screen" required="true">
     <param name="robot_namespace" value="$(arg robot_namespace)"/>
     <param name="gui" value="$(arg gui)"/>
+    <param name="plant" value="$(arg plant)"/>
     <param name="physics_rate_hz" value="$(arg physics_rate_hz)"/>
     <param name="publish_rate_hz" value="$(arg rate)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>

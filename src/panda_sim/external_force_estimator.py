@@ -7,16 +7,12 @@ the pseudo-inverse of J^T. :class:`ExternalForceEstimator` does the same and not
 never reads the force a simulator applies, only ``update(q, dq, tau_measured)``.
 
 Model and model error
-    The estimator owns a second Panda (a :class:`~panda_sim.pybullet_arm.PyBulletArm` in its
-    own :class:`~panda_sim.pybullet_arm.PyBulletWorld` DIRECT client, same URDF) used only for
-    M(q), g(q), C(q, dq) dq and J(q). ``mass_error_fraction`` scales each link's mass (and its
-    inertia, so the density changes uniformly; centres of mass stay) on that copy only, so the
-    estimate sees the model error a real robot's identified model has. With 0 the model equals
-    the simulated robot's and the estimate is near exact.
-    PyBullet pitfall (checked, pybullet 3.2.7): ``calculateInverseDynamics`` builds and caches
-    its model tree on first use, and a later ``changeDynamics`` does not reach it (the mass
-    matrix and the physics would change, the inverse dynamics would not). The masses are
-    therefore changed right after loading, before any model call.
+    The estimator uses the robot's model (a :class:`~panda_sim.dynamics_model.PandaDynamics`
+    of ``inertials``) for M(q), g(q), C(q, dq) dq, C(q, dq)^T dq and J(q): the terms the robot
+    already evaluated for this step (``update(..., terms=...)``) when it has no model error of
+    its own. ``mass_error_fraction`` scales each link's mass (and its inertia, so the density
+    changes uniformly; centres of mass stay) on a copy of that model, evaluated separately, so
+    that the estimate sees an extra model error on top of the robot's.
 
 Wrench
     F = pinv(J^T) tau_ext at the EE point (6-vector: force N, then moment Nm), in the base
@@ -40,21 +36,17 @@ Sign (``force_sign``)
     output (joint torques and wrenches), so tau_ext = J^T wrench holds in both conventions.
 
 Cost
-    One M, two inverse dynamics, one Jacobian (PyBullet, called directly with Python lists),
-    a Cholesky test and a 6x6 solve (an SVD near singularities) and a rotation-only
-    forward kinematics in plain floats per step; everything constant is
-    prepared once.
+    With shared terms: the observer's few vector operations, a Cholesky test and a 6x6 solve
+    (an SVD near singularities) per step; with a model error, one model evaluation more.
 """
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import pybullet
 
-from panda_sim.momentum_observer import CoriolisTransposeTerm, MomentumObserver, \
-    MomentumObserverParams
-from panda_sim.panda_model import DH_CRAIG, DH_FLANGE, HAND_TCP_OFFSET_M, HAND_YAW_RAD, N_JOINTS
-from panda_sim.pybullet_arm import PyBulletWorld
+from panda_sim.dynamics_model import PandaDynamics, scaled_inertials
+from panda_sim.momentum_observer import MomentumObserver, MomentumObserverParams
+from panda_sim.panda_model import IDENTIFIED_INERTIALS, N_JOINTS
 
 ENVIRONMENT_ON_ROBOT = "environment_on_robot"
 ROBOT_ON_ENVIRONMENT = "robot_on_environment"
@@ -140,50 +132,6 @@ def rotate_wrench(wrench, rotation):
     return (w.reshape(2, 3) @ np.asarray(rotation, dtype=float).T).ravel()
 
 
-class _HandRotation:
-    """R_O_hand(q) from the DH table, rotation only, unrolled in plain floats (about 3 us).
-
-    Per joint R <- R Rx(alpha_i) Rz(q_i); then the flange (no twist) and the hand's yaw.
-    Chained 3x3 numpy products cost ten times more at this size.
-    """
-
-    def __init__(self):
-        self._cs_alpha = [(math.cos(alpha), math.sin(alpha)) for _a, _d, alpha in DH_CRAIG]
-        if DH_FLANGE[2] != 0.0:
-            raise ValueError("the flange is expected to have no DH twist")
-        self._cs_hand = (math.cos(HAND_YAW_RAD), math.sin(HAND_YAW_RAD))
-
-    def rows(self, q_rad):
-        """R as three row tuples, from a sequence of 7 floats."""
-        # columns x = (x0, x1, x2), y, z of R
-        x0, x1, x2, y0, y1, y2, z0, z1, z2 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
-        for (ca, sa), q in zip(self._cs_alpha, q_rad):
-            # R Rx(alpha): (x, ca y + sa z, ca z - sa y)
-            y0, y1, y2, z0, z1, z2 = (ca * y0 + sa * z0, ca * y1 + sa * z1, ca * y2 + sa * z2,
-                                      ca * z0 - sa * y0, ca * z1 - sa * y1, ca * z2 - sa * y2)
-            # R Rz(q): (c x + s y, c y - s x, z)
-            c, s = math.cos(q), math.sin(q)
-            x0, x1, x2, y0, y1, y2 = (c * x0 + s * y0, c * x1 + s * y1, c * x2 + s * y2,
-                                      c * y0 - s * x0, c * y1 - s * x1, c * y2 - s * x2)
-        c, s = self._cs_hand
-        return ((c * x0 + s * y0, c * y0 - s * x0, z0),
-                (c * x1 + s * y1, c * y1 - s * x1, z1),
-                (c * x2 + s * y2, c * y2 - s * x2, z2))
-
-    def __call__(self, q_rad):
-        """R as a 3x3 array."""
-        return np.array(self.rows(q_rad))
-
-
-def _rotate_transposed(rows, w):
-    """``[R^T f; R^T m]`` for R given as row tuples and a wrench as a list of 6 floats."""
-    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = rows
-    f0, f1, f2, m0, m1, m2 = w
-    return np.array((a0 * f0 + b0 * f1 + c0 * f2, a1 * f0 + b1 * f1 + c1 * f2,
-                     a2 * f0 + b2 * f1 + c2 * f2, a0 * m0 + b0 * m1 + c0 * m2,
-                     a1 * m0 + b1 * m1 + c1 * m2, a2 * m0 + b2 * m1 + c2 * m2))
-
-
 # -- parameters and outputs -----------------------------------------------------------------
 @dataclass
 class EstimatorParams:
@@ -217,6 +165,8 @@ class EstimatorParams:
         Seed of the ``"random"`` pattern.
     singular_value_threshold, max_damping : float
         Damped least squares near singularities (:func:`wrench_from_joint_torques`).
+    inertials : dict
+        The robot's model of the links (default: the identified Panda's).
     """
 
     observer: MomentumObserverParams = field(default_factory=MomentumObserverParams)
@@ -230,6 +180,7 @@ class EstimatorParams:
     mass_error_seed: int = 0
     singular_value_threshold: float = DEFAULT_SINGULAR_VALUE_THRESHOLD
     max_damping: float = DEFAULT_MAX_DAMPING
+    inertials: dict = field(default_factory=lambda: dict(IDENTIFIED_INERTIALS))
 
     def __post_init__(self):
         if self.force_sign not in FORCE_SIGNS:
@@ -328,9 +279,14 @@ def _mass_error_factors(params, n_links):
     return 1.0 + e * s
 
 
+#: The links with mass whose masses ``mass_error_fraction`` scales, in URDF order.
+MASS_ERROR_LINKS = tuple(f"panda_link{i}" for i in range(1, 8)) + (
+    "panda_hand", "panda_leftfinger", "panda_rightfinger")
+
+
 # -- the estimator ---------------------------------------------------------------------------
 class ExternalForceEstimator:
-    """Momentum observer plus wrench mapping on the estimator's own Panda model.
+    """Momentum observer plus wrench mapping on the robot's model of the Panda.
 
     Parameters
     ----------
@@ -341,8 +297,7 @@ class ExternalForceEstimator:
     Call :meth:`update` once per simulator step, after that step's joint torques are decided
     (``SimulatedRobot.compute_torques``) and before the physics step, with the q, dq those
     torques were computed from and the torques actually applied (``status.tau_applied_nm``,
-    plus sensor noise). Call :meth:`reset` whenever the arm is teleported. Call :meth:`close`
-    (or use ``with``) to release the PyBullet client.
+    plus sensor noise). Call :meth:`reset` whenever the arm is teleported.
     """
 
     def __init__(self, params=None):
@@ -352,79 +307,34 @@ class ExternalForceEstimator:
         self._sign = FORCE_SIGNS[p.force_sign]
         self.observer = MomentumObserver(p.observer, N_JOINTS)
         self.observer.check_time_step(self.dt_s)  # refuse a gain too high for the step now
-        self._coriolis_t = CoriolisTransposeTerm(N_JOINTS)
-        self.world = PyBulletWorld(time_step_s=self.dt_s, gravity_mps2=p.gravity_mps2)
-        try:
-            self.arm = self.world.add_arm(ee_tcp=p.ee_tcp, finger_opening_m=p.finger_opening_m)
-            self.link_mass_factors = self._apply_mass_error()
-            self._prepare_model_calls()
-        except Exception:
-            self.world.close()
-            raise
-        self._rotation = _HandRotation()
+        factors = _mass_error_factors(p, len(MASS_ERROR_LINKS))
+        self.link_mass_factors = {n: float(f) for n, f in zip(MASS_ERROR_LINKS, factors)}
+        #: True when the estimator's model is the robot's (shared terms may be used).
+        self.uses_robot_model = p.mass_error_fraction == 0.0
+        inertials = p.inertials if self.uses_robot_model else \
+            scaled_inertials(p.inertials, self.link_mass_factors)
+        self.model = PandaDynamics(inertials, ee_tcp=p.ee_tcp,
+                                   finger_opening_m=p.finger_opening_m,
+                                   gravity_mps2=p.gravity_mps2)
         self._output = _zero_output()
-
-    # -- set-up (once) ---------------------------------------------------------------------
-    def _apply_mass_error(self):
-        """Scale the copy's link masses and inertias; return ``{link name: factor}``.
-
-        Must run before the first inverse-dynamics call (PyBullet caches its model tree).
-        """
-        body, client = self.arm.body, self.arm.client
-        links = []
-        for j in range(pybullet.getNumJoints(body, physicsClientId=client)):
-            if pybullet.getDynamicsInfo(body, j, physicsClientId=client)[0] > 0.0:
-                links.append(j)
-        factors = _mass_error_factors(self.params, len(links))
-        out = {}
-        for j, f in zip(links, factors):
-            info = pybullet.getDynamicsInfo(body, j, physicsClientId=client)
-            name = pybullet.getJointInfo(body, j, physicsClientId=client)[12].decode()
-            out[name] = float(f)
-            if f != 1.0:
-                pybullet.changeDynamics(body, j, mass=info[0] * f,
-                                        localInertiaDiagonal=[v * f for v in info[2]],
-                                        physicsClientId=client)
-        return out
-
-    def _prepare_model_calls(self):
-        arm = self.arm
-        self._body, self._client, self._hand_link = arm.body, arm.client, arm.hand_link
-        self._zeros = [0.0] * N_JOINTS
-        # calculateJacobian's localPosition is expressed in the link's inertial-frame
-        # orientation (see pybullet_arm): rotate the EE offset into it once.
-        offset = np.array([0.0, 0.0, HAND_TCP_OFFSET_M if self.params.ee_tcp else 0.0])
-        dyn = pybullet.getDynamicsInfo(self._body, self._hand_link, physicsClientId=self._client)
-        r_link_inertial = np.array(pybullet.getMatrixFromQuaternion(dyn[4])).reshape(3, 3)
-        self._jac_local = [float(v) for v in r_link_inertial.T @ offset]
 
     # -- model (the estimator's copy) --------------------------------------------------------
     def model_terms(self, q_rad, dq_radps):
         """``(M, g, C dq, J)`` of the estimator's model at (q, dq); J is the EE Jacobian in O."""
-        ql, dql = [float(v) for v in q_rad], [float(v) for v in dq_radps]
-        return self._model_terms(ql, dql)
-
-    def _model_terms(self, ql, dql):
-        body, client, z = self._body, self._client, self._zeros
-        m = np.array(pybullet.calculateMassMatrix(body, ql, physicsClientId=client))
-        g = np.array(pybullet.calculateInverseDynamics(body, ql, z, z, physicsClientId=client))
-        n = np.array(pybullet.calculateInverseDynamics(body, ql, dql, z, physicsClientId=client))
-        lin, ang = pybullet.calculateJacobian(body, self._hand_link, self._jac_local, ql, z, z,
-                                              physicsClientId=client)
-        return m, g, n - g, np.array(lin + ang)
+        t = self.model.evaluate(q_rad, dq_radps)
+        return t.mass_matrix, t.gravity_nm, t.coriolis_nm, t.jacobian_ee
 
     def rotation_o_k(self, q_rad):
         """R_O_K(q): the K (= EE, panda_hand) frame's orientation in O."""
         q = np.asarray(q_rad, dtype=float)
         if q.shape != (N_JOINTS,):
             raise ValueError(f"q_rad must have shape ({N_JOINTS},), got {q.shape}")
-        return self._rotation(q.tolist())
+        return self.model.T_base_ee(q)[:3, :3]
 
     # -- per step ----------------------------------------------------------------------------
     def reset(self):
         """Restart the observer (after a teleport: the momentum jumps without a torque)."""
         self.observer.reset()
-        self._coriolis_t.reset()
         self._output = _zero_output()
 
     @property
@@ -432,7 +342,7 @@ class ExternalForceEstimator:
         """The last :class:`EstimatorOutput` (zeros before the first update)."""
         return self._output
 
-    def update(self, q_rad, dq_radps, tau_measured_nm):
+    def update(self, q_rad, dq_radps, tau_measured_nm, terms=None):
         """Take one sample of what the robot measures; return the new :class:`EstimatorOutput`.
 
         Parameters
@@ -441,6 +351,9 @@ class ExternalForceEstimator:
             Joint positions and velocities.
         tau_measured_nm : array of 7
             Measured link-side joint torques acting over the coming step (Nm).
+        terms : DynamicsTerms, optional
+            The robot's model already evaluated at this (q, dq): used when the estimator's
+            model is the robot's (:attr:`uses_robot_model`), else ignored.
 
         Raises
         ------
@@ -459,23 +372,24 @@ class ExternalForceEstimator:
                 if not np.isfinite(v).all():
                     raise ValueError(f"{name} must be finite, got {v}")
             raise ValueError("inputs are too large to be physical (beyond 1e154)")
-        ql = q.tolist()
-        m, g, c_dq, jac = self._model_terms(ql, dq.tolist())
-        # inputs validated above and model terms fresh from PyBullet: the unchecked steps
-        ctdq = self._coriolis_t._step(self.dt_s, m, dq, c_dq)
-        r = self.observer._step(self.dt_s, m, dq, tau, g, ctdq)
+        if terms is None or not self.uses_robot_model:
+            terms = self.model.evaluate(q, dq)
+        # inputs validated above and model terms fresh from the model: the unchecked step
+        r = self.observer._step(self.dt_s, terms.mass_matrix, dq, tau, terms.gravity_nm,
+                                terms.coriolis_transpose_nm)
         r_f = self.observer._filtered
-        wrench_o = wrench_from_joint_torques(jac, r_f, self.params.singular_value_threshold,
+        wrench_o = wrench_from_joint_torques(terms.jacobian_ee, r_f,
+                                             self.params.singular_value_threshold,
                                              self.params.max_damping)
-        wrench_k = _rotate_transposed(self._rotation.rows(ql), wrench_o.tolist())
+        R = terms.T_base_ee[:3, :3]
+        wrench_k = np.concatenate((wrench_o[:3] @ R, wrench_o[3:] @ R))
         s = self._sign
         self._output = EstimatorOutput(s * r, s * r_f, s * wrench_o, s * wrench_k)
         return self._output
 
     # -- lifetime ------------------------------------------------------------------------------
     def close(self):
-        """Disconnect the estimator's PyBullet client."""
-        self.world.close()
+        """Nothing to release (kept for callers that close their estimator)."""
 
     def __enter__(self):
         return self

@@ -124,3 +124,57 @@ def friction_torque_nm(dq_radps):
     dq = np.asarray(dq_radps, dtype=float)
     a, s, alpha = FRICTION_A_NM, FRICTION_S_RADPS, FRICTION_ALPHA_SPRAD
     return a / (1.0 + np.exp(-alpha * (dq + s))) - a / (1.0 + np.exp(-alpha * s))
+
+
+def _gazebo_link(mass_kg, inertia_kgm2):
+    return LinkInertial(mass_kg, (0.0, 0.0, 0.0), (inertia_kgm2,) * 3 + (0.0,) * 3)
+
+
+#: panda_simulator's arm as the thesis ran it (franka_panda_description's panda_arm.xacro and
+#: hand.xacro): centres of mass at the link origins, 0.3 kg m^2 on every arm link (0.1 on the
+#: hand and on each finger), panda_link8 massless.
+GAZEBO_INERTIALS = {
+    "panda_link0": _gazebo_link(3.06, 0.3),
+    "panda_link1": _gazebo_link(2.34, 0.3),
+    "panda_link2": _gazebo_link(2.36, 0.3),
+    "panda_link3": _gazebo_link(2.38, 0.3),
+    "panda_link4": _gazebo_link(2.43, 0.3),
+    "panda_link5": _gazebo_link(3.5, 0.3),
+    "panda_link6": _gazebo_link(1.47, 0.3),
+    "panda_link7": _gazebo_link(0.45, 0.3),
+    "panda_hand": _gazebo_link(0.68, 0.1),
+    "panda_leftfinger": _gazebo_link(0.01, 0.1),
+    "panda_rightfinger": _gazebo_link(0.01, 0.1),
+}
+#: Its joint damping (Nm s/rad) and Coulomb friction (Nm), applied by Gazebo's ODE.
+GAZEBO_JOINT_DAMPING_NMSPRAD = np.array([10.0, 5.0, 5.0, 1.0, 2.0, 1.0, 1.0])
+GAZEBO_JOINT_FRICTION_NM = np.array([5.0, 2.0, 2.0, 0.5, 1.0, 0.5, 0.5])
+
+
+@dataclass(frozen=True)
+class PlantSpec:
+    """What the simulated arm is made of (the plant), as opposed to the robot's model of it.
+
+    ``inertials``: the links' mass properties; ``joint_damping_nmsprad``: viscous joint
+    damping; ``joint_coulomb_friction_nm``: dry friction (static and sliding, solved by the
+    physics engine as a joint motor of that strength); ``identified_friction``: the identified
+    friction model (:func:`friction_torque_nm`) subtracted from the drive torques.
+    """
+
+    name: str
+    inertials: dict
+    joint_damping_nmsprad: np.ndarray
+    joint_coulomb_friction_nm: np.ndarray
+    identified_friction: bool = False
+
+
+#: The plants by name (``~plant``). ``identified``: the identified arm, and the robot's model
+#: is the same arm (model = plant). ``gazebo``: panda_simulator's arm, heavy and damped, with
+#: its own inertials as the robot's model (as panda_simulator published them) and its
+#: damping and friction in the plant only.
+PLANTS = {
+    "identified": PlantSpec("identified", IDENTIFIED_INERTIALS, np.zeros(N_JOINTS),
+                            np.zeros(N_JOINTS)),
+    "gazebo": PlantSpec("gazebo", GAZEBO_INERTIALS, GAZEBO_JOINT_DAMPING_NMSPRAD,
+                        GAZEBO_JOINT_FRICTION_NM),
+}

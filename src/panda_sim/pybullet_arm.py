@@ -14,7 +14,7 @@ import tempfile
 import numpy as np
 import pybullet
 
-from panda_sim.panda_model import ARM_JOINT_NAMES, N_JOINTS
+from panda_sim.panda_model import ARM_JOINT_NAMES, N_JOINTS, PLANTS
 from panda_sim.urdf_model import build_urdf
 
 
@@ -64,13 +64,24 @@ class PyBulletArm:
     :param finger_opening_m: each finger's distance from the hand centre (fingers are held).
     :param ee_tcp: end-effector point: False for panda_hand (panda_simulator's tip, at the
         flange), True for the hand TCP 0.1034 m further along the hand's z.
+    :param plant: what the arm is made of (a :class:`~panda_sim.panda_model.PlantSpec`;
+        default the identified Panda): its inertials, and its joint damping (applied with the
+        joint torques, from the last velocity read) and dry friction (each joint's velocity
+        motor, target 0, limited to the friction torque: static and sliding friction solved
+        by the engine, with no chatter at rest).
+
+    The model functions below (``inverse_dynamics``, ``mass_matrix``, ``ee_jacobian`` ...)
+    are PyBullet's own view of the plant, for checks against the robot's model; the simulator
+    computes with :mod:`panda_sim.dynamics_model`.
     """
 
     def __init__(self, world, base_position_m=(0.0, 0.0, 0.0), finger_opening_m=0.04,
-                 ee_tcp=False):
+                 ee_tcp=False, plant=None):
         self.world = world
         self.client = world.client
-        urdf = build_urdf(for_simulator=True, finger_opening_m=finger_opening_m)
+        self.plant = plant or PLANTS["identified"]
+        urdf = build_urdf(for_simulator=True, finger_opening_m=finger_opening_m,
+                          inertials=self.plant.inertials)
         fd, path = tempfile.mkstemp(suffix=".urdf", prefix="panda_sim_")
         with os.fdopen(fd, "w") as f:
             f.write(urdf)
@@ -103,28 +114,40 @@ class PyBulletArm:
         R_link_inertial = np.array(pybullet.getMatrixFromQuaternion(dyn[4])).reshape(3, 3)
         self._jac_local = [float(v) for v in R_link_inertial.T @ self._ee_offset_hand_m]
         self._zeros = [0.0] * N_JOINTS
+        self._friction_nm = [float(v) for v in self.plant.joint_coulomb_friction_nm]
+        self._damping = np.asarray(self.plant.joint_damping_nmsprad, dtype=float)
+        self._damped = bool(np.any(self._damping))
+        self._dq_last = np.zeros(N_JOINTS)
         self._link_mass = {}
         self.reset(np.zeros(N_JOINTS))
 
     # -- state -------------------------------------------------------------------------
     def reset(self, q_rad):
-        """Teleport the arm to ``q_rad`` at rest and disable the default motors."""
+        """Teleport the arm to ``q_rad`` at rest; the joints' velocity motors become the dry
+        friction (force 0, i.e. disabled, on a frictionless plant)."""
         for j, q in zip(self.joint_ids, q_rad):
             pybullet.resetJointState(self.body, j, float(q), 0.0, physicsClientId=self.client)
         pybullet.setJointMotorControlArray(
-            self.body, self.joint_ids, pybullet.VELOCITY_CONTROL, forces=self._zeros,
-            physicsClientId=self.client)
+            self.body, self.joint_ids, pybullet.VELOCITY_CONTROL, targetVelocities=self._zeros,
+            forces=self._friction_nm, physicsClientId=self.client)
+        self._dq_last = np.zeros(N_JOINTS)
 
     def joint_state(self):
         """``(q_rad, dq_radps)`` as arrays of 7."""
         states = pybullet.getJointStates(self.body, self.joint_ids, physicsClientId=self.client)
-        return (np.array([s[0] for s in states]), np.array([s[1] for s in states]))
+        q = np.array([s[0] for s in states])
+        self._dq_last = dq = np.array([s[1] for s in states])
+        return q, dq
 
     def apply_joint_torques(self, tau_nm):
-        """Torques for the next step only (PyBullet clears them after each step)."""
+        """Torques for the next step only (PyBullet clears them after each step); the plant's
+        joint damping, from the last velocity read, is subtracted here."""
+        tau = np.asarray(tau_nm, dtype=float)
+        if self._damped:
+            tau = tau - self._damping * self._dq_last
         pybullet.setJointMotorControlArray(
-            self.body, self.joint_ids, pybullet.TORQUE_CONTROL,
-            forces=[float(t) for t in tau_nm], physicsClientId=self.client)
+            self.body, self.joint_ids, pybullet.TORQUE_CONTROL, forces=tau.tolist(),
+            physicsClientId=self.client)
 
     # -- model -------------------------------------------------------------------------
     def inverse_dynamics(self, q_rad, dq_radps, ddq_radps2):

@@ -6,6 +6,7 @@ from panda_sim.simulated_robot import RobotParams
 SIM_DEFAULTS = dict(
     robot_namespace="panda_simulator",
     gui=False,
+    plant="identified",
     physics_rate_hz=1000.0,
     publish_rate_hz=1000.0,
     real_time_factor=1.0,

@@ -78,14 +78,21 @@ Drives and sensors
 ``lift_limits_unphysical=True`` switches off the torque clip, the rate limit and the reflexes:
 this is not a Panda any more; it exists only to reproduce the thesis, which ran without them.
 
+Model and plant
+    Every model quantity the box computes with (gravity, M, C dq for the inverse dynamics)
+    comes from its own model, a :class:`~panda_sim.dynamics_model.PandaDynamics`, evaluated
+    once per step at the measured state (:meth:`SimulatedRobot.compute_torques` takes those
+    :class:`~panda_sim.dynamics_model.DynamicsTerms`); the arm itself (the plant) is only read
+    and driven. Model and plant are the same arm or not, as the simulator is configured.
+
 No ROS here; the physics backend is any object with the :class:`~panda_sim.pybullet_arm.PyBulletArm`
-methods used below (``reset``, ``joint_state``, ``gravity_nm``, ``inverse_dynamics``,
-``mass_matrix``, ``apply_joint_torques``).
+methods used below (``reset``, ``joint_state``, ``apply_joint_torques``).
 """
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from panda_sim.dynamics_model import PandaDynamics
 from panda_sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MODE, REQUIRED_FIELDS,
                                      TORQUE_MODE, VELOCITY_MODE, ParsedCommand)
 from panda_sim.joint_space_control import (SmoothedJointReference,
@@ -261,10 +268,13 @@ class SimulatedRobot:
         Behaviour; defaults are the real Panda's. Kept by reference (the setters change it).
     limits : JointLimits
         The arm's limits.
+    model : PandaDynamics, optional
+        The robot's model of the arm (default: the identified Panda).
     """
 
-    def __init__(self, arm, dt_s, params=None, limits=PANDA_LIMITS):
+    def __init__(self, arm, dt_s, params=None, limits=PANDA_LIMITS, model=None):
         self.arm = arm
+        self.model = model or PandaDynamics()
         self.dt_s = float(dt_s)
         self.params = params or RobotParams()
         self.limits = limits
@@ -306,7 +316,7 @@ class SimulatedRobot:
         self._recovery_allowed = False
         self._position_check_off[:] = False
         self._rng = np.random.default_rng(self.params.torque_sensor_noise_seed)
-        g = self.arm.gravity_nm(q)
+        g = self.model.gravity_nm(q)
         self._tau_motor = g.copy()
         mode = ROBOT_MODE_USER_STOPPED if self._user_stop else ROBOT_MODE_IDLE
         old = getattr(self, "status", None)
@@ -429,13 +439,17 @@ class SimulatedRobot:
         self._hold_q = self.arm.joint_state()[0]
 
     # -- one step ------------------------------------------------------------------------
-    def compute_torques(self, now_s):
+    def compute_torques(self, now_s, terms=None):
         """Decide and apply this step's joint torques; call before the physics step.
 
+        :param terms: the model at the measured state (``DynamicsTerms``), shared with the
+            rest of the step; None reads the arm and evaluates the model here.
         Returns the torque applied to the links (Nm).
         """
-        q, dq = self.arm.joint_state()
-        g = self.arm.gravity_nm(q)
+        if terms is None:
+            terms = self.model.evaluate(*self.arm.joint_state())
+        q, dq, g = terms.q_rad, terms.dq_radps, terms.gravity_nm
+        self._terms = terms
         st = self.status
         st.gravity_nm = g
         braked = st.robot_mode in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED)
@@ -488,7 +502,7 @@ class SimulatedRobot:
         p = self.params
         return g + spring_damper_torque_nm(q, dq, self._hold_q, self._zeros,
                                            p.hold_stiffness_nmprad, p.hold_damping_nmsprad,
-                                           self.arm.mass_matrix(q), self.dt_s)
+                                           self._terms.mass_matrix, self.dt_s)
 
     def _track_command(self, q, dq, g):
         st, p, cmd = self.status, self.params, self._command
@@ -505,7 +519,9 @@ class SimulatedRobot:
             st.q_d_rad, st.dq_d_radps = q, dq
             return g + cmd.effort
         lim = self.limits
-        M = self.arm.mass_matrix(q)
+        terms = self._terms
+        M = terms.mass_matrix
+        nonlinear = terms.coriolis_nm + g   # inverse dynamics = M ddq + C dq + g
         if mode == IMPEDANCE_MODE:
             # reference = command + an offset that starts at (arm - command), so that the
             # spring starts relaxed, and goes to zero like a POSITION_MODE move; the offset's
@@ -520,7 +536,7 @@ class SimulatedRobot:
             offset.advance(acceleration_towards_position(
                 x.q_rad, x.dq_radps, self._zeros, self._zeros, p.speed_ratio * self._dq_ref_max,
                 lim.ddq_max_radps2, self.dt_s))
-            request = self.arm.inverse_dynamics(q, dq, offset.ddq_radps2) + spring_damper_torque_nm(
+            request = M @ offset.ddq_radps2 + nonlinear + spring_damper_torque_nm(
                 q, dq, q_d, dq_d, p.impedance_stiffness_nmprad, p.impedance_damping_nmsprad,
                 M, self.dt_s)
             if cmd.effort is not None:
@@ -542,14 +558,15 @@ class SimulatedRobot:
             else:  # set_command lets only known modes in
                 raise AssertionError(f"unhandled mode {MODE_NAMES.get(mode, mode)}")
             ref.advance(ddx)  # ref.ddq_radps2: the reference's acceleration over this step
-            request = self.arm.inverse_dynamics(q, dq, ref.ddq_radps2) + spring_damper_torque_nm(
+            request = M @ ref.ddq_radps2 + nonlinear + spring_damper_torque_nm(
                 q, dq, q_d, dq_d, p.hold_stiffness_nmprad, p.hold_damping_nmsprad, M, self.dt_s)
         st.q_d_rad, st.dq_d_radps = q_d, dq_d
         st.tau_commanded_nm = request - g
         return request
 
-    def check_limits(self):
-        """After the physics step: a limit crossing starts a reflex. Returns new errors.
+    def check_limits(self, q_rad=None, dq_radps=None):
+        """After the physics step, on the state it left (read from the arm if not given): a
+        limit crossing starts a reflex. Returns new errors.
 
         While the user stop is active a crossing records its errors (once) and brakes there,
         but the mode stays USER_STOPPED.
@@ -557,7 +574,9 @@ class SimulatedRobot:
         st = self.status
         if self.params.lift_limits_unphysical or st.robot_mode == ROBOT_MODE_REFLEX:
             return set()
-        q, dq = self.arm.joint_state()
+        if q_rad is None:
+            q_rad, dq_radps = self.arm.joint_state()
+        q, dq = q_rad, dq_radps
         lim = self.limits
         outside = (q < lim.q_min_rad) | (q > lim.q_max_rad)
         if self._position_check_off.any():

@@ -42,7 +42,8 @@ def _set_inertial(link, inertial):
                   ixy=repr(ixy), ixz=repr(ixz), iyz=repr(iyz))
 
 
-def build_urdf(for_simulator, finger_opening_m=0.04, prefix="", source_dir=None):
+def build_urdf(for_simulator, finger_opening_m=0.04, prefix="", source_dir=None,
+               inertials=None):
     """Return the rewritten URDF as a string.
 
     :param for_simulator: True for the PyBullet model (mechanical stops, fixed fingers,
@@ -50,7 +51,10 @@ def build_urdf(for_simulator, finger_opening_m=0.04, prefix="", source_dir=None)
     :param finger_opening_m: distance of each finger from the hand's centre, [0, 0.04] m.
     :param prefix: prepended to every link and joint name (e.g. ``"robot1/"``), for several
         robots in one world.
+    :param inertials: ``{link name: LinkInertial}`` (default: the identified ones); links not
+        in it get no mass and no inertia.
     """
+    inertials = IDENTIFIED_INERTIALS if inertials is None else inertials
     if not 0.0 <= finger_opening_m <= MAX_FINGER_OPENING_M:
         raise ValueError(f"finger opening must be within [0, {MAX_FINGER_OPENING_M}] m, "
                          f"got {finger_opening_m}")
@@ -65,8 +69,8 @@ def build_urdf(for_simulator, finger_opening_m=0.04, prefix="", source_dir=None)
             # KDL (robot_state_publisher) rejects a root link with an inertia; it is fixed anyway
             for el in link.findall("inertial"):
                 link.remove(el)
-        elif name in IDENTIFIED_INERTIALS:
-            _set_inertial(link, IDENTIFIED_INERTIALS[name])
+        elif name in inertials:
+            _set_inertial(link, inertials[name])
         else:
             # frames without a body (panda_link8, panda_grasptarget): pybullet_data gives
             # them mass 0 but an inertia of 0.1 kg m^2, which PyBullet keeps and which adds

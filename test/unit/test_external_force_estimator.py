@@ -332,20 +332,27 @@ def test_reset_after_a_teleport_avoids_a_phantom_force(rig, estimator):
 
 # -- model copy, frames, wrench mapping ----------------------------------------------------------
 @pytest.mark.parametrize("ee_tcp", [False, True])
-def test_estimator_model_matches_the_arm_model(ee_tcp):
-    with ExternalForceEstimator(EstimatorParams(ee_tcp=ee_tcp)) as est:
-        for q in (NEUTRAL_Q_RAD, OTHER_POSE):
-            dq = np.linspace(-0.5, 0.5, 7)
-            m, g, c_dq, jac = est.model_terms(q, dq)
-            np.testing.assert_allclose(m, est.arm.mass_matrix(q), atol=1e-12)
-            np.testing.assert_allclose(g, est.arm.gravity_nm(q), atol=1e-12)
-            np.testing.assert_allclose(c_dq + g, est.arm.inverse_dynamics(q, dq, np.zeros(7)),
-                                       atol=1e-12)
-            np.testing.assert_allclose(jac, est.arm.ee_jacobian(q), atol=1e-12)
-            T = kinematics.T_base_ee(q, tcp=ee_tcp)
-            np.testing.assert_allclose(est.rotation_o_k(q), T[:3, :3], atol=1e-9)
-            est.arm.reset(q)
-            np.testing.assert_allclose(est.rotation_o_k(q), est.arm.T_base_ee()[:3, :3], atol=1e-7)
+def test_estimator_model_matches_the_simulated_arm(ee_tcp):
+    """Without a model error the estimator's model is the plant's (PyBullet's) to 1e-9."""
+    world = PyBulletWorld(time_step_s=DT)
+    try:
+        arm = world.add_arm(ee_tcp=ee_tcp)
+        with ExternalForceEstimator(EstimatorParams(ee_tcp=ee_tcp)) as est:
+            for q in (NEUTRAL_Q_RAD, OTHER_POSE):
+                dq = np.linspace(-0.5, 0.5, 7)
+                m, g, c_dq, jac = est.model_terms(q, dq)
+                np.testing.assert_allclose(m, arm.mass_matrix(q), atol=1e-9)
+                np.testing.assert_allclose(g, arm.gravity_nm(q), atol=1e-9)
+                np.testing.assert_allclose(c_dq + g, arm.inverse_dynamics(q, dq, np.zeros(7)),
+                                           atol=1e-9)
+                np.testing.assert_allclose(jac, arm.ee_jacobian(q), atol=1e-9)
+                T = kinematics.T_base_ee(q, tcp=ee_tcp)
+                np.testing.assert_allclose(est.rotation_o_k(q), T[:3, :3], atol=1e-9)
+                arm.reset(q)
+                np.testing.assert_allclose(est.rotation_o_k(q), arm.T_base_ee()[:3, :3],
+                                           atol=1e-7)
+    finally:
+        world.close()
 
 
 def test_wrench_mapping_is_the_pseudo_inverse_away_from_singularities():

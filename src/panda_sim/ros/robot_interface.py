@@ -14,6 +14,7 @@ from std_msgs.msg import Bool, Float64
 
 from panda_sim.command_watchdog import ERROR_COMMUNICATION, CommandWatchdog
 from panda_sim.contact_monitor import contact_flags
+from panda_sim.dynamics_model import PandaDynamics
 from panda_sim.external_force_estimator import ExternalForceEstimator
 from panda_sim.joint_command import CommandRejection, parse_joint_command
 from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResult, JointCommand,
@@ -56,14 +57,20 @@ class RobotInterface:
     """
 
     def __init__(self, node, name, arm, params, robot_namespace, ee_tcp, finger_opening_m,
-                 initial_q, estimator_params, contact_thresholds, watchdog_params=None):
+                 initial_q, estimator_params, contact_thresholds, watchdog_params=None,
+                 model=None):
         self.node = node
         self.name = name
         self.arm = arm
         self.prefix = f"{name}/" if name else ""
         self.model_name = name or "panda"
-        self.robot = SimulatedRobot(arm, node.dt_s, params)
+        # the robot's model of its arm, evaluated once per step at the measured state and
+        # shared by the controller box, the estimator and the state message
+        self.model = model or PandaDynamics(ee_tcp=ee_tcp, finger_opening_m=finger_opening_m)
+        self.robot = SimulatedRobot(arm, node.dt_s, params, model=self.model)
         self.robot.reset(initial_q)
+        self.terms = None
+        self.observe()
         self.builder = StateMessageBuilder(ee_tcp, finger_opening_m, prefix=self.prefix)
         # The external force as a real Panda knows it: estimated from joint signals with the
         # estimator's own copy of the model, never read back from the applied wrench.
@@ -198,6 +205,7 @@ class RobotInterface:
         with self.node.lock:
             self.robot.reset(q)
             self.estimator.reset()
+            self.observe()
             self.publish_state(self.node.stamp())
         return ResetArmResponse(True, f"reset to {np.round(q, 4).tolist()}")
 
@@ -218,11 +226,21 @@ class RobotInterface:
                 and self.commands_since_state == 0)
 
     # -- per step --------------------------------------------------------------------------
-    def update_estimate(self, q, dq):
+    def observe(self):
+        """Read the arm's state after a physics step (once), evaluate the model there (once)
+        and check the limits on it; returns new reflex errors. The terms serve the next
+        step's torques and estimate and the state published now."""
+        q, dq = self.arm.joint_state()
+        self.terms = self.model.evaluate(q, dq)
+        return self.robot.check_limits(q, dq)
+
+    def update_estimate(self):
         """Feed the estimator this step's state and measured torque (before the physics
         step, so the torque is paired with the state it acts on)."""
+        t = self.terms
         try:
-            self.estimate = self.estimator.update(q, dq, self.robot.status.tau_measured_nm)
+            self.estimate = self.estimator.update(t.q_rad, t.dq_radps,
+                                                  self.robot.status.tau_measured_nm, terms=t)
         except ValueError as e:
             self.node.reject("force_estimate", f"{self.prefix}estimator refused a sample: {e}")
             return
@@ -245,7 +263,7 @@ class RobotInterface:
         """Apply this step's Gazebo-style body wrenches ``{body: (force, torque)}``."""
         truth = np.zeros(6)
         if active:
-            p_ee = self.arm.T_base_ee()[:3, 3] + self.arm.base_position_m
+            p_ee = self.terms.T_base_ee[:3, 3] + self.arm.base_position_m
             for body, (force, torque) in active.items():
                 com = self.arm.apply_body_wrench(self.arm.link_ids[body], self.body_links[body],
                                                  force, torque)
@@ -254,14 +272,9 @@ class RobotInterface:
         self.applied_wrench_o = truth
 
     def publish_state(self, stamp):
-        arm = self.arm
-        q, dq = arm.joint_state()
-        J = arm.ee_jacobian(q)
-        M = arm.mass_matrix(q)
-        c = arm.inverse_dynamics(q, dq, np.zeros(7)) - self.robot.status.gravity_nm
         est = self.estimate
-        rs, tip, js = self.builder.fill(stamp, self.node.sim_time_s, q, dq, self.robot.status,
-                                        arm.T_base_ee(), J, M, c, est.tau_ext_filtered_nm,
+        rs, tip, js = self.builder.fill(stamp, self.node.sim_time_s, self.terms,
+                                        self.robot.status, est.tau_ext_filtered_nm,
                                         est.wrench_o, est.wrench_k, self.contact)
         self.commands_since_state = 0
         robot = self.robot

@@ -38,10 +38,12 @@ from visualization_msgs.msg import Marker, MarkerArray
 from panda_sim.body_wrench import BodyNames, WrenchSchedule
 from panda_sim.command_watchdog import WatchdogParams
 from panda_sim.contact_monitor import ContactThresholds
+from panda_sim.dynamics_model import PandaDynamics
 from panda_sim.external_force_estimator import EstimatorParams
 from panda_sim.momentum_observer import MomentumObserverParams
 from panda_sim.loop_stats import LoopStats
 from panda_sim.obstacles import obstacles_from_param
+from panda_sim.panda_model import PLANTS
 from panda_sim.pybullet_arm import PyBulletWorld
 from panda_sim.realtime_pacer import RealtimePacer
 from panda_sim.ros.params import get_private
@@ -86,6 +88,9 @@ class SimulatorNode:
         err = validate_joint_positions(p["initial_joint_positions"])
         if err:
             raise ValueError("~initial_joint_positions: " + err)
+        if p["plant"] not in PLANTS:
+            raise ValueError(f"~plant must be one of {sorted(PLANTS)}, got {p['plant']!r}")
+        plant = PLANTS[p["plant"]]
         robots = robots_from_param(p["robots"])
         obstacles = obstacles_from_param(p["obstacles"])
         self.p = p
@@ -137,7 +142,7 @@ class SimulatorNode:
                                             filter_time_constant_s=p["observer_filter_s"]),
             time_step_s=self.dt_s, ee_tcp=ee_tcp, finger_opening_m=p["finger_opening_m"],
             force_sign=p["force_sign"], mass_error_fraction=p["estimator_mass_error_fraction"],
-            mass_error_pattern=p["estimator_mass_error_pattern"])
+            mass_error_pattern=p["estimator_mass_error_pattern"], inertials=plant.inertials)
         contact = ContactThresholds(
             joint_contact_nm=np.full(7, p["joint_contact_threshold_nm"]),
             joint_collision_nm=np.full(7, p["joint_collision_threshold_nm"]),
@@ -151,12 +156,15 @@ class SimulatorNode:
         bodies = {}   # "model::body" -> (robot, body link)
         for name, base in robots:
             arm = self.world.add_arm(base_position_m=base, finger_opening_m=p["finger_opening_m"],
-                                     ee_tcp=ee_tcp)
+                                     ee_tcp=ee_tcp, plant=plant)
+            # the robot's model: the plant's nominal inertials (not its damping or friction)
+            model = PandaDynamics(plant.inertials, ee_tcp=ee_tcp,
+                                  finger_opening_m=p["finger_opening_m"])
             robot_params = RobotParams(**params, torque_sensor_noise_seed=(
                 p["torque_sensor_noise_seed"] + len(self.robots)))
             r = RobotInterface(self, name, arm, robot_params, p["robot_namespace"],
                                ee_tcp, p["finger_opening_m"], p["initial_joint_positions"],
-                               estimator_params, contact, watchdog_params=watchdog)
+                               estimator_params, contact, watchdog_params=watchdog, model=model)
             self.robots.append(r)
             for link, body in r.lumped.items():
                 lumped[f"{r.model_name}::{link}"] = f"{r.model_name}::{body}"
@@ -309,17 +317,16 @@ class SimulatorNode:
         now = self.sim_time_s
         active = self.wrenches.active(now, self.dt_s)
         for r in self.robots:
-            q, dq = r.arm.joint_state()
-            r.robot.compute_torques(now)
-            r.update_estimate(q, dq)
+            r.robot.compute_torques(now, r.terms)
+            r.update_estimate()
             r.apply_wrenches({self._bodies[k][1]: fw for k, fw in active.items()
-                              if self._bodies[k][0] is r})
+                              if self._bodies[k][0] is r} if active else None)
         self.world.step()
         self.step_count += 1
         for r in self.robots:
-            errors = r.robot.check_limits()
+            errors = r.observe()
             if errors:
-                q, dq = r.arm.joint_state()
+                q, dq = r.terms.q_rad, r.terms.dq_radps
                 lim = r.robot.limits
                 bad = [f"panda_joint{i + 1} (q {q[i]:.3f} rad, dq {dq[i]:.3f} rad/s)"
                        for i in range(7) if abs(dq[i]) > lim.dq_max_radps[i]

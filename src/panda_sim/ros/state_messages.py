@@ -70,46 +70,64 @@ class StateMessageBuilder:
         for w in (self.tip_state.O_F_ext_hat_K, self.tip_state.K_F_ext_hat_K):
             w.header.frame_id = self.frame_id
         self.tip_state.K_F_ext_hat_K.header.frame_id = prefix + ("panda_EE" if ee_tcp else "panda_hand")
+        self._zeros7 = [0.0] * 7
+        self._errors_cache = {}
 
-    def fill(self, stamp, sim_time_s, q, dq, status, T_base_ee, jacobian, mass_matrix,
-             coriolis_nm, tau_ext_nm=None, wrench_o=None, wrench_k=None, contact=None):
-        """Refill all three messages and return them (RobotState, EndPointState, JointState)."""
+    def fill(self, stamp, sim_time_s, terms, status, tau_ext_nm=None, wrench_o=None,
+             wrench_k=None, contact=None):
+        """Refill all three messages and return them (RobotState, EndPointState, JointState).
+
+        :param terms: the robot's model at the published state (``DynamicsTerms``): q, dq, M,
+            C dq, g, J and the EE pose all of that one instant.
+        """
+        q, dq, jacobian = terms.q_rad, terms.dq_radps, terms.jacobian_ee
         rs = self.robot_state
         rs.header.stamp = stamp
         rs.time = sim_time_s
         rs.O_dP_EE = (jacobian @ dq).tolist()
-        rs.q_d = list(status.q_d_rad)
-        rs.dq_d = list(status.dq_d_radps)
-        rs.tau_J_d = list(status.tau_commanded_nm)
-        rs.dtau_J = list(status.dtau_nmps)
-        rs.gravity = list(status.gravity_nm)
-        rs.coriolis = list(coriolis_nm)
-        rs.mass_matrix = column_major(mass_matrix)
-        rs.O_Jac_EE = column_major(jacobian)
-        rs.O_T_EE_d = column_major(T_base_ee)
-        rs.tau_ext_hat_filtered = [0.0] * 7 if tau_ext_nm is None else list(tau_ext_nm)
+        rs.q_d = status.q_d_rad.tolist()
+        rs.dq_d = status.dq_d_radps.tolist()
+        rs.tau_J_d = status.tau_commanded_nm.tolist()
+        rs.dtau_J = status.dtau_nmps.tolist()
+        rs.gravity = terms.gravity_nm.tolist()
+        rs.coriolis = terms.coriolis_nm.tolist()
+        rs.mass_matrix = terms.mass_matrix.ravel(order="F").tolist()
+        rs.O_Jac_EE = jacobian.ravel(order="F").tolist()
+        o_t_ee = terms.T_base_ee.ravel(order="F").tolist()
+        rs.O_T_EE_d = o_t_ee
+        rs.tau_ext_hat_filtered = self._zeros7 if tau_ext_nm is None else tau_ext_nm.tolist()
         if contact is not None:
-            rs.joint_contact = list(contact.joint_contact)
-            rs.joint_collision = list(contact.joint_collision)
-            rs.cartesian_contact = list(contact.cartesian_contact)
-            rs.cartesian_collision = list(contact.cartesian_collision)
+            rs.joint_contact = contact.joint_contact.tolist()
+            rs.joint_collision = contact.joint_collision.tolist()
+            rs.cartesian_contact = contact.cartesian_contact.tolist()
+            rs.cartesian_collision = contact.cartesian_collision.tolist()
         rs.robot_mode = status.robot_mode
-        rs.current_errors = errors_message(status.errors)
-        rs.last_motion_errors = errors_message(status.last_motion_errors)
+        rs.current_errors = self._errors(status.errors)
+        rs.last_motion_errors = self._errors(status.last_motion_errors)
         tip = self.tip_state
         tip.header.stamp = stamp
-        tip.O_T_EE = column_major(T_base_ee)
+        tip.O_T_EE = o_t_ee
         for w, v in ((tip.O_F_ext_hat_K, wrench_o), (tip.K_F_ext_hat_K, wrench_k)):
             w.header.stamp = stamp
-            v = np.zeros(6) if v is None else v
+            v = self._zeros7[:6] if v is None else v.tolist()
             w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = v[:3]
             w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = v[3:]
         js = self.joint_state
         js.header.stamp = stamp
-        js.position = list(q) + self._fingers
-        js.velocity = list(dq) + [0.0, 0.0]
-        js.effort = list(status.tau_measured_nm) + [0.0, 0.0]
+        js.position = q.tolist() + self._fingers
+        js.velocity = dq.tolist() + [0.0, 0.0]
+        js.effort = status.tau_measured_nm.tolist() + [0.0, 0.0]
         return rs, tip, js
+
+    def _errors(self, flags):
+        """An Errors message of these flags, built once per set of flags (not refilled)."""
+        key = frozenset(flags)
+        msg = self._errors_cache.get(key)
+        if msg is None:
+            if len(self._errors_cache) > 64:
+                self._errors_cache.clear()
+            msg = self._errors_cache[key] = errors_message(key)
+        return msg
 
 
 def joint_limits_message(prefix=""):

@@ -1,0 +1,121 @@
+"""The robot's model (pinocchio) against the plant's own view of the same arm (PyBullet)."""
+import numpy as np
+import pytest
+
+from panda_sim.dynamics_model import PandaDynamics, scaled_inertials
+from panda_sim.panda_model import GAZEBO_INERTIALS, NEUTRAL_Q_RAD, PLANTS
+from panda_sim.pybullet_arm import PyBulletWorld
+
+
+def _states(n=4, seed=0):
+    rng = np.random.default_rng(seed)
+    return [(NEUTRAL_Q_RAD + rng.uniform(-0.6, 0.6, 7), rng.uniform(-1.5, 1.5, 7))
+            for _ in range(n)]
+
+
+@pytest.mark.parametrize("plant,ee_tcp", [("identified", False), ("identified", True),
+                                          ("gazebo", False)])
+def test_model_matches_pybullet_of_the_same_arm(plant, ee_tcp):
+    world = PyBulletWorld(time_step_s=1e-3)
+    try:
+        spec = PLANTS[plant]
+        arm = world.add_arm(ee_tcp=ee_tcp, plant=spec)
+        model = PandaDynamics(spec.inertials, ee_tcp=ee_tcp)
+        for q, dq in _states():
+            arm.reset(q)
+            t = model.evaluate(q, dq)
+            g = arm.gravity_nm(q)
+            np.testing.assert_allclose(t.mass_matrix, arm.mass_matrix(q), atol=1e-9)
+            np.testing.assert_allclose(t.mass_matrix, t.mass_matrix.T, atol=0)
+            np.testing.assert_allclose(t.gravity_nm, g, atol=1e-9)
+            np.testing.assert_allclose(t.coriolis_nm,
+                                       arm.inverse_dynamics(q, dq, np.zeros(7)) - g, atol=1e-9)
+            np.testing.assert_allclose(t.jacobian_ee, arm.ee_jacobian(q), atol=1e-9)
+            np.testing.assert_allclose(t.T_base_ee, arm.T_base_ee(), atol=1e-6)
+            ddq = np.linspace(-1.0, 1.0, 7)
+            np.testing.assert_allclose(model.inverse_dynamics(q, dq, ddq),
+                                       arm.inverse_dynamics(q, dq, ddq), atol=1e-8)
+    finally:
+        world.close()
+
+
+def test_coriolis_transpose_obeys_the_skew_symmetry_of_dm_dt():
+    """dM/dt = C + C^T, so (dM/dt) dq = C dq + C^T dq (central difference along dq)."""
+    model = PandaDynamics()
+    for q, dq in _states(seed=3):
+        t = model.evaluate(q, dq)
+        h = 1e-6
+        dM = (model.mass_matrix(q + h * dq) - model.mass_matrix(q - h * dq)) / (2 * h)
+        np.testing.assert_allclose(dM @ dq, t.coriolis_nm + t.coriolis_transpose_nm, atol=1e-6)
+
+
+def test_terms_are_copies_not_views_of_the_scratch_data():
+    model = PandaDynamics()
+    (q1, dq1), (q2, dq2) = _states(2)
+    t1 = model.evaluate(q1, dq1)
+    M1, g1, J1 = t1.mass_matrix.copy(), t1.gravity_nm.copy(), t1.jacobian_ee.copy()
+    model.evaluate(q2, dq2)
+    model.inverse_dynamics(q2, dq2, dq2)
+    np.testing.assert_array_equal(t1.mass_matrix, M1)
+    np.testing.assert_array_equal(t1.gravity_nm, g1)
+    np.testing.assert_array_equal(t1.jacobian_ee, J1)
+
+
+def test_the_gazebo_arm_is_heavy_wristed_and_the_identified_one_is_not():
+    """Joint 7's inertia at the neutral pose: ~0.6 kg m^2 on panda_simulator's arm, below
+    0.02 on the identified one (why the thesis's wrist gains do not carry over)."""
+    m_gz = PandaDynamics(GAZEBO_INERTIALS).mass_matrix(NEUTRAL_Q_RAD)
+    m_id = PandaDynamics().mass_matrix(NEUTRAL_Q_RAD)
+    assert m_gz[6, 6] > 0.5
+    assert m_id[6, 6] < 0.02
+
+
+def test_scaled_inertials_scale_mass_and_inertia_only():
+    base = PLANTS["identified"].inertials
+    out = scaled_inertials(base, {"panda_link3": 1.1})
+    assert out["panda_link3"].mass_kg == pytest.approx(1.1 * base["panda_link3"].mass_kg)
+    assert out["panda_link3"].com_m == base["panda_link3"].com_m
+    np.testing.assert_allclose(out["panda_link3"].inertia,
+                               1.1 * np.asarray(base["panda_link3"].inertia))
+    assert out["panda_link4"] == base["panda_link4"]
+
+
+@pytest.mark.parametrize("extra_nm,moves", [(0.4, False), (0.6, True)])
+def test_the_gazebo_plant_has_dry_friction(extra_nm, moves):
+    """Joint 7's 0.5 Nm of dry friction holds a 0.4 Nm torque and gives way to 0.6 Nm."""
+    world = PyBulletWorld(time_step_s=1e-3)
+    try:
+        arm = world.add_arm(plant=PLANTS["gazebo"])
+        model = PandaDynamics(GAZEBO_INERTIALS)
+        arm.reset(NEUTRAL_Q_RAD)
+        for _ in range(500):
+            q, dq = arm.joint_state()
+            tau = model.gravity_nm(q)
+            tau[6] += extra_nm
+            arm.apply_joint_torques(tau)
+            world.step()
+        q, _ = arm.joint_state()
+        assert (abs(q[6] - NEUTRAL_Q_RAD[6]) > 1e-3) == moves
+        assert np.abs(q[:6] - NEUTRAL_Q_RAD[:6]).max() < 1e-4
+    finally:
+        world.close()
+
+
+def test_the_gazebo_plant_damps_joint_motion():
+    """With 1 Nm s/rad of damping on joint 7, a constant 2 Nm (1.5 Nm beyond friction) tends
+    to about 1.5 rad/s, not to a runaway."""
+    world = PyBulletWorld(time_step_s=1e-3)
+    try:
+        arm = world.add_arm(plant=PLANTS["gazebo"])
+        model = PandaDynamics(GAZEBO_INERTIALS)
+        arm.reset(NEUTRAL_Q_RAD)
+        for _ in range(1500):
+            q, dq = arm.joint_state()
+            tau = model.gravity_nm(q)
+            tau[6] += 2.0
+            arm.apply_joint_torques(tau)
+            world.step()
+        _, dq = arm.joint_state()
+        assert dq[6] == pytest.approx(1.5, rel=0.1)
+    finally:
+        world.close()
