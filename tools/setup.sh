@@ -3,7 +3,8 @@
 # second run only rebuilds (incrementally). Needs root or sudo for apt.
 #   Debian packages: tools/apt-packages.txt (by explicit name, from Debian's own archive)
 #   PyPI packages:   requirements.txt, pinned, into .venv (from /usr/bin/python3, system site)
-#   workspace:       .ws/ (src/panda_sim -> this checkout), built with catkin_make
+#   workspace:       .ws/ (src/panda_sim -> this checkout, and the vendors' message packages
+#                    that tools/vendor_msgs.py generates), built with catkin_make
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
@@ -33,6 +34,8 @@ fi
 
 mkdir -p .ws/src
 [ -L .ws/src/panda_sim ] || ln -sfn ../.. .ws/src/panda_sim
+# franka_msgs, franka_core_msgs, gazebo_msgs under their own names, from our definitions
+/usr/bin/python3 tools/vendor_msgs.py .ws/src
 echo "setup: building the catkin workspace (.ws)"
 (cd .ws && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release >/tmp/panda_sim_build.log 2>&1) \
   || { tail -40 /tmp/panda_sim_build.log; echo "setup: catkin_make failed (log: /tmp/panda_sim_build.log)"; exit 1; }
