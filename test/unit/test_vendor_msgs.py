@@ -1,0 +1,95 @@
+"""The vendors' message packages that the set-up generates (tools/vendor_msgs.py) import under
+their own names, with the md5sums of the reference sheet, and equal panda_sim's own types (which
+the simulator publishes: rospy connects on md5 only). Reads the built workspace (devel space)."""
+import importlib
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+#: full name -> md5sum, from the reference sheets (franka_core_msgs.md, franka_interface_compat.md)
+REFERENCE_MD5 = {
+    "franka_core_msgs/RobotState": "5b1c24f59317c607d71ccadfc0800957",
+    "franka_core_msgs/EndPointState": "157e46b2d97e94a67549f0fd8090f80c",
+    "franka_core_msgs/JointCommand": "766f72e801d6180a86db23dbf2c2a56f",
+    "franka_core_msgs/JointLimits": "c4c445eb2c9324525a704c84ca1e7598",
+    "franka_msgs/Errors": "420c43ed3349b66b110f24531e7b53e5",
+    "franka_msgs/ErrorRecoveryActionGoal": "4b30be6cd12b9e72826df56b481f40e0",
+    "gazebo_msgs/ApplyBodyWrench": "585b9f9618aa0581b207e2f2d90866bc",
+    "gazebo_msgs/BodyRequest": "5eade9afe7f232d78005bd0cafeab755",
+}
+SERVICES = {"ApplyBodyWrench", "BodyRequest"}
+
+
+def load(full_name, package_override=None):
+    """The built Python class of ``pkg/Type`` (a message, or a service)."""
+    package, name = full_name.split("/")
+    kind = "srv" if name in SERVICES else "msg"
+    module = importlib.import_module(f"{package_override or package}.{kind}")
+    return getattr(module, name)
+
+
+def load_generator():
+    spec = importlib.util.spec_from_file_location("vendor_msgs", ROOT / "tools" / "vendor_msgs.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("full_name", sorted(REFERENCE_MD5))
+def test_vendor_type_imports_with_its_name_and_reference_md5(full_name):
+    cls = load(full_name)   # an ImportError fails the test: the set-up must have built it
+    assert cls._type == full_name
+    assert cls._md5sum == REFERENCE_MD5[full_name]
+
+
+@pytest.mark.parametrize("full_name", sorted(REFERENCE_MD5))
+def test_vendor_type_equals_panda_sims_own(full_name):
+    vendor, ours = load(full_name), load(full_name, package_override="panda_sim")
+    assert ours._md5sum == vendor._md5sum
+    if full_name.split("/")[1] not in SERVICES:
+        assert ours.__slots__ == vendor.__slots__
+
+
+def test_robot_state_nests_franka_msgs_errors():
+    cls = load("franka_core_msgs/RobotState")
+    slot_types = dict(zip(cls.__slots__, cls._slot_types))
+    assert slot_types["current_errors"] == "franka_msgs/Errors"
+    assert slot_types["last_motion_errors"] == "franka_msgs/Errors"
+
+
+def test_panda_simulator_style_imports():
+    from franka_core_msgs.msg import JointCommand, RobotState  # noqa: F401
+    from franka_msgs.msg import ErrorRecoveryAction, ErrorRecoveryGoal  # noqa: F401
+    from gazebo_msgs.srv import ApplyBodyWrench, ApplyBodyWrenchRequest, BodyRequest  # noqa: F401
+    assert JointCommand.TORQUE_MODE == 3
+    assert RobotState.ROBOT_MODE_MOVE == 2
+
+
+def test_generator_rewrites_field_types_only():
+    gen = load_generator()
+    text, packages = gen.rewrite_definition(
+        "# Errors in a comment\nuint8 MODE=1\nHeader header\nErrors[] errs # Errors\n"
+        "geometry_msgs/Point p\n", {"Errors": "franka_msgs/Errors"}, set(), "test")
+    assert text == ("# Errors in a comment\nuint8 MODE=1\nHeader header\n"
+                    "franka_msgs/Errors[] errs # Errors\ngeometry_msgs/Point p\n")
+    assert packages == {"std_msgs", "franka_msgs", "geometry_msgs"}
+
+
+def test_generator_refuses_an_unresolved_bare_type():
+    gen = load_generator()
+    with pytest.raises(SystemExit, match="Errors"):
+        gen.rewrite_definition("Errors current_errors\n", {}, set(), "test")
+    text, packages = gen.rewrite_definition("Errors current_errors\n", {}, {"Errors"}, "test")
+    assert text == "Errors current_errors\n" and packages == set()
+
+
+def test_generator_writes_only_what_changed(tmp_path):
+    gen = load_generator()
+    files = gen.package_files("gazebo_msgs", gen.VENDOR_PACKAGES["gazebo_msgs"], "0.0.0")
+    assert gen.sync(tmp_path, files) == len(files)
+    assert gen.sync(tmp_path, files) == 0
+    (tmp_path / "srv" / "Stale.srv").write_text("---\n")
+    assert gen.sync(tmp_path, files) == 1
+    assert not (tmp_path / "srv" / "Stale.srv").exists()
