@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from panda_sim.dynamics_model import PandaDynamics, scaled_inertials
+from panda_sim.linear_algebra import is_positive_definite, solve_spd
 from panda_sim.momentum_observer import MomentumObserver, MomentumObserverParams
 from panda_sim.panda_model import IDENTIFIED_INERTIALS, N_JOINTS
 
@@ -102,12 +103,8 @@ def wrench_from_joint_torques(jacobian, tau_nm,
         # s_min > thr, where the damping is zero and pinv(J^T) tau = (J J^T)^-1 J tau.
         shifted = jjt.copy()
         shifted.flat[::7] -= thr * thr
-        try:
-            np.linalg.cholesky(shifted)
-        except np.linalg.LinAlgError:
-            pass
-        else:
-            return np.linalg.solve(jjt, jac @ tau)
+        if is_positive_definite(shifted):
+            return solve_spd(jjt, jac @ tau)
     u, s, vt = np.linalg.svd(jac, full_matrices=False)
     s_min = s[-1]
     if thr == 0.0:  # no damping: the truncated pseudo-inverse

@@ -38,6 +38,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from panda_sim.linear_algebra import solve_spd
+
 from panda_sim.panda_model import N_JOINTS
 
 
@@ -194,7 +196,8 @@ def spring_damper_torque_nm(q_rad, dq_radps, q_r_rad, dq_r_radps, stiffness_nmpr
     """
     de = dq_r_radps - dq_radps
     if mass_matrix is not None:
-        de = np.linalg.solve(mass_matrix + np.diag(dt_s * damping_nmsprad), mass_matrix @ de)
+        a = mass_matrix + np.diag(dt_s * damping_nmsprad)   # SPD: an inertia plus D >= 0
+        de = solve_spd(a, mass_matrix @ de)
     return stiffness_nmprad * (q_r_rad - q_rad) + damping_nmsprad * de
 
 

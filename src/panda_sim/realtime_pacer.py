@@ -49,6 +49,12 @@ class RealtimePacer:
         """Record that ``n`` steps were run."""
         self._steps_done += n
 
+    def wall_time_of_last_step(self):
+        """Wall time at which the simulated instant reached by the steps run so far was due
+        (the true time of the newest state, even while catching up)."""
+        return self._wall_start_s + (self._steps_done + self._steps_offset) * \
+            self.step_s / self.real_time_factor
+
     def wall_time_of_next_step(self):
         """Wall time at which the next step falls due."""
         return self._wall_start_s + (self._steps_done + self._steps_offset + 1) * \

@@ -5,6 +5,8 @@ one :class:`RobotInterface` per arm. With a single robot at the root namespace, 
 panda_simulator's (``/panda_simulator/...``, ``/joint_states``, frames ``panda_link0`` ...);
 a robot named ``robot1`` lives under ``/robot1/`` with frames and joints prefixed ``robot1/``.
 """
+import copy
+
 import actionlib
 import numpy as np
 import rospy
@@ -272,22 +274,36 @@ class RobotInterface:
         self.applied_wrench_o = truth
 
     def publish_state(self, stamp):
-        est = self.estimate
-        rs, tip, js = self.builder.fill(stamp, self.node.sim_time_s, self.terms,
-                                        self.robot.status, est.tau_ext_filtered_nm,
-                                        est.wrench_o, est.wrench_k, self.contact)
-        self.commands_since_state = 0
+        """Take this state's snapshot (on the loop, under the node's lock: the command
+        bookkeeping happens now) and queue it on the node's state publisher."""
+        self.node.state_publisher.put(self, self.snapshot_state(stamp))
+
+    def snapshot_state(self, stamp):
+        """Everything :meth:`publish_snapshot` needs, frozen at this instant."""
         robot = self.robot
+        now = self.node.sim_time_s
+        self.commands_since_state = 0
         if robot.status.robot_mode in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED) or \
-                not robot.command_is_fresh(self.node.sim_time_s):
+                not robot.command_is_fresh(now):
             self.watchdog.end_stream()
-        self.watchdog.state_published(stamp.to_nsec(), self.node.sim_time_s)
+        self.watchdog.state_published(stamp.to_nsec(), now)
+        status = copy.copy(robot.status)  # its arrays are replaced each step, never mutated
+        status.errors = frozenset(status.errors)
+        status.last_motion_errors = frozenset(status.last_motion_errors)
+        return (stamp, now, self.terms, status, self.estimate, self.contact,
+                self.applied_wrench_o)
+
+    def publish_snapshot(self, snapshot):
+        """Fill and publish the state messages of a snapshot (the state publisher's thread)."""
+        stamp, now, terms, status, est, contact, applied = snapshot
+        rs, tip, js = self.builder.fill(stamp, now, terms, status, est.tau_ext_filtered_nm,
+                                        est.wrench_o, est.wrench_k, contact)
         self.pub_robot.publish(rs)
         self.pub_tip.publish(tip)
         self.pub_js.publish(js)
         self.pub_js_twin.publish(js)
         self.truth_msg.header.stamp = stamp
         t = self.truth_msg.wrench
-        t.force.x, t.force.y, t.force.z = self.applied_wrench_o[:3]
-        t.torque.x, t.torque.y, t.torque.z = self.applied_wrench_o[3:]
+        t.force.x, t.force.y, t.force.z = applied[:3]
+        t.torque.x, t.torque.y, t.torque.z = applied[3:]
         self.pub_truth.publish(self.truth_msg)

@@ -17,11 +17,14 @@ For the world: ``/clock`` when ``/use_sim_time`` is true, ``/diagnostics``, the 
 Gazebo's ``/gazebo/apply_body_wrench`` and ``/gazebo/clear_body_wrenches``.
 
 Pacing: in real time the loop follows wall time with :class:`RealtimePacer` and catches up
-after stalls. In lockstep (``~lockstep``) it publishes a state, waits until every robot that has
+after stalls, one step at a time (commands are taken between any two steps) and publishing
+every state of the catch-up in order, stamped with the time its instant was due (not the
+time it was computed), so subscribers see true stamps and recorders lose nothing. In lockstep (``~lockstep``) it publishes a state, waits until every robot that has
 a controller connected answered with a command (at most ``~lockstep_timeout_s`` of wall time;
 a controller that misses it is not waited for again until it sends), then steps; so closed-loop
 runs are deterministic and as fast as the machine.
 """
+import sys
 import threading
 import time
 
@@ -48,6 +51,7 @@ from panda_sim.pybullet_arm import PyBulletWorld
 from panda_sim.realtime_pacer import RealtimePacer
 from panda_sim.ros.params import get_private
 from panda_sim.ros.robot_interface import RobotInterface, validate_joint_positions
+from panda_sim.ros.state_publisher import StatePublisher
 from panda_sim.sim_config import SIM_DEFAULTS as DEFAULTS
 from panda_sim.simulated_robot import ROBOT_MODE_REFLEX, RobotParams
 from panda_sim.srv import (ApplyBodyWrench, ApplyBodyWrenchResponse, BodyRequest,
@@ -107,6 +111,8 @@ class SimulatorNode:
         self.stats.start(time.monotonic(), 0.0)
         self._next_diagnostics_s = time.monotonic() + p["diagnostics_period_s"]
         self._dropped_steps = 0
+        self._pacer = None                 # real time: the pacer, whose clock stamps states
+        self._ros_minus_monotonic_s = 0.0  # ROS time minus the monotonic clock
 
         if not (np.isfinite(p["command_stale_cycles"]) and p["command_stale_cycles"] >= 0):
             raise ValueError(f"~command_stale_cycles must be >= 0, got {p['command_stale_cycles']!r}")
@@ -151,6 +157,7 @@ class SimulatorNode:
             cartesian_collision=np.r_[np.full(3, p["cartesian_collision_threshold_n"]),
                                       np.full(3, p["cartesian_collision_threshold_nm"])],
             collision_reflex=p["collision_reflex"]).validated()
+        self.state_publisher = StatePublisher()
         self.robots = []
         lumped = {}   # "model::link" -> "model::body"
         bodies = {}   # "model::body" -> (robot, body link)
@@ -230,8 +237,13 @@ class SimulatorNode:
         return self.step_count * self.dt_s
 
     def stamp(self):
+        """The ROS time of the newest state: simulated time with /use_sim_time; in real time
+        the wall time its instant was due (see :meth:`_spin_realtime`); else now."""
         if self.use_sim_time:
             return rospy.Time.from_sec(self.sim_time_s)
+        if self._pacer is not None and not self.paused:
+            return rospy.Time.from_sec(self._pacer.wall_time_of_last_step()
+                                       + self._ros_minus_monotonic_s)
         return rospy.Time.now()
 
     def reject(self, kind, message):
@@ -354,6 +366,7 @@ class SimulatorNode:
         figures = self.stats.take(wall_s, self.sim_time_s)
         figures["sim_time_s"] = self.sim_time_s
         figures["dropped_steps_total"] = self._dropped_steps
+        figures["state_publish_backlog"] = self.state_publisher.backlog
         for kind, n in self.reporter.counts_snapshot().items():  # callbacks add kinds
             figures["rejected/" + kind] = n
         statuses = []
@@ -393,6 +406,7 @@ class SimulatorNode:
             self._spin_lockstep()
         else:
             self._spin_realtime()
+        self.state_publisher.close()
         for r in self.robots:
             r.estimator.close()
         self.world.close()
@@ -423,31 +437,37 @@ class SimulatorNode:
                     self._step_once(publish=i == self.publish_every - 1)
 
     def _spin_realtime(self):
+        """Step when due, one step per pass: the lock is taken per step, so commands are
+        never kept waiting behind a catch-up batch, and every state period publishes."""
         pacer = RealtimePacer(self.dt_s, self.p["real_time_factor"], self.p["max_catch_up_s"])
+        self._ros_minus_monotonic_s = rospy.Time.now().to_sec() - time.monotonic()
         pacer.start(time.monotonic())
+        self._pacer = pacer
+        every = self.publish_every
         while not rospy.is_shutdown():
+            stepped = False
             with self.lock:
-                due = 0
                 if not self.paused:
                     if self.pacer_restart:
+                        self._ros_minus_monotonic_s = rospy.Time.now().to_sec() - time.monotonic()
                         pacer.start(time.monotonic())
                         self.pacer_restart = False
-                    due = pacer.due_steps(time.monotonic())
-                    self._dropped_steps = pacer.dropped_steps
-                if due:
-                    before = self.step_count
-                    for _ in range(due):
-                        self._step_once(publish=False)
-                    pacer.stepped(due)
-                    if self.step_count // self.publish_every > before // self.publish_every:
-                        self._publish_states()
-            if not due:
-                wait = 0.01 if self.paused else pacer.wall_time_of_next_step() - time.monotonic()
-                if wait > 0:
-                    time.sleep(min(wait, 0.01))
+                    if pacer.due_steps(time.monotonic()):
+                        self._dropped_steps = pacer.dropped_steps
+                        pacer.stepped(1)
+                        self._step_once(publish=(self.step_count + 1) % every == 0)
+                        stepped = True
+            if stepped:  # (CPython hands the GIL to rospy's threads every switch interval)
+                continue
+            wait = 0.01 if self.paused else pacer.wall_time_of_next_step() - time.monotonic()
+            if wait > 0:
+                time.sleep(min(wait, 0.01))
 
 
 def main():
+    # rospy's receiver and writer threads wait for the GIL while the loop computes: hand it
+    # over within 1 ms, not CPython's default 5 ms
+    sys.setswitchinterval(1e-3)
     rospy.init_node("panda_simulator")
     try:
         node = SimulatorNode()
