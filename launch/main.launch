@@ -5,14 +5,9 @@
      sphere (best in lockstep:=true on a loaded machine: see docs/nodes.md). -->
 <launch>
   <arg name="rviz" default="true"/>
-  <!-- lockstep by default: on a loaded 2-core machine a Python controller at 1 kHz cannot answer
-       every state in real time; the simulator then holds the arm (stale commands) or stops it in
-       a communication reflex (see the README's "Stale torques"); lockstep runs at about half real
-       time here and behaves as the tests do -->
-  <arg name="lockstep" default="true"/>
-  <!-- the simulator's wall-clock wait for the controller in lockstep: 0.5 s, not sim.launch's
-       0.05 s, so that a stall of a loaded machine does not make it step on without the command
-       (the arm would hold for a moment) -->
+  <!-- real time by default; lockstep:=true waits for the controller after every state
+       (deterministic, as fast as the machine: for experiments and tests) -->
+  <arg name="lockstep" default="false"/>
   <arg name="lockstep_timeout_s" default="0.5"/>
   <arg name="monitor_period_s" default="2.0"/>
   <!-- 1 kHz: with the identified joint-7 inertia (0.0067 kg m^2) the thesis's orientation

@@ -153,7 +153,7 @@ def _wait_sim_time(env, t_s, timeout_s):
 
 
 def test_plot_bag_on_a_bag_of_the_main_job(tmp_path):
-    """A user's ``rosbag record`` of ``make run`` (main.launch, the circle in lockstep) with the
+    """A user's ``rosbag record`` of ``make run`` (main.launch, the circle; in lockstep here) with the
     topic list of docs/reproduce.md goes through plot_bag and gives the path plot."""
     _tool("roscore")
     port = free_port()
@@ -172,7 +172,7 @@ def test_plot_bag_on_a_bag_of_the_main_job(tmp_path):
         procs.append(start(["rosbag", "record", "-O", str(bag), *topics]))
         time.sleep(2.0)
         procs.append(start(["roslaunch", "panda_sim", "main.launch", "rviz:=false",
-                            "monitor_period_s:=0"]))
+                            "lockstep:=true", "monitor_period_s:=0"]))
         reached = _wait_sim_time(env, 3.0, timeout_s=300.0)
     finally:
         for p in reversed(procs):
