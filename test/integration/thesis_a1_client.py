@@ -55,6 +55,7 @@ class ThesisA1Client:
         self.error = float("inf")    # the script's |e_pos| + |e_ori| at the last sample
         self.commands_sent = 0
         self.robot_modes_seen = set()
+        self.robot_mode = None       # of the last robot_state
         self.errors_seen = set()     # names of franka_msgs/Errors flags seen set
         self._stop = threading.Event()
         self._thread = None
@@ -77,6 +78,7 @@ class ThesisA1Client:
         with self._lock:
             self._jacobian, self._twist = J, twist
             self.robot_modes_seen.add(msg.robot_mode)
+            self.robot_mode = msg.robot_mode
             self.errors_seen |= flags
 
     def _on_tip_state(self, msg):
