@@ -1,35 +1,57 @@
 #!/usr/bin/env python3
-"""Performance figures of the simulator on this machine (prints them; asserts nothing).
+"""Performance figures of the simulator, this tree beside a baseline tree, in one run (prints
+them and writes them to --out/RESULT.md; asserts nothing).
 
-Phases (each in its own process with its own ROS master; none selected = all but the soak):
+Every figure is taken through interfaces both trees share: the ROS topics, the simulator node's
+services (~pause, ~step with a step count), /diagnostics (sim_time_s, robot_mode) and the
+simulator process's CPU time (the kernel's per-process CPU clock, clock_getcpuclockid: the
+counter /proc/PID/stat's utime + stime show in 10 ms ticks, read to the nanosecond). Each phase
+runs in its own process, in the tree's own environment (its tools/env.sh), with its own ROS
+master on a free port, and ends only the processes it started (by process group).
 
---realtime  real time, a 1 kHz torque client in the loop (tools/bench_client.py), for
-            --seconds (60): state rate, real-time factor, state-to-command latency
-            p50/p99/max (the simulator's /diagnostics), late commands, CPU per node
-            (utime + stime from /proc/PID/stat over the window).
---circle    the thesis's 10 s circle (launch/path.launch, the controller node) headless in
-            lockstep, as fast as it goes: simulated s per wall s, with state and control at
-            1 kHz (the main job's), 250 Hz and 100 Hz (the thesis's), plus the simulator alone
-            (lockstep with no controller connected: it does not wait; physics + publishing).
-            Lockstep is the unbounded mode: ~real_time_factor > 1 paces to a multiple of wall
-            time, and when the machine falls behind it publishes one state per catch-up batch.
---robots    1, 2 and 4 robots in namespaces in one world, real time at 1 kHz, a client per
-            robot: the rate each robot's loop keeps, real-time factor, latency, CPU; where it
-            stops holding.
---bag       the simulator at 1 kHz, the controller node at 1 kHz, RViz under Xvfb and
-            `rosbag record -a` for --bag-seconds (60): messages lost in the bag per topic
-            (from header.seq), the rates achieved; then lower ~publish_rate_hz until nothing
-            is lost.
---soak      (never by default) --soak-minutes (30) of simulated time in lockstep, as fast as it
-            goes, a client holding the start pose: RSS of each node, drift of the held pose,
-            wall-clock state-to-command latency and speed at the start and at the end.
+Phases (--only a,b,...; default: step,realtime,rviz,robots,circle,inprocess), each for this
+tree and then for the baseline:
 
---quick shortens every phase (for development; the figures are rough). --json FILE also
-writes every figure as JSON. Run it with the workspace sourced (``make bench``,
-``make bench BENCH_ARGS="--bag --quick"``, or ``source tools/env.sh``).
+step       the simulator paused (sim.launch start_paused:=true, no client), a subscriber on each
+           of the four state topics; ~step(N) called over a persistent service connection, the
+           simulator's CPU time read before each call and 3 ms after it (so its publisher
+           threads have finished), less its idle CPU rate. physics step = (CPU of ~step(10) -
+           median CPU of ~step(1)) / 9: service overhead and the one published state cancel;
+           p50/p99 over 500 calls (each a mean of 9 steps). one state (RobotState +
+           EndPointState + two JointStates, as the tree publishes them) = CPU of ~step(1) -
+           median physics step - median CPU of a no-op service call (~pause while paused).
+realtime   sim.launch in real time, a plain 1 kHz client (tools/bench_zero_client.py: queue_size
+           1, answers every robot_state with a zero-effort TORQUE_MODE command echoing its
+           stamp) for --seconds (60): states/s the client received; real-time factor over the
+           window = simulated time advanced / wall time (sim_time_s of the first and last
+           /diagnostics of the window against their header stamps, which are wall-clock time);
+           p99 lag = the client's wall-clock time on reception - the state's stamp.
+rviz       the same with RViz (sim.launch rviz:=true) under Xvfb, software GL (llvmpipe).
+robots     1, 2 and 4 robots in one world (the ~robots parameter, as two_robots.launch), real
+           time at 1 kHz, a plain client per robot, --robot-seconds (15) each: states/s each
+           client received (the lowest), real-time factor, p99 lag (the worst robot).
+circle     the thesis's 10 s circle (launch/path.launch, the controller node at 1 kHz, state at
+           1 kHz, lockstep, headless) for --circle-seconds (20): simulated s per wall s.
+inprocess  the circle without ROS, if the tree offers tools/bench_inprocess.py (run as
+           `bench_inprocess.py --seconds S`, last stdout line JSON with sim_s_per_wall_s);
+           otherwise n/a.
+
+Beside every window: the stall probe, a separate process (SCHED_FIFO when run as root, so it
+waits for no other process) that sleeps 1 ms in a loop and records each overshoot beyond 1 ms
+(max, total stalled time), plus the hypervisor's steal time (/proc/stat) in the window.
+
+Other phases, this tree only, never by default: --only bag (RViz + rosbag record -a sweep
+over ~publish_rate_hz, lost messages), --only soak (30 simulated minutes in lockstep: memory,
+drift, latency at the start and the end).
+
+The baseline (default: commit 5d682ee) is a `git worktree add --detach` into .bench/base,
+set up with its own tools/setup.sh, unless --baseline DIR names a tree already set up.
+Run it as ``make bench`` (``make bench BENCH_ARGS="--only step --seconds 10"``) or, with the
+workspace sourced, ``python3 tools/benchmark.py``.
 """
 import argparse
 import contextlib
+import ctypes
 import json
 import os
 import platform
@@ -45,16 +67,48 @@ import time
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+BENCH = os.path.abspath(__file__)
 CLK = os.sysconf("SC_CLK_TCK")
 PAGE = os.sysconf("SC_PAGE_SIZE")
-#: this tool's ROS master ports (the project's convention: one pool per helper tool)
-PORTS = (11411, 11412) + tuple(range(11461, 11470))
+BASELINE_COMMIT = "5d682ee"
 #: as the rostests: on a loaded machine a client can take longer than the default 50 ms to
-#: answer, and the simulator would step on without it (and, answered too rarely, brake the arm
-#: in a communication reflex); 0.5 s keeps the loop a true lockstep
+#: answer, and the simulator would step on without it; 0.5 s keeps the loop a true lockstep
 LOCKSTEP_TIMEOUT = "lockstep_timeout_s:=0.5"
+SIM_NODE = "/panda_simulator"
 STATE_NS = "/panda_simulator/custom_franka_state_controller/"
 CMD_TOPIC = "/panda_simulator/motion_controller/arm/joint_commands"
+STATE_TOPICS = ("/panda_simulator/custom_franka_state_controller/robot_state",
+                "/panda_simulator/custom_franka_state_controller/tip_state",
+                "/panda_simulator/custom_franka_state_controller/joint_states",
+                "/joint_states")
+DEFAULT_PHASES = ("step", "realtime", "rviz", "robots", "circle", "inprocess")
+ALL_PHASES = DEFAULT_PHASES + ("bag", "soak")
+
+
+def free_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("localhost", 0))
+        return s.getsockname()[1]
+
+
+# -- process CPU time to the nanosecond ------------------------------------------------------
+_LIBC = ctypes.CDLL(None, use_errno=True)
+
+
+class ProcessClock:
+    """CPU time (s) of another process, all its threads: the kernel's process CPU clock."""
+
+    def __init__(self, pid):
+        cid = ctypes.c_int()
+        if _LIBC.clock_getcpuclockid(int(pid), ctypes.byref(cid)) != 0:
+            raise OSError(ctypes.get_errno(), f"no CPU clock for pid {pid}")
+        self.clock_id = cid.value
+
+    def __call__(self):
+        return time.clock_gettime(self.clock_id)
+
+
 
 
 # -- processes ------------------------------------------------------------------------------
@@ -138,22 +192,6 @@ class CpuWindow:
         return out
 
 
-def port_free(port):
-    with socket.socket() as s:
-        try:
-            s.bind(("localhost", port))
-        except OSError:
-            return False
-    return True
-
-
-def pick_port(exclude=()):
-    for p in PORTS:
-        if p not in exclude and port_free(p):
-            return p
-    raise SystemExit(f"benchmark: every port of {PORTS} is busy")
-
-
 # -- a graph on a private master ------------------------------------------------------------
 class Graph:
     """roslaunch of LAUNCH ARGS... on a private master, plus extra processes; rospy joins it."""
@@ -227,8 +265,9 @@ class Diagnostics:
         with self.lock:
             for st in msg.status:
                 if st.name.startswith("panda_sim: simulator"):
-                    self.windows.setdefault(st.name, []).append(
-                        (now, {kv.key: _number(kv.value) for kv in st.values}))
+                    values = {kv.key: _number(kv.value) for kv in st.values}
+                    values["_stamp_s"] = msg.header.stamp.to_sec()
+                    self.windows.setdefault(st.name, []).append((now, values))
 
     def wait_first(self, timeout_s=90.0):
         deadline = time.monotonic() + timeout_s
@@ -318,31 +357,6 @@ def measure(graph, diag, seconds, settle_s):
 
 
 # -- phases (each runs in its own process) --------------------------------------------------
-def phase_realtime(a):
-    with Graph(a.port, ["panda_sim", "sim.launch", "lockstep:=false"]) as g:
-        diag = Diagnostics()
-        diag.wait_first()
-        g.spawn(client_argv())
-        _, _, cpu, windows = measure(g, diag, a.seconds, settle_s=4.0)
-    return {"figures": window_figures(windows), "cpu": cpu}
-
-
-def phase_circle(a):
-    """The circle in lockstep (rate = state rate, rate_hz = control rate); 'none' = no
-    controller (the simulator alone)."""
-    if a.variant == "none":
-        args = ["panda_sim", "sim.launch", "lockstep:=true"]
-    else:
-        state_hz, control_hz = a.variant.split("/")
-        args = ["panda_sim", "path.launch", "lockstep:=true", LOCKSTEP_TIMEOUT, "rviz:=false",
-                f"rate:={state_hz}", f"rate_hz:={control_hz}", "console_period_s:=0"]
-    with Graph(a.port, args) as g:
-        diag = Diagnostics()
-        diag.wait_first()
-        _, _, cpu, windows = measure(g, diag, a.seconds, settle_s=5.0)
-    return {"figures": window_figures(windows), "cpu": cpu}
-
-
 def robots_launch(n, rate_hz):
     """A launch file of n robots in one world (as launch/two_robots.launch), 1 m apart."""
     robots = ", ".join(f"{{name: robot{i + 1}, base_position: [{float(i % 2)}, {float(i // 2)}, 0.0]}}"
@@ -364,36 +378,6 @@ def robots_launch(n, rate_hz):
   </node>{groups}
 </launch>
 """
-
-
-def client_rate(stats_path, t0, t1):
-    with open(stats_path) as f:
-        s = np.array(json.load(f)["samples"])
-    n0, n1 = np.interp([t0, t1], s[:, 0], s[:, 1])
-    return float((n1 - n0) / (t1 - t0))
-
-
-def phase_robots(a):
-    n = a.robots
-    tmp = tempfile.mkdtemp(prefix="panda_sim_bench_")
-    launch = os.path.join(tmp, f"robots_{n}.launch")
-    with open(launch, "w") as f:
-        f.write(robots_launch(n, a.rate))
-    stats = [os.path.join(tmp, f"robot{i + 1}.json") for i in range(n)]
-    try:
-        with Graph(a.port, [launch]) as g:
-            diag = Diagnostics()
-            diag.wait_first()
-            clients = [g.spawn(client_argv(f"robot{i + 1}", stats[i])) for i in range(n)]
-            t0, t1, cpu, windows = measure(g, diag, a.seconds, settle_s=5.0)
-            for c in clients:
-                os.killpg(c.pid, signal.SIGINT)
-            for c in clients:
-                c.wait(timeout=30)
-        rates = [client_rate(s, t0, t1) for s in stats]
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    return {"figures": window_figures(windows), "cpu": cpu, "answered_hz": rates}
 
 
 def start_xvfb():
@@ -549,40 +533,6 @@ def phase_soak(a):
             "stopped_early": stopped_early}
 
 
-PHASES = {"realtime": phase_realtime, "circle": phase_circle, "robots": phase_robots,
-          "bag": phase_bag, "soak": phase_soak}
-
-
-def run_phase(name, a, **kw):
-    """A phase in its own process: rospy joins one master per process."""
-    port = pick_port()
-    argv = [sys.executable, os.path.abspath(__file__), "--phase", name, "--port", str(port)]
-    for k, v in kw.items():
-        argv += [f"--{k.replace('_', '-')}", str(v)]
-    if a.keep_bags:
-        argv.append("--keep-bags")
-    if a.bag_dir:
-        argv += ["--bag-dir", a.bag_dir]
-    # its own session: a Ctrl-C reaches this process only, which passes it on once
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, text=True, start_new_session=True)
-    while True:
-        try:
-            stdout, _ = proc.communicate()
-            break
-        except KeyboardInterrupt:   # the soak ends early with its figures; others abort
-            INTERRUPTED.set()
-            with contextlib.suppress(ProcessLookupError):
-                proc.send_signal(signal.SIGINT)
-    if proc.returncode != 0:
-        print(f"  phase {name} {kw} failed (exit {proc.returncode})", flush=True)
-        return None
-    return json.loads(stdout.strip().splitlines()[-1])
-
-
-INTERRUPTED = threading.Event()
-
-
-# -- printing -------------------------------------------------------------------------------
 MODE_NAMES = {0: "OTHER", 1: "IDLE", 2: "MOVE", 3: "GUIDING", 4: "REFLEX", 5: "USER_STOPPED"}
 
 
@@ -605,230 +555,761 @@ def print_cpu(cpu, indent="    "):
     print(f"{indent}{'total':34s} {100 * sum(cpu.values()):6.1f} %")
 
 
-def report_realtime(a, results):
-    r = run_phase("realtime", a, seconds=a.seconds)
-    if r is None:
-        return
-    f = r["figures"]
-    results["realtime"] = r
-    print(f"real time, 1 kHz torque client in the loop, {f['windows']} windows of 1 s:")
-    print(f"  state rate       mean {f['state_rate_hz_mean']:7.1f} Hz   min {f['state_rate_hz_min']:7.1f} Hz")
-    print(f"  real-time factor mean {f['rtf_mean']:7.4f}      min {f['rtf_min']:7.4f}")
-    print(f"  steps dropped beyond the catch-up bound: {f['dropped_steps']}{mode_note(f)}")
-    print(f"  state-to-command latency: p50 {fmt_ms(f['latency_p50_ms'])} ms, p99 "
-          f"{fmt_ms(f['latency_p99_ms'])} ms (median of windows; worst window "
-          f"{fmt_ms(f['latency_p99_worst_ms'])} ms), max {fmt_ms(f['latency_max_ms'])} ms")
-    timed = max(f["commands_timed"], 1)
-    print(f"  commands received: {f['commands_timed']} for {f['states']} states "
-          f"({100 * f['commands_timed'] / max(f['states'] or 1, 1):.1f} %; the client skips a state "
-          f"that arrives while it computes)")
-    print(f"  late commands (> 1 ms): {f['late_commands']} of {f['commands_timed']} "
-          f"({100 * f['late_commands'] / timed:.2f} %)")
-    print("  CPU per node (share of one core):")
-    print_cpu(r["cpu"])
 
 
-def report_circle(a, results):
-    print(f"circle experiment (launch/path.launch), headless, lockstep, as fast as it goes "
-          f"({a.circle_seconds:.0f} s of wall time each):")
-    results["circle"] = {}
-    fastest = None
-    for variant, label in (("1000/1000", "state 1 kHz, control 1 kHz (main job)"),
-                           ("250/250", "state 250 Hz, control 250 Hz"),
-                           ("100/100", "state 100 Hz, control 100 Hz (thesis)"),
-                           ("none", "simulator alone, 1 kHz, no controller")):
-        r = run_phase("circle", a, seconds=a.circle_seconds, variant=variant)
+def soak_lines(r):
+    s, e = r["start"], r["end"]
+    first, last = r["samples"][0], r["samples"][-1]
+    wall = last["wall_s"] - first["wall_s"]
+    early = " (stopped early by a signal)" if r.get("stopped_early") else ""
+    say(f"  ran {e['sim_s'] - s['sim_s']:.0f} simulated s in {wall:.0f} wall s{early}")
+    for label, w in (("start", s), ("end", e)):
+        say(f"  {label:5s} (sim t {w['sim_s']:7.1f} s): {w['sim_s_per_wall_s']:.3f} simulated s per "
+              f"wall s; state-to-command latency (wall clock, seen by a probe) p50 "
+              f"{fmt_ms(w['latency_p50_ms'])} ms, p99 {fmt_ms(w['latency_p99_ms'])} ms, max "
+              f"{fmt_ms(w['latency_max_ms'])} ms ({w['latency_samples']} samples){mode_note(w)}")
+    modes = sorted(set().union(*(row.get("modes", []) for row in r["samples"])))
+    say("  robot modes during the soak: " + ", ".join(MODE_NAMES.get(m, str(m)) for m in modes))
+    if s["position_m"] and e["position_m"]:
+        drift = np.linalg.norm(np.subtract(e["position_m"], s["position_m"]))
+        rot = np.asarray(s["rotation"]).T @ np.asarray(e["rotation"])
+        angle = np.arccos(np.clip((np.trace(rot) - 1.0) / 2.0, -1.0, 1.0))
+        say(f"  drift of the held pose over {e['sim_s'] - s['sim_s']:.0f} simulated s: EE "
+              f"position {1e6 * drift:.4f} um, orientation {1e6 * angle:.4f} urad", end="")
+        if s["joints_rad"] and e["joints_rad"]:
+            dq = np.abs(np.subtract(e["joints_rad"], s["joints_rad"])).max()
+            say(f", largest joint {1e6 * dq:.4f} urad (the null space is free)", end="")
+        say()
+    say(f"  RSS per node (MB): {'start':>8s} {'end':>8s} {'max':>8s}")
+    for name in sorted(first["rss_mb"]):
+        vals = [row["rss_mb"].get(name) for row in r["samples"] if name in row["rss_mb"]]
+        say(f"    {name:30s} {vals[0]:8.1f} {vals[-1]:8.1f} {max(vals):8.1f}")
+
+
+
+
+# -- the stall probe -------------------------------------------------------------------------
+STALL_THRESHOLD_S = 1e-3
+
+
+def steal_seconds():
+    """The hypervisor's steal time of all CPUs so far (/proc/stat), in CPU seconds."""
+    with open("/proc/stat") as f:
+        fields = f.readline().split()
+    return int(fields[8]) / CLK if len(fields) > 8 else 0.0
+
+
+def stall_probe_main(out_path):
+    """Sleep 1 ms in a loop until SIGTERM; write the overshoots beyond 1 ms as JSON."""
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    stalls, n = [], 0
+    t_start, steal0 = time.monotonic(), steal_seconds()
+    while not stop.is_set():
+        t = time.monotonic()
+        time.sleep(0.001)
+        over = time.monotonic() - t - 0.001
+        n += 1
+        if over > STALL_THRESHOLD_S:
+            stalls.append(over)
+    out = {"window_s": time.monotonic() - t_start, "iterations": n,
+           "max_ms": 1e3 * max(stalls, default=0.0), "total_ms": 1e3 * sum(stalls),
+           "stalls": len(stalls), "over_10ms": sum(1 for s in stalls if s > 0.01),
+           "steal_ms": 1e3 * (steal_seconds() - steal0)}
+    with open(out_path, "w") as f:
+        json.dump(out, f)
+
+
+class StallProbe:
+    """The probe process for the window between start and stop (SCHED_FIFO if allowed)."""
+
+    def __init__(self):
+        fd, self.path = tempfile.mkstemp(prefix="panda_sim_stall_", suffix=".json")
+        os.close(fd)
+        argv = [sys.executable, BENCH, "--stall-probe", self.path]
+        self.fifo = os.geteuid() == 0 and shutil.which("chrt") is not None
+        if self.fifo:
+            argv = ["chrt", "-f", "20"] + argv
+        self.proc = subprocess.Popen(argv, start_new_session=True)
+
+    def stop(self):
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(self.proc.pid, signal.SIGTERM)
+        self.proc.wait(timeout=30)
+        try:
+            with open(self.path) as f:
+                out = json.load(f)
+        except (OSError, ValueError):
+            out = None
+        os.unlink(self.path)
+        if out is not None:
+            out["fifo"] = self.fifo
+        return out
+
+
+# -- figures from a window -------------------------------------------------------------------
+def sim_pid(graph, name="panda_simulator"):
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        pids = graph.pids()
+        for key, pid in pids.items():
+            if key.split("/")[-1] == name:
+                return pid
+        time.sleep(0.5)
+    raise RuntimeError("no panda_simulator process")
+
+
+def rtf_of(rows, wall_stamps):
+    """Simulated time advanced / wall time between the first and the last /diagnostics row:
+    rows = [(receipt monotonic s, values)]; in real time the header stamp is wall-clock
+    time taken with sim_time_s, else the receipt time is the wall clock."""
+    rows = [(t, w) for t, w in rows if isinstance(w.get("sim_time_s"), float)]
+    if len(rows) < 2:
+        return None
+    (ta, a), (tb, b) = rows[0], rows[-1]
+    wall = (b["_stamp_s"] - a["_stamp_s"]) if wall_stamps else (tb - ta)
+    if wall <= 0:
+        return None
+    return (b["sim_time_s"] - a["sim_time_s"]) / wall
+
+
+def rows_between(diag, t0, t1, name=None):
+    with diag.lock:
+        if name is None:
+            name = next((n for n in diag.windows if n == "panda_sim: simulator"),
+                        next(iter(diag.windows), None))
+        return [(t, w) for t, w in diag.windows.get(name, []) if t0 <= t <= t1]
+
+
+def modes_seen(diag, t0, t1):
+    with diag.lock:
+        return sorted({int(w["robot_mode"]) for rows in diag.windows.values()
+                       for t, w in rows if t0 <= t <= t1 and isinstance(w.get("robot_mode"), float)})
+
+
+def zero_client_argv(ns="", stats_path=""):
+    argv = [sys.executable, os.path.join(HERE, "bench_zero_client.py"), "__name:=bench_zero_client"]
+    if ns:
+        argv.append(f"__ns:=/{ns}")
+    if stats_path:
+        argv.append(f"_stats_path:={stats_path}")
+    return argv
+
+
+def client_figures(stats_path, t0, t1):
+    with open(stats_path) as f:
+        s = json.load(f)
+    t, lag = np.asarray(s["t_s"]), np.asarray(s["lag_s"])
+    sel = (t >= t0) & (t <= t1)
+    lag = 1e3 * lag[sel]
+    return {"states_per_s": float(sel.sum() / (t1 - t0)),
+            "lag_p50_ms": float(np.percentile(lag, 50)) if lag.size else None,
+            "lag_p99_ms": float(np.percentile(lag, 99)) if lag.size else None,
+            "lag_max_ms": float(lag.max()) if lag.size else None}
+
+
+def stop_procs(procs):
+    for p in procs:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(p.pid, signal.SIGINT)
+    for p in procs:
+        try:
+            p.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(p.pid, signal.SIGKILL)
+            p.wait()
+
+
+# -- phases (each runs in its own process, in its tree's environment) ------------------------
+def phase_step(a):
+    import rospy
+    import rosservice
+    from std_srvs.srv import Trigger
+    with Graph(a.port, ["panda_sim", "sim.launch", "lockstep:=false", "start_paused:=true"]) as g:
+        rospy.wait_for_service(SIM_NODE + "/step", timeout=120)
+        step_cls = rosservice.get_service_class_by_name(SIM_NODE + "/step")
+        clock = ProcessClock(sim_pid(g))
+        received = {t: 0 for t in STATE_TOPICS}
+
+        def counter(topic):
+            def cb(_msg):
+                received[topic] += 1
+            return cb
+        subs = [rospy.Subscriber(t, rospy.AnyMsg, counter(t), queue_size=10, tcp_nodelay=True)
+                for t in STATE_TOPICS]
+        step = rospy.ServiceProxy(SIM_NODE + "/step", step_cls, persistent=True)
+        pause = rospy.ServiceProxy(SIM_NODE + "/pause", Trigger, persistent=True)
+        time.sleep(3.0)   # start-up finished
+        deadline = time.monotonic() + 60
+        while not all(received.values()) and time.monotonic() < deadline:
+            step(steps=1)   # until every state topic's subscriber is connected
+            time.sleep(0.1)
+        if not all(received.values()):
+            raise RuntimeError(f"state topics silent: {received}")
+        w0, c0 = time.monotonic(), clock()
+        time.sleep(2.0)
+        idle = (clock() - c0) / (time.monotonic() - w0)
+        probe = StallProbe()
+
+        def sample(call, n):
+            out = np.empty(n)
+            for i in range(n):
+                w0, c0 = time.monotonic(), clock()
+                call()
+                time.sleep(0.003)
+                out[i] = (clock() - c0) - idle * (time.monotonic() - w0)
+            return out
+        chunk = 10
+        noop = sample(lambda: pause(), 300)
+        one = sample(lambda: step(steps=1), 500)
+        many = sample(lambda: step(steps=chunk), 500)
+        one_b = sample(lambda: step(steps=1), 300)   # a second look: drift over the phase
+        stall = probe.stop()
+        for s in subs:
+            s.unregister()
+        one = np.r_[one, one_b]
+        step_s = (many - np.median(one)) / (chunk - 1)
+        state_s = one - np.median(step_s) - np.median(noop)
+
+        def q(x):
+            return {"p50_us": 1e6 * float(np.percentile(x, 50)),
+                    "p99_us": 1e6 * float(np.percentile(x, 99)),
+                    "mean_us": 1e6 * float(np.mean(x))}
+        return {"step": q(step_s), "state": q(state_s), "noop": q(noop), "step1": q(one),
+                "idle_cpu_share": idle, "chunk": chunk, "stall": stall,
+                "received": received}
+
+
+def realtime_window(g, diag, a, clients, stats, settle_s):
+    """settle, then the window: client figures per robot, RTF, stall, CPU of the simulator."""
+    time.sleep(settle_s)
+    pid = sim_pid(g)
+    clock = ProcessClock(pid)
+    probe = StallProbe()
+    t0, c0 = time.monotonic(), clock()
+    time.sleep(a.seconds)
+    t1, c1 = time.monotonic(), clock()
+    stall = probe.stop()
+    time.sleep(1.2)   # the window's last /diagnostics
+    stop_procs(clients)
+    rows = rows_between(diag, t0, t1 + 0.05)
+    per_robot = [client_figures(s, t0, t1) for s in stats]
+    return {"clients": per_robot, "rtf": rtf_of(rows, wall_stamps=True),
+            "modes": modes_seen(diag, t0, t1 + 1.0), "stall": stall,
+            "sim_cpu_share": (c1 - c0) / (t1 - t0), "window_s": t1 - t0}
+
+
+def phase_realtime(a):
+    rviz = a.variant == "rviz"
+    tmp = tempfile.mkdtemp(prefix="panda_sim_bench_")
+    xvfb, env_extra, args = None, {}, ["panda_sim", "sim.launch", "lockstep:=false"]
+    if rviz:
+        xvfb, display = start_xvfb()
+        env_extra = {"DISPLAY": display, "LIBGL_ALWAYS_SOFTWARE": "1"}
+        args.append("rviz:=true")
+    try:
+        with Graph(a.port, args, env_extra=env_extra) as g:
+            if xvfb is not None:
+                g.procs.append(xvfb)   # stopped with the graph
+            diag = Diagnostics()
+            diag.wait_first()
+            stats = os.path.join(tmp, "client.json")
+            client = g.spawn(zero_client_argv(stats_path=stats))
+            out = realtime_window(g, diag, a, [client], [stats], settle_s=15.0 if rviz else 6.0)
+            if rviz:
+                out["rviz_running"] = any(k.endswith("rviz") for k in g.pids())
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return out
+
+
+def phase_robots(a):
+    n = a.robots_n
+    tmp = tempfile.mkdtemp(prefix="panda_sim_bench_")
+    launch = os.path.join(tmp, f"robots_{n}.launch")
+    with open(launch, "w") as f:
+        f.write(robots_launch(n, 1000.0))
+    stats = [os.path.join(tmp, f"robot{i + 1}.json") for i in range(n)]
+    try:
+        with Graph(a.port, [launch]) as g:
+            diag = Diagnostics()
+            diag.wait_first()
+            clients = [g.spawn(zero_client_argv(f"robot{i + 1}", stats[i])) for i in range(n)]
+            out = realtime_window(g, diag, a, clients, stats, settle_s=6.0)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return out
+
+
+def phase_circle(a):
+    args = ["panda_sim", "path.launch", "lockstep:=true", LOCKSTEP_TIMEOUT, "rviz:=false",
+            "rate:=1000", "rate_hz:=1000", "console_period_s:=0"]
+    with Graph(a.port, args) as g:
+        diag = Diagnostics()
+        diag.wait_first()
+        time.sleep(5.0)
+        clock = ProcessClock(sim_pid(g))
+        probe = StallProbe()
+        t0, c0 = time.monotonic(), clock()
+        time.sleep(a.seconds)
+        t1, c1 = time.monotonic(), clock()
+        stall = probe.stop()
+        rows = rows_between(diag, t0, t1)
+    return {"sim_s_per_wall_s": rtf_of(rows, wall_stamps=False), "modes": modes_seen(diag, t0, t1),
+            "stall": stall, "sim_cpu_share": (c1 - c0) / (t1 - t0)}
+
+
+def phase_inprocess(a):
+    tool = os.path.join(a.tree, "tools", "bench_inprocess.py")
+    if not os.path.exists(tool):
+        return {"available": False}
+    probe = StallProbe()
+    proc = subprocess.run([sys.executable, tool, "--seconds", str(a.seconds)],
+                          capture_output=True, text=True, timeout=600 + 10 * a.seconds)
+    stall = probe.stop()
+    if proc.returncode != 0:
+        raise RuntimeError(f"{tool} failed: {proc.stderr[-2000:]}")
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    return {"available": True, "sim_s_per_wall_s": out.get("sim_s_per_wall_s"), "raw": out,
+            "stall": stall}
+
+
+PHASES = {"step": phase_step, "realtime": phase_realtime, "robots": phase_robots,
+          "circle": phase_circle, "inprocess": phase_inprocess, "bag": phase_bag,
+          "soak": phase_soak}
+
+
+# -- trees and running a phase in one ---------------------------------------------------------
+def tree_env(tree):
+    """The environment a shell gets from TREE/tools/env.sh, started from a bare one (so
+    nothing of another tree's workspace leaks in)."""
+    base = {k: os.environ[k] for k in ("HOME", "USER", "LOGNAME", "LANG", "LC_ALL", "TERM",
+                                       "TMPDIR") if k in os.environ}
+    base["PATH"] = "/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin"
+    out = subprocess.run(["bash", "-c", f'source "{tree}/tools/env.sh" >/dev/null 2>&1 && env -0'],
+                         env=base, capture_output=True, check=True)
+    env = dict(kv.split("=", 1) for kv in out.stdout.decode().split("\0") if "=" in kv)
+    env.pop("ROS_MASTER_URI", None)
+    return env
+
+
+def git_head(tree):
+    with contextlib.suppress(subprocess.CalledProcessError, OSError):
+        return subprocess.run(["git", "-C", tree, "log", "-1", "--format=%h %s"],
+                              capture_output=True, text=True, check=True).stdout.strip()
+    return "?"
+
+
+def prepare_baseline(a, say):
+    """The baseline tree: --baseline DIR, or a detached worktree of BASELINE_COMMIT in
+    .bench/base set up with its own tools/setup.sh."""
+    tree = os.path.abspath(a.baseline or os.path.join(ROOT, ".bench", "base"))
+    if not a.baseline and not os.path.exists(os.path.join(tree, "tools", "env.sh")):
+        say(f"baseline: git worktree add --detach {tree} {a.baseline_commit}")
+        os.makedirs(os.path.dirname(tree), exist_ok=True)
+        subprocess.run(["git", "-C", ROOT, "worktree", "add", "--detach", tree,
+                        a.baseline_commit], check=True, stdout=subprocess.DEVNULL)
+    if not a.baseline or not os.path.exists(os.path.join(tree, ".ws", "devel", "setup.bash")):
+        say(f"baseline: bash {tree}/tools/setup.sh")
+        log = os.path.join(a.out, "logs", "baseline_setup.log")
+        with open(log, "w") as f:
+            subprocess.run(["bash", os.path.join(tree, "tools", "setup.sh")], stdout=f,
+                           stderr=subprocess.STDOUT, check=True, cwd=tree)
+    return tree
+
+
+def run_phase(a, tree, label, name, **kw):
+    """A phase in its own process, in TREE's environment; its figures, or None."""
+    env = tree_env(tree)
+    py = shutil.which("python3", path=env["PATH"]) or sys.executable
+    argv = [py, BENCH, "--phase", name, "--tree", tree, "--port", str(free_port())]
+    for k, v in kw.items():
+        argv += [f"--{k.replace('_', '-')}", str(v)]
+    if a.keep_bags:
+        argv.append("--keep-bags")
+    if a.bag_dir:
+        argv += ["--bag-dir", a.bag_dir]
+    log = os.path.join(a.out, "logs", f"{label}_{name}{'_' + '_'.join(map(str, kw.values())) if kw else ''}.log")
+    with open(log, "w") as err:
+        # its own session: a Ctrl-C reaches this process only, which passes it on once
+        proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=err, text=True, env=env,
+                                start_new_session=True)
+        while True:
+            try:
+                stdout, _ = proc.communicate()
+                break
+            except KeyboardInterrupt:
+                INTERRUPTED.set()
+                with contextlib.suppress(ProcessLookupError):
+                    proc.send_signal(signal.SIGINT)
+    if proc.returncode != 0 or not stdout.strip():
+        a.say(f"  [{label}] phase {name} {kw} failed (exit {proc.returncode}; log {log})")
+        return None
+    return json.loads(stdout.strip().splitlines()[-1])
+
+
+INTERRUPTED = threading.Event()
+
+
+# -- printing ---------------------------------------------------------------------------------
+class Say:
+    """print, and keep the line for RESULT.md."""
+
+    def __init__(self):
+        self.lines = []
+        self._partial = ""
+
+    def __call__(self, *args, end="\n", flush=True):
+        text = " ".join(str(x) for x in args) + end
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        text = self._partial + text
+        *done, self._partial = text.split("\n")
+        self.lines.extend(done)
+
+
+say = Say()
+
+
+def f1(v, spec=".0f", unit=""):
+    return "n/a" if v is None else f"{v:{spec}}{unit}"
+
+
+def stall_txt(s):
+    if not s:
+        return "stall probe: n/a"
+    return (f"stall probe: max {s['max_ms']:.1f} ms, total {s['total_ms']:.0f} ms stalled in "
+            f"{s['window_s']:.0f} s ({s['stalls']} overshoots > 1 ms, {s['over_10ms']} > 10 ms), "
+            f"steal {s['steal_ms']:.0f} ms")
+
+
+def stall_cell(s):
+    return "n/a" if not s else f"{s['max_ms']:.0f} / {s['total_ms']:.0f}"
+
+
+def modes_txt(modes):
+    odd = [m for m in modes if m not in (1, 2)]
+    return "" if not odd else " [robot modes seen: " + ", ".join(MODE_NAMES.get(m, str(m))
+                                                                 for m in modes) + "]"
+
+
+def machine_info():
+    model = "?"
+    with contextlib.suppress(OSError):
+        with open("/proc/cpuinfo") as f:
+            model = next((l.split(":", 1)[1].strip() for l in f if l.startswith("model name")), "?")
+    return {"date": time.strftime("%Y-%m-%d %H:%M %Z"), "host": platform.node(),
+            "nproc": os.cpu_count(), "cpu": model, "kernel": platform.release(),
+            "python": platform.python_version(), "load": os.getloadavg()}
+
+
+def report_step(a, trees, R):
+    say("per-step and per-state CPU of the simulator (paused, ~step over a persistent service "
+        "connection):")
+    for label, tree in trees:
+        r = run_phase(a, tree, label, "step")
+        R[label]["step"] = r
         if r is None:
             continue
-        results["circle"][variant] = r
-        f = r["figures"]
-        modes = mode_note(f)
-        print(f"  {label:40s} {f['sim_s_per_wall_s']:6.3f} simulated s per wall s "
-              f"(windows {f['rtf_min']:.3f}-{f['rtf_max']:.3f}), state rate "
-              f"{f['state_rate_hz_mean']:6.0f} Hz{modes}")
-        top = sorted(r["cpu"].items(), key=lambda kv: -kv[1])[:3]
-        print("      CPU " + ", ".join(f"{n} {100 * s:.0f} %" for n, s in top))
-        if variant != "none" and 4 not in f["robot_modes"] and \
-                (fastest is None or f["sim_s_per_wall_s"] > fastest[1]):
-            fastest = (label, f["sim_s_per_wall_s"])
-    if fastest:
-        print(f"  fastest circle run without a reflex: {fastest[1]:.3f} simulated s per wall s "
-              f"({fastest[0]}); one 10 s lap takes {10.0 / max(fastest[1], 1e-9):.0f} wall s")
+        s, st, no = r["step"], r["state"], r["noop"]
+        say(f"  [{label}] physics step p50 {s['p50_us']:.0f} us, p99 {s['p99_us']:.0f} us "
+            f"(mean {s['mean_us']:.0f}); one state p50 {st['p50_us']:.0f} us, p99 "
+            f"{st['p99_us']:.0f} us; service call overhead p50 {no['p50_us']:.0f} us; "
+            f"~step(1) p50 {r['step1']['p50_us']:.0f} us; idle {100 * r['idle_cpu_share']:.1f} % "
+            f"of a core")
+        say(f"      {stall_txt(r['stall'])}")
 
 
-def holds(f, rate_hz):
-    """The world keeps its rate: state rate >= 95 % of it and real time in every window."""
-    return f["rtf_min"] >= 0.95 and f["state_rate_hz_mean"] >= 0.95 * rate_hz
+def report_realtime(a, trees, R, variant):
+    name = "rviz" if variant == "rviz" else "realtime"
+    say(f"real time, a plain 1 kHz client, {a.seconds:.0f} s"
+        f"{', RViz open (Xvfb, software GL)' if variant == 'rviz' else ', no RViz'}:")
+    for label, tree in trees:
+        r = run_phase(a, tree, label, "realtime", seconds=a.seconds, variant=variant)
+        R[label][name] = r
+        if r is None:
+            continue
+        c = r["clients"][0]
+        extra = "" if variant != "rviz" or r.get("rviz_running") else " [RViz was NOT running]"
+        say(f"  [{label}] {c['states_per_s']:.0f} states/s received, real-time factor "
+            f"{f1(r['rtf'], '.4f')}, lag p50 {f1(c['lag_p50_ms'], '.2f')} ms p99 "
+            f"{f1(c['lag_p99_ms'], '.1f')} ms max {f1(c['lag_max_ms'], '.0f')} ms; simulator "
+            f"{100 * r['sim_cpu_share']:.0f} % of a core{modes_txt(r['modes'])}{extra}")
+        say(f"      {stall_txt(r['stall'])}")
 
 
-def report_robots(a, results):
-    results["robots"] = {}
-    for rate in a.robot_rates:
-        print(f"robots in one world, real time, state {rate:.0f} Hz, a 1-client-per-robot "
-              f"loop ({a.robot_seconds:.0f} s each):")
-        print(f"  {'robots':>6s} {'state rate':>10s} {'answered per robot (Hz)':>28s} {'RTF min':>8s} "
-              f"{'p50/p99 ms':>14s} {'sim CPU':>8s} {'all CPU':>8s}  holds")
-        last_holding = None
-        for n in (1, 2, 4):
-            r = run_phase("robots", a, seconds=a.robot_seconds, robots_n=n, rate=rate)
+def report_robots(a, trees, R):
+    say(f"robots in one world, real time, 1 kHz, a plain client per robot, "
+        f"{a.robot_seconds:.0f} s each:")
+    for n in (1, 2, 4):
+        for label, tree in trees:
+            r = run_phase(a, tree, label, "robots", seconds=a.robot_seconds, robots_n=n)
+            R[label][f"robots{n}"] = r
             if r is None:
                 continue
-            results["robots"][f"{n}@{rate:.0f}"] = r
-            f = r["figures"]
-            ok = holds(f, rate)
-            last_holding = n if ok else last_holding
-            ans = " ".join(f"{x:.0f}" for x in r["answered_hz"])
-            sim_cpu = r["cpu"].get("panda_simulator", 0.0)
-            print(f"  {n:6d} {f['state_rate_hz_mean']:8.0f} Hz {ans:>28s} {f['rtf_min']:8.3f} "
-                  f"{fmt_ms(f['latency_p50_ms']):>6s}/{fmt_ms(f['latency_p99_ms']):<7s} "
-                  f"{100 * sim_cpu:7.0f}% {100 * sum(r['cpu'].values()):7.0f}%  "
-                  f"{'yes' if ok else 'NO'}{mode_note(f)}")
-        print(f"  holds (state rate >= 95 % of {rate:.0f} Hz and real-time factor >= 0.95 in every "
-              f"window) up to: {last_holding if last_holding else 'no'} robot(s); 'answered' is "
-              f"the rate each robot's Python client kept")
+            rates = [c["states_per_s"] for c in r["clients"]]
+            p99 = [c["lag_p99_ms"] for c in r["clients"] if c["lag_p99_ms"] is not None]
+            say(f"  [{label}] {n} robot(s): states/s per client "
+                f"{' '.join(f'{x:.0f}' for x in rates)}, real-time factor {f1(r['rtf'], '.3f')}, "
+                f"lag p99 (worst robot) {f1(max(p99) if p99 else None, '.1f')} ms; simulator "
+                f"{100 * r['sim_cpu_share']:.0f} %{modes_txt(r['modes'])}; "
+                f"{stall_txt(r['stall'])}")
 
 
-def report_bag(a, results):
+def report_circle(a, trees, R):
+    say(f"the circle (path.launch, state and control at 1 kHz, lockstep, headless), "
+        f"{a.circle_seconds:.0f} s:")
+    for label, tree in trees:
+        r = run_phase(a, tree, label, "circle", seconds=a.circle_seconds)
+        R[label]["circle"] = r
+        if r is None:
+            continue
+        say(f"  [{label}] {f1(r['sim_s_per_wall_s'], '.3f')} simulated s per wall s; simulator "
+            f"{100 * r['sim_cpu_share']:.0f} % of a core{modes_txt(r['modes'])}; "
+            f"{stall_txt(r['stall'])}")
+
+
+def report_inprocess(a, trees, R):
+    say("the circle in-process, without ROS:")
+    for label, tree in trees:
+        r = run_phase(a, tree, label, "inprocess", seconds=a.circle_seconds)
+        R[label]["inprocess"] = r
+        if r is None:
+            continue
+        if not r["available"]:
+            say(f"  [{label}] n/a (the tree has no tools/bench_inprocess.py)")
+        else:
+            say(f"  [{label}] {f1(r['sim_s_per_wall_s'], '.2f')} simulated s per wall s; "
+                f"{stall_txt(r['stall'])}")
+
+
+def report_bag(a, trees, R):
+    results = R[trees[0][0]]
+    a.say = say
     results["bag"] = {}
-    print(f"load: simulator + controller node at 1 kHz + RViz (Xvfb) + rosbag record -a, "
-          f"{a.bag_seconds:.0f} s per rate:")
+    say(f"load: simulator + controller node at 1 kHz + RViz (Xvfb) + rosbag record -a, "
+        f"{a.bag_seconds:.0f} s per rate (this tree only):")
     for rate in a.bag_rates:
-        r = run_phase("bag", a, seconds=a.bag_seconds, rate=rate)
+        r = run_phase(a, trees[0][1], trees[0][0], "bag", seconds=a.bag_seconds, rate=rate)
         if r is None:
             continue
         results["bag"][str(rate)] = r
         f = r["figures"]
         lost = sum(t["lost"] for t in r["topics"])
         expected = sum(t["expected"] or 0 for t in r["topics"] if t["numbered"])
-        print(f"  ~publish_rate_hz {rate:g}: bag {r['bag_mb']:.0f} MB over {r['record_s']:.0f} s "
-              f"(read in {r['read_s']:.1f} s); simulator state rate {f['state_rate_hz_mean']:.0f} Hz, "
-              f"RTF min {f['rtf_min']:.3f}; lost {lost} of {expected} numbered messages{mode_note(f)}")
-        print(f"    {'topic':62s} {'msgs':>7s} {'Hz':>7s} {'lost':>6s}")
+        say(f"  ~publish_rate_hz {rate:g}: bag {r['bag_mb']:.0f} MB over {r['record_s']:.0f} s "
+            f"(read in {r['read_s']:.1f} s); simulator state rate {f['state_rate_hz_mean']:.0f} Hz, "
+            f"RTF min {f['rtf_min']:.3f}; lost {lost} of {expected} numbered messages{mode_note(f)}")
+        say(f"    {'topic':62s} {'msgs':>7s} {'Hz':>7s} {'lost':>6s}")
         for t in r["topics"]:
             if t["messages"] < 2 and not t["lost"]:
                 continue
             lost_txt = str(t["lost"]) if t["numbered"] else "n/a"
             name = t["topic"] + ("" if t["publisher"] in ("?",) else f" ({t['publisher']})")
-            print(f"    {name[:62]:62s} {t['messages']:7d} {t['rate_hz']:7.1f} {lost_txt:>6s}")
-        print("    CPU: " + ", ".join(f"{n} {100 * s:.0f} %" for n, s in
-                                       sorted(r["cpu"].items(), key=lambda kv: -kv[1]) if s >= 0.005))
+            say(f"    {name[:62]:62s} {t['messages']:7d} {t['rate_hz']:7.1f} {lost_txt:>6s}")
         kept = f["state_rate_hz_mean"] >= 0.9 * rate
         if lost == 0 and kept:
-            print(f"  highest ~publish_rate_hz kept (>= 90 %) with nothing lost: {rate:g} Hz")
+            say(f"  highest ~publish_rate_hz kept (>= 90 %) with nothing lost: {rate:g} Hz")
             results["bag"]["highest_lossless_hz"] = rate
             break
-        if not kept:
-            print(f"    the simulator did not keep {rate:g} Hz (the machine is short of CPU): "
-                  f"trying lower")
     else:
-        print("  no rate tried was kept with nothing lost")
+        say("  no rate tried was kept with nothing lost")
 
 
-def report_soak(a, results):
-    print(f"soak: {a.soak_minutes:g} min of simulated time, lockstep, state {a.rate:g} Hz, "
-          f"a client holding the start pose:", flush=True)
-    r = run_phase("soak", a, seconds=a.soak_window_seconds, soak_minutes=a.soak_minutes,
-                  rate=a.rate)
+def report_soak(a, trees, R):
+    label, tree = trees[0]
+    say(f"soak: {a.soak_minutes:g} min of simulated time, lockstep, state {a.rate:g} Hz, "
+        f"a client holding the start pose (this tree only):")
+    r = run_phase(a, tree, label, "soak", seconds=a.soak_window_seconds,
+                  soak_minutes=a.soak_minutes, rate=a.rate)
     if r is None:
         return
-    results["soak"] = r
-    s, e = r["start"], r["end"]
-    first, last = r["samples"][0], r["samples"][-1]
-    wall = last["wall_s"] - first["wall_s"]
-    early = " (stopped early by a signal)" if r.get("stopped_early") else ""
-    print(f"  ran {e['sim_s'] - s['sim_s']:.0f} simulated s in {wall:.0f} wall s{early}")
-    for label, w in (("start", s), ("end", e)):
-        print(f"  {label:5s} (sim t {w['sim_s']:7.1f} s): {w['sim_s_per_wall_s']:.3f} simulated s per "
-              f"wall s; state-to-command latency (wall clock, seen by a probe) p50 "
-              f"{fmt_ms(w['latency_p50_ms'])} ms, p99 {fmt_ms(w['latency_p99_ms'])} ms, max "
-              f"{fmt_ms(w['latency_max_ms'])} ms ({w['latency_samples']} samples){mode_note(w)}")
-    modes = sorted(set().union(*(row.get("modes", []) for row in r["samples"])))
-    print("  robot modes during the soak: " + ", ".join(MODE_NAMES.get(m, str(m)) for m in modes))
-    if s["position_m"] and e["position_m"]:
-        drift = np.linalg.norm(np.subtract(e["position_m"], s["position_m"]))
-        rot = np.asarray(s["rotation"]).T @ np.asarray(e["rotation"])
-        angle = np.arccos(np.clip((np.trace(rot) - 1.0) / 2.0, -1.0, 1.0))
-        print(f"  drift of the held pose over {e['sim_s'] - s['sim_s']:.0f} simulated s: EE "
-              f"position {1e6 * drift:.4f} um, orientation {1e6 * angle:.4f} urad", end="")
-        if s["joints_rad"] and e["joints_rad"]:
-            dq = np.abs(np.subtract(e["joints_rad"], s["joints_rad"])).max()
-            print(f", largest joint {1e6 * dq:.4f} urad (the null space is free)", end="")
-        print()
-    print(f"  RSS per node (MB): {'start':>8s} {'end':>8s} {'max':>8s}")
-    for name in sorted(first["rss_mb"]):
-        vals = [row["rss_mb"].get(name) for row in r["samples"] if name in row["rss_mb"]]
-        print(f"    {name:30s} {vals[0]:8.1f} {vals[-1]:8.1f} {max(vals):8.1f}")
+    R[label]["soak"] = r
+    soak_lines(r)
 
 
-def machine_line():
-    load = os.getloadavg()
-    return (f"panda_sim benchmark, {time.strftime('%Y-%m-%d %H:%M %Z')}, {platform.node()}, "
-            f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-            f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+REPORTS = {"step": report_step,
+           "realtime": lambda a, t, R: report_realtime(a, t, R, "plain"),
+           "rviz": lambda a, t, R: report_realtime(a, t, R, "rviz"),
+           "robots": report_robots, "circle": report_circle, "inprocess": report_inprocess,
+           "bag": report_bag, "soak": report_soak}
+
+
+# -- the closing table ------------------------------------------------------------------------
+def table_rows(R, labels):
+    def get(label, *path):
+        x = R.get(label)
+        for p in path:
+            if x is None:
+                return None
+            x = x[p] if isinstance(x, dict) and p in x else (x[p] if isinstance(x, list) and
+                                                                isinstance(p, int) and p < len(x) else None)
+        return x
+
+    def us(label, what):
+        p50, p99 = get(label, "step", what, "p50_us"), get(label, "step", what, "p99_us")
+        return "n/a" if p50 is None else f"{p50:.0f} / {p99:.0f}"
+
+    def client(label, phase, key, spec):
+        return f1(get(label, phase, "clients", 0, key), spec)
+
+    def robots(label, n):
+        r = get(label, f"robots{n}")
+        if r is None:
+            return "n/a"
+        low = min(c["states_per_s"] for c in r["clients"])
+        return f"{low:.0f} ({f1(r['rtf'], '.3f')})"
+
+    rows = [
+        ("physics step, CPU p50 / p99 (us)", lambda l: us(l, "step"), "<= 250 (stretch 150)"),
+        ("one full state, CPU p50 / p99 (us)", lambda l: us(l, "state"), "<= 300"),
+        ("stall probe in the step phase, max / total (ms)",
+         lambda l: stall_cell(get(l, "step", "stall")), "-")]
+    for phase, title, target in (("realtime", "no RViz", ">= 900"), ("rviz", "RViz open", ">= 800")):
+        rows += [
+            (f"1 kHz client, {title}: states/s received", lambda l, p=phase: client(l, p, "states_per_s", ".0f"),
+             target),
+            (f"  real-time factor over the window", lambda l, p=phase: f1(get(l, p, "rtf"), ".4f"),
+             ">= 0.99"),
+            (f"  lag p99, stamp to client (ms)", lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"),
+             "<= 2 (quiet machine)"),
+            (f"  stall probe, max / total (ms)", lambda l, p=phase: stall_cell(get(l, p, "stall")), "-")]
+    for n in (1, 2, 4):
+        rows.append((f"{n} robot(s), 1 kHz: lowest states/s per client (RTF)",
+                     lambda l, n=n: robots(l, n), "-"))
+    rows += [
+        ("circle, lockstep at 1 kHz (simulated s / wall s)",
+         lambda l: f1(get(l, "circle", "sim_s_per_wall_s"), ".3f"), ">= 1"),
+        ("circle, in-process without ROS (simulated s / wall s)",
+         lambda l: "n/a" if get(l, "inprocess", "available") is False else
+         f1(get(l, "inprocess", "sim_s_per_wall_s"), ".2f"), ">= 3")]
+    return [(name, [fn(l) for l in labels], target) for name, fn, target in rows]
+
+
+def print_table(R, trees, chosen, info, baseline_head):
+    labels = [l for l, _ in trees]
+    heads = ["this tree"] + ([f"baseline {baseline_head.split()[0]}"] if len(labels) > 1 else [])
+    rows = table_rows(R, labels)
+    keep = {"step": (0, 3), "realtime": (3, 7), "rviz": (7, 11), "robots": (11, 14),
+            "circle": (14, 15), "inprocess": (15, 16)}
+    idx = sorted(i for p in chosen if p in keep for i in range(*keep[p]))
+    say("")
+    say("| figure | " + " | ".join(heads) + " | target |")
+    say("|---|" + "---|" * len(heads) + "---|")
+    for i in idx:
+        name, cells, target = rows[i]
+        say(f"| {name} | " + " | ".join(cells) + f" | {target} |")
+    say("")
+    load = info["load"]
+    say(f"{info['date']}, {info['host']}: nproc {info['nproc']}, {info['cpu']}, Linux "
+        f"{info['kernel']}, Python {info['python']}; load average at the start "
+        f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f}, at the end "
+        f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
+METHOD = """\
+Method (every figure through interfaces both trees share; each phase has its own ROS master):
+- physics step: the simulator paused, CPU time of its process (clock_getcpuclockid, ns) over
+  ~step(10) minus the median over ~step(1), divided by 9 (service overhead and the state
+  cancel); p50/p99 over 500 calls, each a mean of 9 steps. CPU read before a call and 3 ms
+  after it (the publisher threads done), less the simulator's idle CPU rate.
+- one state (RobotState + EndPointState + two JointStates, a subscriber on each): CPU of
+  ~step(1) - median physics step - median CPU of a no-op service call (~pause while paused).
+- real time: a plain 1 kHz client (queue_size 1, a zero-effort TORQUE_MODE command per
+  state, stamp echoed): states/s it received; real-time factor = simulated time advanced /
+  wall time (sim_time_s of /diagnostics against its wall-clock header stamps); lag = client's
+  wall clock on reception - state stamp.
+- stall probe: a SCHED_FIFO process sleeping 1 ms in a loop; overshoots beyond 1 ms: the
+  largest, and their total (time the VM did not run a thread that was due); steal from /proc/stat.
+- circle: simulated s per wall s from /diagnostics over the window."""
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    for name in ("realtime", "circle", "robots", "bag", "soak"):
-        parser.add_argument(f"--{name}", action="store_true", help=f"run the {name} phase")
-    parser.add_argument("--quick", action="store_true", help="short phases (development)")
-    parser.add_argument("--seconds", type=float, default=None, help="real-time run (60 s)")
-    parser.add_argument("--circle-seconds", type=float, default=None, help="each lockstep run (25 s)")
-    parser.add_argument("--robot-seconds", type=float, default=None, help="each robots run (25 s)")
-    parser.add_argument("--robot-rates", type=float, nargs="+", default=None,
-                        help="state rates of the robots phase (1000 100)")
-    parser.add_argument("--bag-seconds", type=float, default=None, help="each recording (60 s)")
-    parser.add_argument("--bag-rates", type=float, nargs="+", default=None,
+    parser.add_argument("--only", default=",".join(DEFAULT_PHASES),
+                        help=f"phases, comma-separated, of {','.join(ALL_PHASES)} "
+                             f"(default {','.join(DEFAULT_PHASES)})")
+    parser.add_argument("--baseline", default=None,
+                        help="a baseline tree already set up (default: a worktree of "
+                             f"{BASELINE_COMMIT} in .bench/base, made and set up here)")
+    parser.add_argument("--baseline-commit", default=BASELINE_COMMIT)
+    parser.add_argument("--no-baseline", action="store_true", help="this tree only")
+    parser.add_argument("--out", default=os.path.join(ROOT, "out", "bench"),
+                        help="RESULT.md, result.json and logs/ go here (out/bench)")
+    parser.add_argument("--seconds", type=float, default=60.0, help="real-time windows (60)")
+    parser.add_argument("--robot-seconds", type=float, default=None, help="each robots run (15)")
+    parser.add_argument("--circle-seconds", type=float, default=None, help="circle runs (20)")
+    parser.add_argument("--bag-seconds", type=float, default=60.0, help="each recording (60)")
+    parser.add_argument("--bag-rates", type=float, nargs="+", default=[1000.0, 500.0, 250.0, 100.0],
                         help="~publish_rate_hz tried, highest first (1000 500 250 100)")
     parser.add_argument("--bag-dir", default=None, help="where bags go (a temporary folder)")
     parser.add_argument("--keep-bags", action="store_true")
-    parser.add_argument("--soak-minutes", type=float, default=None, help="simulated minutes (30)")
-    parser.add_argument("--soak-window-seconds", type=float, default=None,
+    parser.add_argument("--soak-minutes", type=float, default=30.0, help="simulated minutes (30)")
+    parser.add_argument("--soak-window-seconds", type=float, default=20.0,
                         help="wall seconds of the start and end windows (20)")
     parser.add_argument("--rate", type=float, default=1000.0, help="state rate of the soak (1000)")
-    parser.add_argument("--json", default=None, help="also write every figure to this file")
     parser.add_argument("--phase", choices=sorted(PHASES), help=argparse.SUPPRESS)
-    parser.add_argument("--port", type=int, default=11411, help=argparse.SUPPRESS)
+    parser.add_argument("--tree", default=ROOT, help=argparse.SUPPRESS)
+    parser.add_argument("--port", type=int, default=0, help=argparse.SUPPRESS)
     parser.add_argument("--variant", default="", help=argparse.SUPPRESS)
     parser.add_argument("--robots-n", dest="robots_n", type=int, default=1, help=argparse.SUPPRESS)
+    parser.add_argument("--stall-probe", default=None, help=argparse.SUPPRESS)
     a = parser.parse_args()
+    if a.stall_probe:
+        stall_probe_main(a.stall_probe)
+        return
     # a shell starts background jobs with SIGINT ignored: take it (and SIGTERM) back
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, signal.default_int_handler)
-
     if a.phase:
         if a.phase == "robots":
             a.robots = a.robots_n
         print(json.dumps(PHASES[a.phase](a)))
         return
 
-    q = a.quick
-    a.seconds = a.seconds or (10.0 if q else 60.0)
-    a.circle_seconds = a.circle_seconds or (8.0 if q else 25.0)
-    a.robot_seconds = a.robot_seconds or (8.0 if q else 25.0)
-    a.robot_rates = a.robot_rates or ([1000.0] if q else [1000.0, 100.0])
-    a.bag_seconds = a.bag_seconds or (10.0 if q else 60.0)
-    a.bag_rates = a.bag_rates or ([1000.0, 250.0] if q else [1000.0, 500.0, 250.0, 100.0])
-    a.soak_minutes = a.soak_minutes or (1.0 if q else 30.0)
-    a.soak_window_seconds = a.soak_window_seconds or (5.0 if q else 20.0)
-    chosen = [n for n in ("realtime", "circle", "robots", "bag", "soak") if getattr(a, n)]
-    if not chosen:
-        chosen = ["realtime", "circle", "robots", "bag"]
-
-    print(machine_line(), flush=True)
-    results = {"machine": machine_line(), "quick": q}
-    reports = {"realtime": report_realtime, "circle": report_circle, "robots": report_robots,
-               "bag": report_bag, "soak": report_soak}
+    chosen = [p.strip() for p in a.only.split(",") if p.strip()]
+    bad = [p for p in chosen if p not in ALL_PHASES]
+    if bad:
+        parser.error(f"unknown phase(s) {bad}; choose from {list(ALL_PHASES)}")
+    a.robot_seconds = a.robot_seconds or min(15.0, a.seconds)
+    a.circle_seconds = a.circle_seconds or min(20.0, a.seconds)
+    a.out = os.path.abspath(a.out)
+    os.makedirs(os.path.join(a.out, "logs"), exist_ok=True)
+    a.say = say
+    info = machine_info()
+    trees = [("this", ROOT)]
+    base_head = ""
+    if not a.no_baseline and any(p in chosen for p in DEFAULT_PHASES):
+        trees.append(("base", prepare_baseline(a, say)))
+        base_head = git_head(trees[1][1])
+    say(f"# panda_sim benchmark, {info['date']}")
+    say("")
+    say("```")
+    say(f"this tree: {ROOT} ({git_head(ROOT)})")
+    if base_head:
+        say(f"baseline:  {trees[1][1]} ({base_head})")
+    say(f"command:   {' '.join(sys.argv)}")
+    say(METHOD)
+    say("")
+    R = {label: {} for label, _ in trees}
+    t_start = time.monotonic()
     for name in chosen:
         t0 = time.monotonic()
-        reports[name](a, results)
-        print(f"  ({name}: {time.monotonic() - t0:.0f} s)", flush=True)
-        if a.json:
-            with open(a.json, "w") as f:
-                json.dump(results, f, indent=1)
+        REPORTS[name](a, trees if name not in ("bag", "soak") else trees[:1], R)
+        say(f"  ({name}: {time.monotonic() - t0:.0f} s)")
+        with open(os.path.join(a.out, "result.json"), "w") as f:
+            json.dump({"machine": info, "trees": dict(trees), "results": R}, f, indent=1)
         if INTERRUPTED.is_set():
             break
+    say(f"(all: {time.monotonic() - t_start:.0f} s)")
+    say("```")
+    print_table(R, trees, chosen, info, base_head)
+    with open(os.path.join(a.out, "RESULT.md"), "w") as f:
+        f.write("\n".join(say.lines) + "\n")
+    print(f"written: {os.path.join(a.out, 'RESULT.md')}")
 
 
 if __name__ == "__main__":
