@@ -1195,6 +1195,8 @@ def print_table(R, trees, chosen, info, baseline_head):
     keep = {"step": (0, 3), "realtime": (3, 7), "rviz": (7, 11), "robots": (11, 14),
             "circle": (14, 15), "inprocess": (15, 16)}
     idx = sorted(i for p in chosen if p in keep for i in range(*keep[p]))
+    if not idx:
+        return
     say("")
     say("| figure | " + " | ".join(heads) + " | target |")
     say("|---|" + "---|" * len(heads) + "---|")
