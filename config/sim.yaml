@@ -12,8 +12,10 @@ initial_joint_positions: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]  # rad, n
 ee_frame: hand                     # 'hand' (panda_hand, panda_simulator's tip) or 'tcp' (+0.1034 m)
 finger_opening_m: 0.04             # each finger's distance from the hand centre, [0, 0.04]
 command_timeout_s: 0.2             # hold when no command for this long (sim time), [0, 1]
-command_stale_cycles: 5.0          # a TORQUE command is held, not replayed, once the state it answers is one state period + (this - 1) physics steps old: 5 ms at 1 kHz, 14 ms at 100 Hz (0 = off)
-command_success_rate_min: 0.5      # a command arriving while fewer of the last 0.5 s of states were answered is a communication reflex (0 = off)
+fci_timing: false                  # behave like the real FCI: the two rules below, and old stamps (older than the timeout) refused; false: any client rate, any stamp
+command_hold_periods: 3.0          # without fci_timing: a TORQUE command is applied this many of its client's observed command periods after its reception (at most command_timeout_s), then the arm holds, [1, 100]
+command_stale_cycles: 5.0          # fci_timing only: a TORQUE command is held, not replayed, once the state it answers is one state period + (this - 1) physics steps old: 5 ms at 1 kHz, 14 ms at 100 Hz (0 = off)
+command_success_rate_min: 0.5      # fci_timing only: a command arriving while fewer of the last 0.5 s of states were answered is a communication reflex (0 = off)
 lift_limits_unphysical: false      # UNPHYSICAL: no torque/rate limits, no reflexes (thesis runs)
 hold_stiffness_nmprad: [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]
 hold_damping_nmsprad: [50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]

@@ -15,8 +15,10 @@
   <arg name="ee_frame" default="hand" doc="'hand' (panda_hand, panda_simulator's tip) or 'tcp'"/>
   <arg name="finger_opening_m" default="0.04"/>
   <arg name="command_timeout_s" default="0.2"/>
-  <arg name="command_stale_cycles" default="5.0" doc="a TORQUE command is held, not replayed, once its state is one state period + (this - 1) physics steps old (0 = off)"/>
-  <arg name="command_success_rate_min" default="0.5" doc="below this share of answered states (last 0.5 s) a command is a communication reflex (0 = off)"/>
+  <arg name="fci_timing" default="false" doc="behave like the real FCI: stale window from command_stale_cycles, old stamps refused, success-rate reflex"/>
+  <arg name="command_hold_periods" default="3.0" doc="without fci_timing: a TORQUE command is applied this many of its client's command periods, at most the timeout, [1, 100]"/>
+  <arg name="command_stale_cycles" default="5.0" doc="fci_timing only: a TORQUE command is held, not replayed, once its state is one state period + (this - 1) physics steps old (0 = off)"/>
+  <arg name="command_success_rate_min" default="0.5" doc="fci_timing only: below this share of answered states (last 0.5 s) a command is a communication reflex (0 = off)"/>
   <arg name="lift_limits_unphysical" default="false" doc="UNPHYSICAL: no torque limits, no reflexes"/>
   <arg name="hold_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]"/>
   <arg name="hold_damping_nmsprad" default="[50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]"/>
@@ -61,6 +63,8 @@
     <param name="ee_frame" value="$(arg ee_frame)"/>
     <param name="finger_opening_m" value="$(arg finger_opening_m)"/>
     <param name="command_timeout_s" value="$(arg command_timeout_s)"/>
+    <param name="fci_timing" value="$(arg fci_timing)"/>
+    <param name="command_hold_periods" value="$(arg command_hold_periods)"/>
     <param name="command_stale_cycles" value="$(arg command_stale_cycles)"/>
     <param name="command_success_rate_min" value="$(arg command_success_rate_min)"/>
     <param name="lift_limits_unphysical" value="$(arg lift_limits_unphysical)"/>

@@ -1,5 +1,10 @@
 """Is a controller's command stream healthy? Old stamps and the command success rate (no ROS).
 
+These are the real FCI's communication rules; the simulator applies them only with
+``fci_timing`` (:attr:`WatchdogParams.fci_timing`). Without it every stamp is accepted and there
+is no communication reflex (the success rate is still computed, for the diagnostics), and a
+TORQUE command's age counts from its reception (:mod:`panda_sim.command_timing`).
+
 The real Panda expects one command per 1 ms cycle, answering the state of that cycle. It reuses
 the last command for a missing packet, reports ``control_command_success_rate`` (the share of
 the last 100 cycles that were answered) and stops with ``communication_constraints_violation``
@@ -11,7 +16,8 @@ that stops sending is held after ``command_timeout_s``), and on top of it
   states' answers that state (the controller node echoes the state's stamp); one with stamp 0,
   or an unknown stamp, is taken as answering the newest state when it arrived. The simulator
   measures a TORQUE command's age from that state (``SimulatedRobot``'s stale hold), not from
-  its reception: a torque computed for an old velocity is not replayed as if fresh.
+  its reception (with ``fci_timing``): a torque computed for an old velocity is not replayed as
+  if fresh.
 * an old stamp: a non-zero stamp older than the command timeout (or the stale window, if longer)
   is refused (``stale_stamp``): the arm keeps doing what it did, as for any refused command.
 * the success rate: over the last ``window_states`` published states of a stream (the
@@ -48,11 +54,15 @@ class WatchdogParams:
         States the success rate is taken over (libfranka reports the last 100). Default 500.
     stamp_memory : int
         How many published stamps are remembered to match commands to states. Default 1000.
+    fci_timing : bool
+        Apply the rules (refuse old stamps, the success-rate reflex). Default False: every
+        command is accepted.
     """
 
     success_rate_min: float = 0.5
     window_states: int = 500
     stamp_memory: int = 1000
+    fci_timing: bool = False
 
     def __post_init__(self):
         if not (np.isfinite(self.success_rate_min) and 0.0 <= self.success_rate_min <= 1.0):
@@ -127,6 +137,11 @@ class CommandWatchdog:
         """
         stamp_ns = int(stamp_ns)
         state_s = self._latest_state_s
+        if not self.params.fci_timing:
+            known = self._stamps.get(stamp_ns) if stamp_ns else None
+            self.streaming = True
+            self._answered = True
+            return CommandVerdict(True, state_s if known is None else known)
         if stamp_ns:
             known = self._stamps.get(stamp_ns)
             age = now_s - known if known is not None else stamp_age_s

@@ -41,14 +41,25 @@ Hold
 
 Stale torques
     A TORQUE_MODE effort is a torque computed from one state (its damping from that state's
-    velocity); replayed for many cycles it is not what the controller would send now, and on a
-    light joint (joint 7: 0.0067 kg m^2 with the thesis's D_ori = 1 Nm s/rad) a few tens of ms
-    of it are a velocity reflex. Once the state the command answers (``set_command``'s
-    ``state_time_s``, else its reception) is more than ``command_stale_s`` old, the arm holds
-    where it is with the hold spring-damper instead (robot_mode IDLE, ``status.command_stale``);
-    the next fresh command resumes (MOVE). The timeout is unchanged. The other modes are
-    tracked by the robot's own joint controller on every step, as the real robot extrapolates
-    a motion generator's missing packets, so their commands do not go stale.
+    velocity); replayed for much longer than its client takes to send the next one it is not
+    what the client would send now, and on a light joint (joint 7: 0.0067 kg m^2 with the
+    thesis's D_ori = 1 Nm s/rad) a few tens of ms of it are a velocity reflex. Once a TORQUE
+    command is stale, the arm holds where it is with the hold spring-damper instead (robot_mode
+    IDLE, ``status.command_stale``, counted in ``stale_holds``/``stale_steps``) until the next
+    command, which resumes (MOVE). When a command is stale depends on ``fci_timing``:
+
+    * off (the default; any client rate): from its reception, in simulated time, a command is
+      applied for ``command_hold_periods`` of its stream's own command periods
+      (:mod:`panda_sim.command_timing`: the median of recent inter-arrival intervals), at most
+      ``command_timeout_s``; while no period is known yet, until the timeout. A 100 Hz client's
+      torque holds about 30 ms, a 1 kHz client's about 3 ms.
+    * on (behave like the real FCI, which expects an answer to every 1 ms state): once the state
+      the command answers (``set_command``'s ``state_time_s``, else its reception) is more than
+      ``command_stale_s`` old (0: never, replayed until the timeout).
+
+    The timeout is unchanged. The other modes are tracked by the robot's own joint controller
+    on every step, as the real robot extrapolates a motion generator's missing packets, so
+    their commands do not go stale.
 
 Robot modes (``status.robot_mode``) and their transitions
     * IDLE -> MOVE: a fresh command arrives. MOVE -> IDLE: commands time out (hold).
@@ -86,6 +97,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from panda_sim.command_timing import CommandPeriodEstimator, torque_hold_s
 from panda_sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MODE, REQUIRED_FIELDS,
                                      TORQUE_MODE, VELOCITY_MODE, ParsedCommand)
 from panda_sim.joint_space_control import (SmoothedJointReference,
@@ -174,10 +186,18 @@ class RobotParams:
         the :class:`SimulatedRobot` is built). Default 0.05.
     lift_limits_unphysical : bool
         No torque clip, no torque-rate limit, no reflexes (to reproduce the thesis only).
+    fci_timing : bool
+        Behave like the real FCI: a TORQUE command goes stale ``command_stale_s`` after the
+        state it answers. Default False: it goes stale ``command_hold_periods`` command periods
+        after its reception (see *Stale torques*).
+    command_hold_periods : float
+        Without ``fci_timing``: a TORQUE command is applied for this many of its stream's
+        command periods (ratio, [1, 100]). Default 3.0.
     command_stale_s : float
-        A TORQUE_MODE command older than this (from the state it answers) is not replayed: the
-        arm holds instead (s, >= 0; 0 = replay until the timeout). Default 0.005 (five 1 kHz
-        cycles); the simulator node sets it from ``~command_stale_cycles`` state periods.
+        With ``fci_timing`` only: a TORQUE_MODE command older than this (from the state it
+        answers) is not replayed: the arm holds instead (s, >= 0; 0 = replay until the
+        timeout). Default 0.005 (five 1 kHz cycles); the simulator node sets it from
+        ``~command_stale_cycles`` state periods.
     """
 
     command_timeout_s: float = 0.2
@@ -192,6 +212,8 @@ class RobotParams:
     torque_sensor_noise_seed: int = 0
     reference_smoothing_s: float = 0.05
     command_stale_s: float = 0.005
+    fci_timing: bool = False
+    command_hold_periods: float = 3.0
 
     def __post_init__(self):
         for name in ("hold_stiffness_nmprad", "hold_damping_nmsprad",
@@ -205,6 +227,10 @@ class RobotParams:
         if not (np.isfinite(self.command_stale_s) and self.command_stale_s >= 0.0):
             raise ValueError("command_stale_s must be finite and >= 0, got "
                              f"{self.command_stale_s!r}")
+        if not (np.isfinite(self.command_hold_periods)
+                and 1.0 <= self.command_hold_periods <= 100.0):
+            raise ValueError("command_hold_periods must be in [1, 100], got "
+                             f"{self.command_hold_periods!r}")
         if not (np.isfinite(self.reference_smoothing_s) and self.reference_smoothing_s >= 0.0):
             raise ValueError("reference_smoothing_s must be finite and >= 0, got "
                              f"{self.reference_smoothing_s!r}")
@@ -272,6 +298,7 @@ class SimulatedRobot:
         self._command = None
         self._command_received_s = -np.inf
         self._command_state_s = -np.inf
+        self._period = CommandPeriodEstimator(min_period_s=self.dt_s)
         self._hold_q = None
         self._tracking_ref = SmoothedJointReference(self.params.reference_smoothing_s, self.dt_s)
         self._impedance_offset = SmoothedJointReference(self.params.reference_smoothing_s,
@@ -318,8 +345,8 @@ class SimulatedRobot:
 
     def set_command(self, command: ParsedCommand, now_s, state_time_s=None):
         """Take a validated command, received at simulated time ``now_s``, answering the state
-        of simulated time ``state_time_s`` (None: ``now_s``; a TORQUE_MODE command's age counts
-        from it, see *Stale torques*).
+        of simulated time ``state_time_s`` (None: ``now_s``; with ``fci_timing`` a TORQUE_MODE
+        command's age counts from it, see *Stale torques*).
 
         Returns False (and drops it) while the user stop is active, else True. Raises
         ValueError for a command missing an array its mode needs (a caller's bug: use
@@ -331,6 +358,9 @@ class SimulatedRobot:
                              f"{needed or 'a known mode'}; parse it with parse_joint_command")
         if self._user_stop:
             return False
+        if not self.command_is_fresh(now_s):  # timed out or dropped: a new stream
+            self._period.new_stream()
+        self._period.command_received(now_s)
         self._command = command
         self._command_received_s = float(now_s)
         self._command_state_s = float(now_s) if state_time_s is None else \
@@ -422,6 +452,25 @@ class SimulatedRobot:
         return (self._command is not None
                 and now_s - self._command_received_s <= self.params.command_timeout_s)
 
+    @property
+    def command_period_s(self):
+        """The command stream's estimated period (s, simulated time); None while unknown."""
+        return self._period.period_s
+
+    @property
+    def torque_hold_s(self):
+        """Without ``fci_timing``: how long a TORQUE command is applied after its reception
+        (s); see *Stale torques*."""
+        p = self.params
+        return torque_hold_s(self._period.period_s, p.command_hold_periods, p.command_timeout_s)
+
+    def _torque_is_stale(self, now_s):
+        p = self.params
+        if p.fci_timing:
+            return (p.command_stale_s > 0.0
+                    and now_s - self._command_state_s > p.command_stale_s + 1e-9)
+        return now_s - self._command_received_s > self.torque_hold_s + 1e-9
+
     def _drop_command_and_hold(self):
         self._command = None
         self._control_mode = None
@@ -441,9 +490,7 @@ class SimulatedRobot:
         braked = st.robot_mode in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED)
         stale = False
         if not braked and self.command_is_fresh(now_s):
-            p = self.params
-            stale = (self._command.mode == TORQUE_MODE and p.command_stale_s > 0.0
-                     and now_s - self._command_state_s > p.command_stale_s + 1e-9)
+            stale = self._command.mode == TORQUE_MODE and self._torque_is_stale(now_s)
         if stale:
             if not st.command_stale:
                 st.stale_holds += 1

@@ -1,4 +1,5 @@
-"""Stale commands: the simulated robot's stale hold, and the command watchdog (no ROS)."""
+"""Stale commands under the FCI rules (``fci_timing``): the simulated robot's stale hold, and
+the command watchdog (no ROS). The default rules are tested in test_command_timing.py."""
 import numpy as np
 import pytest
 
@@ -8,6 +9,17 @@ from panda_sim.panda_model import NEUTRAL_Q_RAD
 from panda_sim.simulated_robot import ROBOT_MODE_IDLE, ROBOT_MODE_MOVE
 
 DT = 1e-3
+
+
+@pytest.fixture
+def sim(sim):
+    """The shared simulated robot, with the FCI rules."""
+    sim[2].params.fci_timing = True
+    return sim
+
+
+def fci(**kwargs):
+    return CommandWatchdog(WatchdogParams(fci_timing=True, **kwargs))
 
 
 def _pd_joint7(arm, q_goal, k=25.0, d=1.0):
@@ -96,7 +108,7 @@ def _stream(wd, answered, t0=0.0, period=DT):
 
 
 def test_watchdog_accepts_a_full_rate_stream_and_one_short_gap():
-    wd = CommandWatchdog(WatchdogParams(window_states=500))
+    wd = fci(window_states=500)
     answered = [True] * 1000 + [False] * 150 + [True] * 1000   # one 150 ms stall
     reflex, _ = _stream(wd, answered)
     assert reflex is None and wd.communication_reflexes == 0
@@ -104,21 +116,21 @@ def test_watchdog_accepts_a_full_rate_stream_and_one_short_gap():
 
 @pytest.mark.parametrize("every", [3, 10])
 def test_watchdog_low_rate_is_a_communication_reflex(every):
-    wd = CommandWatchdog(WatchdogParams(window_states=500))
+    wd = fci(window_states=500)
     reflex, _ = _stream(wd, [i % every == 0 for i in range(2000)])
     assert reflex is not None and 500 <= reflex <= 600, reflex
     assert wd.communication_reflexes >= 1
 
 
 def test_watchdog_bursts_are_a_communication_reflex():
-    wd = CommandWatchdog(WatchdogParams(window_states=500))
+    wd = fci(window_states=500)
     pattern = ([True] * 20 + [False] * 80) * 20     # 20 ms answered, 80 ms silent
     reflex, _ = _stream(wd, pattern)
     assert reflex is not None
 
 
 def test_watchdog_a_stopped_controller_is_no_fault_and_restarts_clean():
-    wd = CommandWatchdog(WatchdogParams(window_states=500))
+    wd = fci(window_states=500)
     _, t = _stream(wd, [True] * 600)
     _, t = _stream(wd, [False] * 400, t0=t)       # stops: no command, no verdict
     wd.end_stream()                                 # ... the robot timed out
@@ -127,7 +139,7 @@ def test_watchdog_a_stopped_controller_is_no_fault_and_restarts_clean():
 
 
 def test_watchdog_old_stamps_are_refused_and_state_time_is_the_answered_state():
-    wd = CommandWatchdog()
+    wd = fci()
     wd.state_published(111, 1.000)
     wd.state_published(222, 1.001)
     v = wd.command_received(111, 1.0015, None, 0.2)

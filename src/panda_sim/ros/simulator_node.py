@@ -106,10 +106,12 @@ class SimulatorNode:
         if not (np.isfinite(p["command_stale_cycles"]) and p["command_stale_cycles"] >= 0):
             raise ValueError(f"~command_stale_cycles must be >= 0, got {p['command_stale_cycles']!r}")
         state_period_s = self.publish_every * self.dt_s
+        fci_timing = bool(p["fci_timing"])
         watchdog = WatchdogParams(
-            success_rate_min=p["command_success_rate_min"],
+            fci_timing=fci_timing, success_rate_min=p["command_success_rate_min"],
             window_states=max(10, int(round(COMMAND_RATE_WINDOW_S / state_period_s))))
-        params = dict(command_timeout_s=p["command_timeout_s"],
+        params = dict(command_timeout_s=p["command_timeout_s"], fci_timing=fci_timing,
+                      command_hold_periods=float(p["command_hold_periods"]),
                       # one state period (a command answers one state) plus the rest of the
                       # allowance in physics steps: the danger is replaying a torque for tens
                       # of ms, whatever the state rate (5 ms at 1 kHz, 14 ms at 100 Hz)
@@ -359,6 +361,8 @@ class SimulatorNode:
                           stale_command_holds_total=st.stale_holds,
                           stale_command_steps_total=st.stale_steps,
                           stale_stamp_commands_total=wd.refused_stale_stamps,
+                          command_period_s=r.robot.command_period_s or 0.0,
+                          torque_hold_s=r.robot.torque_hold_s,
                           communication_reflexes_total=wd.communication_reflexes)
             level, message = DiagnosticStatus.OK, "running"
             if figures["late_commands"]:

@@ -1,0 +1,181 @@
+"""How long a TORQUE command is applied without ``fci_timing``: a few of its client's own
+command periods, at most the timeout (no ROS). The FCI rules: test_command_watchdog.py."""
+import numpy as np
+import pytest
+
+from panda_sim.command_timing import CommandPeriodEstimator, torque_hold_s
+from panda_sim.command_watchdog import CommandWatchdog, WatchdogParams
+from panda_sim.joint_command import TORQUE_MODE, ParsedCommand
+from panda_sim.simulated_robot import ROBOT_MODE_IDLE, ROBOT_MODE_MOVE, RobotParams
+
+DT = 1e-3
+TIMEOUT = 0.2
+
+
+def _estimator():
+    return CommandPeriodEstimator(min_period_s=DT)
+
+
+def _feed(est, times):
+    for t in times:
+        est.command_received(t)
+    return est.period_s
+
+
+def _hold(est):
+    return torque_hold_s(est.period_s, 3.0, TIMEOUT)
+
+
+def test_no_period_before_the_first_interval_allows_the_timeout():
+    est = _estimator()
+    assert est.period_s is None and _hold(est) == TIMEOUT
+    est.command_received(1.0)                      # the first command
+    assert est.period_s is None and _hold(est) == TIMEOUT
+    est.command_received(1.01)
+    assert _hold(est) == pytest.approx(0.03)
+
+
+@pytest.mark.parametrize("rate_hz,hold_s", [(100.0, 0.030), (1000.0, 0.003), (250.0, 0.012)])
+def test_a_steady_stream_holds_three_of_its_periods(rate_hz, hold_s):
+    est = _estimator()
+    _feed(est, np.arange(50) / rate_hz)
+    assert _hold(est) == pytest.approx(hold_s)
+
+
+def test_the_timeout_caps_a_slow_client():
+    est = _estimator()
+    _feed(est, np.arange(20) * 0.1)               # 10 Hz: 3 periods would be 0.3 s
+    assert est.period_s == pytest.approx(0.1)
+    assert _hold(est) == TIMEOUT
+
+
+def test_the_period_never_goes_below_one_step():
+    est = _estimator()
+    _feed(est, [0.0, 0.0, 0.0, 0.001, 0.001, 0.001, 0.002])   # several commands per step
+    assert est.period_s == pytest.approx(DT)
+
+
+def test_a_jittered_stream_gets_its_typical_period():
+    rng = np.random.default_rng(3)
+    intervals = rng.uniform(0.004, 0.016, 400)    # 100 Hz +- 6 ms
+    est = _estimator()
+    t, holds = 0.0, []
+    for dt in intervals:
+        t += dt
+        est.command_received(t)
+        holds.append(_hold(est))
+    holds = np.array(holds[15:])
+    assert np.all((holds > 0.015) & (holds < 0.045)), (holds.min(), holds.max())
+    # every interval of the stream is shorter than the window before it: never held
+    assert np.all(intervals[16:] < holds[:-1])
+
+
+@pytest.mark.parametrize("n_before", [1, 3, 30])
+def test_one_long_gap_does_not_make_the_next_window_huge(n_before):
+    """A 100 Hz stream stalls for 190 ms (short of the timeout) once, early or late."""
+    est = _estimator()
+    t = list(np.arange(n_before + 1) * 0.01)
+    _feed(est, t)
+    est.command_received(t[-1] + 0.19)
+    assert _hold(est) <= 0.06, _hold(est)
+    _feed(est, t[-1] + 0.19 + np.arange(1, 4) * 0.01)
+    assert _hold(est) <= 0.06, _hold(est)
+
+
+def test_a_new_stream_starts_from_the_last_estimate_and_follows_the_new_rate():
+    est = _estimator()
+    _feed(est, np.arange(30) * 0.01)              # 100 Hz, then it timed out
+    est.new_stream()
+    est.command_received(5.0)                     # the first command after the gap
+    assert _hold(est) == pytest.approx(0.03)      # not the whole timeout
+    _feed(est, 5.0 + np.arange(1, 4) * 0.001)    # a faster client: followed at once
+    assert _hold(est) == pytest.approx(0.003)
+    est.new_stream()
+    _feed(est, 10.0 + np.arange(30) * 0.01)      # a slower client: within a few windows
+    assert _hold(est) == pytest.approx(0.03)
+
+
+def test_a_client_that_slows_down_is_followed():
+    est = _estimator()
+    t = list(np.arange(100) * 0.001)               # 1 kHz ...
+    t += list(t[-1] + np.arange(1, 20) * 0.01)     # ... then 100 Hz in the same stream
+    _feed(est, t)
+    assert _hold(est) == pytest.approx(0.03)
+
+
+def test_command_hold_periods_is_checked():
+    assert RobotParams().command_hold_periods == 3.0 and RobotParams().fci_timing is False
+    for bad in (0.5, 101.0, float("nan")):
+        with pytest.raises(ValueError):
+            RobotParams(command_hold_periods=bad)
+
+
+# -- the simulated robot -------------------------------------------------------------------
+def _stream_then_stop(sim, period_s, n_commands, stamp_lag_s=0.0, extra_s=0.3):
+    """Zero-effort TORQUE commands every ``period_s`` (answering a state ``stamp_lag_s`` old),
+    then none. Returns per step (time, robot_mode, command_stale) and the last command's time."""
+    world, _arm, robot = sim
+    every = int(round(period_s / DT))
+    steps = every * (n_commands - 1) + 1 + int(round(extra_s / DT))
+    log, last = [], None
+    for k in range(steps):
+        now = k * DT
+        if k % every == 0 and k // every < n_commands:
+            robot.set_command(ParsedCommand(TORQUE_MODE, effort=np.zeros(7)), now,
+                              state_time_s=now - stamp_lag_s)
+            last = now
+        robot.compute_torques(now)
+        world.step()
+        robot.check_limits()
+        log.append((now, robot.status.robot_mode, robot.status.command_stale))
+    return log, last
+
+
+@pytest.mark.parametrize("period_s,hold_s", [(0.01, 0.03), (0.001, 0.003), (0.004, 0.012)])
+def test_a_client_is_applied_at_its_rate_and_held_three_periods_after_it_stops(sim, period_s,
+                                                                               hold_s):
+    robot = sim[2]
+    log, last = _stream_then_stop(sim, period_s, n_commands=int(0.5 / period_s),
+                                  stamp_lag_s=0.5)   # any stamp: the answered state is ignored
+    streaming = [m for t, m, _ in log if t <= last]
+    assert all(m == ROBOT_MODE_MOVE for m in streaming)
+    assert robot.status.stale_holds == 1              # only once it stopped
+    moving_after = [t - last for t, m, _ in log if t > last and m == ROBOT_MODE_MOVE]
+    assert max(moving_after) == pytest.approx(hold_s, abs=1.5 * DT)
+    held = [(t - last, s) for t, m, s in log if t > last and m == ROBOT_MODE_IDLE]
+    assert held[0][0] == pytest.approx(hold_s + DT, abs=1.5 * DT)
+    assert all(s for dt, s in held if dt <= TIMEOUT)   # the stale hold, then the timeout's
+    assert not any(s for dt, s in held if dt > TIMEOUT + DT)
+
+
+def test_the_first_command_of_a_fresh_robot_lasts_until_the_timeout(sim):
+    robot = sim[2]
+    log, last = _stream_then_stop(sim, 0.01, n_commands=1)
+    assert robot.command_period_s is None
+    moving = [t for t, m, _ in log if m == ROBOT_MODE_MOVE]
+    assert max(moving) == pytest.approx(TIMEOUT, abs=1.5 * DT)
+    assert robot.status.stale_holds == 0
+
+
+def test_fci_timing_holds_a_100hz_client_between_its_commands(sim):
+    """The real FCI's rule, for contrast: a 10 ms period is far beyond its 5 ms window."""
+    robot = sim[2]
+    robot.params.fci_timing = True
+    log, last = _stream_then_stop(sim, 0.01, n_commands=20)
+    assert robot.status.stale_holds >= 19
+    assert 0.3 < np.mean([m == ROBOT_MODE_MOVE for t, m, _ in log if t <= last]) < 0.7
+
+
+def test_without_fci_timing_the_watchdog_accepts_any_stamp_and_any_rate():
+    wd = CommandWatchdog(WatchdogParams(window_states=500))
+    t = 0.0
+    for i in range(3000):                       # one answer per 10 states, old stamps
+        wd.state_published(i + 1, t)
+        if i % 10 == 0:
+            v = wd.command_received(i + 1, t + 0.5, 0.5, 0.2)
+            assert v.accept and not v.reflex
+            v = wd.command_received(12345, t, 7.0, 0.2)   # unknown stamp, 7 s old
+            assert v.accept and not v.reflex
+        t += DT
+    assert wd.communication_reflexes == 0 and wd.refused_stale_stamps == 0
+    assert wd.success_rate < 0.2                # still measured, for the diagnostics
