@@ -56,7 +56,7 @@ class BagNoLossTest(unittest.TestCase):
 
     def test_the_state_streams_are_in_the_bag_and_numbered(self):
         # (the commands are checked for loss below when present: a controller starved of CPU
-        # can trip the simulator's communication reflex and then stops commanding)
+        # may be held or, with fci_timing, trip the communication reflex and stop commanding)
         for topic in STATE_TOPICS:
             self.assertIn(topic, self.by_topic, f"{topic} is not in the bag")
             for f in self.by_topic[topic]:

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Fault injection: the arm stays safe when its controller dies, the simulator restarts, or a
-client commands too slowly, in bursts or with old stamps (docs/safety_faults.md).
+client commands too slowly, in bursts or with old stamps (docs/safety_faults.md). The clumsy
+clients (tests c-f) meet the real FCI's communication rules (``fci_timing``).
 
 The test owns the simulator and the controller (child processes: it SIGKILLs and restarts
 them); the simulator runs in lockstep, so figures are in simulated time and do not depend on
@@ -32,9 +33,10 @@ MOVE, IDLE, REFLEX = 2, 1, 4
 
 #: the controller scenarios: lockstep waits long enough for a loaded machine's controller
 SIM_PARAMS = dict(lockstep=True, lockstep_timeout_s=0.5)
-#: for the clumsy clients (tests c-f): lockstep steps on after 50 ms of wall time without an
-#: answer, so that a client skipping states costs little time
-SIM_PARAMS_CLIENTS = dict(lockstep=True, lockstep_timeout_s=0.05)
+#: for the clumsy clients (tests c-f): the FCI's rules (old stamps refused, the success-rate
+#: reflex, the stale window of a 1 kHz robot); lockstep steps on after 50 ms of wall time
+#: without an answer, so that a client skipping states costs little time
+SIM_PARAMS_CLIENTS = dict(lockstep=True, lockstep_timeout_s=0.05, fci_timing=True)
 CTRL_PARAMS = dict(goal_source="path", path_type="cubic_circle", rate_hz=100.0,
                    marker_enabled=False, console_period_s=0.0, law="pd")
 

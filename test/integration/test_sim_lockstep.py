@@ -83,8 +83,8 @@ class SimLockstepTest(unittest.TestCase):
         moving = [s for s in snaps if s.time_s < stop_t - 0.002]
         self.assertGreater(np.abs(moving[-1].twist[3:]).max(), 0.1)   # under the command
         self.assertEqual(moving[-1].robot_mode, RobotState.ROBOT_MODE_MOVE)
-        # a torque is not replayed for long: 5 state cycles after the last command the arm is
-        # held (stale hold), long before the 0.2 s timeout
+        # a torque is not replayed for long: about 3 of the client's 1 ms command periods after
+        # the last command the arm is held (stale hold), long before the 0.2 s timeout
         stale = [s for s in snaps if stop_t + 0.01 < s.time_s < stop_t + 0.15]
         self.assertTrue(stale and all(s.robot_mode == RobotState.ROBOT_MODE_IDLE for s in stale))
         held = [s for s in snaps if s.time_s > stop_t + 0.6]

@@ -1,0 +1,166 @@
+#!/usr/bin/env python3
+"""A 100 Hz TORQUE client, as panda_simulator's clients are (the thesis's scripts,
+franka_ros_interface), against the simulator's defaults in real time: its commands are
+applied (MOVE, no communication reflex) whatever their stamps, and when it stops, the arm is
+held after a few of its command periods (a stale hold, before the command timeout).
+
+Asserts behaviour, not timing: shares of states and counters, with generous waits; the
+figures (hold window, latency) are printed.
+"""
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from diagnostic_msgs.msg import DiagnosticArray
+
+from panda_sim.msg import JointCommand, RobotState
+from panda_sim.panda_model import ARM_JOINT_NAMES
+
+NS = "/panda_simulator/"
+MOVE, IDLE, REFLEX = RobotState.ROBOT_MODE_MOVE, RobotState.ROBOT_MODE_IDLE, \
+    RobotState.ROBOT_MODE_REFLEX
+#: wall seconds each stamp policy streams
+PHASE_S = 3.0
+
+
+class Client100Hz:
+    """Zero-effort TORQUE_MODE commands at 100 Hz of wall time, stamped by ``stamp()``."""
+
+    def __init__(self):
+        self.pub = rospy.Publisher(NS + "motion_controller/arm/joint_commands", JointCommand,
+                                   queue_size=1, tcp_nodelay=True)
+        self.stamp = None          # None: send nothing
+        self.last_sent = None      # wall time of the last command
+        self.sent = 0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self):
+        msg = JointCommand(mode=JointCommand.TORQUE_MODE, names=list(ARM_JOINT_NAMES),
+                           effort=[0.0] * 7)
+        rate = rospy.Rate(100.0)
+        while not self._stop.is_set() and not rospy.is_shutdown():
+            stamp = self.stamp
+            if stamp is not None:
+                msg.header.stamp = stamp()
+                self.pub.publish(msg)
+                self.last_sent = time.monotonic()
+                self.sent += 1
+            try:
+                rate.sleep()
+            except rospy.ROSInterruptException:
+                return
+
+    def close(self):
+        self._stop.set()
+        self._thread.join(2.0)
+
+
+class ClientRateTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_client_rate")
+        cls.lock = threading.Lock()
+        cls.states = []   # (wall time received, robot_mode, communication error flag)
+        cls.diag = {}
+        cls.diag_count = 0
+        rospy.Subscriber(NS + "custom_franka_state_controller/robot_state", RobotState,
+                         cls._on_state, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber("/diagnostics", DiagnosticArray, cls._on_diag)
+        rospy.wait_for_message(NS + "custom_franka_state_controller/robot_state", RobotState,
+                               timeout=120)
+        cls.client = Client100Hz()
+        deadline = time.monotonic() + 30.0
+        while cls.client.pub.get_num_connections() == 0 and time.monotonic() < deadline:
+            time.sleep(0.1)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.client.close()
+
+    @classmethod
+    def _on_state(cls, msg):
+        with cls.lock:
+            cls.states.append((time.monotonic(), msg.robot_mode,
+                               msg.current_errors.communication_constraints_violation))
+
+    @classmethod
+    def _on_diag(cls, msg):
+        for st in msg.status:
+            with cls.lock:
+                cls.diag = {kv.key: kv.value for kv in st.values}
+                cls.diag_count += 1
+
+    def _fresh_diag(self):
+        """The simulator's next /diagnostics figures (published once per wall second)."""
+        with self.lock:
+            n = self.diag_count
+        deadline = time.monotonic() + 20.0
+        while time.monotonic() < deadline:
+            with self.lock:
+                if self.diag_count > n:
+                    return {k: float(v) for k, v in self.diag.items()
+                            if k.endswith(("_total", "_s", "_hz", "_factor"))}
+            time.sleep(0.01)
+        self.fail("no /diagnostics for 20 s")
+
+    def _states_between(self, t0, t1):
+        with self.lock:
+            return [s for s in self.states if t0 <= s[0] <= t1]
+
+    def test_a_100hz_client_moves_with_any_stamp_and_is_held_once_it_stops(self):
+        self.assertGreater(self.client.pub.get_num_connections(), 0, "the simulator did not connect")
+        before = self._fresh_diag()
+        policies = {"stamp 0": rospy.Time,
+                    "stamp rospy.Time.now()": rospy.Time.now,
+                    "stamp 0.5 s old": lambda: rospy.Time.now() - rospy.Duration(0.5)}
+        for name, stamp in policies.items():
+            self.client.stamp = stamp
+            t0 = time.monotonic()
+            time.sleep(PHASE_S)
+            states = self._states_between(t0 + 0.5, time.monotonic())
+            diag = self._fresh_diag()
+            modes = [s[1] for s in states]
+            moving = float(np.mean([m == MOVE for m in modes])) if modes else 0.0
+            print(f"\n100 Hz client, {name}: {len(states)} states received, MOVE in {moving:.1%}; "
+                  f"simulator: {diag.get('state_rate_hz', 0):.0f} states/s, real-time factor "
+                  f"{diag.get('real_time_factor', 0):.2f}; "
+                  f"estimated command period {diag.get('command_period_s', 0) * 1e3:.1f} ms, "
+                  f"torque held {diag.get('torque_hold_s', 0) * 1e3:.1f} ms; stale holds so far "
+                  f"{diag.get('stale_command_holds_total', 0) - before.get('stale_command_holds_total', 0):g}")
+            self.assertGreater(len(states), 10, name)
+            self.assertNotIn(REFLEX, modes, name)
+            self.assertFalse(any(s[2] for s in states), name)
+            # the old rules held a 100 Hz client's torque half of every period (and then
+            # stopped it in a communication reflex); a stall of the machine may hold it briefly
+            self.assertGreater(moving, 0.8, name)
+            # the window is a few of this client's periods, not a 1 kHz client's, not the timeout
+            self.assertTrue(0.015 < diag["torque_hold_s"] < 0.1, diag["torque_hold_s"])
+        # it stops, just after a /diagnostics snapshot
+        at_stop = self._fresh_diag()
+        self.client.stamp = None
+        time.sleep(0.05)
+        t_last = self.client.last_sent
+        time.sleep(1.5)
+        after = self._fresh_diag()
+        states = self._states_between(t_last, time.monotonic())
+        first_idle = next((s[0] for s in states if s[1] == IDLE), None)
+        print(f"stopped: first IDLE state received "
+              f"{(first_idle - t_last) * 1e3 if first_idle else float('nan'):.0f} ms (wall) after "
+              f"the last command; stale holds +{after['stale_command_holds_total'] - at_stop['stale_command_holds_total']:g}")
+        self.assertIsNotNone(first_idle, "the arm was not held after the client stopped")
+        self.assertEqual(states[-1][1], IDLE)
+        # held as stale (a few periods after the last command), not only at the 0.2 s timeout
+        self.assertGreaterEqual(after["stale_command_holds_total"],
+                                at_stop["stale_command_holds_total"] + 1)
+        self.assertEqual(after["communication_reflexes_total"],
+                         before["communication_reflexes_total"])
+        self.assertEqual(after["stale_stamp_commands_total"], before["stale_stamp_commands_total"])
+
+
+if __name__ == "__main__":
+    rostest.rosrun("panda_sim", "client_rate", ClientRateTest)
