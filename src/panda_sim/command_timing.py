@@ -18,8 +18,10 @@ of the commands:
   :data:`INTERVAL_GROWTH_MAX` times the current estimate before it is recorded, so that a gap
   there cannot make the next window huge either. A client that slows down is followed once
   most of the window has its new period; one that speeds up, as soon as that is the median;
-* the period is never taken below ``min_period_s`` (the physics step: commands arriving in one
-  step are one answer, as far as the arm can tell);
+* commands received in the same physics step (``min_period_s``) are one answer, as far as the
+  arm can tell: the interval between them is not recorded, and the period is never taken below
+  one step. (A simulator busy with a batch of steps takes the commands that arrived meanwhile
+  together; recorded, those near-zero intervals would outvote the client's true period.)
 * a stream ends when its command times out or is dropped (reflex, reset, user stop, error
   recovery): :meth:`~CommandPeriodEstimator.new_stream` forgets the intervals (the gap between
   two streams is not a period) but keeps the estimate as the new stream's first guess until the
@@ -62,6 +64,9 @@ class CommandPeriodEstimator:
         t = float(t_s)
         if self._last_s is not None:
             interval = max(t - self._last_s, 0.0)
+            if interval < 0.5 * self.min_period_s:    # the same step: one answer
+                self._last_s = t
+                return
             if self.period_s is not None and len(self._intervals) < self._intervals.maxlen:
                 interval = min(interval, self.growth_max * self.period_s)
             self._intervals.append(interval)

@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """A 100 Hz TORQUE client, as panda_simulator's clients are (the thesis's scripts,
-franka_ros_interface), against the simulator's defaults in real time: its commands are
-applied (MOVE, no communication reflex) whatever their stamps, and when it stops, the arm is
-held after a few of its command periods (a stale hold, before the command timeout).
+franka_ros_interface), against the simulator's default command rules in real time: its
+commands are applied (MOVE, no communication reflex) whatever their stamps, and when it stops,
+the arm is held after a few of its command periods (a stale hold, before the command timeout).
 
-Asserts behaviour, not timing: shares of states and counters, with generous waits; the
-figures (hold window, latency) are printed.
+The simulator paces at half real time with /clock (client_rate.test), so that it keeps its
+pace on a loaded 2-core machine; the client's rospy.Rate(100) and its stamps run on that clock,
+so it is a 100 Hz client in the robot's time. Asserts behaviour, not timing: shares of states
+and counters, with generous waits; the figures (hold window, gaps) are printed.
 """
 import threading
 import time
@@ -27,14 +29,15 @@ PHASE_S = 3.0
 
 
 class Client100Hz:
-    """Zero-effort TORQUE_MODE commands at 100 Hz of wall time, stamped by ``stamp()``."""
+    """Zero-effort TORQUE_MODE commands at 100 Hz of ROS time, stamped by ``stamp()``."""
 
     def __init__(self):
         self.pub = rospy.Publisher(NS + "motion_controller/arm/joint_commands", JointCommand,
                                    queue_size=1, tcp_nodelay=True)
         self.stamp = None          # None: send nothing
-        self.last_sent = None      # wall time of the last command
+        self.last_sent = None      # ROS time of the last command (s)
         self.sent = 0
+        self.sent_at = []          # ROS times of the commands (s)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
@@ -48,7 +51,8 @@ class Client100Hz:
             if stamp is not None:
                 msg.header.stamp = stamp()
                 self.pub.publish(msg)
-                self.last_sent = time.monotonic()
+                self.last_sent = rospy.get_time()
+                self.sent_at.append(self.last_sent)
                 self.sent += 1
             try:
                 rate.sleep()
@@ -65,7 +69,7 @@ class ClientRateTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("test_client_rate")
         cls.lock = threading.Lock()
-        cls.states = []   # (wall time received, robot_mode, communication error flag)
+        cls.states = []   # (stamp (s), robot_mode, communication error flag)
         cls.diag = {}
         cls.diag_count = 0
         rospy.Subscriber(NS + "custom_franka_state_controller/robot_state", RobotState,
@@ -85,7 +89,7 @@ class ClientRateTest(unittest.TestCase):
     @classmethod
     def _on_state(cls, msg):
         with cls.lock:
-            cls.states.append((time.monotonic(), msg.robot_mode,
+            cls.states.append((msg.header.stamp.to_sec(), msg.robot_mode,
                                msg.current_errors.communication_constraints_violation))
 
     @classmethod
@@ -104,7 +108,7 @@ class ClientRateTest(unittest.TestCase):
             with self.lock:
                 if self.diag_count > n:
                     return {k: float(v) for k, v in self.diag.items()
-                            if k.endswith(("_total", "_s", "_hz", "_factor"))}
+                            if k.endswith(("_total", "_s", "_hz", "_factor", "_ms"))}
             time.sleep(0.01)
         self.fail("no /diagnostics for 20 s")
 
@@ -118,13 +122,17 @@ class ClientRateTest(unittest.TestCase):
         policies = {"stamp 0": rospy.Time,
                     "stamp rospy.Time.now()": rospy.Time.now,
                     "stamp 0.5 s old": lambda: rospy.Time.now() - rospy.Duration(0.5)}
+        held_before = 0.0
         for name, stamp in policies.items():
             self.client.stamp = stamp
-            t0 = time.monotonic()
+            t0 = rospy.get_time()
             time.sleep(PHASE_S)
-            states = self._states_between(t0 + 0.5, time.monotonic())
+            states = self._states_between(t0 + 0.3, rospy.get_time())
             diag = self._fresh_diag()
             modes = [s[1] for s in states]
+            sent = np.diff([t for t in self.client.sent_at if t >= t0]) * 1e3
+            print(f"\nthe client's intervals: p50 {np.median(sent):.1f} ms, p90 "
+                  f"{np.percentile(sent, 90):.1f} ms, max {sent.max():.1f} ms")
             moving = float(np.mean([m == MOVE for m in modes])) if modes else 0.0
             print(f"\n100 Hz client, {name}: {len(states)} states received, MOVE in {moving:.1%}; "
                   f"simulator: {diag.get('state_rate_hz', 0):.0f} states/s, real-time factor "
@@ -132,14 +140,29 @@ class ClientRateTest(unittest.TestCase):
                   f"estimated command period {diag.get('command_period_s', 0) * 1e3:.1f} ms, "
                   f"torque held {diag.get('torque_hold_s', 0) * 1e3:.1f} ms; stale holds so far "
                   f"{diag.get('stale_command_holds_total', 0) - before.get('stale_command_holds_total', 0):g}")
+            idle = []   # durations of the episodes not in MOVE
+            for (ta, ma, _), (tb, mb, _) in zip(states, states[1:]):
+                if ma != MOVE:
+                    if idle and idle[-1][1] == ta:
+                        idle[-1][1] = tb
+                    else:
+                        idle.append([ta, tb])
+            print("not in MOVE: " + ", ".join(f"{(b - a) * 1e3:.0f}" for a, b in idle[:30])
+                  + " ms")
             self.assertGreater(len(states), 10, name)
             self.assertNotIn(REFLEX, modes, name)
             self.assertFalse(any(s[2] for s in states), name)
             # the old rules held a 100 Hz client's torque half of every period (and then
-            # stopped it in a communication reflex); a stall of the machine may hold it briefly
-            self.assertGreater(moving, 0.8, name)
+            # stopped it in a communication reflex); a starved simulator, taking no command
+            # during a long catch-up, holds it for a while
+            self.assertGreater(moving, 0.6, name)
             # the window is a few of this client's periods, not a 1 kHz client's, not the timeout
             self.assertTrue(0.015 < diag["torque_hold_s"] < 0.1, diag["torque_hold_s"])
+            # the old rules held every one of its commands (after 5 ms of its 10)
+            held = diag["stale_command_holds_total"] - before["stale_command_holds_total"]
+            self.assertLess(held - held_before, 0.3 * sum(1 for t in self.client.sent_at
+                                                          if t >= t0))
+            held_before = held
         # it stops, just after a /diagnostics snapshot
         at_stop = self._fresh_diag()
         self.client.stamp = None
@@ -147,10 +170,10 @@ class ClientRateTest(unittest.TestCase):
         t_last = self.client.last_sent
         time.sleep(1.5)
         after = self._fresh_diag()
-        states = self._states_between(t_last, time.monotonic())
+        states = self._states_between(t_last, rospy.get_time())
         first_idle = next((s[0] for s in states if s[1] == IDLE), None)
         print(f"stopped: first IDLE state received "
-              f"{(first_idle - t_last) * 1e3 if first_idle else float('nan'):.0f} ms (wall) after "
+              f"{(first_idle - t_last) * 1e3 if first_idle else float('nan'):.0f} ms after "
               f"the last command; stale holds +{after['stale_command_holds_total'] - at_stop['stale_command_holds_total']:g}")
         self.assertIsNotNone(first_idle, "the arm was not held after the client stopped")
         self.assertEqual(states[-1][1], IDLE)

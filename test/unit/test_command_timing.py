@@ -55,6 +55,17 @@ def test_the_period_never_goes_below_one_step():
     assert est.period_s == pytest.approx(DT)
 
 
+def test_commands_taken_together_in_one_step_count_once():
+    """A simulator busy with a catch-up batch receives a 100 Hz client's queued commands at
+    once: those are not 0 ms periods."""
+    est = _estimator()
+    t = []
+    for k in range(40):
+        t += [k * 0.01] if k % 3 else [k * 0.01, k * 0.01]   # every third one doubled
+    _feed(est, t)
+    assert _hold(est) == pytest.approx(0.03)
+
+
 def test_a_jittered_stream_gets_its_typical_period():
     rng = np.random.default_rng(3)
     intervals = rng.uniform(0.004, 0.016, 400)    # 100 Hz +- 6 ms
