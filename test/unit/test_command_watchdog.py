@@ -63,6 +63,39 @@ def test_replaying_an_old_torque_is_the_velocity_reflex_and_the_stale_hold_preve
     assert robot.status.stale_holds >= 5
 
 
+def _run_stalling_controller(world, arm, robot, stall_s=0.05, every_s=0.06, steps=1000):
+    """The PD on joint 7 at 1 kHz, whose commands stop for ``stall_s`` of every ``every_s`` (a
+    simulator catch-up that publishes no state, a stalled controller)."""
+    q_goal = NEUTRAL_Q_RAD[6] + 0.012
+    peak = 0.0
+    for k in range(steps):
+        now = k * DT
+        if (now % every_s) >= stall_s - 1e-9:
+            robot.set_command(ParsedCommand(TORQUE_MODE, effort=_pd_joint7(arm, q_goal)), now)
+        robot.compute_torques(now)
+        world.step()
+        robot.check_limits()
+        peak = max(peak, abs(arm.joint_state()[1][6]))
+    return peak
+
+
+def test_without_fci_timing_a_stall_is_held_after_three_of_the_clients_periods(sim):
+    """The same bug with the default rule: a 1 kHz client's torque holds 3 ms, so a 50 ms
+    stall is not replayed either."""
+    world, arm, robot = sim
+    robot.params.command_stale_s = 0.0          # the FCI rule off: replay until the timeout
+    peak_replayed = _run_stalling_controller(world, arm, robot)
+    robot.reset(NEUTRAL_Q_RAD)
+    robot.params.fci_timing = False              # the default
+    holds = robot.status.stale_holds
+    peak_held = _run_stalling_controller(world, arm, robot)
+    assert robot.torque_hold_s == pytest.approx(0.003)
+    assert peak_replayed > 2.0, peak_replayed     # diverges (the reflex fires at 2.61)
+    assert peak_held < 0.5, peak_held
+    assert robot.status.robot_mode != 4
+    assert robot.status.stale_holds - holds >= 10
+
+
 def test_fresh_commands_are_not_stale_and_move_the_arm(sim):
     world, arm, robot = sim
     peak = _run_late_controller(world, arm, robot, DT, steps=300)
