@@ -198,7 +198,6 @@ class EstimatorParams:
                 raise ValueError(f"{name} must be finite and >= 0, got {v}")
 
 
-@dataclass
 class EstimatorOutput:
     """One sample of the estimate, in the chosen sign convention.
 
@@ -212,12 +211,40 @@ class EstimatorOutput:
         Force (N), moment (Nm) at the EE point, in the base frame O (``O_F_ext_hat_K``).
     wrench_k : ndarray of 6
         The same wrench in the K (= EE) frame (``K_F_ext_hat_K``).
+
+    The wrench is mapped from the filtered torque when first asked for (a 6x6 solve), not on
+    every step: a simulator asks for it only for the states it publishes or when a Cartesian
+    threshold is watched.
     """
 
-    tau_ext_nm: np.ndarray
-    tau_ext_filtered_nm: np.ndarray
-    wrench_o: np.ndarray
-    wrench_k: np.ndarray
+    __slots__ = ("tau_ext_nm", "tau_ext_filtered_nm", "_mapping", "_wrench_o", "_wrench_k")
+
+    def __init__(self, tau_ext_nm, tau_ext_filtered_nm, wrench_o=None, wrench_k=None,
+                 mapping=None):
+        self.tau_ext_nm = tau_ext_nm
+        self.tau_ext_filtered_nm = tau_ext_filtered_nm
+        self._wrench_o, self._wrench_k = wrench_o, wrench_k
+        self._mapping = mapping  # (jacobian, R_O_K, params, sign), used once
+
+    def _map(self):
+        jac, R, p, sign = self._mapping
+        w = sign * wrench_from_joint_torques(jac, sign * self.tau_ext_filtered_nm,
+                                             p.singular_value_threshold, p.max_damping)
+        self._wrench_o = w
+        self._wrench_k = np.concatenate((w[:3] @ R, w[3:] @ R))
+        self._mapping = None
+
+    @property
+    def wrench_o(self):
+        if self._wrench_o is None:
+            self._map()
+        return self._wrench_o
+
+    @property
+    def wrench_k(self):
+        if self._wrench_k is None:
+            self._map()
+        return self._wrench_k
 
 
 def _zero_output():
@@ -374,14 +401,9 @@ class ExternalForceEstimator:
         # inputs validated above and model terms fresh from the model: the unchecked step
         r = self.observer._step(self.dt_s, terms.mass_matrix, dq, tau, terms.gravity_nm,
                                 terms.coriolis_transpose_nm)
-        r_f = self.observer._filtered
-        wrench_o = wrench_from_joint_torques(terms.jacobian_ee, r_f,
-                                             self.params.singular_value_threshold,
-                                             self.params.max_damping)
-        R = terms.T_base_ee[:3, :3]
-        wrench_k = np.concatenate((wrench_o[:3] @ R, wrench_o[3:] @ R))
         s = self._sign
-        self._output = EstimatorOutput(s * r, s * r_f, s * wrench_o, s * wrench_k)
+        self._output = EstimatorOutput(s * r, s * self.observer._filtered, mapping=(
+            terms.jacobian_ee, terms.T_base_ee[:3, :3], self.params, s))
         return self._output
 
     # -- lifetime ------------------------------------------------------------------------------

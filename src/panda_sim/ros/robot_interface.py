@@ -6,6 +6,7 @@ panda_simulator's (``/panda_simulator/...``, ``/joint_states``, frames ``panda_l
 a robot named ``robot1`` lives under ``/robot1/`` with frames and joints prefixed ``robot1/``.
 """
 import copy
+import warnings
 
 import actionlib
 import numpy as np
@@ -44,11 +45,20 @@ def validate_joint_positions(q):
     return None
 
 
-#: Outgoing queue of the 1 kHz state publishers, per subscriber: how many messages a slow
-#: subscriber (rosbag record, RViz) may fall behind during a stall of the machine before one is
-#: dropped. With 1, rospy replaced any message not yet written when the next came (about 1 % lost
-#: in a bag under load). Controllers are not slowed by it: their subscribers keep the newest state.
-STATE_QUEUE_SIZE = 100
+def state_topic_publisher(topic, data_class):
+    """A publisher of the 1 kHz state topics: synchronous (no rospy queue), written only from
+    the state publisher's thread (:mod:`panda_sim.ros.state_publisher`).
+
+    rospy's queued publishers hand each message to a writer thread per subscriber and yield the
+    GIL on every publish; at 1 kHz those handoffs cost more than the message. Written directly,
+    a message goes into the subscriber's TCP buffer (loopback: megabytes, seconds of states),
+    nothing is lost, and only the state publisher's thread would wait for a subscriber that
+    stopped reading altogether (its backlog bound then applies).
+    """
+    with warnings.catch_warnings():  # rospy warns about queue_size=None: that is the point
+        warnings.simplefilter("ignore")
+        return rospy.Publisher(topic, data_class, queue_size=None, tcp_nodelay=True)
+
 
 class RobotInterface:
     """Topics and services of one arm.
@@ -94,23 +104,14 @@ class RobotInterface:
         ns = root + robot_namespace.strip("/") + "/"
         self.ns = ns
         state_ns = ns + "custom_franka_state_controller/"
-        self.pub_robot = rospy.Publisher(state_ns + "robot_state", RobotState,
-                                         queue_size=STATE_QUEUE_SIZE,
-                                         tcp_nodelay=True)
-        self.pub_tip = rospy.Publisher(state_ns + "tip_state", EndPointState,
-                                       queue_size=STATE_QUEUE_SIZE,
-                                       tcp_nodelay=True)
-        self.pub_js = rospy.Publisher(root + "joint_states", JointState,
-                                      queue_size=STATE_QUEUE_SIZE,
-                                      tcp_nodelay=True)
-        self.pub_js_twin = rospy.Publisher(state_ns + "joint_states", JointState,
-                                           queue_size=STATE_QUEUE_SIZE,
-                                           tcp_nodelay=True)
+        self.pub_robot = state_topic_publisher(state_ns + "robot_state", RobotState)
+        self.pub_tip = state_topic_publisher(state_ns + "tip_state", EndPointState)
+        self.pub_js = state_topic_publisher(root + "joint_states", JointState)
+        self.pub_js_twin = state_topic_publisher(state_ns + "joint_states", JointState)
         self.pub_limits = rospy.Publisher(ns + "joint_limits", JointLimits, queue_size=1,
                                           latch=True)
         self.pub_limits.publish(joint_limits_message(self.prefix))
-        self.pub_truth = rospy.Publisher(ns + "applied_wrench", WrenchStamped,
-                                         queue_size=STATE_QUEUE_SIZE)
+        self.pub_truth = state_topic_publisher(ns + "applied_wrench", WrenchStamped)
         self.truth_msg = WrenchStamped()
         self.truth_msg.header.frame_id = self.prefix + "panda_link0"
         self.sub_cmd = rospy.Subscriber(ns + "motion_controller/arm/joint_commands", JointCommand,
@@ -246,9 +247,12 @@ class RobotInterface:
         except ValueError as e:
             self.node.reject("force_estimate", f"{self.prefix}estimator refused a sample: {e}")
             return
+        if not self.contact_thresholds.collision_reflex:
+            self.contact = None  # flagged when published (publish_snapshot), off the loop
+            return None
         self.contact = contact_flags(self.estimate.tau_ext_filtered_nm, self.estimate.wrench_k,
                                      self.contact_thresholds)
-        if self.contact_thresholds.collision_reflex and self.contact.collision:
+        if self.contact.collision:
             errors = set()
             if self.contact.cartesian_collision.any():
                 errors.add("cartesian_reflex")
@@ -296,6 +300,9 @@ class RobotInterface:
     def publish_snapshot(self, snapshot):
         """Fill and publish the state messages of a snapshot (the state publisher's thread)."""
         stamp, now, terms, status, est, contact, applied = snapshot
+        if contact is None:
+            contact = contact_flags(est.tau_ext_filtered_nm, est.wrench_k,
+                                    self.contact_thresholds)
         rs, tip, js = self.builder.fill(stamp, now, terms, status, est.tau_ext_filtered_nm,
                                         est.wrench_o, est.wrench_k, contact)
         self.pub_robot.publish(rs)

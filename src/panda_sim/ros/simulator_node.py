@@ -369,6 +369,7 @@ class SimulatorNode:
         figures["sim_time_s"] = self.sim_time_s
         figures["dropped_steps_total"] = self._dropped_steps
         figures["state_publish_backlog"] = self.state_publisher.backlog
+        figures["states_dropped_total"] = self.state_publisher.dropped
         for kind, n in self.reporter.counts_snapshot().items():  # callbacks add kinds
             figures["rejected/" + kind] = n
         statuses = []

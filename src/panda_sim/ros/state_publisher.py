@@ -5,9 +5,11 @@ the GIL (``time.sleep(0)`` in ``QueuedConnection.write_data``); on the physics l
 handoff cost more than the physics itself and made the loop fall behind real time. The loop
 instead takes a snapshot of each state (immutable arrays, copied status) under its lock and
 puts it on a :class:`queue.SimpleQueue` (a C-level handoff with no Python lock); this thread
-fills and publishes the messages in order, with the stamps the loop gave them. Nothing is
-dropped here: a recorder still receives every state (rospy's per-subscriber queues decide
-what a slow subscriber loses).
+fills and publishes the messages in order, with the stamps the loop gave them, to
+synchronous publishers (:func:`~panda_sim.ros.robot_interface.state_topic_publisher`).
+Nothing is dropped while the backlog stays below ``max_backlog`` states (2 s at 1 kHz: only a
+subscriber that stopped reading altogether gets there); beyond it the oldest are dropped and
+counted (:attr:`StatePublisher.dropped`, in /diagnostics).
 """
 import queue
 import threading
@@ -21,7 +23,9 @@ class StatePublisher:
     :param name: thread name (for profilers).
     """
 
-    def __init__(self, name="panda_sim_state_publisher"):
+    def __init__(self, name="panda_sim_state_publisher", max_backlog=2000):
+        self.max_backlog = int(max_backlog)
+        self.dropped = 0
         self._queue = queue.SimpleQueue()
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()
@@ -43,6 +47,9 @@ class StatePublisher:
     def _run(self):
         while True:
             item = self._queue.get()
+            while item is not None and self._queue.qsize() > self.max_backlog:
+                self.dropped += 1
+                item = self._queue.get()
             if item is None:
                 return
             owner, snapshot = item
