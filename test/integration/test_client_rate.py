@@ -4,10 +4,8 @@ franka_ros_interface), against the simulator's default command rules in real tim
 commands are applied (MOVE, no communication reflex) whatever their stamps, and when it stops,
 the arm is held after a few of its command periods (a stale hold, before the command timeout).
 
-The simulator paces at half real time with /clock (client_rate.test), so that it keeps its
-pace on a loaded 2-core machine; the client's rospy.Rate(100) and its stamps run on that clock,
-so it is a 100 Hz client in the robot's time. Asserts behaviour, not timing: shares of states
-and counters, with generous waits; the figures (hold window, gaps) are printed.
+Asserts behaviour, not timing: shares of states and counters, with generous waits; the
+figures (hold window, gaps) are printed.
 """
 import threading
 import time
