@@ -17,15 +17,12 @@ from std_msgs.msg import Bool, Float64
 
 from panda_sim.command_watchdog import ERROR_COMMUNICATION, CommandWatchdog
 from panda_sim.contact_monitor import contact_flags
-from panda_sim.dynamics_model import PandaDynamics
-from panda_sim.external_force_estimator import ExternalForceEstimator
 from panda_sim.joint_command import CommandRejection, parse_joint_command
 from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResult, JointCommand,
                            JointLimits, RobotState)
 from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
-from panda_sim.simulated_robot import (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED,
-                                       SimulatedRobot)
+from panda_sim.simulated_robot import ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED
 from panda_sim.srv import ResetArm, ResetArmResponse
 
 
@@ -68,37 +65,23 @@ class RobotInterface:
     :param name: robot name ("" for the single robot at the root namespace).
     """
 
-    def __init__(self, node, name, arm, params, robot_namespace, ee_tcp, finger_opening_m,
-                 initial_q, estimator_params, contact_thresholds, watchdog_params=None,
-                 model=None):
+    def __init__(self, node, name, sim_arm, robot_namespace, ee_tcp, finger_opening_m,
+                 initial_q, watchdog_params=None):
         self.node = node
         self.name = name
-        self.arm = arm
+        #: the simulated arm (plant, model, controller box, estimator: :mod:`panda_sim.sim_world`)
+        self.sim = sim_arm
+        self.arm = sim_arm.arm
+        self.robot = sim_arm.robot
+        self.lumped = sim_arm.lumped
         self.prefix = f"{name}/" if name else ""
         self.model_name = name or "panda"
-        # the robot's model of its arm, evaluated once per step at the measured state and
-        # shared by the controller box, the estimator and the state message
-        self.model = model or PandaDynamics(ee_tcp=ee_tcp, finger_opening_m=finger_opening_m)
-        self.robot = SimulatedRobot(arm, node.dt_s, params, model=self.model)
-        self.robot.reset(initial_q)
-        self.terms = None
-        self.observe()
+        sim_arm.reset(initial_q)
         self.builder = StateMessageBuilder(ee_tcp, finger_opening_m, prefix=self.prefix)
-        # The external force as a real Panda knows it: estimated from joint signals with the
-        # estimator's own copy of the model, never read back from the applied wrench.
-        self.estimator = ExternalForceEstimator(estimator_params)
-        self.estimate = self.estimator.output
-        self.contact_thresholds = contact_thresholds
-        self.contact = contact_flags(np.zeros(7), np.zeros(6), contact_thresholds)
         # the command stream: which state a command answers, old stamps, the success rate
         self.watchdog = CommandWatchdog(watchdog_params)
         self.commands_since_state = 0  # lockstep: commands received since the last state
         self.controller_quiet = False  # lockstep: a connected controller stopped answering
-        self.applied_wrench_o = np.zeros(6)  # ground truth, about the EE point, base frame
-        lumped = arm.lumped_bodies()
-        self.lumped = lumped
-        self.body_links = {b: [arm.link_ids[n] for n, bb in lumped.items() if bb == b]
-                           for b in set(lumped.values())}
 
         root = f"/{name}/" if name else "/"
         ns = root + robot_namespace.strip("/") + "/"
@@ -206,9 +189,7 @@ class RobotInterface:
             self.node.reject("reset", err + "; the arm was not reset")
             return ResetArmResponse(False, err)
         with self.node.lock:
-            self.robot.reset(q)
-            self.estimator.reset()
-            self.observe()
+            self.sim.reset(q)
             self.publish_state(self.node.stamp())
         return ResetArmResponse(True, f"reset to {np.round(q, 4).tolist()}")
 
@@ -229,53 +210,25 @@ class RobotInterface:
                 and self.commands_since_state == 0)
 
     # -- per step --------------------------------------------------------------------------
-    def observe(self):
-        """Read the arm's state after a physics step (once), evaluate the model there (once)
-        and check the limits on it; returns new reflex errors. The terms serve the next
-        step's torques and estimate and the state published now."""
-        q, dq = self.arm.joint_state()
-        self.terms = self.model.evaluate(q, dq)
-        return self.robot.check_limits(q, dq)
-
-    def update_estimate(self):
-        """Feed the estimator this step's state and measured torque (before the physics
-        step, so the torque is paired with the state it acts on)."""
-        t = self.terms
-        try:
-            self.estimate = self.estimator.update(t.q_rad, t.dq_radps,
-                                                  self.robot.status.tau_measured_nm, terms=t)
-        except ValueError as e:
-            self.node.reject("force_estimate", f"{self.prefix}estimator refused a sample: {e}")
-            return
-        if not self.contact_thresholds.collision_reflex:
-            self.contact = None  # flagged when published (publish_snapshot), off the loop
-            return None
-        self.contact = contact_flags(self.estimate.tau_ext_filtered_nm, self.estimate.wrench_k,
-                                     self.contact_thresholds)
-        if self.contact.collision:
-            errors = set()
-            if self.contact.cartesian_collision.any():
-                errors.add("cartesian_reflex")
-            if self.contact.joint_collision.any():
-                errors.add("joint_reflex")
-            if self.robot.trigger_reflex(errors):
-                rospy.logerr("panda_sim: %scollision reflex at t=%.3f s (estimated wrench %s N); "
-                             "the arm is braked and held; clear with franka_control/error_recovery",
-                             self.prefix, self.node.sim_time_s,
-                             np.round(self.estimate.wrench_o[:3], 1).tolist())
-        return self.contact
-
-    def apply_wrenches(self, active):
-        """Apply this step's Gazebo-style body wrenches ``{body: (force, torque)}``."""
-        truth = np.zeros(6)
-        if active:
-            p_ee = self.terms.T_base_ee[:3, 3] + self.arm.base_position_m
-            for body, (force, torque) in active.items():
-                com = self.arm.apply_body_wrench(self.arm.link_ids[body], self.body_links[body],
-                                                 force, torque)
-                truth[:3] += force
-                truth[3:] += torque + np.cross(com - p_ee, force)
-        self.applied_wrench_o = truth
+    def report(self, events):
+        """Log what one step of this arm produced (:class:`~panda_sim.sim_world.StepEvents`)."""
+        if events.estimator_error:
+            self.node.reject("force_estimate", f"{self.prefix}estimator refused a sample: "
+                             + events.estimator_error)
+        if events.collision_errors:
+            rospy.logerr("panda_sim: %scollision reflex at t=%.3f s (estimated wrench %s N); "
+                         "the arm is braked and held; clear with franka_control/error_recovery",
+                         self.prefix, self.node.sim_time_s,
+                         np.round(self.sim.estimate.wrench_o[:3], 1).tolist())
+        if events.reflex_errors:
+            q, dq = self.sim.terms.q_rad, self.sim.terms.dq_radps
+            lim = self.robot.limits
+            bad = [f"panda_joint{i + 1} (q {q[i]:.3f} rad, dq {dq[i]:.3f} rad/s)"
+                   for i in range(7) if abs(dq[i]) > lim.dq_max_radps[i]
+                   or not lim.q_min_rad[i] <= q[i] <= lim.q_max_rad[i]]
+            rospy.logerr("panda_sim: %sreflex at t=%.3f s: %s at %s; the arm is braked and "
+                         "held", self.prefix, self.node.sim_time_s,
+                         ", ".join(sorted(events.reflex_errors)), ", ".join(bad))
 
     def publish_state(self, stamp):
         """Take this state's snapshot (on the loop, under the node's lock: the command
@@ -294,15 +247,16 @@ class RobotInterface:
         status = copy.copy(robot.status)  # its arrays are replaced each step, never mutated
         status.errors = frozenset(status.errors)
         status.last_motion_errors = frozenset(status.last_motion_errors)
-        return (stamp, now, self.terms, status, self.estimate, self.contact,
-                self.applied_wrench_o)
+        sim = self.sim
+        contact = sim.contact if sim.contact_thresholds.collision_reflex else None
+        return (stamp, now, sim.terms, status, sim.estimate, contact, sim.applied_wrench_o)
 
     def publish_snapshot(self, snapshot):
         """Fill and publish the state messages of a snapshot (the state publisher's thread)."""
         stamp, now, terms, status, est, contact, applied = snapshot
-        if contact is None:
+        if contact is None:  # flagged here, off the physics loop
             contact = contact_flags(est.tau_ext_filtered_nm, est.wrench_k,
-                                    self.contact_thresholds)
+                                    self.sim.contact_thresholds)
         rs, tip, js = self.builder.fill(stamp, now, terms, status, est.tau_ext_filtered_nm,
                                         est.wrench_o, est.wrench_k, contact)
         self.pub_robot.publish(rs)

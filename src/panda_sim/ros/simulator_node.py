@@ -47,12 +47,12 @@ from panda_sim.momentum_observer import MomentumObserverParams
 from panda_sim.loop_stats import LoopStats
 from panda_sim.obstacles import obstacles_from_param
 from panda_sim.panda_model import PLANTS
-from panda_sim.pybullet_arm import PyBulletWorld
 from panda_sim.realtime_pacer import RealtimePacer
 from panda_sim.ros.params import get_private
 from panda_sim.ros.robot_interface import RobotInterface, validate_joint_positions
 from panda_sim.ros.state_publisher import StatePublisher
 from panda_sim.sim_config import SIM_DEFAULTS as DEFAULTS
+from panda_sim.sim_world import SimWorld
 from panda_sim.simulated_robot import ROBOT_MODE_REFLEX, RobotParams
 from panda_sim.srv import (ApplyBodyWrench, ApplyBodyWrenchResponse, BodyRequest,
                            BodyRequestResponse, StepSimulation, StepSimulationResponse)
@@ -101,7 +101,6 @@ class SimulatorNode:
         self.dt_s = 1.0 / p["physics_rate_hz"]
         self.publish_every = max(1, int(round(p["physics_rate_hz"] / p["publish_rate_hz"])))
         self.use_sim_time = bool(rospy.get_param("/use_sim_time", False))
-        self.step_count = 0
         self.lock = threading.RLock()
         self.new_command = threading.Condition(self.lock)
         self.paused = p["start_paused"]
@@ -138,9 +137,9 @@ class SimulatorNode:
         if params["lift_limits_unphysical"]:
             rospy.logwarn("~lift_limits_unphysical is true: torque limits, torque-rate limit and "
                           "reflexes are OFF. This is not a Panda any more.")
-        self.world = PyBulletWorld(time_step_s=self.dt_s, gui=p["gui"])
+        self.world = SimWorld(self.dt_s, gui=p["gui"])
         for box in obstacles:
-            self.world.add_box(box.position_m, box.size_m, box.orientation_xyzw)
+            self.world.physics.add_box(box.position_m, box.size_m, box.orientation_xyzw)
             rospy.loginfo("panda_sim: obstacle %s: box %s m at %s m", box.name,
                           list(box.size_m), list(box.position_m))
         self.obstacles = obstacles
@@ -164,16 +163,17 @@ class SimulatorNode:
         lumped = {}   # "model::link" -> "model::body"
         bodies = {}   # "model::body" -> (robot, body link)
         for name, base in robots:
-            arm = self.world.add_arm(base_position_m=base, finger_opening_m=p["finger_opening_m"],
-                                     ee_tcp=ee_tcp, plant=plant)
             # the robot's model: the plant's nominal inertials (not its damping or friction)
             model = PandaDynamics(plant.inertials, ee_tcp=ee_tcp,
                                   finger_opening_m=p["finger_opening_m"])
             robot_params = RobotParams(**params, torque_sensor_noise_seed=(
                 p["torque_sensor_noise_seed"] + len(self.robots)))
-            r = RobotInterface(self, name, arm, robot_params, p["robot_namespace"],
-                               ee_tcp, p["finger_opening_m"], p["initial_joint_positions"],
-                               estimator_params, contact, watchdog_params=watchdog, model=model)
+            sim_arm = self.world.add_arm(robot_params, estimator_params, contact, model=model,
+                                         base_position_m=base, ee_tcp=ee_tcp, plant=plant,
+                                         finger_opening_m=p["finger_opening_m"])
+            r = RobotInterface(self, name, sim_arm, p["robot_namespace"], ee_tcp,
+                               p["finger_opening_m"], p["initial_joint_positions"],
+                               watchdog_params=watchdog)
             self.robots.append(r)
             for link, body in r.lumped.items():
                 lumped[f"{r.model_name}::{link}"] = f"{r.model_name}::{body}"
@@ -236,7 +236,11 @@ class SimulatorNode:
     # -- time and reporting ----------------------------------------------------------------
     @property
     def sim_time_s(self):
-        return self.step_count * self.dt_s
+        return self.world.sim_time_s
+
+    @property
+    def step_count(self):
+        return self.world.step_count
 
     def stamp(self):
         """The ROS time of the newest state: simulated time with /use_sim_time; in real time
@@ -328,26 +332,15 @@ class SimulatorNode:
 
     # -- stepping --------------------------------------------------------------------------
     def _step_once(self, publish):
-        now = self.sim_time_s
-        active = self.wrenches.active(now, self.dt_s)
-        for r in self.robots:
-            r.robot.compute_torques(now, r.terms)
-            r.update_estimate()
-            r.apply_wrenches({self._bodies[k][1]: fw for k, fw in active.items()
-                              if self._bodies[k][0] is r} if active else None)
-        self.world.step()
-        self.step_count += 1
-        for r in self.robots:
-            errors = r.observe()
-            if errors:
-                q, dq = r.terms.q_rad, r.terms.dq_radps
-                lim = r.robot.limits
-                bad = [f"panda_joint{i + 1} (q {q[i]:.3f} rad, dq {dq[i]:.3f} rad/s)"
-                       for i in range(7) if abs(dq[i]) > lim.dq_max_radps[i]
-                       or not lim.q_min_rad[i] <= q[i] <= lim.q_max_rad[i]]
-                rospy.logerr("panda_sim: %sreflex at t=%.3f s: %s at %s; the arm is braked and "
-                             "held", r.prefix, self.sim_time_s, ", ".join(sorted(errors)),
-                             ", ".join(bad))
+        active = self.wrenches.active(self.sim_time_s, self.dt_s)
+        wrenches = None
+        if active:
+            wrenches = {r.sim: {self._bodies[k][1]: fw for k, fw in active.items()
+                                if self._bodies[k][0] is r} for r in self.robots}
+        events = self.world.step(wrenches)
+        for r, ev in zip(self.robots, events):
+            if ev.estimator_error or ev.collision_errors or ev.reflex_errors:
+                r.report(ev)
         if self.pub_clock is not None:
             self.clock_msg.clock = rospy.Time.from_sec(self.sim_time_s)
             self.pub_clock.publish(self.clock_msg)
@@ -412,8 +405,6 @@ class SimulatorNode:
         else:
             self._spin_realtime()
         self.state_publisher.close()
-        for r in self.robots:
-            r.estimator.close()
         self.world.close()
 
     def _spin_lockstep(self):

@@ -1,0 +1,169 @@
+"""The simulated world without ROS: arms (plant, model, controller box, force estimator) and
+one physics step.
+
+:class:`SimulatedArm` is one Panda as the simulator runs it: the PyBullet arm (the plant), the
+robot's model of it (:class:`~panda_sim.dynamics_model.PandaDynamics`), its controller box
+(:class:`~panda_sim.simulated_robot.SimulatedRobot`) and its force estimator. :class:`SimWorld`
+steps them all: per step, each arm decides its torques and updates its estimate from the state
+observed after the previous step (read once, model evaluated once), Gazebo-style body wrenches
+are applied, PyBullet steps, and each arm observes its new state and checks its limits.
+
+The simulator node (:mod:`panda_sim.ros.simulator_node`) wires this to ROS; benchmarks and
+tests run it in-process.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from panda_sim.contact_monitor import contact_flags
+from panda_sim.dynamics_model import PandaDynamics
+from panda_sim.external_force_estimator import ExternalForceEstimator
+from panda_sim.pybullet_arm import PyBulletWorld
+from panda_sim.simulated_robot import SimulatedRobot
+
+
+@dataclass
+class StepEvents:
+    """What one arm's step produced besides its torques, for the caller to report.
+
+    ``reflex_errors``: new errors of a limit crossing found after the step;
+    ``collision_errors``: new errors of a collision reflex (estimate beyond the collision
+    thresholds, with ``collision_reflex`` on); ``estimator_error``: why the estimator refused
+    the sample ("" if it did not).
+    """
+
+    reflex_errors: set = field(default_factory=set)
+    collision_errors: set = field(default_factory=set)
+    estimator_error: str = ""
+
+
+class SimulatedArm:
+    """One simulated Panda: plant, model, controller box, estimator.
+
+    :param arm: the plant (a :class:`~panda_sim.pybullet_arm.PyBulletArm`).
+    :param dt_s: the physics step.
+    :param robot_params: :class:`~panda_sim.simulated_robot.RobotParams`.
+    :param estimator_params: :class:`~panda_sim.external_force_estimator.EstimatorParams`.
+    :param contact_thresholds: :class:`~panda_sim.contact_monitor.ContactThresholds`.
+    :param model: the robot's model of the arm (default: the identified Panda).
+    """
+
+    def __init__(self, arm, dt_s, robot_params, estimator_params, contact_thresholds,
+                 model=None):
+        self.arm = arm
+        self.model = model or PandaDynamics(ee_tcp=arm.ee_tcp)
+        self.robot = SimulatedRobot(arm, dt_s, robot_params, model=self.model)
+        # the external force as a real Panda knows it: estimated from joint signals with the
+        # robot's model, never read back from the applied wrench
+        self.estimator = ExternalForceEstimator(estimator_params)
+        self.estimate = self.estimator.output
+        self.contact_thresholds = contact_thresholds
+        self._contact = None
+        self.applied_wrench_o = np.zeros(6)  # ground truth, about the EE point, base frame
+        lumped = arm.lumped_bodies()
+        #: ``{link: body}`` as Gazebo lumps links joined by fixed joints
+        self.lumped = lumped
+        self.body_links = {b: [arm.link_ids[n] for n, bb in lumped.items() if bb == b]
+                           for b in set(lumped.values())}
+        self.terms = None
+        self.observe()
+
+    def reset(self, q_rad):
+        """Teleport to ``q_rad`` at rest and hold there; the estimator starts over."""
+        self.robot.reset(q_rad)
+        self.estimator.reset()
+        self.estimate = self.estimator.output
+        self._contact = None
+        self.observe()
+
+    def observe(self):
+        """Read the state the last physics step left (once), evaluate the model there (once)
+        and check the limits on it; returns the new reflex errors. The terms serve the next
+        step's torques and estimate and the state published now."""
+        q, dq = self.arm.joint_state()
+        self.terms = self.model.evaluate(q, dq)
+        return self.robot.check_limits(q, dq)
+
+    @property
+    def contact(self):
+        """Contact and collision flags of the current estimate (computed when asked for,
+        unless the collision reflex already needed them this step)."""
+        if self._contact is None:
+            self._contact = contact_flags(self.estimate.tau_ext_filtered_nm,
+                                          self.estimate.wrench_k, self.contact_thresholds)
+        return self._contact
+
+    def act(self, now_s, wrenches=None, events=None):
+        """This step's torques and estimate from the observed state, then the body wrenches
+        ``{body: (force_n, torque_nm)}`` (world frame) for the coming physics step."""
+        events = events or StepEvents()
+        t = self.terms
+        self.robot.compute_torques(now_s, t)
+        try:
+            self.estimate = self.estimator.update(t.q_rad, t.dq_radps,
+                                                  self.robot.status.tau_measured_nm, terms=t)
+        except ValueError as e:
+            events.estimator_error = str(e)
+        self._contact = None
+        if self.contact_thresholds.collision_reflex and self.contact.collision:
+            errors = set()
+            if self.contact.cartesian_collision.any():
+                errors.add("cartesian_reflex")
+            if self.contact.joint_collision.any():
+                errors.add("joint_reflex")
+            events.collision_errors = set(self.robot.trigger_reflex(errors))
+        self._apply_wrenches(wrenches)
+        return events
+
+    def _apply_wrenches(self, wrenches):
+        truth = np.zeros(6)
+        if wrenches:
+            p_ee = self.terms.T_base_ee[:3, 3] + self.arm.base_position_m
+            for body, (force, torque) in wrenches.items():
+                com = self.arm.apply_body_wrench(self.arm.link_ids[body], self.body_links[body],
+                                                 force, torque)
+                truth[:3] += force
+                truth[3:] += torque + np.cross(com - p_ee, force)
+        self.applied_wrench_o = truth
+
+
+class SimWorld:
+    """A PyBullet world of :class:`SimulatedArm` s, stepped together.
+
+    :param dt_s: the physics step (s).
+    :param gui: PyBullet's GUI window.
+    """
+
+    def __init__(self, dt_s, gui=False):
+        self.dt_s = float(dt_s)
+        self.physics = PyBulletWorld(time_step_s=self.dt_s, gui=gui)
+        self.arms = []
+        self.step_count = 0
+
+    @property
+    def sim_time_s(self):
+        return self.step_count * self.dt_s
+
+    def add_arm(self, robot_params, estimator_params, contact_thresholds, model=None,
+                **arm_kwargs):
+        """A new arm (``arm_kwargs`` go to :class:`~panda_sim.pybullet_arm.PyBulletArm`)."""
+        arm = SimulatedArm(self.physics.add_arm(**arm_kwargs), self.dt_s, robot_params,
+                           estimator_params, contact_thresholds, model=model)
+        self.arms.append(arm)
+        return arm
+
+    def step(self, wrenches=None):
+        """One physics step of every arm; ``wrenches`` maps an arm to its body wrenches.
+        Returns one :class:`StepEvents` per arm, in order."""
+        now = self.sim_time_s
+        events = [a.act(now, wrenches.get(a) if wrenches else None) for a in self.arms]
+        self.physics.step()
+        self.step_count += 1
+        for a, ev in zip(self.arms, events):
+            ev.reflex_errors = a.observe()
+        return events
+
+    def close(self):
+        for a in self.arms:
+            a.estimator.close()
+        self.physics.close()
