@@ -29,6 +29,7 @@ of the commands:
   timeout. Only before the first interval ever (a fresh simulator) is no period known: then a
   command is applied until the timeout, as panda_simulator does.
 """
+import statistics
 from collections import deque
 
 import numpy as np
@@ -70,7 +71,8 @@ class CommandPeriodEstimator:
             if self.period_s is not None and len(self._intervals) < self._intervals.maxlen:
                 interval = min(interval, self.growth_max * self.period_s)
             self._intervals.append(interval)
-            self.period_s = max(float(np.median(self._intervals)), self.min_period_s)
+            # statistics.median of a few floats: ~1 us, numpy's ~15 us (once per command)
+            self.period_s = max(statistics.median(self._intervals), self.min_period_s)
         self._last_s = t
 
     def new_stream(self):

@@ -17,6 +17,7 @@ A cubic must last at least :data:`MIN_DURATION_S` (1 us): its coefficients divid
 duration cubed, which overflows below about 1e-103 s, and far above that a micro-second
 rest-to-rest move already needs accelerations no arm can give.
 """
+import bisect
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -267,6 +268,9 @@ class PiecewiseCubic:
         self._joint_jumps = tuple(jumps)
         self._starts_s = np.array([s.t0_s for s in segments])
         self._coefficients = np.array([s.coefficients_local for s in segments])
+        # one time at a time (a controller's 1 kHz loop): bisect and floats, no array calls
+        self._starts_list = self._starts_s.tolist()
+        self._coefficient_rows = [tuple(float(v) for v in c) for c in self._coefficients]
 
     @classmethod
     def from_knots(cls, times_s, positions, velocities):
@@ -321,20 +325,35 @@ class PiecewiseCubic:
         tau = np.clip(t, self.start_s, self.end_s) - self._starts_s[index]
         return self._coefficients[index], tau, inside
 
+    def _locate_scalar(self, t):
+        start, end = self._starts_list[0], self._segments[-1].tf_s
+        i = min(max(bisect.bisect_right(self._starts_list, t) - 1, 0), len(self._segments) - 1)
+        tau = min(max(t, start), end) - self._starts_list[i]
+        return self._coefficient_rows[i], tau, start <= t <= end
+
     def position(self, t_s):
         """Position at time(s) ``t_s``; held at the boundary values outside the interval."""
+        if isinstance(t_s, float):
+            (c0, c1, c2, c3), tau, _ = self._locate_scalar(t_s)
+            return c0 + tau * (c1 + tau * (c2 + tau * c3))
         c, tau, _ = self._locate(t_s)
         c0, c1, c2, c3 = np.moveaxis(c, -1, 0)
         return c0 + tau * (c1 + tau * (c2 + tau * c3))
 
     def velocity(self, t_s):
         """Velocity (per second); zero outside the interval."""
+        if isinstance(t_s, float):
+            (_, c1, c2, c3), tau, inside = self._locate_scalar(t_s)
+            return c1 + tau * (2.0 * c2 + 3.0 * c3 * tau) if inside else 0.0
         c, tau, inside = self._locate(t_s)
         _, c1, c2, c3 = np.moveaxis(c, -1, 0)
         return np.where(inside, c1 + tau * (2.0 * c2 + 3.0 * c3 * tau), 0.0)
 
     def acceleration(self, t_s):
         """Acceleration (per second squared); zero outside the interval."""
+        if isinstance(t_s, float):
+            (_, _, c2, c3), tau, inside = self._locate_scalar(t_s)
+            return 2.0 * c2 + 6.0 * c3 * tau if inside else 0.0
         c, tau, inside = self._locate(t_s)
         _, _, c2, c3 = np.moveaxis(c, -1, 0)
         return np.where(inside, 2.0 * c2 + 6.0 * c3 * tau, 0.0)
