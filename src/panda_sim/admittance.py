@@ -1,4 +1,5 @@
-"""Cartesian admittance hand guiding (no rospy): the comparison controller of the reproduction's hand-guiding experiment.
+"""Cartesian admittance hand guiding (no rospy): the comparison controller of the
+reproduction's hand-guiding experiment.
 
 The standard alternative to the thesis's threshold-based compliance (:mod:`panda_sim.compliance`):
 the operator's force drives a virtual mass-damper, whose motion is the reference pose that the
