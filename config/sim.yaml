@@ -9,7 +9,7 @@ real_time_factor: 1.0              # simulated s per wall s in real-time mode
 max_catch_up_s: 0.5                # largest backlog made up after a machine stall
 lockstep: false                    # wait for a command after each state (deterministic tests)
 lockstep_timeout_s: 0.05           # wall-clock wait for that command before stepping anyway
-initial_joint_positions: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]  # rad, neutral pose
+initial_joint_positions: [-0.017792060227770554, -0.7601235411041661, 0.019782607023391807, -2.342050140544315, 0.029840531355804868, 1.5411935298621688, 0.7534486589746342]  # rad, panda_simulator's neutral pose (config/panda_simulator.yaml)
 ee_frame: hand                     # 'hand' (panda_hand, panda_simulator's tip) or 'tcp' (+0.1034 m)
 finger_opening_m: 0.04             # each finger's distance from the hand centre, [0, 0.04]
 command_timeout_s: 0.2             # hold when no command for this long (sim time), [0, 1]

@@ -12,7 +12,7 @@
   <arg name="lockstep" default="false" doc="wait for a command after each state (deterministic)"/>
   <arg name="lockstep_timeout_s" default="0.05"/>
   <arg name="use_sim_time" default="$(arg lockstep)" doc="publish /clock; implied by lockstep"/>
-  <arg name="initial_joint_positions" default="[0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]"/>
+  <arg name="initial_joint_positions" default="[-0.017792060227770554, -0.7601235411041661, 0.019782607023391807, -2.342050140544315, 0.029840531355804868, 1.5411935298621688, 0.7534486589746342]" doc="rad; panda_simulator's neutral pose"/>
   <arg name="ee_frame" default="hand" doc="'hand' (panda_hand, panda_simulator's tip) or 'tcp'"/>
   <arg name="finger_opening_m" default="0.04"/>
   <arg name="command_timeout_s" default="0.2"/>
@@ -50,6 +50,9 @@
 
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
   <param name="robot_description" command="$(find panda_sim)/scripts/panda_urdf"/>
+  <!-- panda_simulator's robot parameters (/robot_config, /gripper_config, ...) for
+       franka_ros_interface's clients -->
+  <rosparam command="load" file="$(find panda_sim)/config/panda_simulator.yaml"/>
 
   <node name="panda_simulator" pkg="panda_sim" type="panda_simulator" output="screen" required="true">
     <param name="robot_namespace" value="$(arg robot_namespace)"/>

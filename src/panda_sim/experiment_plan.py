@@ -29,7 +29,7 @@ CONTROLLER_TOPICS = (TIP_STATE, APPLIED, GOAL, PATH, EVENTS, MODE, ROSOUT, RUN_M
 FORCE_TOPICS = (TIP_STATE, ROBOT_STATE, JOINT_STATES, APPLIED, ROSOUT, RUN_MARKER)
 
 #: The default EE position at the neutral pose (panda_hand), m: the workspace sphere's centre.
-DEFAULT_EE_M = (0.3069, 0.0, 0.5903)
+DEFAULT_EE_M = (0.3106, 0.0057, 0.5865)
 #: The thesis's sphere radius, and the one used: with the hand pointing down the arm reaches
 #: about 0.40 m along +x from the default EE pose, so a 0.5 m sphere's +x boundary is out of
 #: reach; 0.35 m is the largest radius whose +x point the arm reaches away from the

@@ -20,8 +20,11 @@ LINK_NAMES = tuple(f"panda_link{i}" for i in range(0, 9)) + (
     "panda_hand", "panda_leftfinger", "panda_rightfinger")
 N_JOINTS = 7
 
-#: franka_ros_interface's neutral pose (rad).
-NEUTRAL_Q_RAD = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+#: panda_simulator's neutral pose (rad; its robot_details.yaml ``/robot_config/neutral_pose``,
+#: which franka_ros_interface's ``move_to_neutral`` reads): the simulator's start pose too.
+NEUTRAL_Q_RAD = np.array([-0.017792060227770554, -0.7601235411041661, 0.019782607023391807,
+                          -2.342050140544315, 0.029840531355804868, 1.5411935298621688,
+                          0.7534486589746342])
 
 
 @dataclass(frozen=True)

@@ -4,6 +4,7 @@ import pytest
 
 from panda_sim.kinematics import (T_base_ee, T_base_flange, T_flange_hand, craig_dh_transform,
                                   geometric_jacobian)
+from panda_sim.experiment_plan import DEFAULT_EE_M
 from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 
 
@@ -16,10 +17,12 @@ def test_zero_pose_flange_by_hand():
 
 
 def test_neutral_pose_hand_position_matches_panda_simulator():
-    # panda_simulator's tip at the neutral pose: about (0.307, 0, 0.590), hand pointing down
+    # panda_simulator's tip at its neutral pose: about (0.311, 0.006, 0.587), the hand pointing
+    # down within 0.05 rad (the thesis's goals start at x 0.3109)
     T = T_base_ee(NEUTRAL_Q_RAD)
-    np.testing.assert_allclose(T[:3, 3], [0.307, 0.0, 0.590], atol=1e-3)
-    assert T[2, 2] == pytest.approx(-1.0, abs=1e-5)
+    np.testing.assert_allclose(T[:3, 3], [0.3106, 0.0057, 0.5865], atol=1e-3)
+    assert T[2, 2] == pytest.approx(-1.0, abs=1.5e-3)
+    np.testing.assert_allclose(DEFAULT_EE_M, T[:3, 3], atol=1e-4)
 
 
 def test_tcp_is_0_1034_m_along_hand_z():

@@ -33,9 +33,9 @@ QUIRK = [HealthCheck.data_too_large]
 #: A realistic anisotropic Cartesian inertia (kg): the translational block of
 #: (J M^-1 J^T)^-1 at the neutral pose, from Gaz et al.'s identified inertials and the DH
 #: Jacobian (computed once outside these tests, rounded). Heavy along x, 4-5 kg in y-z.
-PANDA_NEUTRAL_INERTIA_KG = np.array([[10.97, -0.20, 1.12],
-                                     [-0.20, 4.27, -0.04],
-                                     [1.12, -0.04, 5.05]])
+PANDA_NEUTRAL_INERTIA_KG = np.array([[10.97, -0.21, 1.04],
+                                     [-0.21, 4.30, -0.05],
+                                     [1.04, -0.05, 5.05]])
 
 
 def hand_h(omega, p, d, m):
