@@ -106,11 +106,17 @@ class RobotInterface:
             rospy.Subscriber(root + "sim_estop", Bool, lambda m: self.set_user_stop(
                 bool(m.data), source=root + "sim_estop"), queue_size=1)
         rospy.Service(ns + "reset", ResetArm, self._srv_reset)
-        # franka_control's error recovery: an empty goal clears a reflex
-        self.recovery = actionlib.SimpleActionServer(root + "franka_control/error_recovery",
-                                                     ErrorRecoveryAction, self._on_recovery,
-                                                     auto_start=False)
-        self.recovery.start()
+        # franka_control's error recovery: an empty goal clears a reflex. Served at the root
+        # (franka_ros) and in the robot namespace (franka_ros_interface's RobotEnable, which
+        # publishes raw goals with empty ids at 100 Hz: each is a goal of its own, answered at
+        # once, so none waits behind or replaces another)
+        self.recovery_servers = []
+        for action_ns in (root + "franka_control/error_recovery",
+                          ns + "franka_control/error_recovery"):
+            server = actionlib.ActionServer(action_ns, ErrorRecoveryAction, self._on_recovery,
+                                            auto_start=False)
+            server.start()
+            self.recovery_servers.append(server)
 
     # -- inputs ----------------------------------------------------------------------------
     def _on_command(self, msg):
@@ -193,15 +199,16 @@ class RobotInterface:
             self.publish_state(self.node.stamp())
         return ResetArmResponse(True, f"reset to {np.round(q, 4).tolist()}")
 
-    def _on_recovery(self, _goal):
+    def _on_recovery(self, goal_handle):
+        goal_handle.set_accepted()
         with self.node.lock:
             cleared = self.robot.clear_reflex()
             errors = sorted(self.robot.status.last_motion_errors) if cleared else []
         if cleared:
             rospy.loginfo("panda_sim: %serror recovery: cleared %s; holding the current pose",
                           self.prefix, ", ".join(errors))
-        self.recovery.set_succeeded(ErrorRecoveryResult(),
-                                    "cleared " + ", ".join(errors) if cleared else "no error to clear")
+        goal_handle.set_succeeded(ErrorRecoveryResult(), "cleared " + ", ".join(errors)
+                                  if cleared else "no error to clear")
 
     # -- lockstep --------------------------------------------------------------------------
     def waits_for_command(self):
