@@ -42,6 +42,7 @@ collision_reflex: false
 # Joint-space modes, friction and sensor noise
 impedance_stiffness_nmprad: [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]  # IMPEDANCE_MODE spring
 impedance_damping_nmsprad: [50.0, 50.0, 50.0, 20.0, 20.0, 20.0, 10.0]         # IMPEDANCE_MODE damper
+impedance_effort_feedforward: false  # IMPEDANCE_MODE adds the command's effort (Nm) as feed-forward; false: ignored, as on panda_simulator
 speed_ratio: 0.3                   # POSITION_MODE speed, share of the joint velocity limits
 friction: false                    # identified joint friction (Gaz et al. 2019); the thesis: none
 torque_sensor_noise_std_nm: 0.0    # Gaussian noise on the measured joint torques (Nm)

@@ -41,6 +41,7 @@
   <arg name="collision_reflex" default="false"/>
   <arg name="impedance_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]"/>
   <arg name="impedance_damping_nmsprad" default="[50.0, 50.0, 50.0, 20.0, 20.0, 20.0, 10.0]"/>
+  <arg name="impedance_effort_feedforward" default="false" doc="IMPEDANCE_MODE adds the command's effort; false: ignored, as on panda_simulator"/>
   <arg name="speed_ratio" default="0.3"/>
   <arg name="friction" default="false"/>
   <arg name="torque_sensor_noise_std_nm" default="0.0"/>
@@ -93,6 +94,7 @@
     <param name="collision_reflex" value="$(arg collision_reflex)"/>
     <rosparam param="impedance_stiffness_nmprad" subst_value="true">$(arg impedance_stiffness_nmprad)</rosparam>
     <rosparam param="impedance_damping_nmsprad" subst_value="true">$(arg impedance_damping_nmsprad)</rosparam>
+    <param name="impedance_effort_feedforward" value="$(arg impedance_effort_feedforward)"/>
     <param name="speed_ratio" value="$(arg speed_ratio)"/>
     <param name="friction" value="$(arg friction)"/>
     <param name="torque_sensor_noise_std_nm" value="$(arg torque_sensor_noise_std_nm)"/>

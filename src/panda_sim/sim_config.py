@@ -42,6 +42,7 @@ SIM_DEFAULTS = dict(
     collision_reflex=False,
     impedance_stiffness_nmprad=RobotParams().impedance_stiffness_nmprad.tolist(),
     impedance_damping_nmsprad=RobotParams().impedance_damping_nmsprad.tolist(),
+    impedance_effort_feedforward=RobotParams().impedance_effort_feedforward,
     speed_ratio=RobotParams().speed_ratio,
     friction=False,
     torque_sensor_noise_std_nm=0.0,

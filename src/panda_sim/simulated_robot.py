@@ -19,7 +19,10 @@ Control modes (the JointCommand modes; laws in :mod:`panda_sim.joint_space_contr
       limit is a reflex, as in TORQUE_MODE.
     * IMPEDANCE_MODE: a joint spring-damper ``K (q_d - q) + D (dq_d - dq)``
       (``impedance_stiffness_nmprad``, ``impedance_damping_nmsprad``) on top of gravity and
-      Coriolis compensation, plus the command's feed-forward effort if given. The reference is
+      Coriolis compensation. The command's ``effort`` is ignored, as panda_simulator and
+      franka_ros's joint impedance controller ignore it (a client reusing one message after a
+      torque command still carries the old effort), unless ``impedance_effort_feedforward``
+      adds it as a feed-forward torque. The reference is
       the commanded position and velocity plus an offset that starts at (arm state - command)
       when the mode is entered and goes to zero like a POSITION_MODE move (``speed_ratio``,
       acceleration limits, smoothing, its acceleration fed forward through the model); once
@@ -175,6 +178,9 @@ class RobotParams:
         joint_impedance_example_controller's k_gains [600, 600, 600, 600, 250, 150, 50] Nm/rad
         and d_gains [50, 50, 50, 20, 20, 20, 10] Nm s/rad (stable at 1 kHz at every pose with
         the implicit damper of :func:`~panda_sim.joint_space_control.spring_damper_torque_nm`).
+    impedance_effort_feedforward : bool
+        IMPEDANCE_MODE adds the command's ``effort`` as a feed-forward torque. Default False:
+        the effort is ignored (panda_simulator's behaviour).
     speed_ratio : float
         POSITION_MODE speed as a fraction of the joint velocity limits, [0, 1]. Default 0.3
         (panda_simulator's).
@@ -213,6 +219,7 @@ class RobotParams:
     lift_limits_unphysical: bool = False
     impedance_stiffness_nmprad: np.ndarray = field(default_factory=_default_impedance_stiffness)
     impedance_damping_nmsprad: np.ndarray = field(default_factory=_default_impedance_damping)
+    impedance_effort_feedforward: bool = False
     speed_ratio: float = 0.3
     friction: bool = False
     torque_sensor_noise_std_nm: float = 0.0
@@ -586,7 +593,7 @@ class SimulatedRobot:
             request = M @ offset.ddq_radps2 + nonlinear + spring_damper_torque_nm(
                 q, dq, q_d, dq_d, p.impedance_stiffness_nmprad, p.impedance_damping_nmsprad,
                 M, self.dt_s)
-            if cmd.effort is not None:
+            if p.impedance_effort_feedforward and cmd.effort is not None:
                 request += cmd.effort
         else:
             ref = self._tracking_ref

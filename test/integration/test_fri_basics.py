@@ -167,6 +167,26 @@ class FriBasicsTest(unittest.TestCase):
         time.sleep(0.5)
         self.assertLess(np.abs(self.joints() - q).max(), 0.01)
 
+    def test_d_impedance_commands_carrying_an_old_effort_ignore_it(self):
+        # the sheet, "Command stream as FRI sends it": one JointCommand reused, so after a
+        # torque command its impedance commands still carry that effort
+        self.assertNotEqual(self.mode(), RobotState.ROBOT_MODE_REFLEX)
+        q_cmd = self.joints()
+        msg = JointCommand(mode=JointCommand.TORQUE_MODE, names=list(ARM_JOINT_NAMES),
+                           effort=[0.0] * 6 + [0.5])   # 0.5 Nm: 0.01 rad on joint 7's spring
+        msg.header.stamp = rospy.Time.now()
+        self.cmd.publish(msg)
+        time.sleep(0.01)
+        msg.mode = JointCommand.IMPEDANCE_MODE
+        msg.position, msg.velocity = q_cmd.tolist(), [0.0] * 7
+        deadline = time.monotonic() + 3.0
+        while time.monotonic() < deadline:
+            msg.header.stamp = rospy.Time.now()
+            self.cmd.publish(msg)
+            time.sleep(0.01)
+        self.assertEqual(self.mode(), RobotState.ROBOT_MODE_MOVE)
+        self.assertLess(np.abs(self.joints() - q_cmd).max(), 2e-3)
+
 
 if __name__ == "__main__":
     rostest.rosrun("panda_sim", "fri_basics", FriBasicsTest, sys.argv)

@@ -291,14 +291,26 @@ def test_impedance_mode_settles_at_tau_over_k_under_an_external_torque(joint):
     world.close()
 
 
-def test_impedance_feed_forward_effort_acts_like_an_applied_torque(sim):
-    world, arm, robot = sim
+@pytest.mark.parametrize("feedforward", [False, True])
+def test_impedance_effort_is_ignored_unless_feed_forward_is_asked_for(feedforward):
+    """By default IMPEDANCE_MODE ignores the command's effort (panda_simulator's behaviour; a
+    client reusing one message still carries its last torque command's effort): the arm sits
+    on the commanded pose. With ``impedance_effort_feedforward`` the effort acts like an
+    applied torque: the spring settles at effort / K."""
+    world = PyBulletWorld(time_step_s=DT)
+    arm = world.add_arm()
+    robot = SimulatedRobot(arm, DT, RobotParams(impedance_effort_feedforward=feedforward))
+    robot.reset(NEUTRAL_Q_RAD)
     ff = np.array([0.0, 0.0, 0.0, 6.0, 0.0, 0.0, 0.5])
     drive(world, arm, robot, 3.0, impedance(NEUTRAL_Q_RAD, effort=ff))
     deflection = arm.joint_state()[0] - NEUTRAL_Q_RAD
+    world.close()
     k = robot.params.impedance_stiffness_nmprad
-    assert deflection[3] == pytest.approx(ff[3] / k[3], rel=0.1)
-    assert deflection[6] == pytest.approx(ff[6] / k[6], rel=0.1)
+    if feedforward:
+        assert deflection[3] == pytest.approx(ff[3] / k[3], rel=0.1)
+        assert deflection[6] == pytest.approx(ff[6] / k[6], rel=0.1)
+    else:   # 6 Nm would be 0.01 rad on joint 4, 0.5 Nm 0.01 rad on joint 7
+        assert np.abs(deflection).max() < 1e-3
 
 
 def test_impedance_reference_is_the_streamed_command(sim):

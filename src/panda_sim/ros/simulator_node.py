@@ -132,6 +132,7 @@ class SimulatorNode:
                       lift_limits_unphysical=p["lift_limits_unphysical"],
                       impedance_stiffness_nmprad=np.asarray(p["impedance_stiffness_nmprad"], float),
                       impedance_damping_nmsprad=np.asarray(p["impedance_damping_nmsprad"], float),
+                      impedance_effort_feedforward=p["impedance_effort_feedforward"],
                       speed_ratio=p["speed_ratio"], friction=p["friction"],
                       torque_sensor_noise_std_nm=p["torque_sensor_noise_std_nm"])
         if params["lift_limits_unphysical"]:
