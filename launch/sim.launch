@@ -4,7 +4,9 @@
 <launch>
   <arg name="robot_namespace" default="panda_simulator"/>
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
-  <arg name="plant" default="identified" doc="the simulated arm: 'identified' (model = plant) or 'gazebo' (panda_simulator's damped arm with friction, as the thesis ran it)"/>
+  <arg name="plant" default="identified" doc="the simulated arm: 'identified' (model = plant), 'gazebo' (panda_simulator's damped arm with friction, as the thesis ran it) or 'realistic' (a plant that is not its model)"/>
+  <arg name="plant_seed" default="0" doc="the realistic plant's perturbation and noise seed"/>
+  <arg name="plant_payload_kg" default="0.0" doc="realistic plant: a payload at the hand the model does not know (kg)"/>
   <arg name="physics_rate_hz" default="1000.0"/>
   <arg name="rate" default="1000.0" doc="state publish rate (Hz); panda_simulator: 100"/>
   <arg name="real_time_factor" default="1.0"/>
@@ -59,6 +61,8 @@
     <param name="robot_namespace" value="$(arg robot_namespace)"/>
     <param name="gui" value="$(arg gui)"/>
     <param name="plant" value="$(arg plant)"/>
+    <param name="plant_seed" value="$(arg plant_seed)"/>
+    <param name="plant_payload_kg" value="$(arg plant_payload_kg)"/>
     <param name="physics_rate_hz" value="$(arg physics_rate_hz)"/>
     <param name="publish_rate_hz" value="$(arg rate)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>

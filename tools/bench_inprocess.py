@@ -19,7 +19,8 @@ from panda_sim.contact_monitor import ContactThresholds
 from panda_sim.dynamics_model import PandaDynamics
 from panda_sim.external_force_estimator import EstimatorParams
 from panda_sim.joint_command import TORQUE_MODE, parse_joint_command
-from panda_sim.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD, PLANTS
+from panda_sim.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
+from panda_sim.plants import PLANT_NAMES, plant_by_name
 from panda_sim.paths import path_from_params
 from panda_sim.ros.controller_core import FeatureController
 from panda_sim.ros.controller_params import (config_from_params, resolve_tuning_values,
@@ -42,10 +43,10 @@ def snapshot(arm, time_s):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=10.0, help="simulated seconds (default 10)")
-    ap.add_argument("--plant", default="identified", choices=sorted(PLANTS))
+    ap.add_argument("--plant", default="identified", choices=PLANT_NAMES)
     args = ap.parse_args()
 
-    plant = PLANTS[args.plant]
+    plant = plant_by_name(args.plant)
     world = SimWorld(DT_S)
     arm = world.add_arm(RobotParams(), EstimatorParams(inertials=plant.inertials),
                         ContactThresholds().validated(), model=PandaDynamics(plant.inertials),

@@ -152,32 +152,3 @@ GAZEBO_INERTIALS = {
 #: Its joint damping (Nm s/rad) and Coulomb friction (Nm), applied by Gazebo's ODE.
 GAZEBO_JOINT_DAMPING_NMSPRAD = np.array([10.0, 5.0, 5.0, 1.0, 2.0, 1.0, 1.0])
 GAZEBO_JOINT_FRICTION_NM = np.array([5.0, 2.0, 2.0, 0.5, 1.0, 0.5, 0.5])
-
-
-@dataclass(frozen=True)
-class PlantSpec:
-    """What the simulated arm is made of (the plant), as opposed to the robot's model of it.
-
-    ``inertials``: the links' mass properties; ``joint_damping_nmsprad``: viscous joint
-    damping; ``joint_coulomb_friction_nm``: dry friction (static and sliding, solved by the
-    physics engine as a joint motor of that strength); ``identified_friction``: the identified
-    friction model (:func:`friction_torque_nm`) subtracted from the drive torques.
-    """
-
-    name: str
-    inertials: dict
-    joint_damping_nmsprad: np.ndarray
-    joint_coulomb_friction_nm: np.ndarray
-    identified_friction: bool = False
-
-
-#: The plants by name (``~plant``). ``identified``: the identified arm, and the robot's model
-#: is the same arm (model = plant). ``gazebo``: panda_simulator's arm, heavy and damped, with
-#: its own inertials as the robot's model (as panda_simulator published them) and its
-#: damping and friction in the plant only.
-PLANTS = {
-    "identified": PlantSpec("identified", IDENTIFIED_INERTIALS, np.zeros(N_JOINTS),
-                            np.zeros(N_JOINTS)),
-    "gazebo": PlantSpec("gazebo", GAZEBO_INERTIALS, GAZEBO_JOINT_DAMPING_NMSPRAD,
-                        GAZEBO_JOINT_FRICTION_NM),
-}

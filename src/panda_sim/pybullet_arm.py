@@ -14,7 +14,8 @@ import tempfile
 import numpy as np
 import pybullet
 
-from panda_sim.panda_model import ARM_JOINT_NAMES, N_JOINTS, PLANTS
+from panda_sim.panda_model import ARM_JOINT_NAMES, N_JOINTS
+from panda_sim.plants import plant_by_name
 from panda_sim.urdf_model import build_urdf
 
 
@@ -64,7 +65,7 @@ class PyBulletArm:
     :param finger_opening_m: each finger's distance from the hand centre (fingers are held).
     :param ee_tcp: end-effector point: False for panda_hand (panda_simulator's tip, at the
         flange), True for the hand TCP 0.1034 m further along the hand's z.
-    :param plant: what the arm is made of (a :class:`~panda_sim.panda_model.PlantSpec`;
+    :param plant: what the arm is made of (a :class:`~panda_sim.plants.PlantSpec`;
         default the identified Panda): its inertials, and its joint damping (applied with the
         joint torques, from the last velocity read) and dry friction (each joint's velocity
         motor, target 0, limited to the friction torque: static and sliding friction solved
@@ -79,7 +80,7 @@ class PyBulletArm:
                  ee_tcp=False, plant=None):
         self.world = world
         self.client = world.client
-        self.plant = plant or PLANTS["identified"]
+        self.plant = plant or plant_by_name("identified")
         urdf = build_urdf(for_simulator=True, finger_opening_m=finger_opening_m,
                           inertials=self.plant.inertials)
         fd, path = tempfile.mkstemp(suffix=".urdf", prefix="panda_sim_")

@@ -18,6 +18,7 @@ import numpy as np
 from panda_sim.contact_monitor import contact_flags
 from panda_sim.dynamics_model import PandaDynamics
 from panda_sim.external_force_estimator import ExternalForceEstimator
+from panda_sim.joint_sensors import JointSensors
 from panda_sim.pybullet_arm import PyBulletWorld
 from panda_sim.simulated_robot import SimulatedRobot
 
@@ -46,11 +47,14 @@ class SimulatedArm:
     :param estimator_params: :class:`~panda_sim.external_force_estimator.EstimatorParams`.
     :param contact_thresholds: :class:`~panda_sim.contact_monitor.ContactThresholds`.
     :param model: the robot's model of the arm (default: the identified Panda).
+    :param sensors: what the robot measures of the joints (a
+        :class:`~panda_sim.joint_sensors.JointSensors`; default exact).
     """
 
     def __init__(self, arm, dt_s, robot_params, estimator_params, contact_thresholds,
-                 model=None):
+                 model=None, sensors=None):
         self.arm = arm
+        self.sensors = sensors or JointSensors()
         self.model = model or PandaDynamics(ee_tcp=arm.ee_tcp)
         self.robot = SimulatedRobot(arm, dt_s, robot_params, model=self.model)
         # the external force as a real Panda knows it: estimated from joint signals with the
@@ -71,16 +75,18 @@ class SimulatedArm:
     def reset(self, q_rad):
         """Teleport to ``q_rad`` at rest and hold there; the estimator starts over."""
         self.robot.reset(q_rad)
+        self.sensors.reset()
         self.estimator.reset()
         self.estimate = self.estimator.output
         self._contact = None
         self.observe()
 
     def observe(self):
-        """Read the state the last physics step left (once), evaluate the model there (once)
-        and check the limits on it; returns the new reflex errors. The terms serve the next
-        step's torques and estimate and the state published now."""
-        q, dq = self.arm.joint_state()
+        """Read the state the last physics step left (once) as the joint sensors measure it,
+        evaluate the model there (once) and check the limits on it; returns the new reflex
+        errors. The terms serve the next step's torques and estimate and the state published
+        now."""
+        q, dq = self.sensors.measure(*self.arm.joint_state())
         self.terms = self.model.evaluate(q, dq)
         return self.robot.check_limits(q, dq)
 
@@ -145,10 +151,10 @@ class SimWorld:
         return self.step_count * self.dt_s
 
     def add_arm(self, robot_params, estimator_params, contact_thresholds, model=None,
-                **arm_kwargs):
+                sensors=None, **arm_kwargs):
         """A new arm (``arm_kwargs`` go to :class:`~panda_sim.pybullet_arm.PyBulletArm`)."""
         arm = SimulatedArm(self.physics.add_arm(**arm_kwargs), self.dt_s, robot_params,
-                           estimator_params, contact_thresholds, model=model)
+                           estimator_params, contact_thresholds, model=model, sensors=sensors)
         self.arms.append(arm)
         return arm
 

@@ -189,6 +189,8 @@ class RobotParams:
         none).
     torque_sensor_noise_std_nm : float
         Standard deviation of the joint torque sensor's Gaussian noise (Nm, >= 0). Default 0.
+    torque_sensor_bias_nm : ndarray
+        The torque sensors' per-joint offsets (Nm), added to what they read. Default zeros.
     torque_sensor_noise_seed : int
         Seed of that noise; the generator restarts from it at each :meth:`SimulatedRobot.reset`.
         Default 0.
@@ -223,6 +225,7 @@ class RobotParams:
     speed_ratio: float = 0.3
     friction: bool = False
     torque_sensor_noise_std_nm: float = 0.0
+    torque_sensor_bias_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     torque_sensor_noise_seed: int = 0
     reference_smoothing_s: float = 0.05
     command_stale_s: float = 0.005
@@ -248,6 +251,11 @@ class RobotParams:
         if not (np.isfinite(self.reference_smoothing_s) and self.reference_smoothing_s >= 0.0):
             raise ValueError("reference_smoothing_s must be finite and >= 0, got "
                              f"{self.reference_smoothing_s!r}")
+        bias = np.array(self.torque_sensor_bias_nm, dtype=float).ravel()
+        if bias.shape != (N_JOINTS,) or not np.all(np.isfinite(bias)):
+            raise ValueError(f"torque_sensor_bias_nm must be {N_JOINTS} finite values, got "
+                             f"{self.torque_sensor_bias_nm!r}")
+        self.torque_sensor_bias_nm = bias
         if not (np.isfinite(self.torque_sensor_noise_std_nm)
                 and self.torque_sensor_noise_std_nm >= 0.0):
             raise ValueError("torque_sensor_noise_std_nm must be finite and >= 0, got "
@@ -535,9 +543,10 @@ class SimulatedRobot:
         st.tau_applied_nm = tau_link
         if p.torque_sensor_noise_std_nm > 0.0:
             self._rng.standard_normal(out=self._noise)
-            st.tau_measured_nm = tau_link + p.torque_sensor_noise_std_nm * self._noise
+            st.tau_measured_nm = tau_link + p.torque_sensor_bias_nm + \
+                p.torque_sensor_noise_std_nm * self._noise
         else:
-            st.tau_measured_nm = tau_link
+            st.tau_measured_nm = tau_link + p.torque_sensor_bias_nm
         st.torque_saturated = saturated
         self.arm.apply_joint_torques(tau_link)
         return tau_link

@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from panda_sim.dynamics_model import PandaDynamics, scaled_inertials
-from panda_sim.panda_model import GAZEBO_INERTIALS, NEUTRAL_Q_RAD, PLANTS
+from panda_sim.panda_model import GAZEBO_INERTIALS, NEUTRAL_Q_RAD
+from panda_sim.plants import plant_by_name
 from panda_sim.pybullet_arm import PyBulletWorld
 
 
@@ -18,7 +19,7 @@ def _states(n=4, seed=0):
 def test_model_matches_pybullet_of_the_same_arm(plant, ee_tcp):
     world = PyBulletWorld(time_step_s=1e-3)
     try:
-        spec = PLANTS[plant]
+        spec = plant_by_name(plant)
         arm = world.add_arm(ee_tcp=ee_tcp, plant=spec)
         model = PandaDynamics(spec.inertials, ee_tcp=ee_tcp)
         for q, dq in _states():
@@ -71,7 +72,7 @@ def test_the_gazebo_arm_is_heavy_wristed_and_the_identified_one_is_not():
 
 
 def test_scaled_inertials_scale_mass_and_inertia_only():
-    base = PLANTS["identified"].inertials
+    base = plant_by_name("identified").inertials
     out = scaled_inertials(base, {"panda_link3": 1.1})
     assert out["panda_link3"].mass_kg == pytest.approx(1.1 * base["panda_link3"].mass_kg)
     assert out["panda_link3"].com_m == base["panda_link3"].com_m
@@ -85,7 +86,7 @@ def test_the_gazebo_plant_has_dry_friction(extra_nm, moves):
     """Joint 7's 0.5 Nm of dry friction holds a 0.4 Nm torque and gives way to 0.6 Nm."""
     world = PyBulletWorld(time_step_s=1e-3)
     try:
-        arm = world.add_arm(plant=PLANTS["gazebo"])
+        arm = world.add_arm(plant=plant_by_name("gazebo"))
         model = PandaDynamics(GAZEBO_INERTIALS)
         arm.reset(NEUTRAL_Q_RAD)
         for _ in range(500):
@@ -106,7 +107,7 @@ def test_the_gazebo_plant_damps_joint_motion():
     to about 1.5 rad/s, not to a runaway."""
     world = PyBulletWorld(time_step_s=1e-3)
     try:
-        arm = world.add_arm(plant=PLANTS["gazebo"])
+        arm = world.add_arm(plant=plant_by_name("gazebo"))
         model = PandaDynamics(GAZEBO_INERTIALS)
         arm.reset(NEUTRAL_Q_RAD)
         for _ in range(1500):

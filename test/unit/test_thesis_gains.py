@@ -24,7 +24,8 @@ import pytest
 
 from panda_sim.dynamics_model import PandaDynamics
 from panda_sim.joint_command import TORQUE_MODE, ParsedCommand
-from panda_sim.panda_model import NEUTRAL_Q_RAD, PLANTS
+from panda_sim.panda_model import NEUTRAL_Q_RAD
+from panda_sim.plants import plant_by_name
 from panda_sim.pybullet_arm import PyBulletWorld
 from panda_sim.simulated_robot import RobotParams, SimulatedRobot
 
@@ -70,7 +71,7 @@ def run_a1(plant, duration_s, offset_m=GOAL_OFFSET_M):
 
 
 def test_identified_arm_wrist_is_unstable_with_the_thesis_gains():
-    out = run_a1(PLANTS["identified"], 3.0)
+    out = run_a1(plant_by_name("identified"), 3.0)
     assert out["reflex_s"] is not None, "no reflex: the wrist was stable"
     assert "joint_velocity_violation" in out["errors"], out["errors"]
     dq = np.abs(out["dq_radps"])
@@ -82,7 +83,7 @@ def test_identified_arm_wrist_is_unstable_with_the_thesis_gains():
 
 
 def test_gazebo_arm_stalls_short_of_the_goal_on_its_dry_friction():
-    out = run_a1(PLANTS["gazebo"], 8.0)
+    out = run_a1(plant_by_name("gazebo"), 8.0)
     assert out["reflex_s"] is None, out["errors"]
     d = out["distance_m"]
     assert d[-1] < 0.8 * d[0], "the arm did not move towards the goal"
@@ -92,7 +93,7 @@ def test_gazebo_arm_stalls_short_of_the_goal_on_its_dry_friction():
 
 @pytest.mark.parametrize("offset_m", [[0.0, 0.0, 0.12], [0.0, 0.12, 0.0]])
 def test_gazebo_arm_without_dry_friction_reaches_the_goal(offset_m):
-    plant = dataclasses.replace(PLANTS["gazebo"], name="gazebo_without_dry_friction",
+    plant = dataclasses.replace(plant_by_name("gazebo"), name="gazebo_without_dry_friction",
                                 joint_coulomb_friction_nm=np.zeros(7))
     out = run_a1(plant, 5.0, np.array(offset_m))
     assert out["reflex_s"] is None, out["errors"]

@@ -45,8 +45,9 @@ from panda_sim.dynamics_model import PandaDynamics
 from panda_sim.external_force_estimator import EstimatorParams
 from panda_sim.momentum_observer import MomentumObserverParams
 from panda_sim.loop_stats import LoopStats
+from panda_sim.joint_sensors import JointSensors
 from panda_sim.obstacles import obstacles_from_param
-from panda_sim.panda_model import PLANTS
+from panda_sim.plants import PLANT_NAMES, plant_by_name
 from panda_sim.realtime_pacer import RealtimePacer
 from panda_sim.ros.params import get_private
 from panda_sim.ros.robot_interface import RobotInterface, validate_joint_positions
@@ -92,9 +93,10 @@ class SimulatorNode:
         err = validate_joint_positions(p["initial_joint_positions"])
         if err:
             raise ValueError("~initial_joint_positions: " + err)
-        if p["plant"] not in PLANTS:
-            raise ValueError(f"~plant must be one of {sorted(PLANTS)}, got {p['plant']!r}")
-        plant = PLANTS[p["plant"]]
+        if p["plant"] not in PLANT_NAMES:
+            raise ValueError(f"~plant must be one of {list(PLANT_NAMES)}, got {p['plant']!r}")
+        plant = plant_by_name(p["plant"], seed=int(p["plant_seed"]),
+                              payload_kg=float(p["plant_payload_kg"]))
         robots = robots_from_param(p["robots"])
         obstacles = obstacles_from_param(p["obstacles"])
         self.p = p
@@ -133,8 +135,12 @@ class SimulatorNode:
                       impedance_stiffness_nmprad=np.asarray(p["impedance_stiffness_nmprad"], float),
                       impedance_damping_nmsprad=np.asarray(p["impedance_damping_nmsprad"], float),
                       impedance_effort_feedforward=p["impedance_effort_feedforward"],
-                      speed_ratio=p["speed_ratio"], friction=p["friction"],
-                      torque_sensor_noise_std_nm=p["torque_sensor_noise_std_nm"])
+                      speed_ratio=p["speed_ratio"],
+                      friction=bool(p["friction"]) or plant.identified_friction,
+                      # the plant's sensors unless a noise is asked for explicitly
+                      torque_sensor_noise_std_nm=p["torque_sensor_noise_std_nm"]
+                      or plant.sensors.torque_noise_std_nm,
+                      torque_sensor_bias_nm=plant.sensors.torque_bias_nm)
         if params["lift_limits_unphysical"]:
             rospy.logwarn("~lift_limits_unphysical is true: torque limits, torque-rate limit and "
                           "reflexes are OFF. This is not a Panda any more.")
@@ -150,7 +156,8 @@ class SimulatorNode:
                                             filter_time_constant_s=p["observer_filter_s"]),
             time_step_s=self.dt_s, ee_tcp=ee_tcp, finger_opening_m=p["finger_opening_m"],
             force_sign=p["force_sign"], mass_error_fraction=p["estimator_mass_error_fraction"],
-            mass_error_pattern=p["estimator_mass_error_pattern"], inertials=plant.inertials)
+            mass_error_pattern=p["estimator_mass_error_pattern"],
+            inertials=plant.model_inertials)
         contact = ContactThresholds(
             joint_contact_nm=np.full(7, p["joint_contact_threshold_nm"]),
             joint_collision_nm=np.full(7, p["joint_collision_threshold_nm"]),
@@ -165,11 +172,15 @@ class SimulatorNode:
         bodies = {}   # "model::body" -> (robot, body link)
         for name, base in robots:
             # the robot's model: the plant's nominal inertials (not its damping or friction)
-            model = PandaDynamics(plant.inertials, ee_tcp=ee_tcp,
+            model = PandaDynamics(plant.model_inertials, ee_tcp=ee_tcp,
                                   finger_opening_m=p["finger_opening_m"])
             robot_params = RobotParams(**params, torque_sensor_noise_seed=(
                 p["torque_sensor_noise_seed"] + len(self.robots)))
+            s = plant.sensors
+            sensors = JointSensors(s.encoder_resolution_rad, s.velocity_noise_std_radps,
+                                   seed=plant.seed + len(self.robots))
             sim_arm = self.world.add_arm(robot_params, estimator_params, contact, model=model,
+                                         sensors=sensors,
                                          base_position_m=base, ee_tcp=ee_tcp, plant=plant,
                                          finger_opening_m=p["finger_opening_m"])
             r = RobotInterface(self, name, sim_arm, p["robot_namespace"], ee_tcp,

@@ -1,0 +1,156 @@
+"""The simulated arms (plants) the simulator can run, and what the robot's model of each is.
+
+A real Panda's controller computes with a nominal model of an arm that differs from it: link
+inertials identified to within some per cent, joint friction the model does not contain,
+torque sensors with noise and offsets, quantised encoders. :class:`PlantSpec` says what one
+simulated arm is made of (the plant, simulated by PyBullet) and which inertials the robot's
+model (:class:`~panda_sim.dynamics_model.PandaDynamics`) has; :func:`plant_by_name` builds
+the three the simulator offers (``~plant``):
+
+``identified``
+    The identified Panda (Gaz et al. 2019), and the model is the same arm: model = plant,
+    frictionless, noise-free. For unit-level checks of the laws, not for figures about a robot.
+``gazebo``
+    panda_simulator's arm as the thesis ran it: heavy links (0.3 kg m^2 each), joint damping
+    and dry friction in the plant; its own inertials as the model (as panda_simulator
+    published them).
+``realistic``
+    What a real Panda has and its model does not: the identified inertials perturbed with a
+    seed (masses, centres of mass, inertias; see :data:`REALISTIC_PERTURBATION`), an optional
+    payload the model does not know, the identified joint friction, torque-sensor noise and
+    per-joint offsets, quantised encoders and velocity noise. The model is the nominal
+    identified arm, evaluated at the measured state, as libfranka's model library is.
+
+No ROS, no PyBullet.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from panda_sim.panda_model import (GAZEBO_INERTIALS, GAZEBO_JOINT_DAMPING_NMSPRAD,
+                                   GAZEBO_JOINT_FRICTION_NM, IDENTIFIED_INERTIALS, N_JOINTS,
+                                   LinkInertial)
+
+PLANT_NAMES = ("identified", "gazebo", "realistic")
+
+#: The links whose inertials the realistic plant perturbs (those with mass, in URDF order).
+PERTURBED_LINKS = tuple(f"panda_link{i}" for i in range(1, 8)) + ("panda_hand",)
+#: Bound of the realistic torque sensors' per-joint offsets (Nm), drawn uniformly per seed.
+REALISTIC_TORQUE_BIAS_NM = 0.15
+#: Standard deviation of their noise (Nm): a few hundredths, an assumption (Franka publishes
+#: none), the order of strain-gauge joint torque sensors.
+REALISTIC_TORQUE_NOISE_NM = 0.03
+#: Encoder quantum (rad): 20 bits per turn, an assumption of the order of the Panda's.
+REALISTIC_ENCODER_RESOLUTION_RAD = 2.0 * np.pi / 2 ** 20
+#: Standard deviation of the measured joint velocity's noise (rad/s), an assumption.
+REALISTIC_VELOCITY_NOISE_RADPS = 1e-3
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    """Uniform, independent per link: mass x (1 +- ``mass_fraction``), centre of mass +-
+    ``com_offset_m`` per axis, inertia tensor x (1 +- ``inertia_fraction``) (one factor per
+    link, so the tensor stays physical)."""
+
+    mass_fraction: float = 0.08
+    com_offset_m: float = 0.01
+    inertia_fraction: float = 0.2
+
+
+#: The realistic plant's inertial perturbation. With these bounds and the torque sensors'
+#: offsets (:data:`REALISTIC_TORQUE_BIAS_NM`) the observer's at-rest wrench estimate on the
+#: nominal model has a median near the real Panda's 1.4-1.7 N pose-dependent offset
+#: (franka_ros issue 404) over seeds and poses; ``test_plants`` pins it.
+REALISTIC_PERTURBATION = Perturbation()
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """The robot's joint sensors. ``torque_noise_std_nm``: Gaussian noise of the link-side
+    torque sensors; ``torque_bias_nm``: their per-joint offsets; ``encoder_resolution_rad``:
+    position quantum (0: exact); ``velocity_noise_std_radps``: Gaussian noise of the measured
+    joint velocities."""
+
+    torque_noise_std_nm: float = 0.0
+    torque_bias_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
+    encoder_resolution_rad: float = 0.0
+    velocity_noise_std_radps: float = 0.0
+
+    @property
+    def exact_state(self):
+        return self.encoder_resolution_rad == 0.0 and self.velocity_noise_std_radps == 0.0
+
+
+@dataclass(frozen=True)
+class PlantSpec:
+    """What one simulated arm is made of, and what the robot's model of it is.
+
+    ``inertials``: the plant's link mass properties; ``model_inertials``: the robot's model's;
+    ``joint_damping_nmsprad``: viscous joint damping; ``joint_coulomb_friction_nm``: dry
+    friction (static and sliding, solved by the physics engine as a joint motor of that
+    strength); ``identified_friction``: the identified friction model
+    (:func:`~panda_sim.panda_model.friction_torque_nm`) between drive and link;
+    ``sensors``: the joint sensors; ``seed``: what drew the perturbation and the noise.
+    """
+
+    name: str
+    inertials: dict
+    model_inertials: dict
+    joint_damping_nmsprad: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
+    joint_coulomb_friction_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
+    identified_friction: bool = False
+    sensors: SensorSpec = field(default_factory=SensorSpec)
+    seed: int = 0
+
+
+def perturbed_inertials(inertials, seed, perturbation=REALISTIC_PERTURBATION,
+                        links=PERTURBED_LINKS):
+    """``inertials`` with each of ``links`` perturbed, drawn from ``seed`` (reproducible)."""
+    rng = np.random.default_rng(seed)
+    out = dict(inertials)
+    p = perturbation
+    for name in links:
+        li = inertials[name]
+        m = li.mass_kg * (1.0 + rng.uniform(-p.mass_fraction, p.mass_fraction))
+        com = tuple(float(c + d) for c, d in
+                    zip(li.com_m, rng.uniform(-p.com_offset_m, p.com_offset_m, 3)))
+        k = 1.0 + rng.uniform(-p.inertia_fraction, p.inertia_fraction)
+        out[name] = LinkInertial(float(m), com, tuple(float(v) * k for v in li.inertia))
+    return out
+
+
+def with_payload(inertials, payload_kg, com_in_hand_m=(0.0, 0.0, 0.1)):
+    """``inertials`` with a point payload of ``payload_kg`` added to the hand at
+    ``com_in_hand_m`` (the hand's frame), which the robot's model does not know."""
+    if payload_kg < 0.0 or not np.isfinite(payload_kg):
+        raise ValueError(f"payload must be finite and >= 0 kg, got {payload_kg!r}")
+    if payload_kg == 0.0:
+        return dict(inertials)
+    hand = inertials["panda_hand"]
+    m = hand.mass_kg + payload_kg
+    com = (np.asarray(hand.com_m) * hand.mass_kg + np.asarray(com_in_hand_m) * payload_kg) / m
+    out = dict(inertials)
+    out["panda_hand"] = LinkInertial(m, tuple(float(c) for c in com), hand.inertia)
+    return out
+
+
+def plant_by_name(name, seed=0, payload_kg=0.0):
+    """The plant ``name`` (one of :data:`PLANT_NAMES`); ``seed`` and ``payload_kg`` shape the
+    realistic one. ValueError for an unknown name."""
+    if name == "identified":
+        return PlantSpec("identified", IDENTIFIED_INERTIALS, IDENTIFIED_INERTIALS)
+    if name == "gazebo":
+        return PlantSpec("gazebo", GAZEBO_INERTIALS, GAZEBO_INERTIALS,
+                         GAZEBO_JOINT_DAMPING_NMSPRAD, GAZEBO_JOINT_FRICTION_NM)
+    if name == "realistic":
+        rng = np.random.default_rng([int(seed), 1])
+        sensors = SensorSpec(
+            torque_noise_std_nm=REALISTIC_TORQUE_NOISE_NM,
+            torque_bias_nm=rng.uniform(-REALISTIC_TORQUE_BIAS_NM, REALISTIC_TORQUE_BIAS_NM,
+                                       N_JOINTS),
+            encoder_resolution_rad=REALISTIC_ENCODER_RESOLUTION_RAD,
+            velocity_noise_std_radps=REALISTIC_VELOCITY_NOISE_RADPS)
+        inertials = with_payload(perturbed_inertials(IDENTIFIED_INERTIALS, seed), payload_kg)
+        return PlantSpec("realistic", inertials, IDENTIFIED_INERTIALS,
+                         identified_friction=True, sensors=sensors, seed=int(seed))
+    raise ValueError(f"unknown plant {name!r}; expected one of {PLANT_NAMES}")
