@@ -1,6 +1,6 @@
 """A console view of the simulated robot, for headless runs (``scripts/state_monitor``).
 
-Params: ``~period_s`` (2.0), ``~robot_namespace`` (panda_simulator).
+Params: ``~period_s`` (2.0; 0 = print nothing), ``~robot_namespace`` (panda_simulator).
 """
 import time
 
@@ -30,6 +30,10 @@ class StateMonitor:
         self.last = msg
 
     def spin(self):
+        if not (np.isfinite(self.period_s) and self.period_s > 0.0):
+            rospy.loginfo("state_monitor: ~period_s %s: printing nothing", self.period_s)
+            rospy.spin()
+            return
         while not rospy.is_shutdown():
             time.sleep(self.period_s)
             msg, n = self.last, self.count
