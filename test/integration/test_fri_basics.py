@@ -18,20 +18,11 @@ from sensor_msgs.msg import JointState
 
 from panda_sim.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
 from panda_sim.srv import ResetArm
+from waiting import wait_for
 
 NS = "/panda_simulator/"   # the sheet: /SIMULATOR_ true -> FRI's namespace /panda_simulator
 SC = NS + "custom_franka_state_controller/"
 RECOVERY = NS + "franka_control/error_recovery/"   # the sheet, "Error recovery"
-
-
-def wait_for(predicate, timeout_s=30.0, period_s=0.01):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(period_s)
-    return predicate()
 
 
 class FriBasicsTest(unittest.TestCase):

@@ -12,6 +12,7 @@ from sensor_msgs.msg import JointState
 
 from panda_sim.msg import EndPointState, JointCommand, JointLimits, RobotState
 from panda_sim.kinematics import T_base_ee
+from waiting import wait_for
 
 NS = "/panda_simulator/"
 SC = NS + "custom_franka_state_controller/"
@@ -29,16 +30,6 @@ EXPECTED_PUBLISHED = {SC + "robot_state": "panda_sim/RobotState",
                       "/tf": "tf2_msgs/TFMessage"}
 EXPECTED_SUBSCRIBED = {NS + "motion_controller/arm/joint_commands": "panda_sim/JointCommand",
                        NS + "motion_controller/arm/joint_command_timeout": "std_msgs/Float64"}
-
-
-def wait_for(predicate, timeout_s=20.0):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.05)
-    return predicate()
 
 
 class SimInterfaceTest(unittest.TestCase):

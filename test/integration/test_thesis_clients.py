@@ -35,19 +35,10 @@ from visualization_msgs.msg import InteractiveMarkerFeedback
 import thesis_law as law
 from thesis_a1_client import MARKER_NAME, MARKER_SERVER, ThesisA1Client, pose_from_matrix
 from thesis_a3_client import ThesisA3Client
+from waiting import wait_for
 
 #: the (b) goal's offset from the start pose (m, base frame)
 GOAL_OFFSET_M = np.array([0.0, 0.0, 0.12])
-
-
-def wait_for(predicate, timeout_s):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.02)
-    return predicate()
 
 
 def sample_positions(client, duration_s, period_s=0.01):

@@ -11,20 +11,11 @@ import rospy
 import rostest
 from franka_core_msgs.msg import EndPointState, JointCommand, RobotState
 from gazebo_msgs.srv import ApplyBodyWrench, ApplyBodyWrenchRequest, BodyRequest
+from waiting import wait_for
 
 NS = "/panda_simulator/"
 SC = NS + "custom_franka_state_controller/"
 JOINTS = [f"panda_joint{i}" for i in range(1, 8)]
-
-
-def wait_for(predicate, timeout_s=30.0):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.05)
-    return predicate()
 
 
 class VendorMsgsTest(unittest.TestCase):
