@@ -81,42 +81,35 @@ def test_scaled_inertials_scale_mass_and_inertia_only():
     assert out["panda_link4"] == base["panda_link4"]
 
 
-@pytest.mark.parametrize("extra_nm,moves", [(0.4, False), (0.6, True)])
-def test_the_gazebo_plant_has_dry_friction(extra_nm, moves):
-    """Joint 7's 0.5 Nm of dry friction holds a 0.4 Nm torque and gives way to 0.6 Nm."""
+def _gazebo_arm_with_joint7_torque(extra_nm, steps):
+    """The gazebo plant, gravity compensated by its model, joint 7 given ``extra_nm`` more,
+    for ``steps`` steps from the neutral pose; returns the final (q, dq)."""
     world = PyBulletWorld(time_step_s=1e-3)
     try:
         arm = world.add_arm(plant=plant_by_name("gazebo"))
         model = PandaDynamics(GAZEBO_INERTIALS)
         arm.reset(NEUTRAL_Q_RAD)
-        for _ in range(500):
+        for _ in range(steps):
             q, dq = arm.joint_state()
             tau = model.gravity_nm(q)
             tau[6] += extra_nm
             arm.apply_joint_torques(tau)
             world.step()
-        q, _ = arm.joint_state()
-        assert (abs(q[6] - NEUTRAL_Q_RAD[6]) > 1e-3) == moves
-        assert np.abs(q[:6] - NEUTRAL_Q_RAD[:6]).max() < 1e-4
+        return arm.joint_state()
     finally:
         world.close()
+
+
+@pytest.mark.parametrize("extra_nm,moves", [(0.4, False), (0.6, True)])
+def test_the_gazebo_plant_has_dry_friction(extra_nm, moves):
+    """Joint 7's 0.5 Nm of dry friction holds a 0.4 Nm torque and gives way to 0.6 Nm."""
+    q, _ = _gazebo_arm_with_joint7_torque(extra_nm, 500)
+    assert (abs(q[6] - NEUTRAL_Q_RAD[6]) > 1e-3) == moves
+    assert np.abs(q[:6] - NEUTRAL_Q_RAD[:6]).max() < 1e-4
 
 
 def test_the_gazebo_plant_damps_joint_motion():
     """With 1 Nm s/rad of damping on joint 7, a constant 2 Nm (1.5 Nm beyond friction) tends
     to about 1.5 rad/s, not to a runaway."""
-    world = PyBulletWorld(time_step_s=1e-3)
-    try:
-        arm = world.add_arm(plant=plant_by_name("gazebo"))
-        model = PandaDynamics(GAZEBO_INERTIALS)
-        arm.reset(NEUTRAL_Q_RAD)
-        for _ in range(1500):
-            q, dq = arm.joint_state()
-            tau = model.gravity_nm(q)
-            tau[6] += 2.0
-            arm.apply_joint_torques(tau)
-            world.step()
-        _, dq = arm.joint_state()
-        assert dq[6] == pytest.approx(1.5, rel=0.1)
-    finally:
-        world.close()
+    _, dq = _gazebo_arm_with_joint7_torque(2.0, 1500)
+    assert dq[6] == pytest.approx(1.5, rel=0.1)
