@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.0.2)
 project(panda_sim)
 
 find_package(catkin REQUIRED COMPONENTS message_generation std_msgs geometry_msgs sensor_msgs
-  actionlib_msgs)
+  actionlib_msgs trajectory_msgs)
 
 catkin_python_setup()
 
@@ -16,17 +16,27 @@ add_message_files(FILES
   EndPointState.msg
   JointCommand.msg
   JointLimits.msg
+  ControllerState.msg
+  HardwareInterfaceResources.msg
+  JointTolerance.msg
 )
 add_service_files(FILES
   ApplyBodyWrench.srv
   BodyRequest.srv
   StepSimulation.srv
   ResetArm.srv
+  ListControllers.srv
+  SwitchController.srv
+  LoadController.srv
+  UnloadController.srv
+  ListControllerTypes.srv
+  ReloadControllerLibraries.srv
 )
-add_action_files(FILES ErrorRecovery.action)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
+add_action_files(FILES ErrorRecovery.action FollowJointTrajectory.action)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs trajectory_msgs)
 
-catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs actionlib_msgs)
+catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs actionlib_msgs
+  trajectory_msgs)
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)

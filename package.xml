@@ -16,6 +16,7 @@
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
   <depend>actionlib_msgs</depend>
+  <depend>trajectory_msgs</depend>
   <depend>dynamic_reconfigure</depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>rospy</exec_depend>

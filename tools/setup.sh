@@ -34,7 +34,7 @@ fi
 
 mkdir -p .ws/src
 [ -L .ws/src/panda_sim ] || ln -sfn ../.. .ws/src/panda_sim
-# franka_msgs, franka_core_msgs, gazebo_msgs under their own names, from our definitions
+# the vendors' message packages (tools/vendor_msgs.py's table) under their own names
 /usr/bin/python3 tools/vendor_msgs.py .ws/src
 echo "setup: building the catkin workspace (.ws)"
 (cd .ws && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release >/tmp/panda_sim_build.log 2>&1) \

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Generate the vendors' message packages (franka_msgs, franka_core_msgs, gazebo_msgs) into a
-catkin workspace from panda_sim's own definitions (msg/, srv/, action/).
+"""Generate the vendors' message packages (franka_msgs, franka_core_msgs, gazebo_msgs,
+controller_manager_msgs, control_msgs) into a catkin workspace from panda_sim's own definitions
+(msg/, srv/, action/).
 
 A client written for panda_simulator imports these names; panda_sim publishes its own
 panda_sim/* types, and rospy connects on md5 only, so identical definitions are enough.
@@ -27,6 +28,13 @@ VENDOR_PACKAGES = {
                              rewrites={"Errors": "franka_msgs/Errors"}),
     "gazebo_msgs": dict(matches="gazebo_ros_pkgs (ROS Noetic)",
                         srv=["ApplyBodyWrench", "BodyRequest"]),
+    "controller_manager_msgs": dict(matches="ros_control 0.20.0",
+                                    msg=["ControllerState", "HardwareInterfaceResources"],
+                                    srv=["ListControllers", "SwitchController", "LoadController",
+                                         "UnloadController", "ListControllerTypes",
+                                         "ReloadControllerLibraries"]),
+    "control_msgs": dict(matches="control_msgs 1.5 (ROS Noetic)",
+                         msg=["JointTolerance"], action=["FollowJointTrajectory"]),
 }
 KINDS = {"msg": "add_message_files", "srv": "add_service_files", "action": "add_action_files"}
 #: written into each generated package: only a directory holding it is replaced or removed

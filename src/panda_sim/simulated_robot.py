@@ -465,6 +465,17 @@ class SimulatedRobot:
                                  hi[outside] - RECOVERY_LIMIT_MARGIN_RAD)
         return True
 
+    def command_info(self, now_s):
+        """(mode, received at (simulated s), fresh) of the arm's command; mode None when there
+        is none (before the first, or dropped by a hold, reflex, user stop or reset)."""
+        if self._command is None:
+            return None, -np.inf, False
+        return self._command.mode, self._command_received_s, self.command_is_fresh(now_s)
+
+    def hold_here(self):
+        """Drop the command and hold the current pose (as a timeout would, but at once)."""
+        self._drop_command_and_hold()
+
     def command_is_fresh(self, now_s):
         return (self._command is not None
                 and now_s - self._command_received_s <= self.params.command_timeout_s)

@@ -18,8 +18,22 @@ REFERENCE_MD5 = {
     "franka_msgs/ErrorRecoveryActionGoal": "4b30be6cd12b9e72826df56b481f40e0",
     "gazebo_msgs/ApplyBodyWrench": "585b9f9618aa0581b207e2f2d90866bc",
     "gazebo_msgs/BodyRequest": "5eade9afe7f232d78005bd0cafeab755",
+    "controller_manager_msgs/ListControllers": "1341feb2e63fa791f855565d0da950d8",
+    "controller_manager_msgs/SwitchController": "b29a7abc673b2c54c14b54e50f8d06a5",
+    "controller_manager_msgs/LoadController": "647e5c54b8d6468952d8d31f1efe96c0",
+    "controller_manager_msgs/UnloadController": "647e5c54b8d6468952d8d31f1efe96c0",
+    "controller_manager_msgs/ListControllerTypes": "c1d4cd11aefa9f97ba4aeb5b33987f4e",
+    "controller_manager_msgs/ReloadControllerLibraries": "40e8c411fd1797d2e2c486018f846040",
+    "controller_manager_msgs/ControllerState": "aeb6b261d97793ab74099a3740245272",
+    "controller_manager_msgs/HardwareInterfaceResources": "f25b55cbf1d1f76e82e5ec9e83f76258",
+    "control_msgs/FollowJointTrajectoryAction": "bc4f9b743838566551c0390c65f1a248",
+    "control_msgs/FollowJointTrajectoryActionGoal": "cff5c1d533bf2f82dd0138d57f4304bb",
+    "control_msgs/FollowJointTrajectoryActionResult": "c4fb3b000dc9da4fd99699380efcc5d9",
+    "control_msgs/FollowJointTrajectoryActionFeedback": "d8920dc4eae9fc107e00999cce4be641",
 }
-SERVICES = {"ApplyBodyWrench", "BodyRequest"}
+SERVICES = {"ApplyBodyWrench", "BodyRequest", "ListControllers", "SwitchController",
+            "LoadController", "UnloadController", "ListControllerTypes",
+            "ReloadControllerLibraries"}
 
 
 def load(full_name, package_override=None):

@@ -21,6 +21,7 @@ from panda_sim.joint_command import CommandRejection, parse_joint_command
 from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResult, JointCommand,
                            JointLimits, RobotState)
 from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
+from panda_sim.ros.controller_manager_services import ControllerManagerServices
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
 from panda_sim.simulated_robot import ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED
 from panda_sim.srv import ResetArm, ResetArmResponse
@@ -117,6 +118,7 @@ class RobotInterface:
                                             auto_start=False)
             server.start()
             self.recovery_servers.append(server)
+        self.controller_manager = ControllerManagerServices(self, root)
 
     # -- inputs ----------------------------------------------------------------------------
     def _on_command(self, msg):
@@ -187,6 +189,11 @@ class RobotInterface:
             rospy.logwarn("panda_sim: %s%s by %s", self.prefix,
                           "USER STOP: arm braked and held" if active else "user stop released",
                           source)
+
+    def hold_here(self):
+        """Drop the command and hold the current pose (a stopped motion controller); call
+        under the node's lock."""
+        self.robot.hold_here()
 
     def _srv_reset(self, req):
         q = list(req.joint_positions) or NEUTRAL_Q_RAD.tolist()
