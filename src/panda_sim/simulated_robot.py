@@ -37,6 +37,14 @@ Control modes (the JointCommand modes; laws in :mod:`panda_sim.joint_space_contr
     a new command in the same mode carries on from the running reference. Together with the
     drive's torque-rate limit, switching modes does not jerk the arm.
 
+Trajectories
+    :meth:`SimulatedRobot.set_trajectory` follows a
+    :class:`~panda_sim.joint_trajectory.TrajectoryExecution` (a FollowJointTrajectory goal): its
+    reference is sampled every step and tracked like a POSITION_MODE reference (``M ddq_d + c +
+    g`` plus the hold spring-damper), reported as POSITION_MODE; its last point is held until
+    the next command, trajectory, :meth:`~SimulatedRobot.hold_here`, reflex or user stop, each
+    of which ends it. A failed trajectory (path or goal tolerance) holds the arm where it is.
+
 Hold
     Before the first command and whenever commands stop for ``command_timeout_s`` (counted in
     simulated time from when a command was received), the arm holds the pose where the hold
@@ -321,6 +329,8 @@ class SimulatedRobot:
         self._impedance_offset = SmoothedJointReference(self.params.reference_smoothing_s,
                                                         self.dt_s)
         self._control_mode = None          # the mode whose reference is running; None: hold
+        self._trajectory = None            # a TrajectoryExecution being followed
+        self._trajectory_since_s = -np.inf
         self._user_stop = False
         self._recovery_allowed = False     # clear_reflex after a user-stop release
         self._position_check_off = np.zeros(N_JOINTS, bool)  # outside after recovery
@@ -347,6 +357,7 @@ class SimulatedRobot:
         self._command_state_s = -np.inf
         self._hold_q = q.copy()
         self._control_mode = None
+        self._end_trajectory("the arm was reset")
         self._recovery_allowed = False
         self._position_check_off[:] = False
         self._rng = np.random.default_rng(self.params.torque_sensor_noise_seed)
@@ -375,6 +386,7 @@ class SimulatedRobot:
                              f"{needed or 'a known mode'}; parse it with parse_joint_command")
         if self._user_stop:
             return False
+        self._end_trajectory("a JointCommand took over the arm")
         if not self.command_is_fresh(now_s):  # timed out or dropped: a new stream
             self._period.new_stream()
         self._period.command_received(now_s)
@@ -465,9 +477,32 @@ class SimulatedRobot:
                                  hi[outside] - RECOVERY_LIMIT_MARGIN_RAD)
         return True
 
+    def set_trajectory(self, execution, now_s):
+        """Follow a :class:`~panda_sim.joint_trajectory.TrajectoryExecution` from simulated
+        time ``now_s``: it replaces the command (and a trajectory before it, which is aborted).
+        Its reference is tracked like a POSITION_MODE reference (the model's inverse dynamics
+        plus the hold spring-damper); after its last point it is held until the next command,
+        trajectory, hold or reflex. Returns False (and aborts it) while braked."""
+        if self.status.robot_mode in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED):
+            execution.abort("the arm is braked (reflex or user stop)")
+            return False
+        self._end_trajectory("replaced by a new trajectory")
+        self._command = None
+        self._trajectory = execution
+        self._trajectory_since_s = float(now_s)
+        return True
+
+    def _end_trajectory(self, why):
+        if self._trajectory is not None:
+            self._trajectory.abort(why)
+            self._trajectory = None
+
     def command_info(self, now_s):
         """(mode, received at (simulated s), fresh) of the arm's command; mode None when there
-        is none (before the first, or dropped by a hold, reflex, user stop or reset)."""
+        is none (before the first, or dropped by a hold, reflex, user stop or reset). A
+        trajectory being followed counts as a fresh POSITION_MODE command."""
+        if self._trajectory is not None:
+            return POSITION_MODE, self._trajectory_since_s, True
         if self._command is None:
             return None, -np.inf, False
         return self._command.mode, self._command_received_s, self.command_is_fresh(now_s)
@@ -500,6 +535,7 @@ class SimulatedRobot:
         return now_s - self._command_received_s > self.torque_hold_s + 1e-9
 
     def _drop_command_and_hold(self):
+        self._end_trajectory("the arm was stopped and holds")
         self._command = None
         self._control_mode = None
         self.status.commanding = False
@@ -528,6 +564,8 @@ class SimulatedRobot:
                 st.stale_holds += 1
             st.stale_steps += 1
             request = self._hold(q, dq, g, braked)
+        elif not braked and self._trajectory is not None:
+            request = self._track_trajectory(now_s, q, dq, g)
         elif not braked and self.command_is_fresh(now_s):
             request = self._track_command(q, dq, g)
         else:
@@ -568,6 +606,27 @@ class SimulatedRobot:
         return g + spring_damper_torque_nm(q, dq, self._hold_q, self._zeros,
                                            p.hold_stiffness_nmprad, p.hold_damping_nmsprad,
                                            self._terms.mass_matrix, self.dt_s)
+
+    def _track_trajectory(self, now_s, q, dq, g):
+        traj = self._trajectory
+        q_d, dq_d, ddq_d = traj.reference(now_s, q, dq)
+        if traj.outcome is not None and not traj.outcome.succeeded:
+            self._trajectory = None     # failed: hold where the arm is
+            self._hold_q = q.copy()
+            return self._hold(q, dq, g, braked=False)
+        st, p, terms = self.status, self.params, self._terms
+        self._control_mode = None   # a command after the trajectory starts from the arm
+        self._hold_q = None
+        self._recovery_allowed = False
+        st.robot_mode = ROBOT_MODE_MOVE
+        st.commanding = True
+        st.control_mode = POSITION_MODE
+        M = terms.mass_matrix
+        request = M @ ddq_d + terms.coriolis_nm + g + spring_damper_torque_nm(
+            q, dq, q_d, dq_d, p.hold_stiffness_nmprad, p.hold_damping_nmsprad, M, self.dt_s)
+        st.q_d_rad, st.dq_d_radps = q_d, dq_d
+        st.tau_commanded_nm = request - g
+        return request
 
     def _track_command(self, q, dq, g):
         st, p, cmd = self.status, self.params, self._command
@@ -674,6 +733,7 @@ class SimulatedRobot:
         if st.robot_mode != ROBOT_MODE_USER_STOPPED:
             st.robot_mode = ROBOT_MODE_REFLEX
         self._recovery_allowed = False
+        self._end_trajectory("reflex: " + ", ".join(sorted(errors)))
         self._command = None
         self._control_mode = None
         st.commanding = False

@@ -23,6 +23,7 @@ from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResu
 from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 from panda_sim.ros.controller_manager_services import ControllerManagerServices
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
+from panda_sim.ros.trajectory_action import TrajectoryActionServer
 from panda_sim.simulated_robot import ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED
 from panda_sim.srv import ResetArm, ResetArmResponse
 
@@ -119,6 +120,7 @@ class RobotInterface:
             server.start()
             self.recovery_servers.append(server)
         self.controller_manager = ControllerManagerServices(self, root)
+        self.trajectory_server = TrajectoryActionServer(self, root)
 
     # -- inputs ----------------------------------------------------------------------------
     def _on_command(self, msg):
