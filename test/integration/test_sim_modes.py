@@ -108,7 +108,13 @@ class SimModesTest(unittest.TestCase):
         self.assertEqual(rs.cartesian_collision[0], 1.0)
         time.sleep(1.0)  # the push ends (0.3 s)
         self.recover()
-        rs = rospy.wait_for_message(NS + "custom_franka_state_controller/robot_state", RobotState, timeout=10)
+        # states already on their way when the recovery answered may still read REFLEX
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline:
+            rs = rospy.wait_for_message(NS + "custom_franka_state_controller/robot_state",
+                                        RobotState, timeout=10)
+            if rs.robot_mode != RobotState.ROBOT_MODE_REFLEX:
+                break
         self.assertEqual(rs.robot_mode, RobotState.ROBOT_MODE_IDLE)
         self.assertFalse(rs.current_errors.cartesian_reflex)
         self.assertTrue(rs.last_motion_errors.cartesian_reflex)
