@@ -2,7 +2,10 @@
 <!-- Appendix A.1, the thesis's base script: a task-space PD (F = P e - D v, tau = J^T F, thesis
      gains P 50/25, D 10/1) holds the end effector at the pose of the RViz interactive marker
      "basic_control" (6-DoF MOVE_ROTATE_3D, at the start pose); the goal is taken on MOUSE_UP
-     (goal_on_drag:=true follows while dragging). 100 Hz control as in the thesis (rate_hz).
+     (goal_on_drag:=true follows while dragging). Control at 1 kHz (rate_hz): the thesis's
+     100 Hz (its publish_rate) is unstable on the identified arm's light wrist (D_ori T / I =
+     1 x 0.01 / 0.008 with one sample of delay; test/unit/test_thesis_gains.py); it was tuned
+     on panda_simulator's heavy arm: rate_hz:=100 plant:=gazebo runs it as the thesis did.
 
      Every arg of launch/sim.launch (lockstep, rate, gui, ee_frame, ...) and of
      launch/controller.launch (gains p_pos..., rate_hz, ...) can be given on the command line:
@@ -25,7 +28,7 @@
   <arg name="ee_frame" default="hand"/>
   <arg name="lift_limits_unphysical" default="false"/>
   <arg name="profile" default="thesis" doc="task-space law: thesis (PD, thesis gains) or tuned (operational-space control, 1 kHz; docs/tuned_profile.md)"/>
-  <arg name="rate_hz" default="$(eval 1000.0 if arg('profile') == 'tuned' else 100.0)" doc="control rate; the thesis's publish_rate is 100 (profile tuned: 1000)"/>
+  <arg name="rate_hz" default="1000.0" doc="control rate (the thesis's publish_rate is 100: stable only on plant:=gazebo)"/>
   <arg name="law" default="pd"/>
   <arg name="goal_source" default="marker"/>
 
