@@ -276,7 +276,7 @@ def test_dragging_the_marker_in_rviz_moves_the_arm(graph, capsys):
     grab(g.display, os.path.join(OUT, "drag_after.png"))
     travel_m = float(np.linalg.norm(ee1 - ee0))
     with g.lock:
-        reflex_s = None if g.reflex_at_s is None else g.reflex_at_s - t0
+        reflex_s = None if g.reflex_at_s is None else g.reflex_at_s - released
         mode = g.robot_mode
     fmt = lambda s: "-" if s is None else f"{s:.1f} s"  # noqa: E731
     with capsys.disabled():
@@ -285,9 +285,11 @@ def test_dragging_the_marker_in_rviz_moves_the_arm(graph, capsys):
               f"{100 * travel_m:.1f} cm, final distance {100 * dist_m:.1f} cm; within 2 cm "
               f"after {fmt(within_s[0.02])}, 1 cm after {fmt(within_s[0.01])} (from release); "
               f"states seen {rate_hz:.0f}/s; robot_mode {mode}"
-              + ("" if reflex_s is None else f", REFLEX {reflex_s:.0f} s after start"))
-    assert reflex_s is None, (f"the robot went into REFLEX {reflex_s:.1f} s after the start "
-                              f"(log: {g.log_path})")
+              + ("" if reflex_s is None else f", REFLEX {reflex_s:+.1f} s from release"))
+    assert reflex_s is None, (
+        f"the robot went into REFLEX {abs(reflex_s):.1f} s "
+        f"{'before' if reflex_s < 0 else 'after'} the mouse was released (robot_state "
+        f"robot_mode 4; the reflex's reason is in {g.log_path})")
     assert dist_m < tolerance_m, (
         f"the arm did not follow the dragged goal: EE travelled {100 * travel_m:.1f} cm, still "
         f"{100 * dist_m:.1f} cm from the goal {FOLLOW_TIMEOUT_S:.0f} s after it moved "
