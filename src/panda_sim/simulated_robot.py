@@ -59,8 +59,11 @@ Stale torques
     IDLE, ``status.command_stale``, counted in ``stale_holds``/``stale_steps``) until the next
     command, which resumes (MOVE). When a command is stale depends on ``fci_timing``:
 
-    * off (the default; any client rate): from its reception, in simulated time, a command is
-      applied for ``command_hold_periods`` of its stream's own command periods
+    * off (the default; any client rate): counted in simulated time from the state it answers
+      when its stamp echoes a published state's (``set_command``'s ``state_time_s``: a torque
+      computed from an old state is not applied as if fresh), else from its reception (stamp
+      0, ``rospy.Time.now()``, any other stamp: no stamp is refused), a command is applied for
+      ``command_hold_periods`` of its stream's own command periods
       (:mod:`panda_sim.command_timing`: the median of recent inter-arrival intervals), at most
       ``command_timeout_s``; while no period is known yet, until the timeout. A 100 Hz client's
       torque holds about 30 ms, a 1 kHz client's about 3 ms.
@@ -540,7 +543,9 @@ class SimulatedRobot:
         if p.fci_timing:
             return (p.command_stale_s > 0.0
                     and now_s - self._command_state_s > p.command_stale_s + 1e-9)
-        return now_s - self._command_received_s > self.torque_hold_s + 1e-9
+        # from the state it answers when its stamp echoes a published state's (a torque
+        # computed from an old velocity is not applied as if fresh), else from its reception
+        return now_s - self._command_state_s > self.torque_hold_s + 1e-9
 
     def _drop_command_and_hold(self):
         self._end_trajectory("the arm was stopped and holds")

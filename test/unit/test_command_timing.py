@@ -122,9 +122,10 @@ def test_command_hold_periods_is_checked():
 
 
 # -- the simulated robot -------------------------------------------------------------------
-def _stream_then_stop(sim, period_s, n_commands, stamp_lag_s=0.0, extra_s=0.3):
-    """Zero-effort TORQUE commands every ``period_s`` (answering a state ``stamp_lag_s`` old),
-    then none. Returns per step (time, robot_mode, command_stale) and the last command's time."""
+def _stream_then_stop(sim, period_s, n_commands, stamp_lag_s=None, extra_s=0.3):
+    """Zero-effort TORQUE commands every ``period_s`` (answering a state ``stamp_lag_s`` old;
+    None: no known state, as for a stamp 0 or ``now()``), then none. Returns per step (time,
+    robot_mode, command_stale) and the last command's time."""
     world, _arm, robot = sim
     every = int(round(period_s / DT))
     steps = every * (n_commands - 1) + 1 + int(round(extra_s / DT))
@@ -133,7 +134,7 @@ def _stream_then_stop(sim, period_s, n_commands, stamp_lag_s=0.0, extra_s=0.3):
         now = k * DT
         if k % every == 0 and k // every < n_commands:
             robot.set_command(ParsedCommand(TORQUE_MODE, effort=np.zeros(7)), now,
-                              state_time_s=now - stamp_lag_s)
+                              state_time_s=None if stamp_lag_s is None else now - stamp_lag_s)
             last = now
         robot.compute_torques(now)
         world.step()
@@ -146,8 +147,7 @@ def _stream_then_stop(sim, period_s, n_commands, stamp_lag_s=0.0, extra_s=0.3):
 def test_a_client_is_applied_at_its_rate_and_held_three_periods_after_it_stops(sim, period_s,
                                                                                hold_s):
     robot = sim[2]
-    log, last = _stream_then_stop(sim, period_s, n_commands=int(0.5 / period_s),
-                                  stamp_lag_s=0.5)   # any stamp: the answered state is ignored
+    log, last = _stream_then_stop(sim, period_s, n_commands=int(0.5 / period_s))
     streaming = [m for t, m, _ in log if t <= last]
     assert all(m == ROBOT_MODE_MOVE for m in streaming)
     assert robot.status.stale_holds == 1              # only once it stopped
@@ -157,6 +157,18 @@ def test_a_client_is_applied_at_its_rate_and_held_three_periods_after_it_stops(s
     assert held[0][0] == pytest.approx(hold_s + DT, abs=1.5 * DT)
     assert all(s for dt, s in held if dt <= TIMEOUT)   # the stale hold, then the timeout's
     assert not any(s for dt, s in held if dt > TIMEOUT + DT)
+
+
+def test_a_torque_answering_a_state_older_than_its_window_is_not_applied(sim):
+    """An echoed stamp names the state a torque was computed from: 1 kHz commands answering
+    states 10 ms old (beyond their 3 ms window) are held, not applied; 1 ms old ones apply."""
+    robot = sim[2]
+    log, last = _stream_then_stop(sim, 0.001, n_commands=300, stamp_lag_s=0.010)
+    streaming = [m for t, m, _ in log if 0.05 < t <= last]
+    assert all(m == ROBOT_MODE_IDLE for m in streaming)
+    log, last = _stream_then_stop(sim, 0.001, n_commands=300, stamp_lag_s=0.001)
+    streaming = [m for t, m, _ in log if 0.05 < t <= last]
+    assert all(m == ROBOT_MODE_MOVE for m in streaming)
 
 
 def test_the_first_command_of_a_fresh_robot_lasts_until_the_timeout(sim):
