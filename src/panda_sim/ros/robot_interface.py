@@ -5,7 +5,6 @@ one :class:`RobotInterface` per arm. With a single robot at the root namespace, 
 panda_simulator's (``/panda_simulator/...``, ``/joint_states``, frames ``panda_link0`` ...);
 a robot named ``robot1`` lives under ``/robot1/`` with frames and joints prefixed ``robot1/``.
 """
-import copy
 import warnings
 
 import actionlib
@@ -16,7 +15,6 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 
 from panda_sim.command_watchdog import ERROR_COMMUNICATION, CommandWatchdog
-from panda_sim.contact_monitor import contact_flags
 from panda_sim.joint_command import CommandRejection, parse_joint_command
 from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResult, JointCommand,
                            JointLimits, RobotState)
@@ -45,14 +43,16 @@ def validate_joint_positions(q):
 
 
 def state_topic_publisher(topic, data_class):
-    """A publisher of the 1 kHz state topics: synchronous (no rospy queue), written only from
-    the state publisher's thread (:mod:`panda_sim.ros.state_publisher`).
+    """A publisher of the 1 kHz state topics: synchronous (no rospy queue), written by the
+    simulator's loop right after the step that made the state.
 
     rospy's queued publishers hand each message to a writer thread per subscriber and yield the
-    GIL on every publish; at 1 kHz those handoffs cost more than the message. Written directly,
-    a message goes into the subscriber's TCP buffer (loopback: megabytes, seconds of states),
-    nothing is lost, and only the state publisher's thread would wait for a subscriber that
-    stopped reading altogether (its backlog bound then applies).
+    GIL on every publish (``time.sleep(0)`` in ``QueuedConnection.write_data``); at 1 kHz those
+    handoffs cost more than the message, and a thread that publishes for the loop builds a
+    backlog whenever it is short of the GIL. Written directly, a state goes into each
+    subscriber's TCP buffer as soon as it exists (loopback: megabytes, seconds of states), in
+    order and complete, so a recorder loses nothing; a subscriber that stopped reading
+    altogether for that long would stall the loop (the simulator then catches up).
     """
     with warnings.catch_warnings():  # rospy warns about queue_size=None: that is the point
         warnings.simplefilter("ignore")
@@ -247,40 +247,26 @@ class RobotInterface:
                          ", ".join(sorted(events.reflex_errors)), ", ".join(bad))
 
     def publish_state(self, stamp):
-        """Take this state's snapshot (on the loop, under the node's lock: the command
-        bookkeeping happens now) and queue it on the node's state publisher."""
-        self.node.state_publisher.put(self, self.snapshot_state(stamp))
-
-    def snapshot_state(self, stamp):
-        """Everything :meth:`publish_snapshot` needs, frozen at this instant."""
-        robot = self.robot
+        """Publish this state now (on the loop, under the node's lock): RobotState,
+        EndPointState, both JointStates and the ground-truth wrench, all of one instant."""
+        robot, sim = self.robot, self.sim
         now = self.node.sim_time_s
         self.commands_since_state = 0
         if robot.status.robot_mode in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED) or \
                 not robot.command_is_fresh(now):
             self.watchdog.end_stream()
         self.watchdog.state_published(stamp.to_nsec(), now)
-        status = copy.copy(robot.status)  # its arrays are replaced each step, never mutated
-        status.errors = frozenset(status.errors)
-        status.last_motion_errors = frozenset(status.last_motion_errors)
-        sim = self.sim
-        contact = sim.contact if sim.contact_thresholds.collision_reflex else None
-        return (stamp, now, sim.terms, status, sim.estimate, contact, sim.applied_wrench_o)
-
-    def publish_snapshot(self, snapshot):
-        """Fill and publish the state messages of a snapshot (the state publisher's thread)."""
-        stamp, now, terms, status, est, contact, applied = snapshot
-        if contact is None:  # flagged here, off the physics loop
-            contact = contact_flags(est.tau_ext_filtered_nm, est.wrench_k,
-                                    self.sim.contact_thresholds)
-        rs, tip, js = self.builder.fill(stamp, now, terms, status, est.tau_ext_filtered_nm,
-                                        est.wrench_o, est.wrench_k, contact)
+        est = sim.estimate
+        rs, tip, js = self.builder.fill(stamp, now, sim.terms, robot.status,
+                                        est.tau_ext_filtered_nm, est.wrench_o, est.wrench_k,
+                                        sim.contact)
         self.pub_robot.publish(rs)
         self.pub_tip.publish(tip)
         self.pub_js.publish(js)
         self.pub_js_twin.publish(js)
         self.truth_msg.header.stamp = stamp
         t = self.truth_msg.wrench
+        applied = sim.applied_wrench_o
         t.force.x, t.force.y, t.force.z = applied[:3]
         t.torque.x, t.torque.y, t.torque.z = applied[3:]
         self.pub_truth.publish(self.truth_msg)

@@ -18,8 +18,9 @@ Gazebo's ``/gazebo/apply_body_wrench`` and ``/gazebo/clear_body_wrenches``.
 
 Pacing: in real time the loop follows wall time with :class:`RealtimePacer` and catches up
 after stalls, one step at a time (commands are taken between any two steps) and publishing
-every state of the catch-up in order, stamped with the time its instant was due (not the
-time it was computed), so subscribers see true stamps and recorders lose nothing. In lockstep (``~lockstep``) it publishes a state, waits until every robot that has
+every state of the catch-up in order as soon as it is computed, stamped with the time its
+instant was due (not the time it was computed), so subscribers see true stamps and recorders
+lose nothing. In lockstep (``~lockstep``) it publishes a state, waits until every robot that has
 a controller connected answered with a command (at most ``~lockstep_timeout_s`` of wall time;
 a controller that misses it is not waited for again until it sends), then steps; so closed-loop
 runs are deterministic and as fast as the machine.
@@ -51,7 +52,6 @@ from panda_sim.plants import PLANT_NAMES, plant_by_name
 from panda_sim.realtime_pacer import RealtimePacer
 from panda_sim.ros.params import get_private
 from panda_sim.ros.robot_interface import RobotInterface, validate_joint_positions
-from panda_sim.ros.state_publisher import StatePublisher
 from panda_sim.sim_config import SIM_DEFAULTS as DEFAULTS
 from panda_sim.sim_world import SimWorld
 from panda_sim.simulated_robot import ROBOT_MODE_REFLEX, RobotParams
@@ -166,7 +166,6 @@ class SimulatorNode:
             cartesian_collision=np.r_[np.full(3, p["cartesian_collision_threshold_n"]),
                                       np.full(3, p["cartesian_collision_threshold_nm"])],
             collision_reflex=p["collision_reflex"]).validated()
-        self.state_publisher = StatePublisher()
         self.robots = []
         lumped = {}   # "model::link" -> "model::body"
         bodies = {}   # "model::body" -> (robot, body link)
@@ -373,8 +372,6 @@ class SimulatorNode:
         figures = self.stats.take(wall_s, self.sim_time_s)
         figures["sim_time_s"] = self.sim_time_s
         figures["dropped_steps_total"] = self._dropped_steps
-        figures["state_publish_backlog"] = self.state_publisher.backlog
-        figures["states_dropped_total"] = self.state_publisher.dropped
         for kind, n in self.reporter.counts_snapshot().items():  # callbacks add kinds
             figures["rejected/" + kind] = n
         statuses = []
@@ -416,7 +413,6 @@ class SimulatorNode:
             self._spin_lockstep()
         else:
             self._spin_realtime()
-        self.state_publisher.close()
         self.world.close()
 
     def _spin_lockstep(self):
