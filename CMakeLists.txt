@@ -40,7 +40,7 @@ catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  file(GLOB PANDA_SIM_ROSTESTS RELATIVE ${PROJECT_SOURCE_DIR} test/integration/*.test)
+  file(GLOB PANDA_SIM_ROSTESTS CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR} test/integration/*.test)
   foreach(T ${PANDA_SIM_ROSTESTS})
     add_rostest(${T})
   endforeach()
