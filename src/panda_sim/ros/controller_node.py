@@ -86,6 +86,7 @@ class ControllerNode:
         self._period_limits = {}
         self._last_computed_s = None
         self._last_mode = None
+        self._path_check_text = ""   # the path check's log line (see _check_path)
         self._applied_wrench = np.zeros(3)
         self._every_status = _Every(rate_hz=cfg.status_rate_hz)
         self._every_markers = _Every(rate_hz=cfg.marker_rate_hz)
@@ -302,6 +303,8 @@ class ControllerNode:
         result = check_path(self.path, snap, self.tuning, self.config.path_max_contour_error_m,
                             tracking=not self.config.uses_osc)
         text = result.summary().replace("\n", " ")
+        # said again when the path starts, for a recorder that connected after start-up
+        self._path_check_text = f"panda_controller: path {self.config.path_type}: {text}"
         if result.ok:
             rospy.loginfo("panda_controller: path %s: %s", self.config.path_type, text)
         elif self.config.path_check == "refuse":
@@ -324,6 +327,8 @@ class ControllerNode:
         for e in r.events:
             self._event(snap.time_s, e,
                         rospy.logwarn if "SAFETY_STOP" in e or "FAULT" in e else rospy.loginfo)
+            if e.startswith("path started (lap 1,") and self._path_check_text:
+                rospy.loginfo(self._path_check_text)
         if r.mode is not None and r.mode != self._last_mode:
             self._last_mode = r.mode
             self.pub_mode.publish(String(r.mode))
