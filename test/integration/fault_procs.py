@@ -107,9 +107,11 @@ class RawClient:
         self.policy = None
         self.count = 0
         self.sent = 0
+        self.states_seen = 0   # before and while a policy runs: the state stream is connected
         self.listener = RobotStateListener(self._on_snap)
 
     def _on_snap(self, snap):
+        self.states_seen += 1
         policy = self.policy
         if policy is None:
             return

@@ -193,9 +193,12 @@ class FaultsTest(unittest.TestCase):
     def _run_client(self, policy, seconds):
         client = RawClient()
         deadline = time.monotonic() + 30.0   # the simulator takes a while on a loaded machine
-        while client.pub.get_num_connections() == 0 and time.monotonic() < deadline:
+        # both ways connected: the simulator hears the client, the client hears the states
+        while (client.pub.get_num_connections() == 0 or client.states_seen == 0) \
+                and time.monotonic() < deadline:
             time.sleep(0.1)
         self.assertGreater(client.pub.get_num_connections(), 0, "the simulator did not connect")
+        self.assertGreater(client.states_seen, 0, "the client received no state")
         time.sleep(0.3)
         t0 = time.monotonic()
         client.policy = policy

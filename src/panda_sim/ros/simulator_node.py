@@ -439,6 +439,9 @@ class SimulatorNode:
                     continue
                 for i in range(self.publish_every):
                     self._step_once(publish=i == self.publish_every - 1)
+            # stepping without a controller to wait for never sleeps: hand the GIL to rospy's
+            # threads (connections, services) once per state, or they wait for it for seconds
+            time.sleep(0)
 
     def _spin_realtime(self):
         """Step when due, one step per pass: the lock is taken per step, so commands are
