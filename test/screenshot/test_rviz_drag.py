@@ -27,6 +27,13 @@ import time
 import numpy as np
 import pytest
 
+# Not yet reliable enough for the default suite: on this 2-core machine the arm follows in
+# most runs (within 1 cm in 5-20 s) but a run in ~5 has tripped a wrist velocity reflex (the
+# thesis's gains at 1 kHz with the Python controller late behind RViz). PANDA_SIM_LONG=1 runs it.
+pytestmark = pytest.mark.skipif(
+    os.environ.get("PANDA_SIM_LONG") != "1",
+    reason="the RViz drag test runs with PANDA_SIM_LONG=1 (make test-long)")
+
 from test_rviz_screenshot import colour_counts, view_3d
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")

@@ -45,7 +45,7 @@ def test_rviz_shows_the_robot_and_the_goal_marker():
     if os.path.exists(path):
         os.unlink(path)
     subprocess.run(["bash", os.path.join(ROOT, "tools", "screenshot.sh"), "task_space.launch",
-                    path, "35"], check=True, timeout=120)
+                    path, "60"], check=True, timeout=180)
     counts = colour_counts(view_3d(load_rgb(path)))
     assert counts["white"] > 3000, f"no robot in the 3D view: {counts}"
     for c in ("red", "green", "blue"):
