@@ -20,6 +20,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from panda_sim.srv import ResetArm
+from waiting import wait_for
 
 NS = "/panda_simulator/"
 SC = NS + "custom_franka_state_controller/"
@@ -28,16 +29,6 @@ CM = "/controller_manager/"   # the sheet, "Controller manager services"
 NON_MOTION = {"panda_simulator/" + n for n in (
     "custom_franka_state_controller", "panda_gripper_controller",
     "effort_joint_gravity_controller", "joint_state_controller")}
-
-
-def wait_for(predicate, timeout_s=30.0, period_s=0.01):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(period_s)
-    return predicate()
 
 
 class FriControllersTest(unittest.TestCase):
