@@ -1,6 +1,6 @@
 # Parameters of the controller node (scripts/panda_controller), private to it (~name).
 # Every one is an arg of launch/controller.launch with the same default (a unit test keeps the
-# code defaults in panda_sim.ros.controller_params, this file and the launch args equal).
+# code defaults in panda_sim.features.controller_params, this file and the launch args equal).
 # Frames: the robot base frame panda_link0; lengths m, times s, forces N.
 
 # -- robot and pacing
@@ -21,7 +21,7 @@ fixed_goal_orientation_xyzw: []    # goal_source fixed: [x, y, z, w]; [] = the s
 # -- workspace limitation (A.2)
 workspace_enabled: false           # limit the EE to workspace_region
 workspace_mode: enforce            # enforce: goals clamped AND a virtual wall during motion; goal_only: goals clamped (A.2)
-workspace_region: {type: sphere, center: start, radius: 0.5}   # thesis 5.1; types sphere/box/cylinder/polytope/union (panda_sim.workspace.region_from_params); center 'start' = the start EE position
+workspace_region: {type: sphere, center: start, radius: 0.5}   # thesis 5.1; types sphere/box/cylinder/polytope/union (panda_sim.features.workspace.region_from_params); center 'start' = the start EE position
 workspace_goal_policy: clamp       # a goal outside: clamp it onto the region (A.2) or reject it (previous goal kept)
 wall_activation_margin_m: 0.05     # virtual wall (stiffness/damping: dynamic_reconfigure): braking zone depth
 wall_approach_speed_mps: 0.5       # virtual wall: outward speed allowed at the braking zone's inner edge
@@ -31,7 +31,7 @@ waypoint_tolerance_m: 0.01         # union regions: a waypoint counts as reached
 
 # -- path (A.3)
 path_type: cubic_circle            # linear_round_trip, sinusoidal_sweep, cubic_circle, helicoidal_sweep, true_circle
-path_params: {}                    # the path's fields (panda_sim.paths.path_from_params); missing = the thesis's
+path_params: {}                    # the path's fields (panda_sim.features.paths.path_from_params); missing = the thesis's
 path_time_scale: 1.0               # > 1 slows the path down
 path_loop: true                    # at the end, approach the start again and rerun (the thesis loops)
 path_approach_tolerance_m: 0.005   # the path's clock starts once the EE is this close to its start

@@ -19,7 +19,7 @@
   <arg name="fixed_goal_orientation_xyzw" default="[]" doc="goal_source fixed: [x, y, z, w]; [] = the start orientation"/>
   <arg name="workspace_enabled" default="false" doc="limit the EE to workspace_region"/>
   <arg name="workspace_mode" default="enforce" doc="enforce: goals clamped AND a virtual wall during motion; goal_only: goals clamped (A.2)"/>
-  <arg name="workspace_region" default="{center: start, radius: 0.5, type: sphere}" doc="thesis 5.1; types sphere/box/cylinder/polytope/union (panda_sim.workspace.region_from_params); center 'start' = the start EE position"/>
+  <arg name="workspace_region" default="{center: start, radius: 0.5, type: sphere}" doc="thesis 5.1; types sphere/box/cylinder/polytope/union (panda_sim.features.workspace.region_from_params); center 'start' = the start EE position"/>
   <arg name="workspace_goal_policy" default="clamp" doc="a goal outside: clamp it onto the region (A.2) or reject it (previous goal kept)"/>
   <arg name="wall_activation_margin_m" default="0.05" doc="virtual wall (stiffness/damping: dynamic_reconfigure): braking zone depth"/>
   <arg name="wall_approach_speed_mps" default="0.5" doc="virtual wall: outward speed allowed at the braking zone's inner edge"/>
@@ -27,7 +27,7 @@
   <arg name="wall_max_force_n" default="100.0" doc="virtual wall: cap of spring + brake"/>
   <arg name="waypoint_tolerance_m" default="0.01" doc="union regions: a waypoint counts as reached this close"/>
   <arg name="path_type" default="cubic_circle" doc="linear_round_trip, sinusoidal_sweep, cubic_circle, helicoidal_sweep, true_circle"/>
-  <arg name="path_params" default="{}" doc="the path's fields (panda_sim.paths.path_from_params); missing = the thesis's"/>
+  <arg name="path_params" default="{}" doc="the path's fields (panda_sim.features.paths.path_from_params); missing = the thesis's"/>
   <arg name="path_time_scale" default="1.0" doc="&gt; 1 slows the path down"/>
   <arg name="path_loop" default="true" doc="at the end, approach the start again and rerun (the thesis loops)"/>
   <arg name="path_approach_tolerance_m" default="0.005" doc="the path's clock starts once the EE is this close to its start"/>

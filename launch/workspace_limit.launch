@@ -6,7 +6,7 @@
      during motion by a stiff, damped virtual wall (the PD's overshoot does not cross the
      surface); workspace_mode:=goal_only is the thesis's goal-only clamping.
      Other regions: workspace_region:="{type: box, min: [0.2, -0.3, 0.3], max: [0.6, 0.3, 0.8]}",
-     cylinder, polytope, union (see panda_sim.workspace.region_from_params).
+     cylinder, polytope, union (see panda_sim.features.workspace.region_from_params).
 
      Every arg of launch/sim.launch and launch/controller.launch passes through (pass_all_args).
 

@@ -13,9 +13,9 @@ import time
 import rospy
 
 from panda_sim.msg import JointCommand
-from panda_sim.panda_model import ARM_JOINT_NAMES
+from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.ros.robot_state_listener import RobotStateListener
-from panda_sim.task_space_control import TaskSpaceController
+from panda_sim.features.task_space_control import TaskSpaceController
 
 SAMPLE_PERIOD_S = 0.25
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The thesis's circle (path.launch's defaults: the cubic circle of appendix A.3, the PD with
-the thesis's gains at 1 kHz) in one process, without ROS: :class:`~panda_sim.sim_world.SimWorld`
+the thesis's gains at 1 kHz) in one process, without ROS: :class:`~panda_sim.sim.world.SimWorld`
 stepping the simulated Panda and the controller core answering every state, as the nodes do
 over topics in lockstep. Prints the circle's progress and, last, one JSON line with
 ``sim_s_per_wall_s`` (simulated seconds per wall second), the per-step CPU time of the world
@@ -15,18 +15,18 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from panda_sim.contact_monitor import ContactThresholds
-from panda_sim.dynamics_model import PandaDynamics
-from panda_sim.external_force_estimator import EstimatorParams
-from panda_sim.joint_command import TORQUE_MODE, parse_joint_command
-from panda_sim.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
-from panda_sim.plants import PLANT_NAMES, plant_by_name
-from panda_sim.paths import path_from_params
-from panda_sim.ros.controller_core import FeatureController
-from panda_sim.ros.controller_params import (config_from_params, resolve_tuning_values,
+from panda_sim.sim.contact_monitor import ContactThresholds
+from panda_sim.model.dynamics import PandaDynamics
+from panda_sim.sim.external_force_estimator import EstimatorParams
+from panda_sim.sim.joint_command import TORQUE_MODE, parse_joint_command
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
+from panda_sim.sim.plants import PLANT_NAMES, plant_by_name
+from panda_sim.features.paths import path_from_params
+from panda_sim.features.controller_core import FeatureController
+from panda_sim.features.controller_params import (config_from_params, resolve_tuning_values,
                                              tuning_from_values)
-from panda_sim.sim_world import SimWorld
-from panda_sim.simulated_robot import RobotParams
+from panda_sim.sim.world import SimWorld
+from panda_sim.sim.simulated_robot import RobotParams
 
 DT_S = 1e-3
 

@@ -27,13 +27,13 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 import pybullet  # noqa: E402
 
-from panda_sim.external_force_estimator import (EstimatorParams,  # noqa: E402
+from panda_sim.sim.external_force_estimator import (EstimatorParams,  # noqa: E402
                                                 ExternalForceEstimator, TorqueSensorNoise)
-from panda_sim.joint_command import TORQUE_MODE, ParsedCommand  # noqa: E402
-from panda_sim.momentum_observer import DEFAULT_GAIN_PER_S  # noqa: E402
-from panda_sim.panda_model import NEUTRAL_Q_RAD  # noqa: E402
-from panda_sim.pybullet_arm import PyBulletWorld  # noqa: E402
-from panda_sim.simulated_robot import SimulatedRobot  # noqa: E402
+from panda_sim.sim.joint_command import TORQUE_MODE, ParsedCommand  # noqa: E402
+from panda_sim.sim.momentum_observer import DEFAULT_GAIN_PER_S  # noqa: E402
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD  # noqa: E402
+from panda_sim.sim.pybullet_arm import PyBulletWorld  # noqa: E402
+from panda_sim.sim.simulated_robot import SimulatedRobot  # noqa: E402
 
 DT = 1e-3
 ONSET_S = 0.05

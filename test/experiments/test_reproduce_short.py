@@ -15,7 +15,7 @@ import time
 
 import pytest
 
-from panda_sim.experiment_plan import PATH, TIP_STATE
+from panda_sim.experiments.plan import PATH, TIP_STATE
 from panda_sim.ros.experiment_bags import wait_for_closed_bag
 from panda_sim.ros.reproduce import free_port
 

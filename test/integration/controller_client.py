@@ -198,7 +198,7 @@ class ControllerClient:
 def cartesian_inertia_now_kg():
     """The arm's translational Cartesian inertia (3x3, kg) now, from robot_state's J and M."""
     from panda_sim.msg import RobotState
-    from panda_sim.path_feasibility import cartesian_inertia_kg
+    from panda_sim.features.path_feasibility import cartesian_inertia_kg
     rs = rospy.wait_for_message(SIM + "custom_franka_state_controller/robot_state", RobotState,
                                 timeout=10)
     J = np.asarray(rs.O_Jac_EE).reshape(6, 7, order="F")
@@ -217,7 +217,7 @@ def settle_time_s(p_npm, d_nspm, mass_kg, error0_m, tol_m):
     """When the PD's closed loop ``m ddx + D dx + P x = P r`` (underdamped) settles a step of
     ``error0_m`` within ``tol_m``: ``ln(e0 / (tol sqrt(1 - zeta^2))) / (zeta omega_n)``; with
     the heaviest principal mass it bounds every mode."""
-    from panda_sim.path_feasibility import ClosedLoopModel
+    from panda_sim.features.path_feasibility import ClosedLoopModel
     model = ClosedLoopModel(p_npm, d_nspm, mass_kg)
     z, wn = model.damping_ratio, model.natural_frequency_radps
     return math.log(error0_m / (tol_m * math.sqrt(1.0 - z * z))) / (z * wn)
@@ -225,7 +225,7 @@ def settle_time_s(p_npm, d_nspm, mass_kg, error0_m, tol_m):
 
 def start_pose():
     """The EE position and orientation (x, y, z, w) now."""
-    from panda_sim.pose_math import quat_to_xyzw, quaternion_from_rotation_matrix
+    from panda_sim.model.pose_math import quat_to_xyzw, quaternion_from_rotation_matrix
     tip = rospy.wait_for_message(SIM + "custom_franka_state_controller/tip_state", EndPointState,
                                  timeout=10)
     T = np.asarray(tip.O_T_EE).reshape(4, 4, order="F")
@@ -266,7 +266,7 @@ def estimator_skip_reason(client):
 
 def node_path():
     """The path the controller node runs, from its ~path_type and ~path_params."""
-    from panda_sim.paths import path_from_params
+    from panda_sim.features.paths import path_from_params
     params = dict(rospy.get_param(CTRL + "path_params", {}) or {})
     params["type"] = rospy.get_param(CTRL + "path_type")
     return path_from_params(params)

@@ -13,7 +13,7 @@ import rospy
 from rosgraph_msgs.msg import Log
 
 from panda_sim.msg import JointCommand, RobotState
-from panda_sim.panda_model import ARM_JOINT_NAMES
+from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.ros.robot_state_listener import RobotStateListener
 
 SIM = "/panda_simulator/"

@@ -8,7 +8,7 @@ from rosgraph_msgs.msg import Log
 from std_srvs.srv import Trigger
 
 from panda_sim.msg import JointCommand
-from panda_sim.panda_model import ARM_JOINT_NAMES
+from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.ros.robot_state_listener import RobotStateListener
 from panda_sim.srv import ResetArm, StepSimulation
 

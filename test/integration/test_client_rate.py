@@ -17,7 +17,7 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray
 
 from panda_sim.msg import JointCommand, RobotState
-from panda_sim.panda_model import ARM_JOINT_NAMES
+from panda_sim.model.panda_model import ARM_JOINT_NAMES
 
 NS = "/panda_simulator/"
 MOVE, IDLE, REFLEX = RobotState.ROBOT_MODE_MOVE, RobotState.ROBOT_MODE_IDLE, \

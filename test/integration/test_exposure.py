@@ -19,7 +19,7 @@ import rospy
 import rostest
 from geometry_msgs.msg import PoseStamped
 
-from panda_sim.listening_sockets import listening_sockets
+from panda_sim.experiments.listening_sockets import listening_sockets
 
 #: The main job's nodes (launch/main.launch) and its rosout (exposure.test renames it: rostest
 #: reserves the name /rosout and starts none).

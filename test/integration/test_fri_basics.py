@@ -16,7 +16,7 @@ from franka_core_msgs.msg import JointCommand, RobotState
 from franka_msgs.msg import ErrorRecoveryActionGoal, ErrorRecoveryActionResult
 from sensor_msgs.msg import JointState
 
-from panda_sim.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
 from panda_sim.srv import ResetArm
 from waiting import wait_for
 

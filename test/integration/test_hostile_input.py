@@ -43,14 +43,14 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from controller_client import BODY, CTRL, SIM, ControllerClient, start_pose  # noqa: E402
 
 from panda_sim.msg import JointCommand, RobotState  # noqa: E402
-from panda_sim.panda_model import ARM_JOINT_NAMES, PANDA_LIMITS  # noqa: E402
-from panda_sim.ros.controller_params import SANE_MAXIMA  # noqa: E402
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, PANDA_LIMITS  # noqa: E402
+from panda_sim.features.controller_params import SANE_MAXIMA  # noqa: E402
 
 NAMES = list(ARM_JOINT_NAMES)
 NAN, INF = float("nan"), float("inf")
 END_STOP_RAD = 0.05       # mechanical end stops behind the software limits
 EE_SPEED_MAX_MPS = 1.7    # the Panda's Cartesian speed limit
-THROTTLE_PERIOD_S = 2.0   # panda_sim.throttle period of both nodes
+THROTTLE_PERIOD_S = 2.0   # panda_sim.model.throttle period of both nodes
 
 
 def bad_float(rng):

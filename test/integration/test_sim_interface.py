@@ -11,7 +11,7 @@ import tf2_ros
 from sensor_msgs.msg import JointState
 
 from panda_sim.msg import EndPointState, JointCommand, JointLimits, RobotState
-from panda_sim.kinematics import T_base_ee
+from panda_sim.model.kinematics import T_base_ee
 from waiting import wait_for
 
 NS = "/panda_simulator/"

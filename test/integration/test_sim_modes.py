@@ -15,7 +15,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from lockstep_client import NS, LockstepClient  # noqa: E402
 
 from panda_sim.msg import ErrorRecoveryAction, ErrorRecoveryGoal, JointCommand, RobotState  # noqa: E402
-from panda_sim.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD  # noqa: E402
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD  # noqa: E402
 from panda_sim.srv import ApplyBodyWrench, ApplyBodyWrenchRequest  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 

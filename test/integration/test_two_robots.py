@@ -9,7 +9,7 @@ import rostest
 import tf2_ros
 
 from panda_sim.msg import JointCommand
-from panda_sim.panda_model import ARM_JOINT_NAMES
+from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.ros.robot_state_listener import RobotStateListener
 from panda_sim.srv import ApplyBodyWrench, ApplyBodyWrenchRequest
 

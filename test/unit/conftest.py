@@ -2,9 +2,9 @@
 import pytest
 from hypothesis import HealthCheck, settings
 
-from panda_sim.panda_model import NEUTRAL_Q_RAD
-from panda_sim.pybullet_arm import PyBulletWorld
-from panda_sim.simulated_robot import SimulatedRobot
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD
+from panda_sim.sim.pybullet_arm import PyBulletWorld
+from panda_sim.sim.simulated_robot import SimulatedRobot
 
 # No example database (a shared one made hypothesis 6.88 raise data_too_large between runs),
 # no per-example deadline (a loaded 2-core CI machine), and reproducible examples in CI.

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from panda_sim.admittance import (GUIDING, AdmittanceController, AdmittanceParams,
+from panda_sim.features.admittance import (GUIDING, AdmittanceController, AdmittanceParams,
                                   brake_wrench, dead_band)
 
 DT = 1e-3

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from panda_sim.body_wrench import BodyNames, WrenchSchedule
+from panda_sim.sim.body_wrench import BodyNames, WrenchSchedule
 
 LUMPED = {"panda_link6": "panda_link6", "panda_link7": "panda_link7", "panda_link8": "panda_link7",
           "panda_hand": "panda_link7"}

@@ -3,10 +3,10 @@ command periods, at most the timeout (no ROS). The FCI rules: test_command_watch
 import numpy as np
 import pytest
 
-from panda_sim.command_timing import CommandPeriodEstimator, torque_hold_s
-from panda_sim.command_watchdog import CommandWatchdog, WatchdogParams
-from panda_sim.joint_command import TORQUE_MODE, ParsedCommand
-from panda_sim.simulated_robot import ROBOT_MODE_IDLE, ROBOT_MODE_MOVE, RobotParams
+from panda_sim.sim.command_timing import CommandPeriodEstimator, torque_hold_s
+from panda_sim.sim.command_watchdog import CommandWatchdog, WatchdogParams
+from panda_sim.sim.joint_command import TORQUE_MODE, ParsedCommand
+from panda_sim.sim.simulated_robot import ROBOT_MODE_IDLE, ROBOT_MODE_MOVE, RobotParams
 
 DT = 1e-3
 TIMEOUT = 0.2

@@ -3,10 +3,10 @@ the command watchdog (no ROS). The default rules are tested in test_command_timi
 import numpy as np
 import pytest
 
-from panda_sim.command_watchdog import CommandWatchdog, WatchdogParams
-from panda_sim.joint_command import TORQUE_MODE, POSITION_MODE, ParsedCommand
-from panda_sim.panda_model import NEUTRAL_Q_RAD
-from panda_sim.simulated_robot import ROBOT_MODE_IDLE, ROBOT_MODE_MOVE
+from panda_sim.sim.command_watchdog import CommandWatchdog, WatchdogParams
+from panda_sim.sim.joint_command import TORQUE_MODE, POSITION_MODE, ParsedCommand
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD
+from panda_sim.sim.simulated_robot import ROBOT_MODE_IDLE, ROBOT_MODE_MOVE
 
 DT = 1e-3
 

@@ -1,7 +1,7 @@
-"""Unit tests of panda_sim.compliance (thesis 4.3.2, 5.3, appendix A.4).
+"""Unit tests of panda_sim.features.compliance (thesis 4.3.2, 5.3, appendix A.4).
 
 Expected numbers are computed by hand in the comments. The PD wrench here is a test-local
-stand-in for ``panda_sim.task_space_control.pd_wrench`` (the controller takes it as input).
+stand-in for ``panda_sim.features.task_space_control.pd_wrench`` (the controller takes it as input).
 """
 import dataclasses
 import math
@@ -13,11 +13,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import panda_sim.compliance as compliance
-from panda_sim.compliance import (LATCHED_MODES, ComplianceController, ComplianceMode,
+import panda_sim.features.compliance as compliance
+from panda_sim.features.compliance import (LATCHED_MODES, ComplianceController, ComplianceMode,
                                   ComplianceParams, ForceSignConvention, ReleaseBehaviour,
                                   SettleRule, force_env_on_robot_n)
-from panda_sim.force_filter import ThresholdNorm, force_magnitude_n
+from panda_sim.features.force_detection import ThresholdNorm, force_magnitude_n
 
 HOME = np.array([0.3, 0.0, 0.5])
 ZERO3 = np.zeros(3)

@@ -5,7 +5,7 @@ import xml.etree.ElementTree as ET
 import pytest
 import yaml
 
-from panda_sim.sim_config import SIM_DEFAULTS
+from panda_sim.sim.config import SIM_DEFAULTS
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
 #: launch arg names that differ from the parameter name
@@ -46,7 +46,7 @@ def test_panda_simulator_parameters_match_the_model():
     """config/panda_simulator.yaml (panda_simulator's robot parameters) says what panda_model
     says: one neutral pose (also the start pose of sim.yaml and sim.launch), one set of
     limits, the joint names."""
-    from panda_sim.panda_model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, NEUTRAL_Q_RAD,
+    from panda_sim.model.panda_model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, NEUTRAL_Q_RAD,
                                        PANDA_LIMITS)
     params = _load_yaml("config/panda_simulator.yaml")
     robot = params["robot_config"]

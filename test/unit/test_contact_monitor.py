@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from panda_sim.contact_monitor import ContactThresholds, contact_flags
+from panda_sim.sim.contact_monitor import ContactThresholds, contact_flags
 
 
 def test_push_reports_contact_but_no_collision_by_default():

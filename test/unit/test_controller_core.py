@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 import yaml
 
-from panda_sim.ros.controller_core import FeatureController, PathRunner, RatePacer
-from panda_sim.ros.controller_params import (STATIC_DEFAULTS, TUNING_DEFAULTS, config_from_params,
+from panda_sim.features.controller_core import FeatureController, PathRunner, RatePacer
+from panda_sim.features.controller_params import (STATIC_DEFAULTS, TUNING_DEFAULTS, config_from_params,
                                              profile_values, resolve_tuning_values,
                                              tuning_description, tuning_from_values)
-from panda_sim.paths import path_from_params
+from panda_sim.features.paths import path_from_params
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
 Snap = namedtuple("Snap", "time_s T_base_ee twist jacobian mass_matrix")
@@ -88,7 +88,7 @@ def test_rate_pacer_decimates_on_the_robot_clock_and_resyncs():
 
 
 def test_damping_period_limits_warn_when_states_come_too_slowly():
-    from panda_sim.ros.controller_core import damping_period_limits_s, period_warning
+    from panda_sim.features.controller_core import damping_period_limits_s, period_warning
     cfg, tuning, _ = make("compliance")
     plant = PointMass(mass_kg=4.0)
     limits = damping_period_limits_s(cfg, tuning, plant.snap())
@@ -112,7 +112,7 @@ def test_held_command_is_repeated_between_computed_cycles():
 
 
 def test_null_space_torques_do_not_act_on_the_end_effector():
-    from panda_sim.ros.controller_core import null_space_torques, solve_small
+    from panda_sim.features.controller_core import null_space_torques, solve_small
     rng = np.random.default_rng(3)
     A = rng.normal(size=(6, 6)) + 6 * np.eye(6)
     B = rng.normal(size=(6, 7))
@@ -192,7 +192,7 @@ def test_fixed_goal_source():
 # ----------------------------------------------------------------------------- paths
 
 def test_path_approaches_its_start_then_tracks_as_predicted():
-    from panda_sim.path_feasibility import predict_tracking
+    from panda_sim.features.path_feasibility import predict_tracking
     ctrl, plant = controller(goal_source="path", path_loop=False)
     while ctrl.runner.phase == "approach":
         run(ctrl, plant, 0.1)

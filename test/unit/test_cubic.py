@@ -1,11 +1,11 @@
-"""Unit tests of panda_sim.cubic: thesis eq. 4.3-4.4 and piecewise compositions."""
+"""Unit tests of panda_sim.model.cubic: thesis eq. 4.3-4.4 and piecewise compositions."""
 import math
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from panda_sim.cubic import (
+from panda_sim.model.cubic import (
     MIN_DURATION_S,
     ContinuityTolerance,
     CubicSegment,

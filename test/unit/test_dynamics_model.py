@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from panda_sim.dynamics_model import PandaDynamics, scaled_inertials
-from panda_sim.panda_model import GAZEBO_INERTIALS, NEUTRAL_Q_RAD
-from panda_sim.plants import plant_by_name
-from panda_sim.pybullet_arm import PyBulletWorld
+from panda_sim.model.dynamics import PandaDynamics, scaled_inertials
+from panda_sim.model.panda_model import GAZEBO_INERTIALS, NEUTRAL_Q_RAD
+from panda_sim.sim.plants import plant_by_name
+from panda_sim.sim.pybullet_arm import PyBulletWorld
 
 
 def _states(n=4, seed=0):

@@ -1,10 +1,10 @@
-"""The figures of the reproduce experiments (panda_sim.experiment_metrics) and its plan."""
+"""The figures of the reproduce experiments (panda_sim.experiments.metrics) and its plan."""
 import numpy as np
 import pytest
 
-from panda_sim import experiment_metrics as em
-from panda_sim import thesis_results
-from panda_sim.experiment_plan import NAMES, experiments, trapezoid_layers
+from panda_sim.experiments import metrics as em
+from panda_sim.experiments import thesis_results
+from panda_sim.experiments.plan import NAMES, experiments, trapezoid_layers
 
 
 def test_rms_and_window_mean():

@@ -11,16 +11,16 @@ import numpy as np
 import pybullet
 import pytest
 
-from panda_sim import kinematics
-from panda_sim.external_force_estimator import (ENVIRONMENT_ON_ROBOT, ROBOT_ON_ENVIRONMENT,
+from panda_sim.model import kinematics
+from panda_sim.sim.external_force_estimator import (ENVIRONMENT_ON_ROBOT, ROBOT_ON_ENVIRONMENT,
                                                 EstimatorParams, ExternalForceEstimator,
                                                 TorqueSensorNoise, rotate_wrench,
                                                 wrench_from_joint_torques)
-from panda_sim.joint_command import TORQUE_MODE, ParsedCommand
-from panda_sim.momentum_observer import MomentumObserverParams
-from panda_sim.panda_model import NEUTRAL_Q_RAD
-from panda_sim.pybullet_arm import PyBulletWorld
-from panda_sim.simulated_robot import SimulatedRobot
+from panda_sim.sim.joint_command import TORQUE_MODE, ParsedCommand
+from panda_sim.sim.momentum_observer import MomentumObserverParams
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD
+from panda_sim.sim.pybullet_arm import PyBulletWorld
+from panda_sim.sim.simulated_robot import SimulatedRobot
 
 DT = 1e-3
 ONSET_S = 0.05      # the force starts after the observer has started at rest

@@ -9,17 +9,17 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from panda_sim.body_wrench import (MAX_FORCE_N, MAX_SCHEDULED, MAX_TORQUE_NM, BodyNames,
+from panda_sim.sim.body_wrench import (MAX_FORCE_N, MAX_SCHEDULED, MAX_TORQUE_NM, BodyNames,
                                    WrenchSchedule)
-from panda_sim.compliance import ComplianceController, ComplianceParams
-from panda_sim.joint_command import (ALL_MODES, CommandRejection, ParsedCommand,
+from panda_sim.features.compliance import ComplianceController, ComplianceParams
+from panda_sim.sim.joint_command import (ALL_MODES, CommandRejection, ParsedCommand,
                                      parse_joint_command)
-from panda_sim.panda_model import ARM_JOINT_NAMES, PANDA_LIMITS
-from panda_sim.pose_math import as_unit_quaternion, quatdiff_in_euler, quaternion_from_rotation_matrix, rotation_matrix_from_quaternion
-from panda_sim.ros.controller_params import (SANE_MAXIMA, TUNING_DEFAULTS, config_from_params,
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, PANDA_LIMITS
+from panda_sim.model.pose_math import as_unit_quaternion, quatdiff_in_euler, quaternion_from_rotation_matrix, rotation_matrix_from_quaternion
+from panda_sim.features.controller_params import (SANE_MAXIMA, TUNING_DEFAULTS, config_from_params,
                                              resolve_tuning_values, tuning_from_values)
-from panda_sim.torque_shaping import shape_torque
-from panda_sim.workspace import (MAX_COORDINATE_M, BoxRegion, CylinderRegion, SphereRegion,
+from panda_sim.model.torque_shaping import shape_torque
+from panda_sim.features.workspace import (MAX_COORDINATE_M, BoxRegion, CylinderRegion, SphereRegion,
                                  WallParams, WorkspaceGuard)
 
 PROPS = settings(max_examples=60, deadline=None)
@@ -249,7 +249,7 @@ def test_wrench_bounds_include_the_reference_points_moment(force, point, ok):
 def test_throttled_reporter_counts_every_report_from_many_threads():
     import threading
 
-    from panda_sim.throttle import ThrottledReporter
+    from panda_sim.model.throttle import ThrottledReporter
     r = ThrottledReporter(period_s=2.0)
     errors = []
 

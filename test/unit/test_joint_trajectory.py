@@ -3,11 +3,11 @@ box following one (control_msgs FollowJointTrajectory semantics, franka_interfac
 import numpy as np
 import pytest
 
-from panda_sim.joint_trajectory import (DEFAULT_PATH_TOLERANCE_RAD, GOAL_TOLERANCE_VIOLATED,
+from panda_sim.sim.joint_trajectory import (DEFAULT_PATH_TOLERANCE_RAD, GOAL_TOLERANCE_VIOLATED,
                                         INVALID_GOAL, INVALID_JOINTS, PATH_TOLERANCE_VIOLATED,
                                         SUCCESSFUL, Outcome, start_execution, validate_goal)
-from panda_sim.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
-from panda_sim.simulated_robot import ROBOT_MODE_MOVE
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
+from panda_sim.sim.simulated_robot import ROBOT_MODE_MOVE
 
 Q0 = np.asarray(NEUTRAL_Q_RAD, float)
 Q1 = Q0 + np.array([0.3, -0.2, 0.25, 0.3, -0.3, 0.2, 0.4])

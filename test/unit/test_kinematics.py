@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from panda_sim.kinematics import (T_base_ee, T_base_flange, T_flange_hand, craig_dh_transform,
+from panda_sim.model.kinematics import (T_base_ee, T_base_flange, T_flange_hand, craig_dh_transform,
                                   geometric_jacobian)
-from panda_sim.experiment_plan import DEFAULT_EE_M
-from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
+from panda_sim.experiments.plan import DEFAULT_EE_M
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 
 
 def test_zero_pose_flange_by_hand():
@@ -60,7 +60,7 @@ def test_jacobian_matches_finite_differences():
 
 @pytest.fixture(scope="module")
 def pybullet_arm():
-    from panda_sim.pybullet_arm import PyBulletWorld
+    from panda_sim.sim.pybullet_arm import PyBulletWorld
     world = PyBulletWorld()
     yield world.add_arm(), world.add_arm(ee_tcp=True)
     world.close()

@@ -1,10 +1,10 @@
-"""panda_sim.listening_sockets: /proc/net/tcp{,6} parsing and the loopback test."""
+"""panda_sim.experiments.listening_sockets: /proc/net/tcp{,6} parsing and the loopback test."""
 import os
 import socket
 
 import pytest
 
-from panda_sim.listening_sockets import (is_loopback, listening_sockets, parse_proc_net_tcp,
+from panda_sim.experiments.listening_sockets import (is_loopback, listening_sockets, parse_proc_net_tcp,
                                          socket_inodes)
 
 HEADER = ("  sl  local_address rem_address   st tx_queue rx_queue tr tm->when retrnsmt   uid  "

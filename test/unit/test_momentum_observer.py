@@ -4,7 +4,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from panda_sim.momentum_observer import (DEFAULT_GAIN_PER_S, CoriolisTransposeTerm,
+from panda_sim.sim.momentum_observer import (DEFAULT_GAIN_PER_S, CoriolisTransposeTerm,
                                          MomentumObserver, MomentumObserverParams)
 
 DT = 1e-3

@@ -3,11 +3,11 @@ import numpy as np
 import pybullet
 import pytest
 
-from panda_sim.joint_command import TORQUE_MODE, ParsedCommand
-from panda_sim.obstacles import obstacles_from_param
-from panda_sim.panda_model import NEUTRAL_Q_RAD
-from panda_sim.pybullet_arm import PyBulletWorld
-from panda_sim.simulated_robot import SimulatedRobot
+from panda_sim.sim.joint_command import TORQUE_MODE, ParsedCommand
+from panda_sim.sim.obstacles import obstacles_from_param
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD
+from panda_sim.sim.pybullet_arm import PyBulletWorld
+from panda_sim.sim.simulated_robot import SimulatedRobot
 
 DT = 1e-3
 

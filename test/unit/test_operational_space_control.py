@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 import quaternion  # noqa: F401
 
-from panda_sim.operational_space_control import (INERTIA_REGULARISATION,
+from panda_sim.features.operational_space_control import (INERTIA_REGULARISATION,
                                                  OperationalSpaceController, OscGains,
                                                  ReferenceLimits, ReferenceShaper,
                                                  cartesian_inertia,
                                                  dynamically_consistent_null_space,
                                                  orientation_error_rad)
-from panda_sim.task_space_control import TaskSpaceController, TaskSpaceGains
+from panda_sim.features.task_space_control import TaskSpaceController, TaskSpaceGains
 
 DT = 1e-3
 P0 = np.array([0.307, 0.0, 0.59])

@@ -1,4 +1,4 @@
-"""Unit tests of panda_sim.path_feasibility: limits, closed-loop tracking, the thesis's 5.2."""
+"""Unit tests of panda_sim.features.path_feasibility: limits, closed-loop tracking, the thesis's 5.2."""
 import math
 
 import numpy as np
@@ -7,8 +7,8 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from scipy.integrate import solve_ivp
 from scipy.spatial import cKDTree
 
-from panda_sim.panda_model import NEUTRAL_Q_RAD
-from panda_sim.path_feasibility import (
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD
+from panda_sim.features.path_feasibility import (
     ClosedLoopModel,
     cartesian_inertia_kg,
     check_path_feasibility,
@@ -19,12 +19,12 @@ from panda_sim.path_feasibility import (
     predicted_tracking_error_m,
     time_scaled,
 )
-from panda_sim.paths import (
+from panda_sim.features.paths import (
     CubicCircleParams,
     LinearRoundTripParams,
     TrueCircleParams,
 )
-from panda_sim.task_space_control import TaskSpaceGains
+from panda_sim.features.task_space_control import TaskSpaceGains
 
 #: hypothesis 6.88 with a reused example database can trip data_too_large on plain
 #: bounded floats (shrink-phase overruns counted); the examples here are tiny.
@@ -401,7 +401,7 @@ class BrokenPath(LinearRoundTripParams().build().__class__):
 
 @pytest.mark.parametrize("kwargs, match", [
     (dict(gains=TaskSpaceGains(p_pos=-50.0)), "p_pos must be >= 0"),
-    (dict(gains=OldStyleGains()), "gains must be a panda_sim.task_space_control.TaskSpaceGains"),
+    (dict(gains=OldStyleGains()), "gains must be a panda_sim.features.task_space_control.TaskSpaceGains"),
     (dict(gains={"p_pos": 50.0}), "got dict"),
     (dict(gains=None), "got NoneType"),
     (dict(jacobian=np.zeros((4, 7))), "3xn or 6xn"),

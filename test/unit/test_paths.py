@@ -1,13 +1,13 @@
-"""Unit tests of panda_sim.paths: the thesis's Cartesian paths (section 4.2, appendix A.3)."""
+"""Unit tests of panda_sim.features.paths: the thesis's Cartesian paths (section 4.2, appendix A.3)."""
 import math
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
-from panda_sim.cubic import CubicSegment, rest_to_rest, PiecewiseCubic
-from panda_sim.path_feasibility import check_path_feasibility
-from panda_sim.paths import (
+from panda_sim.model.cubic import CubicSegment, rest_to_rest, PiecewiseCubic
+from panda_sim.features.path_feasibility import check_path_feasibility
+from panda_sim.features.paths import (
     ConcatenatedPath,
     CubicAxesPath,
     CubicCircleParams,

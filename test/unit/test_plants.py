@@ -2,15 +2,15 @@
 import numpy as np
 import pytest
 
-from panda_sim.contact_monitor import ContactThresholds
-from panda_sim.dynamics_model import PandaDynamics
-from panda_sim.external_force_estimator import EstimatorParams, wrench_from_joint_torques
-from panda_sim.joint_sensors import JointSensors
-from panda_sim.panda_model import IDENTIFIED_INERTIALS, NEUTRAL_Q_RAD
-from panda_sim.plants import (PERTURBED_LINKS, PLANT_NAMES, REALISTIC_PERTURBATION,
+from panda_sim.sim.contact_monitor import ContactThresholds
+from panda_sim.model.dynamics import PandaDynamics
+from panda_sim.sim.external_force_estimator import EstimatorParams, wrench_from_joint_torques
+from panda_sim.sim.joint_sensors import JointSensors
+from panda_sim.model.panda_model import IDENTIFIED_INERTIALS, NEUTRAL_Q_RAD
+from panda_sim.sim.plants import (PERTURBED_LINKS, PLANT_NAMES, REALISTIC_PERTURBATION,
                               plant_by_name, with_payload)
-from panda_sim.sim_world import SimWorld
-from panda_sim.simulated_robot import RobotParams
+from panda_sim.sim.world import SimWorld
+from panda_sim.sim.simulated_robot import RobotParams
 
 
 def _poses(n=5, seed=5):

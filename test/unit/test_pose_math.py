@@ -1,4 +1,4 @@
-"""Unit tests for panda_sim.pose_math (hand-computed values + properties)."""
+"""Unit tests for panda_sim.model.pose_math (hand-computed values + properties)."""
 import math
 
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 import quaternion
 from hypothesis import given, settings, strategies as st
 
-from panda_sim.pose_math import (
+from panda_sim.model.pose_math import (
     Pose,
     as_unit_quaternion,
     continuous_quaternion,

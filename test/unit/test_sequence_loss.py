@@ -1,9 +1,9 @@
-"""Loss counting from sequence numbers (panda_sim.sequence_loss)."""
+"""Loss counting from sequence numbers (panda_sim.experiments.sequence_loss)."""
 import random
 
 from hypothesis import given, strategies as st
 
-from panda_sim.sequence_loss import SequenceCounter, count_losses
+from panda_sim.experiments.sequence_loss import SequenceCounter, count_losses
 
 
 def test_contiguous_stream_loses_nothing():

@@ -8,12 +8,12 @@ import numpy as np
 import pybullet
 import pytest
 
-from panda_sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MODE, TORQUE_MODE,
+from panda_sim.sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MODE, TORQUE_MODE,
                                      VELOCITY_MODE, CommandRejection, ParsedCommand,
                                      parse_joint_command)
-from panda_sim.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD, PANDA_LIMITS, friction_torque_nm
-from panda_sim.pybullet_arm import PyBulletWorld
-from panda_sim.simulated_robot import (ERROR_JOINT_POSITION, ERROR_JOINT_REFLEX,
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD, PANDA_LIMITS, friction_torque_nm
+from panda_sim.sim.pybullet_arm import PyBulletWorld
+from panda_sim.sim.simulated_robot import (ERROR_JOINT_POSITION, ERROR_JOINT_REFLEX,
                                        ERROR_JOINT_VELOCITY, REFERENCE_SPEED_MARGIN,
                                        ROBOT_MODE_IDLE, ROBOT_MODE_MOVE, ROBOT_MODE_REFLEX,
                                        ROBOT_MODE_USER_STOPPED, RobotParams, SimulatedRobot)

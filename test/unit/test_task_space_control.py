@@ -1,4 +1,4 @@
-"""Unit tests for panda_sim.task_space_control (hand-computed values + properties)."""
+"""Unit tests for panda_sim.features.task_space_control (hand-computed values + properties)."""
 import dataclasses
 import math
 
@@ -7,10 +7,10 @@ import pytest
 import quaternion  # noqa: F401  (registers np.quaternion)
 from hypothesis import given, settings, strategies as st
 
-from panda_sim.kinematics import T_base_ee
-from panda_sim.panda_model import PANDA_LIMITS
-from panda_sim.pose_math import pose_from_transform
-from panda_sim.task_space_control import (
+from panda_sim.model.kinematics import T_base_ee
+from panda_sim.model.panda_model import PANDA_LIMITS
+from panda_sim.model.pose_math import pose_from_transform
+from panda_sim.features.task_space_control import (
     DEFAULT_MAX_REACH_M,
     PANDA_SHOULDER_M,
     TaskSpaceController,
@@ -20,7 +20,7 @@ from panda_sim.task_space_control import (
     pd_wrench,
     pose_error,
 )
-from panda_sim.workspace import CylinderRegion, SphereRegion, WallParams, WorkspaceGuard
+from panda_sim.features.workspace import CylinderRegion, SphereRegion, WallParams, WorkspaceGuard
 
 S45 = math.sqrt(0.5)
 IDENTITY_Q = np.quaternion(1, 0, 0, 0)

@@ -22,12 +22,12 @@ import sys
 import numpy as np
 import pytest
 
-from panda_sim.dynamics_model import PandaDynamics
-from panda_sim.joint_command import TORQUE_MODE, ParsedCommand
-from panda_sim.panda_model import NEUTRAL_Q_RAD
-from panda_sim.plants import plant_by_name
-from panda_sim.pybullet_arm import PyBulletWorld
-from panda_sim.simulated_robot import RobotParams, SimulatedRobot
+from panda_sim.model.dynamics import PandaDynamics
+from panda_sim.sim.joint_command import TORQUE_MODE, ParsedCommand
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD
+from panda_sim.sim.plants import plant_by_name
+from panda_sim.sim.pybullet_arm import PyBulletWorld
+from panda_sim.sim.simulated_robot import RobotParams, SimulatedRobot
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "integration"))
 import thesis_law as law  # noqa: E402

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from panda_sim.panda_model import PANDA_LIMITS
-from panda_sim.torque_shaping import scale_into_limits
+from panda_sim.model.panda_model import PANDA_LIMITS
+from panda_sim.model.torque_shaping import scale_into_limits
 
 TAU_MAX = PANDA_LIMITS.tau_max_nm
 

@@ -1,8 +1,8 @@
 import numpy as np
 
-from panda_sim.realtime_pacer import RealtimePacer
-from panda_sim.throttle import ThrottledReporter
-from panda_sim.torque_shaping import shape_torque
+from panda_sim.sim.realtime_pacer import RealtimePacer
+from panda_sim.model.throttle import ThrottledReporter
+from panda_sim.model.torque_shaping import shape_torque
 
 TAU_MAX = np.array([87.0] * 4 + [12.0] * 3)
 
@@ -58,7 +58,7 @@ def test_throttled_reporter_reports_per_kind_with_suppressed_count():
 
 
 def test_loop_stats_window():
-    from panda_sim.loop_stats import LoopStats
+    from panda_sim.sim.loop_stats import LoopStats
     s = LoopStats(late_threshold_s=1e-3)
     s.start(10.0, 0.0)
     for _ in range(500):

@@ -2,8 +2,8 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from panda_sim.panda_model import MECHANICAL_STOP_MARGIN_RAD, PANDA_LIMITS
-from panda_sim.urdf_model import build_urdf
+from panda_sim.model.panda_model import MECHANICAL_STOP_MARGIN_RAD, PANDA_LIMITS
+from panda_sim.model.urdf_model import build_urdf
 
 
 def _joint(robot, name):

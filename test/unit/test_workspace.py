@@ -1,11 +1,11 @@
-"""Unit tests for panda_sim.workspace (hand-computed values + properties)."""
+"""Unit tests for panda_sim.features.workspace (hand-computed values + properties)."""
 import math
 
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from panda_sim.workspace import (
+from panda_sim.features.workspace import (
     BoundaryEnforcer,
     BoxRegion,
     CylinderRegion,

@@ -10,7 +10,7 @@ from typing import Dict, Optional
 
 import rosbag
 
-from panda_sim.sequence_loss import SequenceCounter, StreamLoss
+from panda_sim.experiments.sequence_loss import SequenceCounter, StreamLoss
 
 
 @dataclass(frozen=True)

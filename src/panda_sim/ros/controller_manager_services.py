@@ -1,12 +1,12 @@
 """The controller-manager services of one arm (``<robot root>/controller_manager/...``), with
 controller_manager_msgs' types (ros_control 0.20.0), reporting the arm's controllers as
-panda_simulator does. The bookkeeping is :class:`panda_sim.controller_manager.ControllerBook`;
+panda_simulator does. The bookkeeping is :class:`panda_sim.sim.controller_manager.ControllerBook`;
 this module only wires it to services and to the arm (under the simulator's lock)."""
 import rospy
 
-from panda_sim.controller_manager import ControllerBook
+from panda_sim.sim.controller_manager import ControllerBook
 from panda_sim.msg import ControllerState, HardwareInterfaceResources
-from panda_sim.panda_model import ARM_JOINT_NAMES
+from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.srv import (ListControllers, ListControllersResponse, ListControllerTypes,
                            ListControllerTypesResponse, LoadController, LoadControllerResponse,
                            ReloadControllerLibraries, ReloadControllerLibrariesResponse,

@@ -18,7 +18,7 @@ from nav_msgs.msg import Path
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, Marker
 
-from panda_sim.workspace import (BoxRegion, CylinderRegion, PolytopeRegion, SphereRegion,
+from panda_sim.features.workspace import (BoxRegion, CylinderRegion, PolytopeRegion, SphereRegion,
                                  UnionRegion)
 
 COLORS = {

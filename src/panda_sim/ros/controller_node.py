@@ -5,7 +5,7 @@ law (PD, or compliance around the PD) -> ``JointCommand`` TORQUE_MODE, one comma
 state (:class:`~panda_sim.ros.robot_state_listener.RobotStateListener`), fresh every
 ``1/~rate_hz`` of robot time and repeated in between, with the state's stamp echoed. It runs
 the same in real time and in the simulator's lockstep. The composition is
-:mod:`panda_sim.ros.controller_core`; parameters are :mod:`panda_sim.ros.controller_params`;
+:mod:`panda_sim.features.controller_core`; parameters are :mod:`panda_sim.features.controller_params`;
 topics, services and parameters are listed in ``docs/nodes.md``.
 """
 import copy
@@ -24,21 +24,21 @@ from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import InteractiveMarkerFeedback, MarkerArray
 
 from panda_sim.cfg import ControllerConfig as ReconfigureType
-from panda_sim.compliance import force_env_on_robot_n
+from panda_sim.features.compliance import force_env_on_robot_n
 from panda_sim.msg import JointCommand
-from panda_sim.panda_model import ARM_JOINT_NAMES
-from panda_sim.paths import path_from_params
-from panda_sim.pose_math import pose_from_transform
+from panda_sim.model.panda_model import ARM_JOINT_NAMES
+from panda_sim.features.paths import path_from_params
+from panda_sim.model.pose_math import pose_from_transform
 from panda_sim.ros import controller_markers as viz
-from panda_sim.ros.controller_core import (FeatureController, check_path,
+from panda_sim.features.controller_core import (FeatureController, check_path,
                                            damping_period_limits_s, period_warning,
                                            resolve_region_params)
-from panda_sim.ros.controller_params import (STATIC_DEFAULTS, TUNING_DEFAULTS,
+from panda_sim.features.controller_params import (STATIC_DEFAULTS, TUNING_DEFAULTS,
                                              config_from_params, resolve_tuning_values,
                                              tuning_description, tuning_from_values)
 from panda_sim.ros.robot_state_listener import RobotStateListener
-from panda_sim.throttle import ThrottledReporter
-from panda_sim.workspace import region_from_params
+from panda_sim.model.throttle import ThrottledReporter
+from panda_sim.features.workspace import region_from_params
 
 #: Name of the interactive marker server (appendix A.1) and of its one marker.
 MARKER_SERVER = "basic_control"

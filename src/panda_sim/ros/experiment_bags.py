@@ -14,9 +14,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import rosbag
 
-from panda_sim.experiment_plan import (APPLIED, EVENTS, GOAL, JOINT_STATES, PATH, ROBOT_STATE,
+from panda_sim.experiments.plan import (APPLIED, EVENTS, GOAL, JOINT_STATES, PATH, ROBOT_STATE,
                                        ROSOUT, RUN_MARKER, TIP_STATE)
-from panda_sim.panda_model import ARM_JOINT_NAMES
+from panda_sim.model.panda_model import ARM_JOINT_NAMES
 
 
 #: A step back in robot time larger than this starts a new session.

@@ -1,7 +1,7 @@
 """Scenario drivers of ``reproduce``: push the simulated arm and wait, on the robot's clock.
 
 Each driver gets a :class:`RunContext` (the simulator's services, its ``/clock``, the run marker
-publisher) and the run's params from :mod:`panda_sim.experiment_plan`. Drivers only act and
+publisher) and the run's params from :mod:`panda_sim.experiments.plan`. Drivers only act and
 mark times (``/reproduce/run`` JSON events); every figure is computed later from the bag.
 Wrenches are scheduled on the simulated clock while the simulator is paused, so the runs do not
 depend on how fast this machine answers.
@@ -16,7 +16,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from panda_sim.experiment_plan import CTRL, GOAL, RUN_MARKER, SIM, trapezoid_layers
+from panda_sim.experiments.plan import CTRL, GOAL, RUN_MARKER, SIM, trapezoid_layers
 from panda_sim.srv import ApplyBodyWrench, BodyRequest, ResetArm
 
 BODY = "panda::panda_link7"

@@ -6,7 +6,7 @@ import argparse
 import os
 import sys
 
-from panda_sim.experiment_plan import NAMES
+from panda_sim.experiments.plan import NAMES
 
 
 def main(argv=None):
@@ -15,7 +15,7 @@ def main(argv=None):
     ap.add_argument("--experiment", required=True, choices=NAMES)
     ap.add_argument("--out", required=True, help="output folder")
     a = ap.parse_args(argv)
-    from panda_sim.ros import experiment_report as report
+    from panda_sim.experiments import report
     from panda_sim.ros.experiment_bags import read_runs
     runs = read_runs(a.bag, default_label=os.path.splitext(os.path.basename(a.bag))[0])
     if not runs or all(r.tip_t.size == 0 for r in runs):

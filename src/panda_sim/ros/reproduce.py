@@ -5,7 +5,7 @@ It starts its own ROS master on a free localhost port (never a user's graph), th
 experiment: ``rosbag record`` of the experiment's topic list, and per run its launch file and
 scenario driver (:mod:`panda_sim.ros.experiment_drivers`); then it reads the bag back
 (:mod:`panda_sim.ros.experiment_bags`) and writes ``NAME.png/.csv/.md/.json`` and
-``RESULTS.md`` into DIR (:mod:`panda_sim.ros.experiment_report`). Runs that need a controller
+``RESULTS.md`` into DIR (:mod:`panda_sim.experiments.report`). Runs that need a controller
 feature not present (the tuned profile, the admittance law) are listed as "not available".
 """
 import argparse
@@ -17,7 +17,7 @@ import subprocess
 import sys
 import time
 
-from panda_sim import experiment_plan as plan
+from panda_sim.experiments import plan
 
 
 def free_port():
@@ -29,7 +29,7 @@ def free_port():
 def controller_features():
     """Which optional controller features exist: {"tuned": bool, "admittance": bool}."""
     try:
-        from panda_sim.ros import controller_params as cp
+        from panda_sim.features import controller_params as cp
     except Exception:  # noqa: BLE001 - a broken import means: not available
         return dict(tuned=False, admittance=False)
     tuned = "profile" in cp.STATIC_DEFAULTS
@@ -160,7 +160,7 @@ def run_experiment(exp, out_dir, procs, master, features, progress):
 
 
 def analyze_bag(name, bag, out_dir, skipped=(), failed=()):
-    from panda_sim.ros import experiment_report as report
+    from panda_sim.experiments import report
     from panda_sim.ros.experiment_bags import read_runs
     rep = report.analyze(name, read_runs(bag, default_label=name))
     for run, reason in skipped:
@@ -172,7 +172,7 @@ def analyze_bag(name, bag, out_dir, skipped=(), failed=()):
 
 
 def _write_results(reports, out_dir, features, progress, short):
-    from panda_sim.ros.experiment_report import results_markdown
+    from panda_sim.experiments.report import results_markdown
     header = (f"`reproduce{' --short' if short else ''}`, {time.strftime('%Y-%m-%d %H:%M')}"
               f" on {os.uname().nodename} ({os.cpu_count()} cores); controller features: "
               + ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in features.items())

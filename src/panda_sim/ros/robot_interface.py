@@ -14,15 +14,15 @@ from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 
-from panda_sim.command_watchdog import ERROR_COMMUNICATION, CommandWatchdog
-from panda_sim.joint_command import CommandRejection, parse_joint_command
+from panda_sim.sim.command_watchdog import ERROR_COMMUNICATION, CommandWatchdog
+from panda_sim.sim.joint_command import CommandRejection, parse_joint_command
 from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResult, JointCommand,
                            JointLimits, RobotState)
-from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 from panda_sim.ros.controller_manager_services import ControllerManagerServices
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
 from panda_sim.ros.trajectory_action import TrajectoryActionServer
-from panda_sim.simulated_robot import ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED
+from panda_sim.sim.simulated_robot import ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED
 from panda_sim.srv import ResetArm, ResetArmResponse
 
 
@@ -71,7 +71,7 @@ class RobotInterface:
                  initial_q, watchdog_params=None):
         self.node = node
         self.name = name
-        #: the simulated arm (plant, model, controller box, estimator: :mod:`panda_sim.sim_world`)
+        #: the simulated arm (plant, model, controller box, estimator: :mod:`panda_sim.sim.world`)
         self.sim = sim_arm
         self.arm = sim_arm.arm
         self.robot = sim_arm.robot
@@ -227,7 +227,7 @@ class RobotInterface:
 
     # -- per step --------------------------------------------------------------------------
     def report(self, events):
-        """Log what one step of this arm produced (:class:`~panda_sim.sim_world.StepEvents`)."""
+        """Log what one step of this arm produced (:class:`~panda_sim.sim.world.StepEvents`)."""
         if events.estimator_error:
             self.node.reject("force_estimate", f"{self.prefix}estimator refused a sample: "
                              + events.estimator_error)

@@ -11,7 +11,7 @@ simulator's lockstep alike.
 newest pair only. A callback slower than the state rate would otherwise be called for every
 state in turn, and the states waiting in the sockets' buffers pile up: on a loaded machine a
 1 kHz robot's states reached the controller 1-3 s late, so its torques answered states that old
-(the simulator refuses them now: ``panda_sim.command_watchdog``). With it, the receiving
+(the simulator refuses them now: ``panda_sim.sim.command_watchdog``). With it, the receiving
 threads only store the messages and a late callback skips to the newest state (``skipped``
 counts the states passed over).
 """

@@ -39,25 +39,25 @@ from std_srvs.srv import Trigger, TriggerResponse
 from tf2_ros import StaticTransformBroadcaster
 from visualization_msgs.msg import Marker, MarkerArray
 
-from panda_sim.body_wrench import BodyNames, WrenchSchedule
-from panda_sim.command_watchdog import WatchdogParams
-from panda_sim.contact_monitor import ContactThresholds
-from panda_sim.dynamics_model import PandaDynamics
-from panda_sim.external_force_estimator import EstimatorParams
-from panda_sim.momentum_observer import MomentumObserverParams
-from panda_sim.loop_stats import LoopStats
-from panda_sim.joint_sensors import JointSensors
-from panda_sim.obstacles import obstacles_from_param
-from panda_sim.plants import PLANT_NAMES, plant_by_name
-from panda_sim.realtime_pacer import RealtimePacer
+from panda_sim.sim.body_wrench import BodyNames, WrenchSchedule
+from panda_sim.sim.command_watchdog import WatchdogParams
+from panda_sim.sim.contact_monitor import ContactThresholds
+from panda_sim.model.dynamics import PandaDynamics
+from panda_sim.sim.external_force_estimator import EstimatorParams
+from panda_sim.sim.momentum_observer import MomentumObserverParams
+from panda_sim.sim.loop_stats import LoopStats
+from panda_sim.sim.joint_sensors import JointSensors
+from panda_sim.sim.obstacles import obstacles_from_param
+from panda_sim.sim.plants import PLANT_NAMES, plant_by_name
+from panda_sim.sim.realtime_pacer import RealtimePacer
 from panda_sim.ros.params import get_private
 from panda_sim.ros.robot_interface import RobotInterface, validate_joint_positions
-from panda_sim.sim_config import SIM_DEFAULTS as DEFAULTS
-from panda_sim.sim_world import SimWorld
-from panda_sim.simulated_robot import ROBOT_MODE_REFLEX, RobotParams
+from panda_sim.sim.config import SIM_DEFAULTS as DEFAULTS
+from panda_sim.sim.world import SimWorld
+from panda_sim.sim.simulated_robot import ROBOT_MODE_REFLEX, RobotParams
 from panda_sim.srv import (ApplyBodyWrench, ApplyBodyWrenchResponse, BodyRequest,
                            BodyRequestResponse, StepSimulation, StepSimulationResponse)
-from panda_sim.throttle import ThrottledReporter
+from panda_sim.model.throttle import ThrottledReporter
 
 
 #: The command success rate is taken over this much simulated time of states (s): longer than

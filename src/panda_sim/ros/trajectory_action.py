@@ -1,16 +1,16 @@
 """``<robot root>/position_joint_trajectory_controller/follow_joint_trajectory``
 (control_msgs/FollowJointTrajectoryAction) for one arm. The goal is validated and planned by
-:mod:`panda_sim.joint_trajectory` and handed to the controller box, which samples its
+:mod:`panda_sim.sim.joint_trajectory` and handed to the controller box, which samples its
 reference every physics step; this server only accepts, cancels, publishes feedback and
 reports the outcome (checked at :data:`MONITOR_RATE_HZ`)."""
 import actionlib
 import rospy
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from panda_sim.joint_trajectory import Outcome, start_execution, validate_goal
+from panda_sim.sim.joint_trajectory import Outcome, start_execution, validate_goal
 from panda_sim.msg import (FollowJointTrajectoryAction, FollowJointTrajectoryFeedback,
                            FollowJointTrajectoryResult)
-from panda_sim.panda_model import ARM_JOINT_NAMES
+from panda_sim.model.panda_model import ARM_JOINT_NAMES
 
 MONITOR_RATE_HZ = 100.0
 

@@ -4,7 +4,7 @@ A real Panda's controller computes with a nominal model of an arm that differs f
 inertials identified to within some per cent, joint friction the model does not contain,
 torque sensors with noise and offsets, quantised encoders. :class:`PlantSpec` says what one
 simulated arm is made of (the plant, simulated by PyBullet) and which inertials the robot's
-model (:class:`~panda_sim.dynamics_model.PandaDynamics`) has; :func:`plant_by_name` builds
+model (:class:`~panda_sim.model.dynamics.PandaDynamics`) has; :func:`plant_by_name` builds
 the three the simulator offers (``~plant``):
 
 ``identified``
@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from panda_sim.panda_model import (GAZEBO_INERTIALS, GAZEBO_JOINT_DAMPING_NMSPRAD,
+from panda_sim.model.panda_model import (GAZEBO_INERTIALS, GAZEBO_JOINT_DAMPING_NMSPRAD,
                                    GAZEBO_JOINT_FRICTION_NM, IDENTIFIED_INERTIALS, N_JOINTS,
                                    LinkInertial)
 
@@ -89,7 +89,7 @@ class PlantSpec:
     ``joint_damping_nmsprad``: viscous joint damping; ``joint_coulomb_friction_nm``: dry
     friction (static and sliding, solved by the physics engine as a joint motor of that
     strength); ``identified_friction``: the identified friction model
-    (:func:`~panda_sim.panda_model.friction_torque_nm`) between drive and link;
+    (:func:`~panda_sim.model.panda_model.friction_torque_nm`) between drive and link;
     ``sensors``: the joint sensors; ``seed``: what drew the perturbation and the noise.
     """
 

@@ -3,7 +3,7 @@
 A real Panda's controller box evaluates a model of the arm (libfranka's model library) at the
 measured state; it is not the arm itself. :class:`PandaDynamics` is that model for the
 simulator: built with pinocchio from the same URDF writer as the simulated plant
-(:func:`~panda_sim.urdf_model.build_urdf`, fingers fixed, so 7 DoF), from whichever link
+(:func:`~panda_sim.model.urdf_model.build_urdf`, fingers fixed, so 7 DoF), from whichever link
 inertials it is given. The plant (PyBullet) keeps contact and integration; everything the robot
 computes with (gravity compensation, the joint controllers' inverse dynamics, the momentum
 observer, the published M, C dq, g, J, O_T_EE) comes from one :meth:`PandaDynamics.evaluate`
@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio
 
-from panda_sim.panda_model import HAND_TCP_OFFSET_M, IDENTIFIED_INERTIALS, N_JOINTS
-from panda_sim.urdf_model import build_urdf
+from panda_sim.model.panda_model import HAND_TCP_OFFSET_M, IDENTIFIED_INERTIALS, N_JOINTS
+from panda_sim.model.urdf_model import build_urdf
 
 EE_HAND_FRAME = "panda_hand"
 EE_TCP_FRAME = "panda_sim_tcp"
@@ -75,7 +75,7 @@ class PandaDynamics:
     """pinocchio model of one Panda; see the module docstring.
 
     :param inertials: ``{link name: LinkInertial}`` (default: the identified ones of Gaz et
-        al. 2019, :data:`~panda_sim.panda_model.IDENTIFIED_INERTIALS`).
+        al. 2019, :data:`~panda_sim.model.panda_model.IDENTIFIED_INERTIALS`).
     :param ee_tcp: EE point at the hand TCP (True) or at ``panda_hand`` (False).
     :param finger_opening_m: finger opening (the fingers are rigid parts of the hand).
     :param gravity_mps2: gravity along -z of O.

@@ -1,7 +1,7 @@
 """The simulator node's parameters and their defaults (also in config/sim.yaml and as
 launch/sim.launch args; a unit test keeps the three equal)."""
-from panda_sim.panda_model import NEUTRAL_Q_RAD
-from panda_sim.simulated_robot import RobotParams
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD
+from panda_sim.sim.simulated_robot import RobotParams
 
 SIM_DEFAULTS = dict(
     robot_namespace="panda_simulator",

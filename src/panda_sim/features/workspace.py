@@ -28,7 +28,7 @@ Enforcement (two ways, thesis chapter 4.1):
 
 :class:`WorkspaceGuard` bundles both (``mode="enforce"``, the default, clamps goals *and*
 runs the wall; ``mode="goal_only"`` is the thesis's behaviour) and plugs into
-:class:`panda_sim.task_space_control.TaskSpaceController`.
+:class:`panda_sim.features.task_space_control.TaskSpaceController`.
 Build regions from ROS-style dicts with :func:`region_from_params` and guards with
 :func:`guard_from_params`.
 """
@@ -952,7 +952,7 @@ class BoundaryEnforcer:
 
 
 class WorkspaceGuard:
-    """Workspace limiting for :class:`~panda_sim.task_space_control.TaskSpaceController`.
+    """Workspace limiting for :class:`~panda_sim.features.task_space_control.TaskSpaceController`.
 
     :param region: the legal region.
     :param mode: ``"enforce"`` (default): goals are clamped *and* the virtual wall acts

@@ -2,8 +2,8 @@
 one physics step.
 
 :class:`SimulatedArm` is one Panda as the simulator runs it: the PyBullet arm (the plant), the
-robot's model of it (:class:`~panda_sim.dynamics_model.PandaDynamics`), its controller box
-(:class:`~panda_sim.simulated_robot.SimulatedRobot`) and its force estimator. :class:`SimWorld`
+robot's model of it (:class:`~panda_sim.model.dynamics.PandaDynamics`), its controller box
+(:class:`~panda_sim.sim.simulated_robot.SimulatedRobot`) and its force estimator. :class:`SimWorld`
 steps them all: per step, each arm decides its torques and updates its estimate from the state
 observed after the previous step (read once, model evaluated once), Gazebo-style body wrenches
 are applied, PyBullet steps, and each arm observes its new state and checks its limits.
@@ -15,12 +15,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from panda_sim.contact_monitor import contact_flags
-from panda_sim.dynamics_model import PandaDynamics
-from panda_sim.external_force_estimator import ExternalForceEstimator
-from panda_sim.joint_sensors import JointSensors
-from panda_sim.pybullet_arm import PyBulletWorld
-from panda_sim.simulated_robot import SimulatedRobot
+from panda_sim.sim.contact_monitor import contact_flags
+from panda_sim.model.dynamics import PandaDynamics
+from panda_sim.sim.external_force_estimator import ExternalForceEstimator
+from panda_sim.sim.joint_sensors import JointSensors
+from panda_sim.sim.pybullet_arm import PyBulletWorld
+from panda_sim.sim.simulated_robot import SimulatedRobot
 
 
 @dataclass
@@ -41,14 +41,14 @@ class StepEvents:
 class SimulatedArm:
     """One simulated Panda: plant, model, controller box, estimator.
 
-    :param arm: the plant (a :class:`~panda_sim.pybullet_arm.PyBulletArm`).
+    :param arm: the plant (a :class:`~panda_sim.sim.pybullet_arm.PyBulletArm`).
     :param dt_s: the physics step.
-    :param robot_params: :class:`~panda_sim.simulated_robot.RobotParams`.
-    :param estimator_params: :class:`~panda_sim.external_force_estimator.EstimatorParams`.
-    :param contact_thresholds: :class:`~panda_sim.contact_monitor.ContactThresholds`.
+    :param robot_params: :class:`~panda_sim.sim.simulated_robot.RobotParams`.
+    :param estimator_params: :class:`~panda_sim.sim.external_force_estimator.EstimatorParams`.
+    :param contact_thresholds: :class:`~panda_sim.sim.contact_monitor.ContactThresholds`.
     :param model: the robot's model of the arm (default: the identified Panda).
     :param sensors: what the robot measures of the joints (a
-        :class:`~panda_sim.joint_sensors.JointSensors`; default exact).
+        :class:`~panda_sim.sim.joint_sensors.JointSensors`; default exact).
     """
 
     def __init__(self, arm, dt_s, robot_params, estimator_params, contact_thresholds,
@@ -152,7 +152,7 @@ class SimWorld:
 
     def add_arm(self, robot_params, estimator_params, contact_thresholds, model=None,
                 sensors=None, **arm_kwargs):
-        """A new arm (``arm_kwargs`` go to :class:`~panda_sim.pybullet_arm.PyBulletArm`)."""
+        """A new arm (``arm_kwargs`` go to :class:`~panda_sim.sim.pybullet_arm.PyBulletArm`)."""
         arm = SimulatedArm(self.physics.add_arm(**arm_kwargs), self.dt_s, robot_params,
                            estimator_params, contact_thresholds, model=model, sensors=sensors)
         self.arms.append(arm)

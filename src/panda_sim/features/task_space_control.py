@@ -9,7 +9,7 @@ The law (thesis chapter 4, eq. before 4.1)::
 with everything in the robot base frame: ``x`` the EE position (m), ``q`` its orientation,
 ``[v; omega]`` the EE twist (m/s, rad/s; Franka's ``O_dP_EE``), ``J`` the 6x7 geometric
 Jacobian of the EE in the base frame (Franka's ``O_Jac_EE``, rows ``[linear; angular]``),
-and ``e_ori`` the thesis's orientation error :func:`panda_sim.pose_math.quatdiff_in_euler`
+and ``e_ori`` the thesis's orientation error :func:`panda_sim.model.pose_math.quatdiff_in_euler`
 (``sin(theta/2)`` times the base-frame axis from current to goal).
 
 This module is the only PD loop of the code base; nodes call :class:`TaskSpaceController`.
@@ -23,7 +23,7 @@ non-finite measurement (:meth:`TaskSpaceController.torques`, :func:`pose_error`,
 :func:`pd_wrench`, :func:`joint_torques`), a bad goal (:meth:`TaskSpaceController.set_goal`,
 also a goal beyond the arm's reach) or bad gains. A node catches it, sends no command for that
 cycle and reports it. This differs on purpose from
-:class:`panda_sim.compliance.ComplianceController`, a state machine, which turns non-finite
+:class:`panda_sim.features.compliance.ComplianceController`, a state machine, which turns non-finite
 input into its latched ``FAULT`` mode (braking until ``clear()``) and raises ``ValueError``
 only for wrong shapes; a node that composes both sees the ``ValueError`` from this module
 first, because it computes the PD wrench before calling ``ComplianceController.update``.
@@ -46,8 +46,8 @@ from typing import Optional, Protocol, Sequence
 
 import numpy as np
 
-from panda_sim.panda_model import DH_CRAIG
-from panda_sim.pose_math import (
+from panda_sim.model.panda_model import DH_CRAIG
+from panda_sim.model.pose_math import (
     _quatdiff_wxyz,
     _transform_parts,
     as_unit_quaternion,
@@ -248,7 +248,7 @@ def damping_ratios(gains: TaskSpaceGains, cartesian_inertia_6x6: np.ndarray) -> 
 
 class WorkspaceFilter(Protocol):
     """What :class:`TaskSpaceController` needs from a workspace limiter
-    (``panda_sim.workspace.WorkspaceGuard`` implements it)."""
+    (``panda_sim.features.workspace.WorkspaceGuard`` implements it)."""
 
     def filter_goal(self, position_m: np.ndarray) -> np.ndarray:
         """Legal goal position for a requested one."""

@@ -22,12 +22,12 @@ from typing import Optional
 
 import numpy as np
 
-from panda_sim.admittance import AdmittanceParams
-from panda_sim.compliance import (ComplianceParams, ForceSignConvention, ReleaseBehaviour)
-from panda_sim.operational_space_control import OscGains, ReferenceLimits
-from panda_sim.paths import path_param_types
-from panda_sim.task_space_control import TaskSpaceGains
-from panda_sim.workspace import WallParams
+from panda_sim.features.admittance import AdmittanceParams
+from panda_sim.features.compliance import (ComplianceParams, ForceSignConvention, ReleaseBehaviour)
+from panda_sim.features.operational_space_control import OscGains, ReferenceLimits
+from panda_sim.features.paths import path_param_types
+from panda_sim.features.task_space_control import TaskSpaceGains
+from panda_sim.features.workspace import WallParams
 
 #: Read once at start-up (types are checked against these defaults).
 STATIC_DEFAULTS = dict(
@@ -51,7 +51,7 @@ STATIC_DEFAULTS = dict(
     wall_force_ramp_m=0.002,             # virtual wall: outward command faded out over this
     wall_max_force_n=100.0,              # virtual wall: spring + brake cap
     waypoint_tolerance_m=0.01,           # union regions: when a waypoint counts as reached
-    path_type="cubic_circle",            # see panda_sim.paths.path_from_params
+    path_type="cubic_circle",            # see panda_sim.features.paths.path_from_params
     path_params={},                      # the path's fields; missing ones are the thesis's
     path_time_scale=1.0,                 # > 1 slows the path down
     path_loop=True,                      # run again (after an approach to the start) at the end

@@ -3,7 +3,7 @@
 These are the real FCI's communication rules; the simulator applies them only with
 ``fci_timing`` (:attr:`WatchdogParams.fci_timing`). Without it every stamp is accepted and there
 is no communication reflex (the success rate is still computed, for the diagnostics), and a
-TORQUE command's age counts from its reception (:mod:`panda_sim.command_timing`).
+TORQUE command's age counts from its reception (:mod:`panda_sim.sim.command_timing`).
 
 The real Panda expects one command per 1 ms cycle, answering the state of that cycle. It reuses
 the last command for a missing packet, reports ``control_command_success_rate`` (the share of

@@ -3,7 +3,7 @@
 ``analyze(name, runs)`` turns the :class:`~panda_sim.ros.experiment_bags.RunData` of one bag
 into a :class:`Report`; ``write(report, out_dir)`` writes ``NAME.png``, ``NAME.csv``,
 ``NAME.md`` and ``NAME.json``; ``results_markdown(reports)`` is ``RESULTS.md``. The figures
-themselves are :mod:`panda_sim.experiment_metrics`; this module only picks the windows.
+themselves are :mod:`panda_sim.experiments.metrics`; this module only picks the windows.
 """
 import csv
 import json
@@ -18,9 +18,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from panda_sim import experiment_metrics as em  # noqa: E402
-from panda_sim import thesis_results as thesis  # noqa: E402
-from panda_sim.panda_model import PANDA_LIMITS  # noqa: E402
+from panda_sim.experiments import metrics as em  # noqa: E402
+from panda_sim.experiments import thesis_results as thesis  # noqa: E402
+from panda_sim.model.panda_model import PANDA_LIMITS  # noqa: E402
 
 ROBOT_MODE_REFLEX = 4
 NOT_AVAILABLE = "not available"

@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from panda_sim.cubic import MIN_DURATION_S, PiecewiseCubic
-from panda_sim.panda_model import ARM_JOINT_NAMES, N_JOINTS, PANDA_LIMITS
+from panda_sim.model.cubic import MIN_DURATION_S, PiecewiseCubic
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, N_JOINTS, PANDA_LIMITS
 
 #: control_msgs/FollowJointTrajectoryResult error codes
 SUCCESSFUL, INVALID_GOAL, INVALID_JOINTS = 0, -1, -2

@@ -5,7 +5,7 @@ simulator. Transforms are 4x4 homogeneous matrices named ``T_<from>_<to>``.
 """
 import numpy as np
 
-from panda_sim.panda_model import DH_CRAIG, DH_FLANGE, HAND_TCP_OFFSET_M, HAND_YAW_RAD
+from panda_sim.model.panda_model import DH_CRAIG, DH_FLANGE, HAND_TCP_OFFSET_M, HAND_YAW_RAD
 
 
 def craig_dh_transform(a_m, d_m, alpha_rad, theta_rad):

@@ -1,6 +1,6 @@
 """Operational-space control with inertia shaping: the ``tuned`` task-space profile (no rospy).
 
-The thesis's law (:mod:`panda_sim.task_space_control`) is a spring-damper on the end effector,
+The thesis's law (:mod:`panda_sim.features.task_space_control`) is a spring-damper on the end effector,
 ``F = P e - D v`` with P = 50 N/m: its stiffness and bandwidth depend on the arm's Cartesian
 inertia, it lags a moving goal (no feed-forward) and a 5 N push moves it by 10 cm. This module
 is the alternative (Khatib 1987, "A unified approach for motion and force control of robot
@@ -39,12 +39,12 @@ acceleration bounded by
 ``a_max`` (no overshoot), and the reference orientation turns towards the goal at
 ``omega_max`` at most; their velocity and acceleration are the feed-forward terms. A
 trajectory point (a path: position, velocity and acceleration from
-:mod:`panda_sim.paths`) is tracked directly with its own feed-forward, and the shaper follows
+:mod:`panda_sim.features.paths`) is tracked directly with its own feed-forward, and the shaper follows
 it so that the next step goal starts from there. The shaper never limits the stiffness: a
 push deflects the arm from a reference that does not move.
 
 Errors: ``ValueError`` on bad gains or a mis-shaped / non-finite measurement, nothing changed
-(as :mod:`panda_sim.task_space_control`, whose goal handling, reach check and workspace hooks
+(as :mod:`panda_sim.features.task_space_control`, whose goal handling, reach check and workspace hooks
 :class:`OperationalSpaceController` inherits).
 """
 from __future__ import annotations
@@ -56,8 +56,8 @@ from typing import Optional, Sequence
 import numpy as np
 import quaternion  # noqa: F401  (registers np.quaternion)
 
-from panda_sim.pose_math import _quatdiff_wxyz, _transform_parts, as_unit_quaternion
-from panda_sim.task_space_control import (DEFAULT_MAX_REACH_M, PANDA_SHOULDER_M,
+from panda_sim.model.pose_math import _quatdiff_wxyz, _transform_parts, as_unit_quaternion
+from panda_sim.features.task_space_control import (DEFAULT_MAX_REACH_M, PANDA_SHOULDER_M,
                                           TaskSpaceController, _finite_floats)
 
 __all__ = [
@@ -337,7 +337,7 @@ class OperationalSpaceController(TaskSpaceController):
     """Inertia-shaped task-space control towards a goal pose (see the module docstring).
 
     Goal handling (``set_goal``, the reach check, the workspace limiter's ``filter_goal`` and
-    ``correct_wrench``) is :class:`~panda_sim.task_space_control.TaskSpaceController`'s.
+    ``correct_wrench``) is :class:`~panda_sim.features.task_space_control.TaskSpaceController`'s.
 
     :param gains: :class:`OscGains`.
     :param limits: :class:`ReferenceLimits` of the step-goal shaper.

@@ -1,4 +1,4 @@
-"""Unit tests of panda_sim.force_filter (thesis 4.3.1, Algorithm 1).
+"""Unit tests of panda_sim.features.force_detection (thesis 4.3.1, Algorithm 1).
 
 Expected values are computed by hand from the thesis's rules and numbers (Fig. 4.9).
 """
@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from panda_sim.force_filter import (ForceFilter, ForceFilterParams, ThresholdNorm,
+from panda_sim.features.force_detection import (ForceFilter, ForceFilterParams, ThresholdNorm,
                                     dominant_axis_filter, force_magnitude_n)
 
 finite_n = st.floats(min_value=-500.0, max_value=500.0, allow_nan=False, allow_infinity=False)

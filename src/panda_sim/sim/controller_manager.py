@@ -1,6 +1,6 @@
 """Which controllers a panda_simulator-style controller manager reports, and what a switch does.
 
-panda_sim has one controller box (:mod:`panda_sim.simulated_robot`) whose command mode decides
+panda_sim has one controller box (:mod:`panda_sim.sim.simulated_robot`) whose command mode decides
 the motion; the controller manager at ``/controller_manager/`` only reports it the way
 panda_simulator does:
 
@@ -21,7 +21,7 @@ No ROS here: :class:`ControllerBook` works on names, modes and simulated seconds
 """
 from dataclasses import dataclass
 
-from panda_sim.joint_command import IMPEDANCE_MODE, POSITION_MODE, TORQUE_MODE, VELOCITY_MODE
+from panda_sim.sim.joint_command import IMPEDANCE_MODE, POSITION_MODE, TORQUE_MODE, VELOCITY_MODE
 
 RUNNING, STOPPED = "running", "stopped"
 #: the ``strictness`` values of controller_manager_msgs/SwitchController

@@ -32,7 +32,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from panda_sim.cubic import MIN_DURATION_S, ContinuityTolerance, CubicSegment, PiecewiseCubic
+from panda_sim.model.cubic import MIN_DURATION_S, ContinuityTolerance, CubicSegment, PiecewiseCubic
 
 #: The thesis's end-effector start point (appendix A.3).
 _THESIS_X_M = 0.31091106

@@ -9,18 +9,18 @@ the joint torques of ``tau = J^T F`` and what to publish.
   (:class:`PathRunner`: approach its start, then run it on the robot's clock), or a fixed pose.
   With a path the marker sets the goal orientation (as in appendix A.3, whose marker still
   changes ``goal_ori`` while the thread overwrites the position).
-* Workspace: :class:`panda_sim.workspace.WorkspaceGuard` from params (a sphere centred on the
+* Workspace: :class:`panda_sim.features.workspace.WorkspaceGuard` from params (a sphere centred on the
   start position by default, as in thesis 5.1): goals are clamped onto the region (or refused),
   and in ``enforce`` mode its virtual wall corrects the commanded wrench during motion.
   Legal waypoints are followed when a straight move would leave a (concave) union region.
-* Laws: ``pd``, the library's :class:`~panda_sim.task_space_control.TaskSpaceController`;
-  ``compliance``, :class:`~panda_sim.compliance.ComplianceController` composed with the
+* Laws: ``pd``, the library's :class:`~panda_sim.features.task_space_control.TaskSpaceController`;
+  ``compliance``, :class:`~panda_sim.features.compliance.ComplianceController` composed with the
   library's PD wrench towards its reference, then the guard's wall, then ``J^T``.
 * Profiles: ``thesis`` is the PD above; ``tuned`` replaces it by
-  :class:`~panda_sim.operational_space_control.OperationalSpaceController` (inertia shaping,
+  :class:`~panda_sim.features.operational_space_control.OperationalSpaceController` (inertia shaping,
   Coriolis compensation, the path's velocity and acceleration as feed-forward, step goals
   shaped, a dynamically consistent null space), for every law; ``admittance``
-  (:class:`~panda_sim.admittance.AdmittanceController`) always tracks its reference with it.
+  (:class:`~panda_sim.features.admittance.AdmittanceController`) always tracks its reference with it.
 * Path with compliance (thesis 4.2.3): while the state machine is in ``STIFFNESS`` the PD
   tracks the path; when the operator's push switches it out of ``STIFFNESS`` the path's
   clock stops and the point where it stopped becomes the compliance reference, so after the
@@ -39,17 +39,17 @@ from typing import List, Optional
 
 import numpy as np
 
-from panda_sim.admittance import AdmittanceController, brake_wrench
-from panda_sim.compliance import ComplianceController, ComplianceMode
-from panda_sim.operational_space_control import OperationalSpaceController
-from panda_sim.panda_model import PANDA_LIMITS
-from panda_sim.path_feasibility import (cartesian_inertia_kg,
+from panda_sim.features.admittance import AdmittanceController, brake_wrench
+from panda_sim.features.compliance import ComplianceController, ComplianceMode
+from panda_sim.features.operational_space_control import OperationalSpaceController
+from panda_sim.model.panda_model import PANDA_LIMITS
+from panda_sim.features.path_feasibility import (cartesian_inertia_kg,
                                         check_path_feasibility)
-from panda_sim.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
-from panda_sim.task_space_control import (TaskSpaceController, joint_torques, pd_wrench,
+from panda_sim.model.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
+from panda_sim.features.task_space_control import (TaskSpaceController, joint_torques, pd_wrench,
                                           pose_error)
-from panda_sim.torque_shaping import scale_into_limits
-from panda_sim.workspace import WorkspaceGuard, region_from_params
+from panda_sim.model.torque_shaping import scale_into_limits
+from panda_sim.features.workspace import WorkspaceGuard, region_from_params
 
 #: Tolerance (s) when comparing robot time stamps.
 _TIME_EPS_S = 1e-9
@@ -296,8 +296,8 @@ class CycleResult:
 class FeatureController:
     """Goal source, workspace guard and law, composed; see the module docstring.
 
-    :param config: :class:`~panda_sim.ros.controller_params.ControllerConfig`.
-    :param tuning: :class:`~panda_sim.ros.controller_params.Tuning`.
+    :param config: :class:`~panda_sim.features.controller_params.ControllerConfig`.
+    :param tuning: :class:`~panda_sim.features.controller_params.Tuning`.
     :param start_T_base_ee: the EE pose of the first robot state (4x4).
     :param path: the path (``goal_source`` path), or None.
     :raises ValueError: a bad region or path (at construction, never during a step).

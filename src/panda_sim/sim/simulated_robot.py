@@ -3,7 +3,7 @@
 Per 1 ms step, :class:`SimulatedRobot` decides the joint torques from the last command, the
 command timeout, the hold, the user stop and the reflexes, then shapes them as the drives would.
 
-Control modes (the JointCommand modes; laws in :mod:`panda_sim.joint_space_control`)
+Control modes (the JointCommand modes; laws in :mod:`panda_sim.sim.joint_controller`)
     * TORQUE_MODE: the effort is added to the robot's own gravity compensation (as on the real
       Panda: a client sending tau = J^T F with F = 0 holds still).
     * POSITION_MODE: an internal joint reference moves to the commanded position at no more
@@ -12,7 +12,7 @@ Control modes (the JointCommand modes; laws in :mod:`panda_sim.joint_space_contr
       overshoot; a low-pass (``reference_smoothing_s``) bounds its jerk. The arm tracks it with
       the model's inverse dynamics (``M ddq_d + c + g``) plus the hold spring-damper
       (``hold_stiffness_nmprad``, ``hold_damping_nmsprad``), so it follows it exactly unless
-      pushed. Targets are within the limits (:func:`~panda_sim.joint_command.parse_joint_command`
+      pushed. Targets are within the limits (:func:`~panda_sim.sim.joint_command.parse_joint_command`
       rejects others).
     * VELOCITY_MODE: the same, with the reference's velocity going to the commanded velocity
       (clipped to the velocity limits) at the acceleration limits. Driving into a position
@@ -39,7 +39,7 @@ Control modes (the JointCommand modes; laws in :mod:`panda_sim.joint_space_contr
 
 Trajectories
     :meth:`SimulatedRobot.set_trajectory` follows a
-    :class:`~panda_sim.joint_trajectory.TrajectoryExecution` (a FollowJointTrajectory goal): its
+    :class:`~panda_sim.sim.joint_trajectory.TrajectoryExecution` (a FollowJointTrajectory goal): its
     reference is sampled every step and tracked like a POSITION_MODE reference (``M ddq_d + c +
     g`` plus the hold spring-damper), reported as POSITION_MODE; its last point is held until
     the next command, trajectory, :meth:`~SimulatedRobot.hold_here`, reflex or user stop, each
@@ -64,7 +64,7 @@ Stale torques
       computed from an old state is not applied as if fresh), else from its reception (stamp
       0, ``rospy.Time.now()``, any other stamp: no stamp is refused), a command is applied for
       ``command_hold_periods`` of its stream's own command periods
-      (:mod:`panda_sim.command_timing`: the median of recent inter-arrival intervals), at most
+      (:mod:`panda_sim.sim.command_timing`: the median of recent inter-arrival intervals), at most
       ``command_timeout_s``; while no period is known yet, until the timeout. A 100 Hz client's
       torque holds about 30 ms, a 1 kHz client's about 3 ms.
     * on (behave like the real FCI, which expects an answer to every 1 ms state): once the state
@@ -94,7 +94,7 @@ Robot modes (``status.robot_mode``) and their transitions
 Drives and sensors
     The motor torque (gravity share included) is clipped to the Panda's limits and its rate to
     1000 Nm/s. With ``friction=True`` the link receives the motor torque minus the identified
-    joint friction (:func:`~panda_sim.panda_model.friction_torque_nm`, which has the sign of
+    joint friction (:func:`~panda_sim.model.panda_model.friction_torque_nm`, which has the sign of
     the velocity); that link torque is what PyBullet gets (``status.tau_applied_nm``). The
     link-side joint torque sensor reads it plus Gaussian noise of
     ``torque_sensor_noise_std_nm`` (``status.tau_measured_nm``); the controllers never read the
@@ -105,27 +105,27 @@ this is not a Panda any more; it exists only to reproduce the thesis, which ran 
 
 Model and plant
     Every model quantity the box computes with (gravity, M, C dq for the inverse dynamics)
-    comes from its own model, a :class:`~panda_sim.dynamics_model.PandaDynamics`, evaluated
+    comes from its own model, a :class:`~panda_sim.model.dynamics.PandaDynamics`, evaluated
     once per step at the measured state (:meth:`SimulatedRobot.compute_torques` takes those
-    :class:`~panda_sim.dynamics_model.DynamicsTerms`); the arm itself (the plant) is only read
+    :class:`~panda_sim.model.dynamics.DynamicsTerms`); the arm itself (the plant) is only read
     and driven. Model and plant are the same arm or not, as the simulator is configured.
 
-No ROS here; the physics backend is any object with the :class:`~panda_sim.pybullet_arm.PyBulletArm`
+No ROS here; the physics backend is any object with the :class:`~panda_sim.sim.pybullet_arm.PyBulletArm`
 methods used below (``reset``, ``joint_state``, ``apply_joint_torques``).
 """
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from panda_sim.command_timing import CommandPeriodEstimator, torque_hold_s
-from panda_sim.dynamics_model import PandaDynamics
-from panda_sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MODE, REQUIRED_FIELDS,
+from panda_sim.sim.command_timing import CommandPeriodEstimator, torque_hold_s
+from panda_sim.model.dynamics import PandaDynamics
+from panda_sim.sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MODE, REQUIRED_FIELDS,
                                      TORQUE_MODE, VELOCITY_MODE, ParsedCommand)
-from panda_sim.joint_space_control import (SmoothedJointReference,
+from panda_sim.sim.joint_controller import (SmoothedJointReference,
                                            acceleration_towards_position,
                                            acceleration_towards_velocity, spring_damper_torque_nm)
-from panda_sim.panda_model import N_JOINTS, PANDA_LIMITS, friction_torque_nm
-from panda_sim.torque_shaping import shape_torque
+from panda_sim.model.panda_model import N_JOINTS, PANDA_LIMITS, friction_torque_nm
+from panda_sim.model.torque_shaping import shape_torque
 
 ROBOT_MODE_OTHER, ROBOT_MODE_IDLE, ROBOT_MODE_MOVE = 0, 1, 2
 ROBOT_MODE_GUIDING, ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED = 3, 4, 5
@@ -188,7 +188,7 @@ class RobotParams:
         IMPEDANCE_MODE's spring-damper. Defaults: franka_ros
         joint_impedance_example_controller's k_gains [600, 600, 600, 600, 250, 150, 50] Nm/rad
         and d_gains [50, 50, 50, 20, 20, 20, 10] Nm s/rad (stable at 1 kHz at every pose with
-        the implicit damper of :func:`~panda_sim.joint_space_control.spring_damper_torque_nm`).
+        the implicit damper of :func:`~panda_sim.sim.joint_controller.spring_damper_torque_nm`).
     impedance_effort_feedforward : bool
         IMPEDANCE_MODE adds the command's ``effort`` as a feed-forward torque. Default False:
         the effort is ignored (panda_simulator's behaviour).
@@ -207,7 +207,7 @@ class RobotParams:
         Default 0.
     reference_smoothing_s : float
         Time constant of the low-pass on the POSITION and VELOCITY references
-        (:class:`~panda_sim.joint_space_control.SmoothedJointReference`), which bounds their
+        (:class:`~panda_sim.sim.joint_controller.SmoothedJointReference`), which bounds their
         jerk so that the feed-forward stays within the torque-rate limit (s, >= 0; read when
         the :class:`SimulatedRobot` is built). Default 0.05.
     lift_limits_unphysical : bool
@@ -389,7 +389,7 @@ class SimulatedRobot:
 
         Returns False (and drops it) while the user stop is active, else True. Raises
         ValueError for a command missing an array its mode needs (a caller's bug: use
-        :func:`~panda_sim.joint_command.parse_joint_command`).
+        :func:`~panda_sim.sim.joint_command.parse_joint_command`).
         """
         needed = REQUIRED_FIELDS.get(command.mode)
         if needed is None or any(getattr(command, f) is None for f in needed):
@@ -489,7 +489,7 @@ class SimulatedRobot:
         return True
 
     def set_trajectory(self, execution, now_s):
-        """Follow a :class:`~panda_sim.joint_trajectory.TrajectoryExecution` from simulated
+        """Follow a :class:`~panda_sim.sim.joint_trajectory.TrajectoryExecution` from simulated
         time ``now_s``: it replaces the command (and a trajectory before it, which is aborted).
         Its reference is tracked like a POSITION_MODE reference (the model's inverse dynamics
         plus the hold spring-damper); after its last point it is held until the next command,

@@ -1,9 +1,9 @@
 """Cartesian admittance hand guiding (no rospy): the comparison controller of the
 reproduction's hand-guiding experiment.
 
-The standard alternative to the thesis's threshold-based compliance (:mod:`panda_sim.compliance`):
+The standard alternative to the thesis's threshold-based compliance (:mod:`panda_sim.features.compliance`):
 the operator's force drives a virtual mass-damper, whose motion is the reference pose that the
-stiff inertia-shaped task-space loop (:mod:`panda_sim.operational_space_control`) tracks::
+stiff inertia-shaped task-space loop (:mod:`panda_sim.features.operational_space_control`) tracks::
 
     M_v a_r + D_v v_r = F_h           (base frame, translation only; the orientation is held)
     F_h = dead_band(lowpass(f))       (f: the force the environment applies to the robot)
@@ -19,13 +19,13 @@ reduced speed of ISO 10218-1 for hand guiding (the damped compliance profile's l
 
 Dead band: ``F_h = f (1 - d/|f|)`` for ``|f| > d``, else 0: continuous, so a force that rises
 through the band does not jolt the reference. The low-pass and the security check are the
-compliance module's :class:`~panda_sim.force_filter.ForceFilter` (first-order low-pass on the
+compliance module's :class:`~panda_sim.features.force_detection.ForceFilter` (first-order low-pass on the
 force; the *measured* force against ``security_threshold_n``, never delayed by the low-pass),
 and the stop is the compliance module's: at or above the threshold the reference stops
 (velocity zero, position where the arm is), the arm is braked with ``-D_brake v`` (the
 command :func:`brake_wrench`) and the stop is latched until :meth:`AdmittanceController.clear`,
-as in :class:`~panda_sim.compliance.ComplianceController`'s ``SAFETY_STOP``. A non-finite
-input latches ``FAULT`` the same way (:data:`panda_sim.compliance.LATCHED_MODES`).
+as in :class:`~panda_sim.features.compliance.ComplianceController`'s ``SAFETY_STOP``. A non-finite
+input latches ``FAULT`` the same way (:data:`panda_sim.features.compliance.LATCHED_MODES`).
 """
 import math
 from dataclasses import dataclass, fields
@@ -33,8 +33,8 @@ from typing import Optional
 
 import numpy as np
 
-from panda_sim.compliance import ComplianceMode, LATCHED_MODES
-from panda_sim.force_filter import ForceFilter, ForceFilterParams
+from panda_sim.features.compliance import ComplianceMode, LATCHED_MODES
+from panda_sim.features.force_detection import ForceFilter, ForceFilterParams
 
 __all__ = ["AdmittanceParams", "AdmittanceOutput", "AdmittanceController", "dead_band",
            "brake_wrench", "GUIDING"]

@@ -3,7 +3,7 @@
 The simulated plant's joint state is exact; a real Panda's controller sees it through encoders
 (a position quantum) and a velocity signal with noise. :class:`JointSensors` turns the plant's
 ``(q, dq)`` into the measured one, from a seed; with the default
-:class:`~panda_sim.plants.SensorSpec` it returns the state unchanged. Everything the robot
+:class:`~panda_sim.sim.plants.SensorSpec` it returns the state unchanged. Everything the robot
 computes (model terms, control laws, the observer, the published state) uses the measured
 state. No ROS, no PyBullet.
 """

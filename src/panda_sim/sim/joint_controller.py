@@ -1,6 +1,6 @@
 """Joint-space control laws of the simulated controller box: references and spring-dampers.
 
-Pure numpy, no PyBullet: :class:`~panda_sim.simulated_robot.SimulatedRobot` supplies the
+Pure numpy, no PyBullet: :class:`~panda_sim.sim.simulated_robot.SimulatedRobot` supplies the
 measured state and the model terms (inverse dynamics, mass matrix) and calls these per 1 ms step.
 
 References (bumpless mode entry)
@@ -38,9 +38,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from panda_sim.linear_algebra import solve_spd
+from panda_sim.model.linear_algebra import solve_spd
 
-from panda_sim.panda_model import N_JOINTS
+from panda_sim.model.panda_model import N_JOINTS
 
 
 def _clip(x, bound):

@@ -1,13 +1,13 @@
 """The external wrench as a real Panda estimates it: from joint torques, with its own model.
 
 A real Panda has no force sensor at the flange. It measures q, dq and the link-side joint
-torques tau_J, runs a momentum observer (:mod:`panda_sim.momentum_observer`) on its dynamic
+torques tau_J, runs a momentum observer (:mod:`panda_sim.sim.momentum_observer`) on its dynamic
 model to get the external joint torques, and maps them to a wrench at the end effector with
 the pseudo-inverse of J^T. :class:`ExternalForceEstimator` does the same and nothing more: it
 never reads the force a simulator applies, only ``update(q, dq, tau_measured)``.
 
 Model and model error
-    The estimator uses the robot's model (a :class:`~panda_sim.dynamics_model.PandaDynamics`
+    The estimator uses the robot's model (a :class:`~panda_sim.model.dynamics.PandaDynamics`
     of ``inertials``) for M(q), g(q), C(q, dq) dq, C(q, dq)^T dq and J(q): the terms the robot
     already evaluated for this step (``update(..., terms=...)``) when it has no model error of
     its own. ``mass_error_fraction`` scales each link's mass (and its inertia, so the density
@@ -44,10 +44,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from panda_sim.dynamics_model import PandaDynamics, scaled_inertials
-from panda_sim.linear_algebra import is_positive_definite, solve_spd
-from panda_sim.momentum_observer import MomentumObserver, MomentumObserverParams
-from panda_sim.panda_model import IDENTIFIED_INERTIALS, N_JOINTS
+from panda_sim.model.dynamics import PandaDynamics, scaled_inertials
+from panda_sim.model.linear_algebra import is_positive_definite, solve_spd
+from panda_sim.sim.momentum_observer import MomentumObserver, MomentumObserverParams
+from panda_sim.model.panda_model import IDENTIFIED_INERTIALS, N_JOINTS
 
 ENVIRONMENT_ON_ROBOT = "environment_on_robot"
 ROBOT_ON_ENVIRONMENT = "robot_on_environment"
@@ -141,7 +141,7 @@ class EstimatorParams:
     time_step_s : float
         Sample period of :meth:`ExternalForceEstimator.update` (the simulator's step).
     ee_tcp : bool
-        EE point as in :class:`~panda_sim.pybullet_arm.PyBulletArm`: False for panda_hand (at
+        EE point as in :class:`~panda_sim.sim.pybullet_arm.PyBulletArm`: False for panda_hand (at
         the flange, panda_simulator's tip), True for the hand TCP 0.1034 m further along z.
         Use the simulated arm's setting.
     finger_opening_m : float

@@ -28,7 +28,7 @@ Coriolis terms, no coupling to the orientation loop, which the paths hold still)
 check uses the minimum-norm ``pinv(J)`` solution, whereas the thesis's ``tau = J^T F`` leaves
 null-space motion to the dynamics; with a constant Jacobian ``ddq`` neglects ``dJ/dt dq``.
 
-Gains are :class:`panda_sim.task_space_control.TaskSpaceGains`, the controller's own; only
+Gains are :class:`panda_sim.features.task_space_control.TaskSpaceGains`, the controller's own; only
 ``p_pos`` and ``d_pos`` matter here. Without ``inertia_kg`` the tracking check uses
 :func:`neutral_cartesian_inertia_kg`, the Panda's Cartesian inertia at the neutral pose from
 the identified model (about 4.3 kg along y, 5.1 kg along z, 11 kg along x: 4.7 kg for a circle
@@ -48,8 +48,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from panda_sim.kinematics import T_flange_hand, geometric_jacobian, link_transforms
-from panda_sim.panda_model import (
+from panda_sim.model.kinematics import T_flange_hand, geometric_jacobian, link_transforms
+from panda_sim.model.panda_model import (
     CARTESIAN_MAX_ACCEL_MPS2,
     CARTESIAN_MAX_ANGULAR_SPEED_RADPS,
     CARTESIAN_MAX_SPEED_MPS,
@@ -57,8 +57,8 @@ from panda_sim.panda_model import (
     NEUTRAL_Q_RAD,
     PANDA_LIMITS,
 )
-from panda_sim.paths import time_scaled
-from panda_sim.task_space_control import TaskSpaceGains
+from panda_sim.features.paths import time_scaled
+from panda_sim.features.task_space_control import TaskSpaceGains
 
 __all__ = [
     "CartesianLimits", "ClosedLoopModel", "TrackingPrediction",
@@ -83,7 +83,7 @@ class CartesianLimits:
 def _checked_gains(gains):
     """Validated :class:`TaskSpaceGains`, or ``ValueError`` naming what was passed."""
     if not isinstance(gains, TaskSpaceGains):
-        raise ValueError(f"gains must be a panda_sim.task_space_control.TaskSpaceGains, got "
+        raise ValueError(f"gains must be a panda_sim.features.task_space_control.TaskSpaceGains, got "
                          f"{type(gains).__name__} {gains!r}")
     return gains.validated()
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from panda_sim.panda_model import ARM_JOINT_NAMES, PANDA_LIMITS
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, PANDA_LIMITS
 
 POSITION_MODE, VELOCITY_MODE, TORQUE_MODE, IMPEDANCE_MODE = 1, 2, 3, 4
 MODE_NAMES = {POSITION_MODE: "POSITION_MODE", VELOCITY_MODE: "VELOCITY_MODE",

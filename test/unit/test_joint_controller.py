@@ -3,13 +3,13 @@ import numpy as np
 import pybullet
 import pytest
 
-from panda_sim.joint_space_control import (JointReference, SmoothedJointReference,
+from panda_sim.sim.joint_controller import (JointReference, SmoothedJointReference,
                                            acceleration_towards_position,
                                            acceleration_towards_velocity,
                                            closed_loop_spectral_radius, spring_damper_torque_nm)
-from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
-from panda_sim.pybullet_arm import PyBulletWorld
-from panda_sim.simulated_robot import RobotParams
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
+from panda_sim.sim.pybullet_arm import PyBulletWorld
+from panda_sim.sim.simulated_robot import RobotParams
 
 DT = 1e-3
 A_MAX = PANDA_LIMITS.ddq_max_radps2

@@ -85,7 +85,7 @@ Modes and laws (``f`` is the force the environment applies to the robot, base fr
 Errors: FAULT here, ValueError in the PD
 ----------------------------------------
 This state machine never raises on non-finite values: it latches ``FAULT``. The PD side,
-:mod:`panda_sim.task_space_control` (``TaskSpaceController.torques``, ``pose_error``,
+:mod:`panda_sim.features.task_space_control` (``TaskSpaceController.torques``, ``pose_error``,
 ``pd_wrench``), raises ``ValueError`` on them instead and changes nothing. A node composing
 both computes the PD wrench first, so a non-finite measured pose or twist normally shows up as
 that ``ValueError`` (skip the cycle, report "bad state") before it reaches :meth:`update`;
@@ -130,7 +130,7 @@ Text/code choices (each a parameter of :class:`ComplianceParams`; defaults in br
     -0.1 reproduces the code.
 ``force_filter.keep_fraction`` [0.3], ``force_filter.threshold_norm`` [Euclidean],
 ``force_filter.detection_delay_s`` [0.3 s]
-    See :mod:`panda_sim.force_filter`: 30 % (code) because the thesis's own cross-talk data
+    See :mod:`panda_sim.features.force_detection`: 30 % (code) because the thesis's own cross-talk data
     exceed 20 % below 200 N; ``|f|`` (text) because it is direction independent; the text's
     0.3 s wait (the code has none).
 ``settle_rule`` [``SettleRule.BOTH_SMALL``], ``settle_position_tolerance_m`` [0.005 m]
@@ -160,7 +160,7 @@ from typing import Optional
 
 import numpy as np
 
-from panda_sim.force_filter import (TIME_TOLERANCE_S, ZERO_FORCE_N, ForceFilter,
+from panda_sim.features.force_detection import (TIME_TOLERANCE_S, ZERO_FORCE_N, ForceFilter,
                                     ForceFilterParams, ThresholdNorm, _dominant_floats,
                                     _frozen, _readonly)
 
@@ -510,7 +510,7 @@ class ComplianceController:
             End-effector linear velocity, base frame.
         pd_wrench_6 : array_like, shape (6,)
             The node's PD wrench toward :attr:`reference_position_m` (as it was before this
-            call), e.g. from ``panda_sim.task_space_control.pd_wrench``.
+            call), e.g. from ``panda_sim.features.task_space_control.pd_wrench``.
 
         Returns
         -------
@@ -525,7 +525,7 @@ class ComplianceController:
 
         Notes
         -----
-        Contrast with :meth:`panda_sim.task_space_control.TaskSpaceController.torques` and
+        Contrast with :meth:`panda_sim.features.task_space_control.TaskSpaceController.torques` and
         the helpers a node calls before this one (``pose_from_transform``, ``pose_error``,
         ``pd_wrench``): they raise ``ValueError`` on non-finite measurements. A node therefore
         sees a ``ValueError`` (skip the cycle, report) for a bad robot state it validates

@@ -1,6 +1,6 @@
 """The PyBullet side of the simulated Panda: load, step, read state and the dynamic model.
 
-A thin wrapper: no control logic (that is :mod:`panda_sim.simulated_robot`), no ROS. One
+A thin wrapper: no control logic (that is :mod:`panda_sim.sim.simulated_robot`), no ROS. One
 :class:`PyBulletWorld` holds the physics client; each :class:`PyBulletArm` is one Panda in it.
 
 PyBullet pitfalls handled here (see the reference sheet): the default velocity motors are
@@ -14,9 +14,9 @@ import tempfile
 import numpy as np
 import pybullet
 
-from panda_sim.panda_model import ARM_JOINT_NAMES, N_JOINTS
-from panda_sim.plants import plant_by_name
-from panda_sim.urdf_model import build_urdf
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, N_JOINTS
+from panda_sim.sim.plants import plant_by_name
+from panda_sim.model.urdf_model import build_urdf
 
 
 class PyBulletWorld:
@@ -37,7 +37,7 @@ class PyBulletWorld:
         return arm
 
     def add_box(self, position_m, size_m, orientation_xyzw=(0.0, 0.0, 0.0, 1.0)):
-        """A static box (an obstacle: :mod:`panda_sim.obstacles`); returns its body id."""
+        """A static box (an obstacle: :mod:`panda_sim.sim.obstacles`); returns its body id."""
         half = [0.5 * float(v) for v in size_m]
         shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half,
                                               physicsClientId=self.client)
@@ -65,7 +65,7 @@ class PyBulletArm:
     :param finger_opening_m: each finger's distance from the hand centre (fingers are held).
     :param ee_tcp: end-effector point: False for panda_hand (panda_simulator's tip, at the
         flange), True for the hand TCP 0.1034 m further along the hand's z.
-    :param plant: what the arm is made of (a :class:`~panda_sim.plants.PlantSpec`;
+    :param plant: what the arm is made of (a :class:`~panda_sim.sim.plants.PlantSpec`;
         default the identified Panda): its inertials, and its joint damping (applied with the
         joint torques, from the last velocity read) and dry friction (each joint's velocity
         motor, target 0, limited to the friction torque: static and sliding friction solved
@@ -73,7 +73,7 @@ class PyBulletArm:
 
     The model functions below (``inverse_dynamics``, ``mass_matrix``, ``ee_jacobian`` ...)
     are PyBullet's own view of the plant, for checks against the robot's model; the simulator
-    computes with :mod:`panda_sim.dynamics_model`.
+    computes with :mod:`panda_sim.model.dynamics`.
     """
 
     def __init__(self, world, base_position_m=(0.0, 0.0, 0.0), finger_opening_m=0.04,
