@@ -1,7 +1,15 @@
 """panda_sim: a PyBullet Franka Emika Panda behind panda_simulator's ROS interface.
 
-The modules of this package are plain Python/numpy (no rospy import) unless their
-name says otherwise (``*_node``); ROS nodes live in ``scripts/`` and import from here.
+Five rooms, each a subpackage:
+
+* :mod:`panda_sim.model`: the Panda's numbers, kinematics, dynamics, pose math, interpolation;
+* :mod:`panda_sim.sim`: the simulated robot and its world (uses model);
+* :mod:`panda_sim.features`: the thesis's features and their composition (uses model);
+* :mod:`panda_sim.experiments`: plan, metrics, the thesis's numbers, report (uses the three);
+* :mod:`panda_sim.ros`: the nodes and everything that imports rospy, rosbag, actionlib,
+  dynamic_reconfigure or message classes.
+
+sim and features never import each other; only ros imports ros (test/unit/test_layering.py).
 """
 
 # The generated messages (panda_sim.msg, panda_sim.srv) live in the catkin devel/install

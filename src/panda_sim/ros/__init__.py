@@ -1,4 +1,4 @@
-"""The ROS shell: node classes that read parameters, wire topics and call the pure core.
+"""The ROS shell: nodes, bag readers and experiment drivers that wire topics to the pure rooms.
 
-Unlike the rest of :mod:`panda_sim`, modules here import rospy.
+The only room that imports rospy, rosbag, actionlib, dynamic_reconfigure or message classes.
 """

@@ -1,0 +1,111 @@
+"""The rooms' import rule, read from the source (ast): which room may import which.
+
+model/ imports no other room; sim/ and features/ import model/ only (never each other);
+experiments/ may import model/, sim/ and features/; only ros/ imports ros/, and only ros/
+imports rospy, rosbag, actionlib, dynamic_reconfigure or generated message classes.
+"""
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE_DIR = Path(__file__).resolve().parents[2] / "src" / "panda_sim"
+ROOMS = ("model", "sim", "features", "experiments", "ros")
+ALLOWED = {
+    "model": {"model"},
+    "sim": {"model", "sim"},
+    "features": {"model", "features"},
+    "experiments": {"model", "sim", "features", "experiments"},
+    "ros": set(ROOMS),
+}
+ROS_ONLY_MODULES = ("rospy", "rosbag", "actionlib", "dynamic_reconfigure", "rosgraph",
+                    "roslaunch", "genpy", "tf", "tf2_ros")
+#: generated code: <pkg>.msg / <pkg>.srv / <pkg>.cfg (panda_sim's own, the vendors', std_msgs ...)
+GENERATED_SUFFIXES = (".msg", ".srv", ".cfg")
+
+
+def imported_modules(tree):
+    """Every absolute module name an import statement names (``from a import b`` gives a.b too)."""
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield node.lineno, alias.name
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            yield node.lineno, node.module
+            for alias in node.names:
+                yield node.lineno, f"{node.module}.{alias.name}"
+
+
+def room_of_module(name):
+    parts = name.split(".")
+    if parts[0] != "panda_sim" or len(parts) < 2:
+        return None
+    return parts[1]
+
+
+def violations(source, room):
+    """The forbidden imports of one module's source, as readable lines."""
+    found = []
+    for lineno, name in imported_modules(ast.parse(source)):
+        top = name.split(".")[0]
+        generated = any(name.endswith(s) or s + "." in name for s in GENERATED_SUFFIXES)
+        if room != "ros" and (top in ROS_ONLY_MODULES or generated
+                              or top.endswith("_msgs") or top.endswith("_srvs")):
+            found.append(f"line {lineno}: imports {name} (ROS code belongs in ros/)")
+            continue
+        target = room_of_module(name)
+        if target is None or generated:
+            continue
+        if target not in ROOMS:
+            if name.count(".") == 1 and target not in ("msg", "srv", "cfg"):
+                found.append(f"line {lineno}: imports {name}, which is in no room")
+            continue
+        if target not in ALLOWED[room]:
+            found.append(f"line {lineno}: {room}/ imports {name} ({target}/)")
+    return found
+
+
+def modules():
+    return sorted(p for p in PACKAGE_DIR.rglob("*.py"))
+
+
+def test_every_module_is_in_a_room():
+    loose = [p.name for p in PACKAGE_DIR.glob("*.py") if p.name != "__init__.py"]
+    assert not loose, f"modules outside the rooms {ROOMS}: {loose}"
+    assert sorted(d.name for d in PACKAGE_DIR.iterdir()
+                  if d.is_dir() and d.name != "__pycache__") == sorted(ROOMS)
+
+
+@pytest.mark.parametrize("path", modules(), ids=lambda p: str(p.relative_to(PACKAGE_DIR)))
+def test_imports_follow_the_rooms(path):
+    rel = path.relative_to(PACKAGE_DIR)
+    room = rel.parts[0] if len(rel.parts) > 1 else "model"   # the package's __init__: no imports
+    assert not violations(path.read_text(encoding="utf-8"), room), \
+        f"{rel}: " + "; ".join(violations(path.read_text(encoding="utf-8"), room))
+
+
+@pytest.mark.parametrize("room, source, expected", [
+    ("sim", "from panda_sim.features.paths import CubicPath\n", "sim/ imports"),
+    ("features", "import panda_sim.sim.plants\n", "features/ imports"),
+    ("model", "from panda_sim.sim import world\n", "model/ imports"),
+    ("experiments", "from panda_sim.ros import reproduce\n", "experiments/ imports"),
+    ("features", "import rospy\n", "ROS code"),
+    ("sim", "from panda_sim.msg import RobotState\n", "ROS code"),
+    ("experiments", "import rosbag\n", "ROS code"),
+    ("model", "from geometry_msgs.msg import Pose\n", "ROS code"),
+    ("features", "def f():\n    from dynamic_reconfigure.server import Server\n", "ROS code"),
+    ("sim", "from panda_sim import plants\n", "in no room"),
+])
+def test_a_forbidden_edge_is_named(room, source, expected):
+    found = violations(source, room)
+    assert found and expected in found[0], found
+
+
+@pytest.mark.parametrize("room, source", [
+    ("sim", "from panda_sim.model.panda_model import N_JOINTS\n"),
+    ("experiments", "from panda_sim.features import paths\nfrom panda_sim.sim import plants\n"),
+    ("ros", "import rospy\nfrom panda_sim.msg import RobotState\nfrom panda_sim.ros import params\n"),
+    ("features", "import numpy as np\nfrom panda_sim.model import cubic\n"),
+])
+def test_allowed_edges_pass(room, source):
+    assert violations(source, room) == []
