@@ -51,4 +51,6 @@ endif()
 # The scripts start with '#!/usr/bin/env python3', which tools/env.sh points at the venv.
 file(GLOB PANDA_SIM_SCRIPTS scripts/*)
 install(PROGRAMS ${PANDA_SIM_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY launch config rviz urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# scripts/ also under share/: the launch files run $(find panda_sim)/scripts/panda_urdf.
+install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY scripts DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION} USE_SOURCE_PERMISSIONS)

@@ -1,5 +1,5 @@
-"""catkin_python_setup() entry: installs the pure-Python core in src/panda_sim."""
+"""catkin_python_setup() entry: installs src/panda_sim and every room (subpackage) under it."""
 from catkin_pkg.python_setup import generate_distutils_setup
-from setuptools import setup
+from setuptools import find_packages, setup
 
-setup(**generate_distutils_setup(packages=["panda_sim"], package_dir={"": "src"}))
+setup(**generate_distutils_setup(packages=find_packages("src"), package_dir={"": "src"}))

@@ -52,12 +52,12 @@ workspace sourced, ``python3 tools/benchmark.py``.
 import argparse
 import contextlib
 import ctypes
+import importlib.util
 import json
 import os
 import platform
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -86,10 +86,20 @@ DEFAULT_PHASES = ("step", "realtime", "rviz", "robots", "circle", "inprocess")
 ALL_PHASES = DEFAULT_PHASES + ("bag", "soak")
 
 
-def free_port():
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
+def _load_processes():
+    """panda_sim.ros.processes of this tree, by path: a phase runs with the baseline tree's
+    panda_sim on sys.path, which need not have it."""
+    path = os.path.join(ROOT, "src", "panda_sim", "ros", "processes.py")
+    spec = importlib.util.spec_from_file_location("panda_sim_bench_processes", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+processes = _load_processes()
+free_port = processes.free_port
+#: a graph's children: SIGINT, 30 s for all, then SIGKILL
+GRAPH_STOP = ((signal.SIGINT, 30.0), (signal.SIGKILL, 30.0))
 
 
 # -- process CPU time to the nanosecond ------------------------------------------------------
@@ -213,15 +223,10 @@ class Graph:
         return p
 
     def _wait_master(self, timeout_s=60.0):
-        import rosgraph
-        master = rosgraph.Master("/benchmark", master_uri=self.env["ROS_MASTER_URI"])
-        deadline = time.monotonic() + timeout_s
-        while time.monotonic() < deadline:
-            if master.is_online():
-                break
-            if self.launch.poll() is not None:
-                raise RuntimeError(f"roslaunch exited (log: {self.log.name})")
-            time.sleep(0.2)
+        try:
+            processes.wait_master(self.env["ROS_MASTER_URI"], "/benchmark", timeout_s, self.launch)
+        except RuntimeError as e:
+            raise RuntimeError(f"{e} (log: {self.log.name})") from None
         import rospy
         rospy.init_node("benchmark", anonymous=True, disable_signals=True)
 
@@ -229,16 +234,7 @@ class Graph:
         return node_pids([p.pid for p in self.procs] + [os.getpid()])
 
     def stop(self):
-        for p in reversed(self.procs):
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(p.pid, signal.SIGINT)
-        for p in reversed(self.procs):
-            try:
-                p.wait(timeout=30)
-            except subprocess.TimeoutExpired:
-                with contextlib.suppress(ProcessLookupError):
-                    os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
+        processes.stop_all(list(reversed(self.procs)), GRAPH_STOP)
 
     def __enter__(self):
         return self
@@ -710,16 +706,7 @@ def client_figures(stats_path, t0, t1):
 
 
 def stop_procs(procs):
-    for p in procs:
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(p.pid, signal.SIGINT)
-    for p in procs:
-        try:
-            p.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(p.pid, signal.SIGKILL)
-            p.wait()
+    processes.stop_all(procs, GRAPH_STOP)
 
 
 # -- phases (each runs in its own process, in its tree's environment) ------------------------

@@ -2,14 +2,12 @@
 figure against its target, and plot_bag on a bag of the main job recorded by hand.
 
 Run by tools/test.sh (needs the built workspace: ``source tools/env.sh``). Each test reads the
-figures ``reproduce --short`` computed from its bag (NAME.json). Runs needing the tuned profile
-or the admittance law are skipped, with the reason, while the controller lacks them.
+figures ``reproduce --short`` computed from its bag (NAME.json).
 """
 import json
 import math
 import os
 import shutil
-import signal
 import subprocess
 import time
 
@@ -17,7 +15,7 @@ import pytest
 
 from panda_sim.experiments.plan import PATH, TIP_STATE
 from panda_sim.ros.experiment_bags import wait_for_closed_bag
-from panda_sim.ros.reproduce import free_port
+from panda_sim.ros import processes
 
 OUT = os.environ.get("PANDA_SIM_REPRODUCE_TEST_OUT", "/tmp/panda_sim_reproduce_short")
 
@@ -113,28 +111,6 @@ def test_admittance_hand_guiding_follows_a_push_and_stops(results):
     assert r["peak_speed_mps"] < 1.7           # the Panda's Cartesian speed limit
 
 
-def _stop(proc):
-    if proc.poll() is None:
-        os.killpg(proc.pid, signal.SIGINT)
-        try:
-            proc.wait(20)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(5)
-
-
-def _wait_master(uri, timeout_s=60.0):
-    import rosgraph
-    master = rosgraph.Master("/test_reproduce", master_uri=uri)
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        try:
-            return master.getPid()
-        except Exception:  # noqa: BLE001 - not up yet
-            time.sleep(0.5)
-    raise AssertionError(f"no ROS master at {uri}")
-
-
 def _wait_sim_time(env, t_s, timeout_s):
     """True once /clock reached ``t_s`` (polled with rostopic)."""
     deadline = time.monotonic() + timeout_s
@@ -156,7 +132,7 @@ def test_plot_bag_on_a_bag_of_the_main_job(tmp_path):
     """A user's ``rosbag record`` of ``make run`` (main.launch, the circle; in lockstep here) with the
     topic list of docs/reproduce.md goes through plot_bag and gives the path plot."""
     _tool("roscore")
-    port = free_port()
+    port = processes.free_port()
     env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}", ROS_HOSTNAME="localhost")
     logs = open(tmp_path / "graph.log", "w")
 
@@ -167,7 +143,7 @@ def test_plot_bag_on_a_bag_of_the_main_job(tmp_path):
     core = start(["roscore", "-p", str(port)])
     procs = []
     try:
-        _wait_master(env["ROS_MASTER_URI"])
+        processes.wait_master(env["ROS_MASTER_URI"], "/test_reproduce", 60.0, core)
         topics = [TIP_STATE, "/panda_controller/goal", PATH, "/rosout", "/clock"]
         procs.append(start(["rosbag", "record", "-O", str(bag), *topics]))
         time.sleep(2.0)
@@ -176,8 +152,8 @@ def test_plot_bag_on_a_bag_of_the_main_job(tmp_path):
         reached = _wait_sim_time(env, 3.0, timeout_s=300.0)
     finally:
         for p in reversed(procs):
-            _stop(p)
-        _stop(core)
+            processes.stop(p)
+        processes.stop(core)
         logs.close()
     assert reached, (tmp_path / "graph.log").read_text()[-3000:]
     assert wait_for_closed_bag(str(bag)), "rosbag record wrote no bag"

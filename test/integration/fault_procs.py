@@ -14,6 +14,7 @@ from rosgraph_msgs.msg import Log
 
 from panda_sim.msg import JointCommand, RobotState
 from panda_sim.model.panda_model import ARM_JOINT_NAMES
+from panda_sim.ros import processes
 from panda_sim.ros.robot_state_listener import RobotStateListener
 
 SIM = "/panda_simulator/"
@@ -34,17 +35,7 @@ def start_node(executable, name, params):
 
 def kill(proc, sig=signal.SIGKILL, timeout_s=20.0):
     """Signal a child started by :func:`start_node` (its whole session)."""
-    if proc is None or proc.poll() is not None:
-        return
-    try:
-        os.killpg(proc.pid, sig)
-    except ProcessLookupError:
-        return
-    try:
-        proc.wait(timeout_s)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait(5.0)
+    processes.stop(proc, ((sig, timeout_s), (signal.SIGKILL, 5.0)))
 
 
 class ArmWatch:

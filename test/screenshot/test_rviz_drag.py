@@ -18,14 +18,14 @@ PANDA_SIM_DRAG_LAUNCH_ARGS (development only) appends roslaunch args, e.g. "plan
 import os
 import select
 import shutil
-import signal
-import socket
 import subprocess
 import threading
 import time
 
 import numpy as np
 import pytest
+
+from panda_sim.ros import processes
 
 # Not yet reliable enough for the default suite: on this 2-core machine the arm follows in
 # most runs (within 1 cm in 5-20 s) but a run in ~5 has tripped a wrist velocity reflex (the
@@ -49,12 +49,6 @@ DRAG_STEPS = 20
 MIN_GOAL_DISPLACEMENT_M = 0.05
 REFLEX = 4                          # franka_core_msgs/RobotState.ROBOT_MODE_REFLEX
 STATE_NS = "/panda_simulator/custom_franka_state_controller/"
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
 
 
 def start_xvfb():
@@ -163,7 +157,7 @@ def graph():
                     "xvfb, xdotool, x11-apps, imagemagick; source tools/env.sh for roslaunch)")
     os.makedirs(OUT, exist_ok=True)
     xvfb, display = start_xvfb()
-    port = free_port()
+    port = processes.free_port()
     uri = f"http://localhost:{port}"
     log_path = os.path.join(OUT, "drag_roslaunch.log")
     extra = os.environ.get("PANDA_SIM_DRAG_LAUNCH_ARGS", "").split()
@@ -198,13 +192,7 @@ def graph():
         for s in subs:
             s.unregister()
     finally:
-        if launch.poll() is None:
-            os.killpg(launch.pid, signal.SIGINT)
-            try:
-                launch.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                os.killpg(launch.pid, signal.SIGKILL)
-                launch.wait()
+        processes.stop(launch)
         log.close()
         xvfb.terminate()
         xvfb.wait(timeout=10)

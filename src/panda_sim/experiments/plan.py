@@ -3,11 +3,10 @@
 An :class:`Experiment` is a list of :class:`Run` s recorded into one bag; each run starts its
 launch file with its args (headless, lockstep, so sim time), then the scenario driver
 (:mod:`panda_sim.ros.experiment_drivers`) does ``scenario`` with ``params``. ``short=True`` gives
-the few-seconds versions the tests run. Runs that need the tuned profile or the admittance law
-carry ``needs``; the runner marks them "not available" when the controller lacks them.
+the few-seconds versions the tests run.
 """
 from dataclasses import dataclass, field
-from typing import Optional, Tuple
+from typing import Tuple
 
 SIM = "/panda_simulator/"
 STATE = SIM + "custom_franka_state_controller/"
@@ -60,7 +59,6 @@ class Run:
     args: dict
     scenario: str
     params: dict = field(default_factory=dict)
-    needs: Optional[str] = None      # "tuned" or "admittance": a controller feature
     note: str = ""
 
 
@@ -115,26 +113,25 @@ def _workspace(short):
                  Run("thesis gains, virtual wall, Panda limits", "workspace_limit.launch",
                      dict(base, workspace_mode="enforce"), "hold", params),
                  Run("tuned, virtual wall", "workspace_limit.launch",
-                     dict(base, workspace_mode="enforce", **TUNED), "hold", params,
-                     needs="tuned")]
+                     dict(base, workspace_mode="enforce", **TUNED), "hold", params)]
     return Experiment("workspace", 2, "Workspace limitation (thesis 5.1, Fig. 5.2)",
                       CONTROLLER_TOPICS, tuple(runs))
 
 
 def _path(short):
-    def run(label, lap_s, extra, needs=None):
+    def run(label, lap_s, extra):
         args = dict(CONTROLLER_ARGS, path_type="cubic_circle", path_loop="false",
                     path_params=f"{{lap_duration_s: {lap_s}, laps: 1}}", **extra)
         watch = 2.0 if short else lap_s + 1.5
         return Run(label, "path.launch", args, "path_lap",
-                   dict(lap_duration_s=lap_s, watch_s=watch), needs=needs)
+                   dict(lap_duration_s=lap_s, watch_s=watch))
     if short:  # the test: the tuned profile's target (RMS < 2 mm)
         return Experiment("path", 3, "Path planning: the circle of A.3 (thesis 5.2, Fig. 5.3)",
-                          CONTROLLER_TOPICS, (run("tuned, 10 s lap", 10.0, TUNED, "tuned"),))
+                          CONTROLLER_TOPICS, (run("tuned, 10 s lap", 10.0, TUNED),))
     runs = [run("thesis gains, 10 s lap", 10.0, {}),
             run("thesis gains, 2 s lap (the thesis's 'rhomboid' case)", 2.0, {}),
-            run("tuned, 10 s lap", 10.0, TUNED, "tuned"),
-            run("tuned, 2 s lap", 2.0, TUNED, "tuned")]
+            run("tuned, 10 s lap", 10.0, TUNED),
+            run("tuned, 2 s lap", 2.0, TUNED)]
     return Experiment("path", 3, "Path planning: the circle of A.3 (thesis 5.2, Fig. 5.3)",
                       CONTROLLER_TOPICS, tuple(runs))
 
@@ -144,7 +141,7 @@ def _stiffness(short):
     params = dict(force_n=[0.0, 0.0, -5.0], settle_s=0.3 if short else 0.5,
                   duration_s=0.8 if short else 2.0, tail_s=0.1 if short else 1.5)
     tuned = Run("tuned, thesis compliance", "compliance.launch", dict(base, **TUNED), "push",
-                params, needs="tuned")
+                params)
     runs = (tuned,) if short else (
         Run("thesis gains, thesis compliance", "compliance.launch", base, "push", params), tuned)
     return Experiment("stiffness", 4, "Stiffness control: 5 N down for 2 s (thesis 5.3, Fig. 5.4)",
@@ -157,7 +154,7 @@ def _force_control(short):
     comp = dict(CONTROLLER_ARGS, law="compliance")
     relaxed = "UNPHYSICAL: a real Panda would stop in a joint-velocity reflex"
     tuned = Run("tuned, damped compliance", "compliance.launch",
-                dict(comp, compliance_profile="damped", **TUNED), "push", params, needs="tuned")
+                dict(comp, compliance_profile="damped", **TUNED), "push", params)
     runs = [tuned]
     if not short:
         runs = [Run("thesis gains, without compliance (PD), reflexes relaxed",
@@ -170,7 +167,7 @@ def _force_control(short):
                 Run("thesis gains, damped compliance (our default), Panda limits",
                     "compliance.launch", dict(comp, compliance_profile="damped"), "push", params),
                 Run("tuned, without compliance", "compliance.launch",
-                    dict(CONTROLLER_ARGS, law="pd", **TUNED), "push", params, needs="tuned"),
+                    dict(CONTROLLER_ARGS, law="pd", **TUNED), "push", params),
                 tuned]
     return Experiment("force_control", 5,
                       "Force control: 25 N on z for 0.5 s (thesis 5.3, Fig. 5.5)",
@@ -201,8 +198,7 @@ def _hand_guiding(short):
                   settle_s=0.2)
     comp = dict(CONTROLLER_ARGS, law="compliance")
     admittance = Run("admittance hand guiding", "compliance.launch",
-                     dict(CONTROLLER_ARGS, law="admittance", **TUNED), "push_profiles", params,
-                     needs="admittance")
+                     dict(CONTROLLER_ARGS, law="admittance", **TUNED), "push_profiles", params)
     runs = [admittance]
     if not short:
         runs = [Run("damped compliance (our default)", "compliance.launch",

@@ -5,36 +5,17 @@ It starts its own ROS master on a free localhost port (never a user's graph), th
 experiment: ``rosbag record`` of the experiment's topic list, and per run its launch file and
 scenario driver (:mod:`panda_sim.ros.experiment_drivers`); then it reads the bag back
 (:mod:`panda_sim.ros.experiment_bags`) and writes ``NAME.png/.csv/.md/.json`` and
-``RESULTS.md`` into DIR (:mod:`panda_sim.experiments.report`). Runs that need a controller
-feature not present (the tuned profile, the admittance law) are listed as "not available".
+``RESULTS.md`` into DIR (:mod:`panda_sim.experiments.report`). The master and the children
+are :mod:`panda_sim.ros.processes`'s.
 """
 import argparse
-import json
 import os
 import signal
-import socket
-import subprocess
 import sys
 import time
 
 from panda_sim.experiments import plan
-
-
-def free_port():
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
-
-
-def controller_features():
-    """Which optional controller features exist: {"tuned": bool, "admittance": bool}."""
-    try:
-        from panda_sim.features import controller_params as cp
-    except Exception:  # noqa: BLE001 - a broken import means: not available
-        return dict(tuned=False, admittance=False)
-    tuned = "profile" in cp.STATIC_DEFAULTS
-    admittance = tuned and "admittance_mass_kg" in cp.TUNING_DEFAULTS
-    return dict(tuned=tuned, admittance=admittance)
+from panda_sim.ros import processes
 
 
 class Progress:
@@ -57,37 +38,9 @@ class Processes:
 
     def start(self, args, log_name):
         log = open(os.path.join(self.log_dir, log_name), "w")
-        return subprocess.Popen(args, env=self.env, stdout=log, stderr=subprocess.STDOUT,
-                                stdin=subprocess.DEVNULL, start_new_session=True)
+        return processes.start(args, env=self.env, log=log)
 
-    @staticmethod
-    def stop(proc, timeout_s=20.0):
-        if proc is None or proc.poll() is not None:
-            return
-        for sig, wait in ((signal.SIGINT, timeout_s), (signal.SIGTERM, 5.0),
-                          (signal.SIGKILL, 5.0)):
-            try:
-                os.killpg(proc.pid, sig)
-            except ProcessLookupError:
-                return
-            try:
-                proc.wait(wait)
-                return
-            except subprocess.TimeoutExpired:
-                continue
-
-
-def _wait_master(uri, timeout_s=30.0):
-    import rosgraph
-    master = rosgraph.Master("/reproduce", master_uri=uri)
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        try:
-            master.getPid()
-            return master
-        except Exception:  # noqa: BLE001 - not up yet
-            time.sleep(0.2)
-    raise RuntimeError(f"the ROS master at {uri} did not start")
+    stop = staticmethod(processes.stop)
 
 
 def _wait_subscribed(master, node, topic, timeout_s=30.0):
@@ -100,7 +53,7 @@ def _wait_subscribed(master, node, topic, timeout_s=30.0):
     raise RuntimeError(f"{node} did not subscribe {topic}")
 
 
-def run_experiment(exp, out_dir, procs, master, features, progress):
+def run_experiment(exp, out_dir, procs, master, progress):
     """Record one experiment's bag; return (bag path, [(run, reason)] not run,
     [(run, error)] failed)."""
     import rospy
@@ -120,11 +73,6 @@ def run_experiment(exp, out_dir, procs, master, features, progress):
     try:
         _wait_subscribed(master, "/" + recorder_name, plan.RUN_MARKER)
         for i, run in enumerate(exp.runs):
-            if run.needs and not features.get(run.needs):
-                skipped.append((run, f"the controller has no {run.needs!r} yet"))
-                progress(f"run {i + 1}/{len(exp.runs)} '{run.label}': not available "
-                         f"(no {run.needs})")
-                continue
             progress(f"run {i + 1}/{len(exp.runs)} '{run.label}': starting {run.launch}")
             for ns in ("/panda_controller", "/panda_simulator"):
                 try:
@@ -171,31 +119,26 @@ def analyze_bag(name, bag, out_dir, skipped=(), failed=()):
     return rep
 
 
-def _write_results(reports, out_dir, features, progress, short):
+def _write_results(reports, out_dir, progress, short):
     from panda_sim.experiments.report import results_markdown
     header = (f"`reproduce{' --short' if short else ''}`, {time.strftime('%Y-%m-%d %H:%M')}"
-              f" on {os.uname().nodename} ({os.cpu_count()} cores); controller features: "
-              + ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in features.items())
-              + ". Every figure is computed from the experiment's bag (bags/NAME.bag) alone.")
+              f" on {os.uname().nodename} ({os.cpu_count()} cores)."
+              " Every figure is computed from the experiment's bag (bags/NAME.bag) alone.")
     with open(os.path.join(out_dir, "RESULTS.md"), "w") as f:
         f.write(results_markdown(reports, header))
-    with open(os.path.join(out_dir, "features.json"), "w") as f:
-        json.dump(features, f)
     progress(f"wrote {os.path.join(out_dir, 'RESULTS.md')}")
 
 
-def _analyze_only(exps, out_dir, features, progress, short):
+def _analyze_only(exps, out_dir, progress, short):
     reports = []
     for exp in exps:
         bag = os.path.join(out_dir, "bags", exp.name + ".bag")
         if not os.path.exists(bag):
             progress(f"{exp.name}: no {bag}, skipped")
             continue
-        skipped = [(r, f"the controller has no {r.needs!r} yet") for r in exp.runs
-                   if r.needs and not features.get(r.needs)]
-        reports.append(analyze_bag(exp.name, bag, out_dir, skipped))
+        reports.append(analyze_bag(exp.name, bag, out_dir))
         progress(f"{exp.name}: analysed {bag}")
-    _write_results(reports, out_dir, features, progress, short)
+    _write_results(reports, out_dir, progress, short)
     return 0
 
 
@@ -211,11 +154,10 @@ def main(argv=None):
     out_dir = os.path.abspath(a.out)
     os.makedirs(out_dir, exist_ok=True)
     exps = plan.experiments(short=a.short, only=a.only)
-    features = controller_features()
     progress = Progress()
     if a.analyze_only:
-        return _analyze_only(exps, out_dir, features, progress, a.short)
-    port = free_port()
+        return _analyze_only(exps, out_dir, progress, a.short)
+    port = processes.free_port()
     uri = f"http://localhost:{port}"
     env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOSTNAME="localhost",
                OPENBLAS_NUM_THREADS="1")
@@ -230,11 +172,11 @@ def main(argv=None):
         STOP.set()
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    progress(f"{len(exps)} experiment(s), master {uri}, features {features}, out {out_dir}")
+    progress(f"{len(exps)} experiment(s), master {uri}, out {out_dir}")
     core = procs.start(["roscore", "-p", str(port)], "roscore.log")
     reports = []
     try:
-        master = _wait_master(uri)
+        master = processes.wait_master(uri, "/reproduce", 30.0, core)
         import rospy
         rospy.init_node("reproduce", anonymous=False, disable_signals=True)
         for k, exp in enumerate(exps):
@@ -242,13 +184,12 @@ def main(argv=None):
                 raise SystemExit(130)
             progress.prefix = f"{k + 1}/{len(exps)} {exp.name}: "
             t = time.monotonic()
-            bag, skipped, failed = run_experiment(exp, out_dir, procs, master, features,
-                                                  progress)
+            bag, skipped, failed = run_experiment(exp, out_dir, procs, master, progress)
             progress("analysing the bag")
             reports.append(analyze_bag(exp.name, bag, out_dir, skipped, failed))
             progress(f"done in {time.monotonic() - t:.0f} s -> {exp.name}.png/.csv/.md")
         progress.prefix = ""
-        _write_results(reports, out_dir, features, progress, a.short)
+        _write_results(reports, out_dir, progress, a.short)
     finally:
         try:
             import rospy
