@@ -203,7 +203,7 @@ def main():
             vals = [residual(rig, e2, q) for q in (NEUTRAL_Q_RAD, OTHER_POSE)]
         print(f"   mass error {frac:.2f} {pattern:>11}: " + ", ".join(
             f"{f:.3f} N {m:.3f} Nm" for f, m in vals))
-    print("   (the real Panda: about 1.4-1.7 N and 0.45 Nm, franka_ros issue 404)")
+    print("   (the real Panda: about 1.4-1.7 N and 0.45 Nm, github.com/frankaemika/franka_ros/issues/404)")
 
     print("\n4. torque-sensor noise at rest (std of |F| over 0.4 s)")
     for std in (0.01, 0.05, 0.1):

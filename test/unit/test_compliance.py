@@ -633,9 +633,9 @@ def test_state_diagram_in_docstring_and_docs_agree():
     pattern = re.compile(r"```mermaid\n(.*?)\n```", re.S)
     in_doc = pattern.findall(docs.read_text())
     in_module = pattern.findall(compliance.__doc__)
-    in_readme = pattern.findall((root / "README.md").read_text())
-    assert len(in_doc) == 1 and len(in_module) == 1 and len(in_readme) == 1
-    assert in_doc[0] == in_module[0] == in_readme[0]
+    in_library_doc = pattern.findall((root / "docs" / "features.md").read_text())
+    assert len(in_doc) == 1 and len(in_module) == 1 and len(in_library_doc) == 1
+    assert in_doc[0] == in_module[0] == in_library_doc[0]
     assert in_doc[0].startswith("stateDiagram-v2")
     for mode in ComplianceMode:
         assert mode.name in in_doc[0]

@@ -60,7 +60,8 @@ class Perturbation:
 #: The realistic plant's inertial perturbation. With these bounds and the torque sensors'
 #: offsets (:data:`REALISTIC_TORQUE_BIAS_NM`) the observer's at-rest wrench estimate on the
 #: nominal model has a median near the real Panda's 1.4-1.7 N pose-dependent offset
-#: (franka_ros issue 404) over seeds and poses; ``test_plants`` pins it.
+#: (https://github.com/frankaemika/franka_ros/issues/404) over seeds and poses;
+#: ``test_plants`` pins it.
 REALISTIC_PERTURBATION = Perturbation()
 
 
