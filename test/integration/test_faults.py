@@ -23,13 +23,14 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from fault_procs import (CTRL, SIM, ArmWatch, RawClient, ee_path_length_m, kill,  # noqa: E402
                          start_node)
 
-from panda_sim.msg import ErrorRecoveryAction, ErrorRecoveryGoal  # noqa: E402
+from panda_sim.msg import ErrorRecoveryAction, ErrorRecoveryGoal, RobotState  # noqa: E402
 from panda_sim.srv import ResetArm  # noqa: E402
 
 LONG = os.environ.get("PANDA_SIM_LONG") == "1"
 #: simulated seconds each scenario watches
 WATCH_S = 3.0 if LONG else 1.0
-MOVE, IDLE, REFLEX = 2, 1, 4
+MOVE, IDLE, REFLEX = RobotState.ROBOT_MODE_MOVE, RobotState.ROBOT_MODE_IDLE, \
+    RobotState.ROBOT_MODE_REFLEX
 
 #: the controller scenarios: lockstep waits long enough for a loaded machine's controller
 SIM_PARAMS = dict(lockstep=True, lockstep_timeout_s=0.5)

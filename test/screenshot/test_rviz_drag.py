@@ -25,6 +25,7 @@ import time
 import numpy as np
 import pytest
 
+from panda_sim.model import robot_modes
 from panda_sim.ros import processes
 
 # Not yet reliable enough for the default suite: on this 2-core machine the arm follows in
@@ -47,7 +48,6 @@ FOLLOW_TIMEOUT_S = 20.0
 DRAG_PX = 40
 DRAG_STEPS = 20
 MIN_GOAL_DISPLACEMENT_M = 0.05
-REFLEX = 4                          # franka_core_msgs/RobotState.ROBOT_MODE_REFLEX
 STATE_NS = "/panda_simulator/custom_franka_state_controller/"
 
 
@@ -136,7 +136,7 @@ class Graph:
     def on_state(self, msg):
         with self.lock:
             self.robot_mode = msg.robot_mode
-            if msg.robot_mode == REFLEX and self.reflex_at_s is None:
+            if msg.robot_mode == robot_modes.REFLEX and self.reflex_at_s is None:
                 self.reflex_at_s = time.monotonic()
 
     def on_feedback(self, msg):

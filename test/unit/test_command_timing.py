@@ -6,7 +6,8 @@ import pytest
 from panda_sim.sim.command_timing import CommandPeriodEstimator, torque_hold_s
 from panda_sim.sim.command_watchdog import CommandWatchdog, WatchdogParams
 from panda_sim.sim.joint_command import TORQUE_MODE, ParsedCommand
-from panda_sim.sim.simulated_robot import ROBOT_MODE_IDLE, ROBOT_MODE_MOVE, RobotParams
+from panda_sim.model import robot_modes
+from panda_sim.sim.simulated_robot import RobotParams
 
 DT = 1e-3
 TIMEOUT = 0.2
@@ -149,11 +150,11 @@ def test_a_client_is_applied_at_its_rate_and_held_three_periods_after_it_stops(s
     robot = sim[2]
     log, last = _stream_then_stop(sim, period_s, n_commands=int(0.5 / period_s))
     streaming = [m for t, m, _ in log if t <= last]
-    assert all(m == ROBOT_MODE_MOVE for m in streaming)
+    assert all(m == robot_modes.MOVE for m in streaming)
     assert robot.status.stale_holds == 1              # only once it stopped
-    moving_after = [t - last for t, m, _ in log if t > last and m == ROBOT_MODE_MOVE]
+    moving_after = [t - last for t, m, _ in log if t > last and m == robot_modes.MOVE]
     assert max(moving_after) == pytest.approx(hold_s, abs=1.5 * DT)
-    held = [(t - last, s) for t, m, s in log if t > last and m == ROBOT_MODE_IDLE]
+    held = [(t - last, s) for t, m, s in log if t > last and m == robot_modes.IDLE]
     assert held[0][0] == pytest.approx(hold_s + DT, abs=1.5 * DT)
     assert all(s for dt, s in held if dt <= TIMEOUT)   # the stale hold, then the timeout's
     assert not any(s for dt, s in held if dt > TIMEOUT + DT)
@@ -165,17 +166,17 @@ def test_a_torque_answering_a_state_older_than_its_window_is_not_applied(sim):
     robot = sim[2]
     log, last = _stream_then_stop(sim, 0.001, n_commands=300, stamp_lag_s=0.010)
     streaming = [m for t, m, _ in log if 0.05 < t <= last]
-    assert all(m == ROBOT_MODE_IDLE for m in streaming)
+    assert all(m == robot_modes.IDLE for m in streaming)
     log, last = _stream_then_stop(sim, 0.001, n_commands=300, stamp_lag_s=0.001)
     streaming = [m for t, m, _ in log if 0.05 < t <= last]
-    assert all(m == ROBOT_MODE_MOVE for m in streaming)
+    assert all(m == robot_modes.MOVE for m in streaming)
 
 
 def test_the_first_command_of_a_fresh_robot_lasts_until_the_timeout(sim):
     robot = sim[2]
     log, last = _stream_then_stop(sim, 0.01, n_commands=1)
     assert robot.command_period_s is None
-    moving = [t for t, m, _ in log if m == ROBOT_MODE_MOVE]
+    moving = [t for t, m, _ in log if m == robot_modes.MOVE]
     assert max(moving) == pytest.approx(TIMEOUT, abs=1.5 * DT)
     assert robot.status.stale_holds == 0
 
@@ -186,7 +187,7 @@ def test_fci_timing_holds_a_100hz_client_between_its_commands(sim):
     robot.params.fci_timing = True
     log, last = _stream_then_stop(sim, 0.01, n_commands=20)
     assert robot.status.stale_holds >= 19
-    assert 0.3 < np.mean([m == ROBOT_MODE_MOVE for t, m, _ in log if t <= last]) < 0.7
+    assert 0.3 < np.mean([m == robot_modes.MOVE for t, m, _ in log if t <= last]) < 0.7
 
 
 def test_without_fci_timing_the_watchdog_accepts_any_stamp_and_any_rate():

@@ -6,7 +6,7 @@ import pytest
 from panda_sim.sim.command_watchdog import CommandWatchdog, WatchdogParams
 from panda_sim.sim.joint_command import TORQUE_MODE, POSITION_MODE, ParsedCommand
 from panda_sim.model.panda_model import NEUTRAL_Q_RAD
-from panda_sim.sim.simulated_robot import ROBOT_MODE_IDLE, ROBOT_MODE_MOVE
+from panda_sim.model import robot_modes
 
 DT = 1e-3
 
@@ -99,7 +99,7 @@ def test_without_fci_timing_a_stall_is_held_after_three_of_the_clients_periods(s
 def test_fresh_commands_are_not_stale_and_move_the_arm(sim):
     world, arm, robot = sim
     peak = _run_late_controller(world, arm, robot, DT, steps=300)
-    assert robot.status.stale_holds == 0 and robot.status.robot_mode == ROBOT_MODE_MOVE
+    assert robot.status.stale_holds == 0 and robot.status.robot_mode == robot_modes.MOVE
     assert peak > 0.05   # the PD really moves joint 7
     assert abs(arm.joint_state()[0][6] - (NEUTRAL_Q_RAD[6] + 0.012)) < 0.002
 
@@ -110,10 +110,10 @@ def test_a_command_answering_an_old_state_is_stale_at_once(sim):
     effort[6] = 0.3
     robot.set_command(ParsedCommand(TORQUE_MODE, effort=effort), 1.0, state_time_s=0.99)
     robot.compute_torques(1.0)
-    assert robot.status.command_stale and robot.status.robot_mode == ROBOT_MODE_IDLE
+    assert robot.status.command_stale and robot.status.robot_mode == robot_modes.IDLE
     robot.set_command(ParsedCommand(TORQUE_MODE, effort=effort), 1.0, state_time_s=0.999)
     robot.compute_torques(1.0)
-    assert not robot.status.command_stale and robot.status.robot_mode == ROBOT_MODE_MOVE
+    assert not robot.status.command_stale and robot.status.robot_mode == robot_modes.MOVE
 
 
 def test_position_commands_do_not_go_stale(sim):
@@ -122,7 +122,7 @@ def test_position_commands_do_not_go_stale(sim):
     for k in range(50):
         robot.compute_torques(k * DT)
         world.step()
-    assert not robot.status.command_stale and robot.status.robot_mode == ROBOT_MODE_MOVE
+    assert not robot.status.command_stale and robot.status.robot_mode == robot_modes.MOVE
 
 
 def _stream(wd, answered, t0=0.0, period=DT):

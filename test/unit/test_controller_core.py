@@ -112,7 +112,8 @@ def test_held_command_is_repeated_between_computed_cycles():
 
 
 def test_null_space_torques_do_not_act_on_the_end_effector():
-    from panda_sim.features.controller_core import null_space_torques, solve_small
+    from panda_sim.features.controller_core import null_space_torques
+    from panda_sim.model.linear_algebra import solve_small
     rng = np.random.default_rng(3)
     A = rng.normal(size=(6, 6)) + 6 * np.eye(6)
     B = rng.normal(size=(6, 7))

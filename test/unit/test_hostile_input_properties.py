@@ -119,7 +119,7 @@ def test_a_filtered_goal_is_inside_the_region_or_refused(i, p):
        v=st.lists(st.floats(-100, 100), min_size=3, max_size=3),
        w=st.lists(st.floats(-1e6, 1e6), min_size=6, max_size=6))
 def test_the_wall_never_outputs_non_finite_wrenches(i, p, v, w):
-    guard = WorkspaceGuard(REGIONS[i], "enforce", WallParams(stiffness_n_per_m=1e4))
+    guard = WorkspaceGuard(REGIONS[i], "enforce", WallParams(stiffness_npm=1e4))
     try:
         out = guard.correct_wrench(p, v, w)
     except ValueError:

@@ -7,7 +7,7 @@ from panda_sim.sim.joint_trajectory import (DEFAULT_PATH_TOLERANCE_RAD, GOAL_TOL
                                         INVALID_GOAL, INVALID_JOINTS, PATH_TOLERANCE_VIOLATED,
                                         SUCCESSFUL, Outcome, start_execution, validate_goal)
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
-from panda_sim.sim.simulated_robot import ROBOT_MODE_MOVE
+from panda_sim.model import robot_modes
 
 Q0 = np.asarray(NEUTRAL_Q_RAD, float)
 Q1 = Q0 + np.array([0.3, -0.2, 0.25, 0.3, -0.3, 0.2, 0.4])
@@ -127,7 +127,7 @@ def test_the_controller_box_follows_a_trajectory_and_holds_its_end(sim):
     assert ex.outcome is not None and ex.outcome.code == SUCCESSFUL
     assert np.max(np.abs(arm.joint_state()[0] - Q1)) < 1e-3
     assert worst < 1e-2                       # tracked, model = plant
-    assert robot.status.robot_mode == ROBOT_MODE_MOVE
+    assert robot.status.robot_mode == robot_modes.MOVE
     assert robot.command_info(t)[0] == 1      # reported as POSITION_MODE
 
 

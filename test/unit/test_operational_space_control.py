@@ -10,12 +10,11 @@ import numpy as np
 import pytest
 import quaternion  # noqa: F401
 
-from panda_sim.features.operational_space_control import (INERTIA_REGULARISATION,
-                                                 OperationalSpaceController, OscGains,
-                                                 ReferenceLimits, ReferenceShaper,
-                                                 cartesian_inertia,
-                                                 dynamically_consistent_null_space,
-                                                 orientation_error_rad)
+from panda_sim.features.operational_space_control import (OperationalSpaceController, OscGains,
+                                                          ReferenceLimits, ReferenceShaper,
+                                                          orientation_error_rad)
+from panda_sim.model.operational_space import (INERTIA_REGULARISATION, cartesian_inertia,
+                                              dynamically_consistent_null_space)
 from panda_sim.features.task_space_control import TaskSpaceController, TaskSpaceGains
 
 DT = 1e-3

@@ -13,10 +13,8 @@ from panda_sim.sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MO
                                      parse_joint_command)
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD, PANDA_LIMITS, friction_torque_nm
 from panda_sim.sim.pybullet_arm import PyBulletWorld
-from panda_sim.sim.simulated_robot import (ERROR_JOINT_POSITION, ERROR_JOINT_REFLEX,
-                                       ERROR_JOINT_VELOCITY, REFERENCE_SPEED_MARGIN,
-                                       ROBOT_MODE_IDLE, ROBOT_MODE_MOVE, ROBOT_MODE_REFLEX,
-                                       ROBOT_MODE_USER_STOPPED, RobotParams, SimulatedRobot)
+from panda_sim.model import robot_modes
+from panda_sim.sim.simulated_robot import (ERROR_JOINT_POSITION, ERROR_JOINT_REFLEX, ERROR_JOINT_VELOCITY, REFERENCE_SPEED_MARGIN, RobotParams, SimulatedRobot)
 
 DT = 1e-3
 
@@ -45,7 +43,7 @@ def test_zero_torque_command_holds_the_pose(sim, q0):
     robot.reset(q0)
     p0 = arm.T_base_ee()[:3, 3].copy()
     run(world, robot, 10.0, effort=np.zeros(7))
-    assert robot.status.robot_mode == ROBOT_MODE_MOVE
+    assert robot.status.robot_mode == robot_modes.MOVE
     assert np.linalg.norm(arm.T_base_ee()[:3, 3] - p0) < 0.5e-3
     # gravity is really on: the applied torque carries the gravity load
     assert np.abs(robot.status.tau_applied_nm[1:4]).max() > 5.0
@@ -61,9 +59,9 @@ def test_torque_moves_the_arm_then_timeout_holds(sim):
     # commands stop: within the 0.2 s timeout the last command still applies, then the arm
     # holds where the hold began (it is braked back near that pose and comes to rest)
     t = run(world, robot, 0.15, t0=t)
-    assert robot.status.robot_mode == ROBOT_MODE_MOVE
+    assert robot.status.robot_mode == robot_modes.MOVE
     t = run(world, robot, 0.1, t0=t)
-    assert robot.status.robot_mode == ROBOT_MODE_IDLE
+    assert robot.status.robot_mode == robot_modes.IDLE
     q_hold = arm.joint_state()[0]
     run(world, robot, 1.0, t0=t)
     q_end, dq_end = arm.joint_state()
@@ -75,7 +73,7 @@ def test_hold_before_any_command_resists_a_push(sim):
     world, arm, robot = sim
     p0 = arm.T_base_ee()[:3, 3].copy()
     run(world, robot, 1.0, push=[0, 0, -30.0], arm=arm)
-    assert robot.status.robot_mode == ROBOT_MODE_IDLE
+    assert robot.status.robot_mode == robot_modes.IDLE
     assert np.linalg.norm(arm.T_base_ee()[:3, 3] - p0) < 0.03
     assert np.abs(arm.joint_state()[1]).max() < 1e-2
 
@@ -84,9 +82,9 @@ def test_joint_limit_crossing_is_a_reflex_that_brakes_and_holds(sim):
     world, arm, robot = sim
     # drive joint 4 up towards its upper limit (-0.0698 rad) from -2.356
     t = run(world, robot, 3.0, effort=lambda now: [0, 0, 0, 30.0, 0, 0, 0]
-            if robot.status.robot_mode != ROBOT_MODE_REFLEX else np.zeros(7))
+            if robot.status.robot_mode != robot_modes.REFLEX else np.zeros(7))
     st = robot.status
-    assert st.robot_mode == ROBOT_MODE_REFLEX
+    assert st.robot_mode == robot_modes.REFLEX
     assert ERROR_JOINT_REFLEX in st.errors
     assert st.errors & {ERROR_JOINT_POSITION, ERROR_JOINT_VELOCITY}
     q, dq = arm.joint_state()
@@ -96,7 +94,7 @@ def test_joint_limit_crossing_is_a_reflex_that_brakes_and_holds(sim):
     run(world, robot, 0.5, t0=t, effort=[0, 0, 0, -30.0, 0, 0, 0])
     assert np.abs(arm.joint_state()[0] - q).max() < 0.02
     assert robot.clear_reflex()
-    assert robot.status.robot_mode == ROBOT_MODE_IDLE and not robot.status.errors
+    assert robot.status.robot_mode == robot_modes.IDLE and not robot.status.errors
     assert ERROR_JOINT_REFLEX in robot.status.last_motion_errors
 
 
@@ -128,7 +126,7 @@ def test_unphysical_parameter_lifts_limits_and_reflexes():
         if abs(arm.joint_state()[1][6]) > 1.5 * PANDA_LIMITS.dq_max_radps[6]:
             break
     assert abs(arm.joint_state()[1][6]) > 1.5 * PANDA_LIMITS.dq_max_radps[6]
-    assert robot.status.robot_mode == ROBOT_MODE_MOVE  # past dq_max, and no reflex
+    assert robot.status.robot_mode == robot_modes.MOVE  # past dq_max, and no reflex
     world.close()
 
 
@@ -195,7 +193,7 @@ def test_position_mode_reaches_the_joint_target(sim):
     t = drive(world, arm, robot, 4.0, position(target))
     q = arm.joint_state()[0]
     st = robot.status
-    assert st.robot_mode == ROBOT_MODE_MOVE and st.control_mode == POSITION_MODE
+    assert st.robot_mode == robot_modes.MOVE and st.control_mode == POSITION_MODE
     assert not st.errors
     assert np.abs(q - target).max() < 1e-4
     np.testing.assert_allclose(st.q_d_rad, target, atol=1e-6)   # the reference is reported
@@ -265,7 +263,7 @@ def test_velocity_beyond_the_limit_is_clipped_to_it(sim):
     v = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 10.0])
     _, rec = drive(world, arm, robot, 0.5, velocity(v), record=True)
     assert rec["dq"][-1][6] == pytest.approx(REFERENCE_SPEED_MARGIN * DQ_MAX[6], rel=1e-3)
-    assert robot.status.robot_mode == ROBOT_MODE_MOVE and not robot.status.errors
+    assert robot.status.robot_mode == robot_modes.MOVE and not robot.status.errors
 
 
 @pytest.mark.parametrize("joint", range(7))
@@ -382,7 +380,7 @@ def test_entering_a_mode_from_the_timeout_hold_is_bumpless(sim):
     world, arm, robot = sim
     t = drive(world, arm, robot, 0.5, position(NEUTRAL_Q_RAD + DELTA))
     t = drive(world, arm, robot, 0.5, t0=t)                     # timed out: holds
-    assert robot.status.robot_mode == ROBOT_MODE_IDLE
+    assert robot.status.robot_mode == robot_modes.IDLE
     q_hold = arm.joint_state()[0]
     t = drive(world, arm, robot, 0.001, velocity(np.zeros(7)), t0=t)
     np.testing.assert_allclose(robot.status.q_d_rad, q_hold, atol=1e-5)
@@ -396,7 +394,7 @@ def test_user_stop_brakes_holds_and_release_does_not_resume_the_old_command(sim)
     assert np.abs(arm.joint_state()[1]).max() > 0.2
     assert robot.set_user_stop(True)
     assert not robot.set_user_stop(True)                       # no change
-    assert robot.status.robot_mode == ROBOT_MODE_USER_STOPPED
+    assert robot.status.robot_mode == robot_modes.USER_STOPPED
     q_pressed = arm.joint_state()[0]
     t = drive(world, arm, robot, 1.0, t0=t)
     q_stop, dq = arm.joint_state()
@@ -405,18 +403,18 @@ def test_user_stop_brakes_holds_and_release_does_not_resume_the_old_command(sim)
     # commands are ignored, recovery is refused while the stop is active
     assert not robot.set_command(position(far), t)
     t = drive(world, arm, robot, 0.5, position(far), t0=t)
-    assert robot.status.robot_mode == ROBOT_MODE_USER_STOPPED and not robot.status.commanding
+    assert robot.status.robot_mode == robot_modes.USER_STOPPED and not robot.status.commanding
     assert np.abs(arm.joint_state()[0] - q_stop).max() < 1e-3
     assert not robot.clear_reflex()
     # released: IDLE, holding the pose, not going back to the old target
     assert robot.set_user_stop(False)
-    assert robot.status.robot_mode == ROBOT_MODE_IDLE
+    assert robot.status.robot_mode == robot_modes.IDLE
     t = drive(world, arm, robot, 1.0, t0=t)
     assert np.abs(arm.joint_state()[0] - q_stop).max() < 1e-3
     # error recovery after the release is accepted (franka_ros clients call it) ...
     assert robot.clear_reflex()
     assert not robot.clear_reflex()                             # ... once; nothing left
-    assert robot.status.robot_mode == ROBOT_MODE_IDLE
+    assert robot.status.robot_mode == robot_modes.IDLE
     # and new commands move the arm again, without a jump
     t = drive(world, arm, robot, 4.0, position(far), t0=t)
     assert np.abs(arm.joint_state()[0] - far).max() < 1e-4
@@ -426,7 +424,7 @@ def drive_into_joint4_upper_limit(world, arm, robot):
     """VELOCITY_MODE at 1 rad/s up joint 4 until the position-limit reflex; returns the time."""
     push = velocity([0, 0, 0, 1.0, 0, 0, 0])
     t = 0.0
-    while robot.status.robot_mode != ROBOT_MODE_REFLEX and t < 5.0:
+    while robot.status.robot_mode != robot_modes.REFLEX and t < 5.0:
         t = drive(world, arm, robot, 0.01, push, t0=t)
     assert robot.status.errors == {ERROR_JOINT_POSITION, ERROR_JOINT_REFLEX}
     return t
@@ -436,12 +434,12 @@ def test_user_stop_keeps_pending_errors_and_release_returns_to_reflex(sim):
     world, arm, robot = sim
     drive_into_joint4_upper_limit(world, arm, robot)
     robot.set_user_stop(True)
-    assert robot.status.robot_mode == ROBOT_MODE_USER_STOPPED and robot.status.errors
+    assert robot.status.robot_mode == robot_modes.USER_STOPPED and robot.status.errors
     assert not robot.clear_reflex()
     robot.set_user_stop(False)
-    assert robot.status.robot_mode == ROBOT_MODE_REFLEX
+    assert robot.status.robot_mode == robot_modes.REFLEX
     assert robot.clear_reflex()
-    assert robot.status.robot_mode == ROBOT_MODE_IDLE
+    assert robot.status.robot_mode == robot_modes.IDLE
     assert ERROR_JOINT_POSITION in robot.status.last_motion_errors
 
 
@@ -449,7 +447,7 @@ def test_reset_keeps_an_active_user_stop(sim):
     world, arm, robot = sim
     robot.set_user_stop(True)
     robot.reset(NEUTRAL_Q_RAD)
-    assert robot.status.robot_mode == ROBOT_MODE_USER_STOPPED
+    assert robot.status.robot_mode == robot_modes.USER_STOPPED
     assert not robot.set_command(velocity(np.ones(7)), 0.0)
 
 
@@ -460,7 +458,7 @@ def test_after_a_position_reflex_recovery_the_arm_can_leave_the_limit(sim):
     assert arm.joint_state()[0][3] > PANDA_LIMITS.q_max_rad[3]  # held beyond the limit
     assert robot.clear_reflex()
     t = drive(world, arm, robot, 0.5, t0=t)                     # pulled back inside, no reflex
-    assert robot.status.robot_mode == ROBOT_MODE_IDLE and not robot.status.errors
+    assert robot.status.robot_mode == robot_modes.IDLE and not robot.status.errors
     assert arm.joint_state()[0][3] <= PANDA_LIMITS.q_max_rad[3]
     drive(world, arm, robot, 4.0, position(NEUTRAL_Q_RAD), t0=t)
     assert not robot.status.errors

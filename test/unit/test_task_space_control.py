@@ -269,7 +269,7 @@ def test_controller_with_workspace_clamps_goal_onto_sphere():
 
 
 def test_controller_with_enforcing_workspace_applies_the_wall():
-    guard = WorkspaceGuard(SphereRegion([0.3, 0.0, 0.5], 0.5), wall=WallParams(stiffness_n_per_m=3000.0))
+    guard = WorkspaceGuard(SphereRegion([0.3, 0.0, 0.5], 0.5), wall=WallParams(stiffness_npm=3000.0))
     assert guard.mode == "enforce"  # the default
     ctrl = TaskSpaceController(workspace=guard)
     ctrl.set_goal([0.8, 0.0, 0.5], IDENTITY_Q)

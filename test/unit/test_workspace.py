@@ -406,8 +406,8 @@ def test_union_waypoints_stay_inside(name, i, j, raw_a, raw_b, on_border):
 
 #: explicit wall parameters, so the hand-computed values below do not hang on the defaults
 WALL = WallParams(
-    stiffness_n_per_m=3000.0,
-    damping_n_s_per_m=150.0,
+    stiffness_npm=3000.0,
+    damping_nspm=150.0,
     activation_margin_m=0.05,
     approach_speed_mps=0.5,
     force_ramp_m=0.002,
@@ -550,8 +550,8 @@ def test_enforcer_rejects_bad_input(args):
 @pytest.mark.parametrize(
     "field, bad",
     [
-        ("stiffness_n_per_m", -1.0),
-        ("damping_n_s_per_m", float("nan")),
+        ("stiffness_npm", -1.0),
+        ("damping_nspm", float("nan")),
         ("activation_margin_m", 0.0),
         ("force_ramp_m", -0.001),
         ("approach_speed_mps", -0.5),
@@ -621,9 +621,9 @@ def test_region_from_params_errors(params, match):
 
 def test_guard_from_params():
     g = guard_from_params(
-        {"region": {"type": "sphere", "center": [0, 0, 0], "radius": 0.5}, "wall": {"stiffness_n_per_m": 1000.0}}
+        {"region": {"type": "sphere", "center": [0, 0, 0], "radius": 0.5}, "wall": {"stiffness_npm": 1000.0}}
     )
-    assert g.mode == "enforce" and g.wall.stiffness_n_per_m == 1000.0
+    assert g.mode == "enforce" and g.wall.stiffness_npm == 1000.0
     np.testing.assert_allclose(g.correct_wrench([0.51, 0, 0], [0, 0, 0], [0] * 6)[0], -10.0)
     g2 = guard_from_params({"region": {"type": "sphere", "center": [0, 0, 0], "radius": 0.5}, "mode": "goal_only"})
     assert g2.mode == "goal_only"

@@ -20,9 +20,9 @@ import numpy as np  # noqa: E402
 
 from panda_sim.experiments import metrics as em  # noqa: E402
 from panda_sim.experiments import thesis_results as thesis  # noqa: E402
+from panda_sim.model import robot_modes  # noqa: E402
 from panda_sim.model.panda_model import PANDA_LIMITS  # noqa: E402
 
-ROBOT_MODE_REFLEX = 4
 NOT_AVAILABLE = "not available"
 
 
@@ -170,7 +170,7 @@ def analyze_force_detection(runs):
         for m in trials:
             onset = m["t0"] + m["onset_s"]
             end = onset + m["duration_s"]
-            refl = em.first_time(*_slice(run.mode_t, run.robot_mode == ROBOT_MODE_REFLEX,
+            refl = em.first_time(*_slice(run.mode_t, run.robot_mode == robot_modes.REFLEX,
                                          start=onset, end=end + 0.2)) if run.mode_t.size else None
             t, f = _slice(run.tip_t, run.tip_force_n, start=onset + m["settle_after_onset_s"],
                           end=end if refl is None else min(end, refl))

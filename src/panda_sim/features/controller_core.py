@@ -44,7 +44,8 @@ from panda_sim.features.compliance import ComplianceController, ComplianceMode
 from panda_sim.features.operational_space_control import OperationalSpaceController
 from panda_sim.model.panda_model import PANDA_LIMITS
 from panda_sim.features.path_feasibility import (cartesian_inertia_kg,
-                                        check_path_feasibility)
+                                                 check_path_feasibility)
+from panda_sim.model.operational_space import null_space_projector
 from panda_sim.model.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
 from panda_sim.features.task_space_control import (TaskSpaceController, joint_torques, pd_wrench,
                                           pose_error)
@@ -150,12 +151,6 @@ class PathRunner:
         return None
 
 
-def null_space_projector(jacobian_6x7):
-    """``I - J^T (J J^T)^-1 J`` (7x7): joint torques through it do not act on the end effector
-    (``(J^+)^T tau = 0``)."""
-    J = np.asarray(jacobian_6x7, dtype=float)
-    JJt = J @ J.T + 1e-9 * np.eye(6)          # regularised at singularities
-    return np.eye(7) - J.T @ solve_small(JJt, J)
 
 
 def null_space_torques(jacobian_6x7, q_rad, dq_radps, q_rest_rad, stiffness_nmprad,
@@ -181,26 +176,6 @@ def null_space_torques(jacobian_6x7, q_rad, dq_radps, q_rest_rad, stiffness_nmpr
     return projector @ (stiffness_nmprad * (q_rest - q) - damping_nmsprad * dq)
 
 
-def solve_small(A, B):
-    """``A X = B`` for a small square ``A`` by Gauss-Jordan elimination with partial pivoting.
-
-    Plain numpy element-wise operations, no LAPACK: Debian's OpenBLAS (pthreads) keeps a worker
-    thread spinning after each LAPACK call, which at 100 Hz costs about half a CPU core.
-    """
-    A = np.asarray(A, dtype=float)
-    n = A.shape[0]
-    M = np.hstack([A, np.asarray(B, dtype=float).reshape(n, -1)])
-    for k in range(n):
-        p = k + int(np.argmax(np.abs(M[k:, k])))
-        if M[p, k] == 0.0:
-            raise ValueError("singular matrix")
-        if p != k:
-            M[[k, p]] = M[[p, k]]
-        M[k] = M[k] / M[k, k]
-        col = M[:, k].copy()
-        col[k] = 0.0
-        M -= col[:, None] * M[k][None, :]
-    return M[:, n:]
 
 
 def check_path(path, snapshot, tuning, max_contour_error_m, tracking=True):
@@ -229,7 +204,7 @@ def damping_period_limits_s(config, tuning, snapshot):
     # the tuned profile's damping is per unit mass (Kd dt < 2 holds at any mass)
     terms = {} if config.uses_osc else {"d_pos": tuning.gains.d_pos}
     if config.workspace_enabled and config.workspace_mode == "enforce":
-        terms["wall_damping_n_s_per_m"] = tuning.wall.damping_n_s_per_m
+        terms["wall_damping_n_s_per_m"] = tuning.wall.damping_nspm
     if config.law == "compliance":
         terms["force_damping_nspm"] = tuning.compliance.force_damping_nspm
         terms["brake_damping_nspm"] = tuning.compliance.brake_damping_nspm

@@ -106,8 +106,8 @@ TUNING_DEFAULTS = dict(
     p_ori=TaskSpaceGains().p_ori,
     d_pos=TaskSpaceGains().d_pos,
     d_ori=TaskSpaceGains().d_ori,
-    wall_stiffness_n_per_m=WallParams().stiffness_n_per_m,
-    wall_damping_n_s_per_m=WallParams().damping_n_s_per_m,
+    wall_stiffness_n_per_m=WallParams().stiffness_npm,
+    wall_damping_n_s_per_m=WallParams().damping_nspm,
     null_space_stiffness_nmprad=10.0,
     null_space_damping_nmsprad=2.0,
     **{name: "profile" for name in COMPLIANCE_TUNING},
@@ -391,8 +391,8 @@ def tuning_from_values(values, config):
                          f"force), got {clean['k_smoothen']!r}")
     gains = TaskSpaceGains(p_pos=clean["p_pos"], p_ori=clean["p_ori"], d_pos=clean["d_pos"],
                            d_ori=clean["d_ori"]).validated()
-    wall = WallParams(stiffness_n_per_m=clean["wall_stiffness_n_per_m"],
-                      damping_n_s_per_m=clean["wall_damping_n_s_per_m"],
+    wall = WallParams(stiffness_npm=clean["wall_stiffness_n_per_m"],
+                      damping_nspm=clean["wall_damping_n_s_per_m"],
                       activation_margin_m=config.wall_activation_margin_m,
                       approach_speed_mps=config.wall_approach_speed_mps,
                       force_ramp_m=config.wall_force_ramp_m,

@@ -24,8 +24,8 @@ at the default gains). An external force ``f`` deflects the end effector by
 gives 8000 N/m on z.
 
 Near a singularity ``J M^-1 J^T`` loses rank and ``Lambda`` grows without bound;
-:func:`cartesian_inertia` inverts ``J M^-1 J^T + epsilon I`` (``epsilon`` =
-:data:`INERTIA_REGULARISATION`), which caps every principal Cartesian mass at
+:func:`~panda_sim.model.operational_space.cartesian_inertia` inverts ``J M^-1 J^T + epsilon I`` (``epsilon`` =
+:data:`~panda_sim.model.operational_space.INERTIA_REGULARISATION`), which caps every principal Cartesian mass at
 ``1 / epsilon`` = 1000 kg (or kg m^2) and changes nothing measurable away from singularities
 (the heaviest principal mass at the default pose is 11 kg).
 
@@ -57,23 +57,19 @@ import numpy as np
 import quaternion  # noqa: F401  (registers np.quaternion)
 
 from panda_sim.model.pose_math import _quatdiff_wxyz, _transform_parts, as_unit_quaternion
+from panda_sim.model.operational_space import cartesian_inertia, dynamically_consistent_null_space
 from panda_sim.features.task_space_control import (DEFAULT_MAX_REACH_M, PANDA_SHOULDER_M,
                                           TaskSpaceController, _finite_floats)
 
 __all__ = [
-    "INERTIA_REGULARISATION",
     "OscGains",
     "ReferenceLimits",
     "ReferenceShaper",
-    "cartesian_inertia",
-    "dynamically_consistent_null_space",
     "orientation_error_rad",
     "osc_acceleration",
     "OperationalSpaceController",
 ]
 
-#: ``epsilon`` added to ``J M^-1 J^T`` before inverting it (1/kg, 1/(kg m^2)).
-INERTIA_REGULARISATION = 1e-3
 
 #: Longest time step the shaper integrates at once (s); longer gaps (a stall, a new run)
 #: count as this.
@@ -153,45 +149,6 @@ class ReferenceLimits:
             self, "ReferenceLimits",
             positive=("max_speed_mps", "max_acceleration_mps2", "max_angular_speed_radps")))
 
-
-def _matrix(value, shape, name):
-    a = np.asarray(value, dtype=float)
-    if a.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got {a.shape}")
-    if not np.isfinite(a).all():
-        raise ValueError(f"{name} has non-finite entries")
-    return a
-
-
-def cartesian_inertia(jacobian_6x7, mass_matrix_7x7, regularisation=INERTIA_REGULARISATION):
-    """``(Lambda, M^-1 J^T)``: the 6x6 Cartesian inertia ``(J M^-1 J^T + eps I)^-1`` and the
-    7x6 product reused by :func:`dynamically_consistent_null_space`.
-
-    :raises ValueError: mis-shaped or non-finite inputs, a mass matrix that is not positive
-        definite.
-    """
-    J = _matrix(jacobian_6x7, (6, 7), "jacobian_6x7")
-    M = _matrix(mass_matrix_7x7, (7, 7), "mass_matrix_7x7")
-    try:
-        Minv_Jt = np.linalg.solve(M, J.T)
-        inverse = J @ Minv_Jt
-        # J M^-1 J^T of a positive definite M has a positive diagonal (unless J has a zero
-        # row, where the regularisation keeps the inverse finite)
-        if not (np.diagonal(inverse) >= 0.0).all() or not (np.diagonal(M) > 0.0).all():
-            raise np.linalg.LinAlgError("negative Cartesian mobility")
-        inverse[np.diag_indices(6)] += float(regularisation)
-        Lambda = np.linalg.inv(inverse)
-    except np.linalg.LinAlgError as exc:
-        raise ValueError(f"mass matrix not positive definite ({exc})") from None
-    return 0.5 * (Lambda + Lambda.T), Minv_Jt
-
-
-def dynamically_consistent_null_space(jacobian_6x7, Lambda, Minv_Jt):
-    """``N^T = I - J^T Jbar^T`` with ``Jbar = M^-1 J^T Lambda`` (7x7): a torque through it
-    causes no end-effector acceleration (``J M^-1 N^T = 0``)."""
-    J = np.asarray(jacobian_6x7, dtype=float)
-    Jbar = Minv_Jt @ Lambda
-    return np.eye(7) - J.T @ Jbar.T
 
 
 def orientation_error_rad(wxyz, goal_wxyz):

@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from panda_sim.model.operational_space import cartesian_inertia
 from panda_sim.model.kinematics import T_flange_hand, geometric_jacobian, link_transforms
 from panda_sim.model.panda_model import (
     CARTESIAN_MAX_ACCEL_MPS2,
@@ -170,19 +171,13 @@ def closed_loop_model(stiffness_npm, damping_nspm, inertia_kg):
 
 
 def cartesian_inertia_kg(jacobian, mass_matrix):
-    """Translational Cartesian inertia (3x3, kg) of ``Lambda = (J M^-1 J^T)^-1``.
-
-    ``jacobian`` is 6xn (linear rows first) and ``mass_matrix`` nxn. The translational block of
-    the full 6x6 inverse is the inertia felt with the orientation held (the thesis's controller
-    also servoes orientation). A pseudo-inverse is used near singularities.
+    """Translational Cartesian inertia (3x3, kg): the translational block of the exact 6x6
+    ``Lambda = (J M^-1 J^T)^-1`` (:func:`~panda_sim.model.operational_space.cartesian_inertia`
+    without regularisation), the inertia felt with the orientation held (the thesis's
+    controller also servoes orientation). ``jacobian`` is 6xn (linear rows first),
+    ``mass_matrix`` nxn.
     """
-    J = np.asarray(jacobian, dtype=float)
-    M = np.asarray(mass_matrix, dtype=float)
-    if J.ndim != 2 or J.shape[0] != 6 or M.shape != (J.shape[1], J.shape[1]):
-        raise ValueError(f"need a 6xn Jacobian and an nxn mass matrix, got {J.shape} and "
-                         f"{M.shape}")
-    inverse = J @ np.linalg.solve(M, J.T)
-    return np.linalg.pinv(inverse, hermitian=True)[:3, :3]
+    return cartesian_inertia(jacobian, mass_matrix, regularisation=0.0)[0][:3, :3]
 
 
 def _identified_mass_matrix(q_rad):

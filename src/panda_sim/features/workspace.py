@@ -823,22 +823,22 @@ class WallParams:
 
     * Braking zone, ``-activation_margin_m < d``: the allowed outward speed falls
       linearly from ``approach_speed_mps`` at the inner edge of the zone to 0 at the
-      boundary; faster outward motion is braked with ``damping_n_s_per_m * (v_n - allowed)``
+      boundary; faster outward motion is braked with ``damping_nspm * (v_n - allowed)``
       and, while braking, the outward commanded force is faded out too (over the first
       0.05 m/s of excess speed).  The PD's own final
       approach to a goal on the boundary is slower than the allowed speed, so it is not
       slowed down.
     * Force ramp, ``-force_ramp_m < d``: the outward commanded force is removed, in full
       at and beyond the boundary.
-    * Beyond the boundary, ``d > 0``: a spring ``stiffness_n_per_m * d`` pushes back.
+    * Beyond the boundary, ``d > 0``: a spring ``stiffness_npm * d`` pushes back.
 
     Spring plus braking is capped at ``max_wall_force_n`` (about what the Panda's joints
     can resist at the flange).  The wall is 60x stiffer than the thesis's 50 N/m PD spring,
     so a 20 N push gets about 7 mm past the boundary.
     """
 
-    stiffness_n_per_m: float = 3000.0
-    damping_n_s_per_m: float = 150.0
+    stiffness_npm: float = 3000.0
+    damping_nspm: float = 150.0
     activation_margin_m: float = 0.05
     approach_speed_mps: float = 0.5
     force_ramp_m: float = 0.002
@@ -896,7 +896,7 @@ class BoundaryEnforcer:
         self.region = region
         self.params = params.validated()
         p = self.params
-        self._k, self._c = p.stiffness_n_per_m, p.damping_n_s_per_m
+        self._k, self._c = p.stiffness_npm, p.damping_nspm
         self._margin, self._ramp, self._fmax = p.activation_margin_m, p.force_ramp_m, p.max_wall_force_n
         self._v_app = p.approach_speed_mps
         self._inactive_below = -max(self._margin, self._ramp)
@@ -1067,7 +1067,7 @@ def guard_from_params(params: Mapping) -> WorkspaceGuard:
 
         {"region": <region dict, see region_from_params>,
          "mode": "enforce" | "goal_only",          # optional, default "enforce"
-         "wall": {"stiffness_n_per_m": ..., ...}}  # optional, WallParams fields
+         "wall": {"stiffness_npm": ..., ...}}  # optional, WallParams fields
 
     :raises ValueError: unknown keys, bad region, mode or wall fields.
     """

@@ -2,8 +2,10 @@
 
 ``numpy.linalg.solve`` on a 7x7 system spends most of its ~7 us in Python-level checks; the
 Cholesky routines of LAPACK, reached through scipy, do the same work in ~1-3 us. Only for
-symmetric positive definite matrices (inertias, J J^T).
+symmetric positive definite matrices (inertias, J J^T). :func:`solve_small` avoids LAPACK
+altogether, for the loops where its worker threads cost more than the solve.
 """
+import numpy as np
 from scipy.linalg import lapack
 
 
@@ -16,3 +18,24 @@ def solve_spd(a, b):
 def is_positive_definite(a):
     """Whether the symmetric matrix ``a`` is positive definite (a Cholesky factorisation)."""
     return lapack.dpotrf(a)[1] == 0
+
+def solve_small(A, B):
+    """``A X = B`` for a small square ``A`` by Gauss-Jordan elimination with partial pivoting.
+
+    Plain numpy element-wise operations, no LAPACK: Debian's OpenBLAS (pthreads) keeps a worker
+    thread spinning after each LAPACK call, which at 100 Hz costs about half a CPU core.
+    """
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0]
+    M = np.hstack([A, np.asarray(B, dtype=float).reshape(n, -1)])
+    for k in range(n):
+        p = k + int(np.argmax(np.abs(M[k:, k])))
+        if M[p, k] == 0.0:
+            raise ValueError("singular matrix")
+        if p != k:
+            M[[k, p]] = M[[p, k]]
+        M[k] = M[k] / M[k, k]
+        col = M[:, k].copy()
+        col[k] = 0.0
+        M -= col[:, None] * M[k][None, :]
+    return M[:, n:]

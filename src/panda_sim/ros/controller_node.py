@@ -25,6 +25,7 @@ from visualization_msgs.msg import InteractiveMarkerFeedback, MarkerArray
 
 from panda_sim.cfg import ControllerConfig as ReconfigureType
 from panda_sim.features.compliance import force_env_on_robot_n
+from panda_sim.model import robot_modes
 from panda_sim.msg import JointCommand
 from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.features.paths import path_from_params
@@ -151,8 +152,6 @@ class ControllerNode:
         self.pub_events.publish(String(text))
 
     # -- the cycle -------------------------------------------------------------------------
-    #: robot modes in which the robot takes no command (franka: REFLEX, USER_STOPPED)
-    STOPPED_MODES = (4, 5)
     #: wall seconds without a robot state before the node says it stopped commanding
     STATE_SILENCE_S = 1.0
 
@@ -182,7 +181,7 @@ class ControllerNode:
                           "simulator restarted): starting over from the current pose",
                           last.time_s, snap.time_s)
             self._start_over(snap)
-        if snap.robot_mode in self.STOPPED_MODES:
+        if snap.robot_mode in robot_modes.STOPPED:
             if self._robot_away is None:
                 self._robot_away = "stopped"
                 rospy.logwarn("panda_controller: the robot stopped (robot_mode %d): not "

@@ -22,7 +22,7 @@ from panda_sim.model.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 from panda_sim.ros.controller_manager_services import ControllerManagerServices
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
 from panda_sim.ros.trajectory_action import TrajectoryActionServer
-from panda_sim.sim.simulated_robot import ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED
+from panda_sim.model import robot_modes
 from panda_sim.srv import ResetArm, ResetArmResponse
 
 
@@ -142,7 +142,7 @@ class RobotInterface:
         with node.lock:
             now = node.sim_time_s
             state_s = None
-            if self.robot.status.robot_mode not in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED):
+            if self.robot.status.robot_mode not in robot_modes.STOPPED:
                 p = self.robot.params
                 verdict = self.watchdog.command_received(
                     stamp.to_nsec(), now,
@@ -252,7 +252,7 @@ class RobotInterface:
         robot, sim = self.robot, self.sim
         now = self.node.sim_time_s
         self.commands_since_state = 0
-        if robot.status.robot_mode in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED) or \
+        if robot.status.robot_mode in robot_modes.STOPPED or \
                 not robot.command_is_fresh(now):
             self.watchdog.end_stream()
         self.watchdog.state_published(stamp.to_nsec(), now)

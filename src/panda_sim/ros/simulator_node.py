@@ -54,7 +54,8 @@ from panda_sim.ros.params import get_private
 from panda_sim.ros.robot_interface import RobotInterface, validate_joint_positions
 from panda_sim.sim.config import SIM_DEFAULTS as DEFAULTS
 from panda_sim.sim.world import SimWorld
-from panda_sim.sim.simulated_robot import ROBOT_MODE_REFLEX, RobotParams
+from panda_sim.model import robot_modes
+from panda_sim.sim.simulated_robot import RobotParams
 from panda_sim.srv import (ApplyBodyWrench, ApplyBodyWrenchResponse, BodyRequest,
                            BodyRequestResponse, StepSimulation, StepSimulationResponse)
 from panda_sim.model.throttle import ThrottledReporter
@@ -392,7 +393,7 @@ class SimulatorNode:
                 level, message = DiagnosticStatus.WARN, f"{figures['late_commands']} late commands (> 1 ms)"
             if st.command_stale:
                 level, message = DiagnosticStatus.WARN, "stale command: holding"
-            if st.robot_mode == ROBOT_MODE_REFLEX:
+            if st.robot_mode == robot_modes.REFLEX:
                 level, message = DiagnosticStatus.ERROR, "reflex: " + ", ".join(sorted(st.errors))
             statuses.append(DiagnosticStatus(
                 level=level, name="panda_sim: simulator" + (f" {r.name}" if r.name else ""),

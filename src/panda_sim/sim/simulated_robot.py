@@ -124,11 +124,10 @@ from panda_sim.sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MO
 from panda_sim.sim.joint_controller import (SmoothedJointReference,
                                            acceleration_towards_position,
                                            acceleration_towards_velocity, spring_damper_torque_nm)
+from panda_sim.model import robot_modes
 from panda_sim.model.panda_model import N_JOINTS, PANDA_LIMITS, friction_torque_nm
 from panda_sim.model.torque_shaping import shape_torque
 
-ROBOT_MODE_OTHER, ROBOT_MODE_IDLE, ROBOT_MODE_MOVE = 0, 1, 2
-ROBOT_MODE_GUIDING, ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED = 3, 4, 5
 
 #: Error flags this simulator sets (names of franka_msgs/Errors fields).
 ERROR_JOINT_POSITION = "joint_position_limits_violation"
@@ -288,7 +287,7 @@ class RobotStatus:
     held instead of replayed; ``stale_holds`` counts those episodes, ``stale_steps`` their steps.
     """
 
-    robot_mode: int = ROBOT_MODE_IDLE
+    robot_mode: int = robot_modes.IDLE
     errors: set = field(default_factory=set)
     last_motion_errors: set = field(default_factory=set)
     tau_applied_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
@@ -374,7 +373,7 @@ class SimulatedRobot:
         self._rng = np.random.default_rng(self.params.torque_sensor_noise_seed)
         g = self.model.gravity_nm(q)
         self._tau_motor = g.copy()
-        mode = ROBOT_MODE_USER_STOPPED if self._user_stop else ROBOT_MODE_IDLE
+        mode = robot_modes.USER_STOPPED if self._user_stop else robot_modes.IDLE
         old = getattr(self, "status", None)
         self.status = RobotStatus(robot_mode=mode, tau_applied_nm=g.copy(),
                                   tau_measured_nm=g.copy(), tau_motor_nm=g.copy(),
@@ -449,10 +448,10 @@ class SimulatedRobot:
         self._drop_command_and_hold()
         st = self.status
         if active:
-            st.robot_mode = ROBOT_MODE_USER_STOPPED
+            st.robot_mode = robot_modes.USER_STOPPED
             self._recovery_allowed = False
         else:
-            st.robot_mode = ROBOT_MODE_REFLEX if st.errors else ROBOT_MODE_IDLE
+            st.robot_mode = robot_modes.REFLEX if st.errors else robot_modes.IDLE
             self._recovery_allowed = not st.errors
         return True
 
@@ -471,12 +470,12 @@ class SimulatedRobot:
         st = self.status
         if self._user_stop:
             return False
-        if st.robot_mode != ROBOT_MODE_REFLEX and not self._recovery_allowed:
+        if st.robot_mode != robot_modes.REFLEX and not self._recovery_allowed:
             return False
         if st.errors:
             st.last_motion_errors = set(st.errors)
         st.errors = set()
-        st.robot_mode = ROBOT_MODE_IDLE
+        st.robot_mode = robot_modes.IDLE
         self._recovery_allowed = False
         self._drop_command_and_hold()
         q = self._hold_q
@@ -494,7 +493,7 @@ class SimulatedRobot:
         Its reference is tracked like a POSITION_MODE reference (the model's inverse dynamics
         plus the hold spring-damper); after its last point it is held until the next command,
         trajectory, hold or reflex. Returns False (and aborts it) while braked."""
-        if self.status.robot_mode in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED):
+        if self.status.robot_mode in (robot_modes.REFLEX, robot_modes.USER_STOPPED):
             execution.abort("the arm is braked (reflex or user stop)")
             return False
         self._end_trajectory("replaced by a new trajectory")
@@ -568,7 +567,7 @@ class SimulatedRobot:
         self._terms = terms
         st = self.status
         st.gravity_nm = g
-        braked = st.robot_mode in (ROBOT_MODE_REFLEX, ROBOT_MODE_USER_STOPPED)
+        braked = st.robot_mode in (robot_modes.REFLEX, robot_modes.USER_STOPPED)
         stale = False
         if not braked and self.command_is_fresh(now_s):
             stale = self._command.mode == TORQUE_MODE and self._torque_is_stale(now_s)
@@ -611,7 +610,7 @@ class SimulatedRobot:
             self._hold_q = q.copy()
         self._control_mode = None
         if not braked:
-            st.robot_mode = ROBOT_MODE_IDLE
+            st.robot_mode = robot_modes.IDLE
         st.commanding = False
         st.control_mode = 0
         st.tau_commanded_nm = self._zeros.copy()
@@ -632,7 +631,7 @@ class SimulatedRobot:
         self._control_mode = None   # a command after the trajectory starts from the arm
         self._hold_q = None
         self._recovery_allowed = False
-        st.robot_mode = ROBOT_MODE_MOVE
+        st.robot_mode = robot_modes.MOVE
         st.commanding = True
         st.control_mode = POSITION_MODE
         M = terms.mass_matrix
@@ -649,7 +648,7 @@ class SimulatedRobot:
         self._control_mode = mode
         self._hold_q = None
         self._recovery_allowed = False
-        st.robot_mode = ROBOT_MODE_MOVE
+        st.robot_mode = robot_modes.MOVE
         st.commanding = True
         st.control_mode = mode
         if mode == TORQUE_MODE:
@@ -710,7 +709,7 @@ class SimulatedRobot:
         but the mode stays USER_STOPPED.
         """
         st = self.status
-        if self.params.lift_limits_unphysical or st.robot_mode == ROBOT_MODE_REFLEX:
+        if self.params.lift_limits_unphysical or st.robot_mode == robot_modes.REFLEX:
             return set()
         if q_rad is None:
             q_rad, dq_radps = self.arm.joint_state()
@@ -734,22 +733,22 @@ class SimulatedRobot:
         """A reflex from outside the joint-limit check (e.g. a detected collision): brake
         and hold as for a limit crossing, with the given error flags. Returns new errors."""
         st = self.status
-        if self.params.lift_limits_unphysical or st.robot_mode == ROBOT_MODE_REFLEX:
+        if self.params.lift_limits_unphysical or st.robot_mode == robot_modes.REFLEX:
             return set()
         return self._enter_reflex(set(errors), self.arm.joint_state()[0])
 
     def _enter_reflex(self, errors, q):
         st = self.status
         new = errors - st.errors
-        if st.robot_mode == ROBOT_MODE_USER_STOPPED and not new:
+        if st.robot_mode == robot_modes.USER_STOPPED and not new:
             return set()
         st.errors |= errors
-        if st.robot_mode != ROBOT_MODE_USER_STOPPED:
-            st.robot_mode = ROBOT_MODE_REFLEX
+        if st.robot_mode != robot_modes.USER_STOPPED:
+            st.robot_mode = robot_modes.REFLEX
         self._recovery_allowed = False
         self._end_trajectory("reflex: " + ", ".join(sorted(errors)))
         self._command = None
         self._control_mode = None
         st.commanding = False
         self._hold_q = q.copy()  # brake: hold where the reflex fired
-        return new if st.robot_mode == ROBOT_MODE_USER_STOPPED else errors
+        return new if st.robot_mode == robot_modes.USER_STOPPED else errors
