@@ -4,8 +4,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from panda_sim.sim.momentum_observer import (DEFAULT_GAIN_PER_S, CoriolisTransposeTerm,
-                                         MomentumObserver, MomentumObserverParams)
+from panda_sim.sim.momentum_observer import (DEFAULT_GAIN_PER_S, MomentumObserver,
+                                             MomentumObserverParams)
 
 DT = 1e-3
 
@@ -44,22 +44,20 @@ def lagged(signal, gain, dt):
 
 
 def simulate_two_link(seconds, tau_fn, ext_fn, observer, q0=(0.3, -0.6)):
-    """Semi-implicit Euler (what PyBullet does); returns ext, r and C^T dq (helper, analytic)."""
-    arm, ct = TwoLinkArm(), CoriolisTransposeTerm(2)
+    """Semi-implicit Euler (what PyBullet does); returns ext and r (C^T dq analytic)."""
+    arm = TwoLinkArm()
     q, dq = np.array(q0, float), np.zeros(2)
-    ext, res, ct_helper, ct_exact = [], [], [], []
+    ext, res = [], []
     for k in range(int(round(seconds / DT))):
         t = k * DT
         m, c, g = arm.mass_matrix(q), arm.coriolis_matrix(q, dq), arm.gravity(q)
         tau, e = tau_fn(t, q, dq, g), ext_fn(t)
-        ctdq = ct.update(DT, m, dq, c @ dq)
+        ctdq = c.T @ dq
         res.append(observer.update(DT, m, dq, tau, g, ctdq))
         ext.append(e)
-        ct_helper.append(ctdq)
-        ct_exact.append(c.T @ dq)
         dq = dq + DT * np.linalg.solve(m, tau + e - c @ dq - g)
         q = q + DT * dq
-    return (np.array(ext), np.array(res), np.array(ct_helper), np.array(ct_exact))
+    return np.array(ext), np.array(res)
 
 
 def moving_tau(t, q, dq, g):
@@ -145,7 +143,7 @@ def test_filter_is_a_first_order_low_pass_of_the_residual():
 # -- a moving arm whose inertia changes: the C^T dq helper -------------------------------------
 def test_moving_two_link_arm_residual_tracks_the_lagged_external_torque():
     obs = MomentumObserver(MomentumObserverParams(filter_time_constant_s=0.0), n_joints=2)
-    ext, res, _, _ = simulate_two_link(1.5, moving_tau, ext_steps, obs)
+    ext, res = simulate_two_link(1.5, moving_tau, ext_steps, obs)
     ideal = np.column_stack([lagged(ext[:, j], DEFAULT_GAIN_PER_S, DT) for j in range(2)])
     # What is left is the backward difference of dM/dt: a first-order error, about
     # dt * d/dt(dM/dt dq), here 3e-3 Nm against external torques of up to 2 Nm
@@ -166,23 +164,6 @@ def test_without_the_coriolis_transpose_term_the_residual_is_wrong():
         dq = dq + DT * np.linalg.solve(m, tau - c @ dq - g)
         q = q + DT * dq
     assert worst > 0.05  # ten times the tolerance above
-
-
-def test_coriolis_transpose_helper_matches_the_analytic_term():
-    obs = MomentumObserver(n_joints=2)
-    _, _, helper, exact = simulate_two_link(1.0, moving_tau, lambda t: np.zeros(2), obs)
-    assert np.abs(exact).max() > 0.05  # the arm really moves
-    assert np.abs(helper[1:] - exact[1:]).max() < 0.02 * np.abs(exact).max()
-
-
-def test_coriolis_transpose_helper_first_sample_and_reset():
-    ct = CoriolisTransposeTerm(2)
-    m = np.eye(2)
-    c_dq = np.array([0.3, -0.2])
-    np.testing.assert_array_equal(ct.update(DT, m, np.ones(2), c_dq), -c_dq)  # no dM/dt yet
-    np.testing.assert_allclose(ct.update(DT, 2 * m, np.ones(2), c_dq), 1000.0 - c_dq)
-    ct.reset()
-    np.testing.assert_array_equal(ct.update(DT, 5 * m, np.ones(2), c_dq), -c_dq)
 
 
 # -- state handling and bad input -----------------------------------------------------------
@@ -252,8 +233,6 @@ def test_bad_shapes_are_refused():
         obs.update(DT, m, dq[:6], tau, g, ct)
     with pytest.raises(ValueError, match="tau_j_nm"):
         obs.update(DT, m, dq, np.zeros((7, 1)), g, ct)
-    with pytest.raises(ValueError, match="coriolis"):
-        CoriolisTransposeTerm().update(DT, m, dq, np.zeros(3))
     assert not obs.initialized
 
 

@@ -63,7 +63,7 @@ from panda_sim.features.task_space_control import TaskSpaceGains
 
 __all__ = [
     "CartesianLimits", "ClosedLoopModel", "TrackingPrediction",
-    "FeasibilityResult", "closed_loop_model", "cartesian_inertia_kg",
+    "FeasibilityResult", "cartesian_inertia_kg",
     "neutral_cartesian_inertia_kg", "predict_tracking",
     "predicted_tracking_error_m", "effective_inertia_kg", "dominant_frequency_radps",
     "check_path_feasibility", "time_scaled", "TaskSpaceGains",
@@ -163,11 +163,6 @@ class ClosedLoopModel:
     def phase_lag_rad(self, omega_radps):
         """``-arg H(jw)`` (rad, positive = behind)."""
         return -np.angle(self.frequency_response(omega_radps))
-
-
-def closed_loop_model(stiffness_npm, damping_nspm, inertia_kg):
-    """:class:`ClosedLoopModel` from the gains and the effective mass."""
-    return ClosedLoopModel(stiffness_npm, damping_nspm, inertia_kg)
 
 
 def cartesian_inertia_kg(jacobian, mass_matrix):

@@ -114,10 +114,3 @@ def build_urdf(for_simulator, finger_opening_m=0.04, prefix="", source_dir=None,
             if el.tag == "mimic" and el.get("joint"):
                 el.set("joint", prefix + el.get("joint"))
     return ET.tostring(robot, encoding="unicode")
-
-
-def write_urdf(path, **kwargs):
-    """Write :func:`build_urdf` output to ``path`` and return the path."""
-    with open(path, "w") as f:
-        f.write(build_urdf(**kwargs))
-    return path

@@ -23,12 +23,9 @@ after n samples (2 % after about 3.9 / K_O seconds). ``K_O dt`` must lie in (0, 
 compared with p_{k+1} at the next call): with a simulator, call the observer after this step's
 torque is decided and before the physics step, with the state that torque was computed from.
 
-Getting C^T dq from PyBullet: ``calculateInverseDynamics(q, dq, 0)`` returns C(q, dq) dq + g(q)
-and ``calculateInverseDynamics(q, 0, 0)`` returns g(q), so C dq is their difference; the matrix
-C itself is not available. Since dM/dt = C + C^T, C^T dq = dM/dt dq - C dq, with dM/dt taken
-from successive mass matrices: :class:`CoriolisTransposeTerm` keeps the previous M and does
-that (backward difference; exact for a constant M, first-order in dt otherwise; the one-step
-lag of dM/dt telescopes in the integral, so it leaves no drift).
+The caller supplies C^T(q, dq) dq: the simulator takes it from the robot's model
+(:meth:`panda_sim.model.dynamics.PandaDynamics.evaluate`, pinocchio), evaluated at the same
+state as M and g.
 
 Pure numpy: no PyBullet, no ROS. Non-finite or mis-shaped inputs raise ValueError and leave the
 observer's state as it was.
@@ -102,53 +99,6 @@ class MomentumObserverParams:
 
     gain_per_s: object = DEFAULT_GAIN_PER_S
     filter_time_constant_s: float = DEFAULT_FILTER_TIME_CONSTANT_S
-
-
-class CoriolisTransposeTerm:
-    """C^T(q, dq) dq from successive mass matrices and PyBullet's C(q, dq) dq.
-
-    ``C^T dq = dM/dt dq - C dq`` (because dM/dt = C + C^T), with
-    ``dM/dt ~ (M_k - M_{k-1}) / dt``. On the first call after construction or :meth:`reset`
-    there is no previous M and dM/dt is taken as 0.
-    """
-
-    def __init__(self, n_joints=7):
-        self.n_joints = int(n_joints)
-        self._mass_matrix_prev = None
-
-    def reset(self):
-        """Forget the previous mass matrix (after a teleport: the difference would be wrong)."""
-        self._mass_matrix_prev = None
-
-    def update(self, dt_s, mass_matrix, dq_radps, coriolis_nm):
-        """Return C^T dq (Nm) for this sample and keep ``mass_matrix`` for the next one.
-
-        Parameters
-        ----------
-        dt_s : float
-            Time since the previous sample (s).
-        mass_matrix : (n, n) array
-            M(q) at this sample (kg m^2).
-        dq_radps : (n,) array
-            Joint velocities at this sample.
-        coriolis_nm : (n,) array
-            C(q, dq) dq at this sample, e.g. ``ID(q, dq, 0) - ID(q, 0, 0)`` from PyBullet.
-        """
-        n = self.n_joints
-        dt = _time_step(dt_s)
-        m = _matrix("mass_matrix", mass_matrix, n)
-        dq = _vector("dq_radps", dq_radps, n)
-        c_dq = _vector("coriolis_nm", coriolis_nm, n)
-        _check_finite(mass_matrix=m, dq_radps=dq, coriolis_nm=c_dq)
-        return self._step(dt, m.copy(), dq, c_dq)
-
-    def _step(self, dt, m, dq, c_dq):
-        """:meth:`update` on validated inputs; keeps ``m`` itself (the caller must not reuse it)."""
-        prev = self._mass_matrix_prev
-        self._mass_matrix_prev = m
-        if prev is None:
-            return -c_dq
-        return ((m - prev) @ dq) / dt - c_dq
 
 
 class MomentumObserver:
@@ -239,7 +189,7 @@ class MomentumObserver:
         gravity_nm : (n,) array
             g(q_k) (Nm).
         coriolis_transpose_dq_nm : (n,) array
-            C^T(q_k, dq_k) dq_k (Nm), e.g. from :class:`CoriolisTransposeTerm`.
+            C^T(q_k, dq_k) dq_k (Nm), e.g. from the robot's model.
 
         Returns
         -------
