@@ -94,7 +94,7 @@ def test_imports_follow_the_rooms(path):
     ("experiments", "import rosbag\n", "ROS code"),
     ("model", "from geometry_msgs.msg import Pose\n", "ROS code"),
     ("features", "def f():\n    from dynamic_reconfigure.server import Server\n", "ROS code"),
-    ("sim", "from panda_sim import plants\n", "in no room"),
+    ("sim", "from panda_sim import loose_module\n", "in no room"),
 ])
 def test_a_forbidden_edge_is_named(room, source, expected):
     found = violations(source, room)
