@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from panda_sim.features.admittance import (GUIDING, AdmittanceController, AdmittanceParams,
-                                  brake_wrench, dead_band)
+                                           brake_wrench, dead_band)
 
 DT = 1e-3
 X0 = np.array([0.307, 0.0, 0.59])

@@ -47,7 +47,7 @@ def test_panda_simulator_parameters_match_the_model():
     says: one neutral pose (also the start pose of sim.yaml and sim.launch), one set of
     limits, the joint names."""
     from panda_sim.model.panda_model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, NEUTRAL_Q_RAD,
-                                       PANDA_LIMITS)
+                                             PANDA_LIMITS)
     params = _load_yaml("config/panda_simulator.yaml")
     robot = params["robot_config"]
     assert params["SIMULATOR_"] is True

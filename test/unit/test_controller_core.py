@@ -16,9 +16,10 @@ import pytest
 import yaml
 
 from panda_sim.features.controller_core import FeatureController, PathRunner, RatePacer
-from panda_sim.features.controller_params import (STATIC_DEFAULTS, TUNING_DEFAULTS, config_from_params,
-                                             profile_values, resolve_tuning_values,
-                                             tuning_description, tuning_from_values)
+from panda_sim.features.controller_params import (STATIC_DEFAULTS, TUNING_DEFAULTS,
+                                                  config_from_params, profile_values,
+                                                  resolve_tuning_values, tuning_description,
+                                                  tuning_from_values)
 from panda_sim.features.paths import path_from_params
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")

@@ -1,8 +1,8 @@
 """The controller manager's bookkeeping: which motion controller runs given the arm's command
 and the switches, as panda_simulator reports it (franka_interface_compat.md)."""
 from panda_sim.sim.controller_manager import (BEST_EFFORT, GRAVITY_CONTROLLER,
-                                          JOINT_STATE_CONTROLLER, RUNNING, STOPPED, STRICT,
-                                          ControllerBook)
+                                              JOINT_STATE_CONTROLLER, RUNNING, STOPPED, STRICT,
+                                              ControllerBook)
 from panda_sim.sim.joint_command import IMPEDANCE_MODE, POSITION_MODE, TORQUE_MODE, VELOCITY_MODE
 
 POS = "panda_simulator/position_joint_position_controller"

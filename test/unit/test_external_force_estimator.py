@@ -13,9 +13,9 @@ import pytest
 
 from panda_sim.model import kinematics
 from panda_sim.sim.external_force_estimator import (ENVIRONMENT_ON_ROBOT, ROBOT_ON_ENVIRONMENT,
-                                                EstimatorParams, ExternalForceEstimator,
-                                                TorqueSensorNoise, rotate_wrench,
-                                                wrench_from_joint_torques)
+                                                    EstimatorParams, ExternalForceEstimator,
+                                                    TorqueSensorNoise, rotate_wrench,
+                                                    wrench_from_joint_torques)
 from panda_sim.sim.joint_command import TORQUE_MODE, ParsedCommand
 from panda_sim.sim.momentum_observer import MomentumObserverParams
 from panda_sim.model.panda_model import NEUTRAL_Q_RAD

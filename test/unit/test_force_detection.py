@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from panda_sim.features.force_detection import (ForceFilter, ForceFilterParams, ThresholdNorm,
-                                    dominant_axis_filter, force_magnitude_n)
+                                                dominant_axis_filter, force_magnitude_n)
 
 finite_n = st.floats(min_value=-500.0, max_value=500.0, allow_nan=False, allow_infinity=False)
 forces = st.lists(finite_n, min_size=3, max_size=3).map(np.array)

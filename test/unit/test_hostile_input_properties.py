@@ -10,17 +10,19 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from panda_sim.sim.body_wrench import (MAX_FORCE_N, MAX_SCHEDULED, MAX_TORQUE_NM, BodyNames,
-                                   WrenchSchedule)
+                                       WrenchSchedule)
 from panda_sim.features.compliance import ComplianceController, ComplianceParams
 from panda_sim.sim.joint_command import (ALL_MODES, CommandRejection, ParsedCommand,
-                                     parse_joint_command)
+                                         parse_joint_command)
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, PANDA_LIMITS
-from panda_sim.model.pose_math import as_unit_quaternion, quatdiff_in_euler, quaternion_from_rotation_matrix, rotation_matrix_from_quaternion
+from panda_sim.model.pose_math import (as_unit_quaternion, quatdiff_in_euler,
+                                       quaternion_from_rotation_matrix,
+                                       rotation_matrix_from_quaternion)
 from panda_sim.features.controller_params import (SANE_MAXIMA, TUNING_DEFAULTS, config_from_params,
-                                             resolve_tuning_values, tuning_from_values)
+                                                  resolve_tuning_values, tuning_from_values)
 from panda_sim.model.torque_shaping import shape_torque
 from panda_sim.features.workspace import (MAX_COORDINATE_M, BoxRegion, CylinderRegion, SphereRegion,
-                                 WallParams, WorkspaceGuard)
+                                          WallParams, WorkspaceGuard)
 
 PROPS = settings(max_examples=60, deadline=None)
 any_float = st.floats(allow_nan=True, allow_infinity=True)

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from panda_sim.sim.joint_command import (IMPEDANCE_MODE, POSITION_MODE, TORQUE_MODE, VELOCITY_MODE,
-                                     CommandRejection, ParsedCommand, parse_joint_command)
+                                         CommandRejection, ParsedCommand, parse_joint_command)
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD, PANDA_LIMITS
 
 NAMES = list(ARM_JOINT_NAMES)

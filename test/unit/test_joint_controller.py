@@ -4,9 +4,9 @@ import pybullet
 import pytest
 
 from panda_sim.sim.joint_controller import (JointReference, SmoothedJointReference,
-                                           acceleration_towards_position,
-                                           acceleration_towards_velocity,
-                                           closed_loop_spectral_radius, spring_damper_torque_nm)
+                                            acceleration_towards_position,
+                                            acceleration_towards_velocity,
+                                            closed_loop_spectral_radius, spring_damper_torque_nm)
 from panda_sim.model.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 from panda_sim.sim.pybullet_arm import PyBulletWorld
 from panda_sim.sim.simulated_robot import RobotParams

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from panda_sim.sim.joint_trajectory import (DEFAULT_PATH_TOLERANCE_RAD, GOAL_TOLERANCE_VIOLATED,
-                                        INVALID_GOAL, INVALID_JOINTS, PATH_TOLERANCE_VIOLATED,
-                                        SUCCESSFUL, Outcome, start_execution, validate_goal)
+                                            INVALID_GOAL, INVALID_JOINTS, PATH_TOLERANCE_VIOLATED,
+                                            SUCCESSFUL, Outcome, start_execution, validate_goal)
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
 from panda_sim.model import robot_modes
 

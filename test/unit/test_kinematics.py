@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from panda_sim.model.kinematics import (T_base_ee, T_base_flange, T_flange_hand, craig_dh_transform,
-                                  geometric_jacobian)
+                                        geometric_jacobian)
 from panda_sim.experiments.plan import DEFAULT_EE_M
 from panda_sim.model.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 

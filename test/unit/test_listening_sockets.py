@@ -4,8 +4,8 @@ import socket
 
 import pytest
 
-from panda_sim.experiments.listening_sockets import (is_loopback, listening_sockets, parse_proc_net_tcp,
-                                         socket_inodes)
+from panda_sim.experiments.listening_sockets import (is_loopback, listening_sockets,
+                                                     parse_proc_net_tcp, socket_inodes)
 
 HEADER = ("  sl  local_address rem_address   st tx_queue rx_queue tr tm->when retrnsmt   uid  "
           "timeout inode\n")

@@ -14,7 +14,7 @@ from panda_sim.features.operational_space_control import (OperationalSpaceContro
                                                           ReferenceLimits, ReferenceShaper,
                                                           orientation_error_rad)
 from panda_sim.model.operational_space import (INERTIA_REGULARISATION, cartesian_inertia,
-                                              dynamically_consistent_null_space)
+                                               dynamically_consistent_null_space)
 from panda_sim.features.task_space_control import TaskSpaceController, TaskSpaceGains
 
 DT = 1e-3

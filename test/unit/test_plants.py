@@ -8,7 +8,7 @@ from panda_sim.sim.external_force_estimator import EstimatorParams, wrench_from_
 from panda_sim.sim.joint_sensors import JointSensors
 from panda_sim.model.panda_model import IDENTIFIED_INERTIALS, NEUTRAL_Q_RAD
 from panda_sim.sim.plants import (PERTURBED_LINKS, PLANT_NAMES, REALISTIC_PERTURBATION,
-                              plant_by_name, with_payload)
+                                  plant_by_name, with_payload)
 from panda_sim.sim.world import SimWorld
 from panda_sim.sim.simulated_robot import RobotParams
 

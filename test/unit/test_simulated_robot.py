@@ -9,12 +9,15 @@ import pybullet
 import pytest
 
 from panda_sim.sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MODE, TORQUE_MODE,
-                                     VELOCITY_MODE, CommandRejection, ParsedCommand,
-                                     parse_joint_command)
-from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD, PANDA_LIMITS, friction_torque_nm
+                                         VELOCITY_MODE, CommandRejection, ParsedCommand,
+                                         parse_joint_command)
+from panda_sim.model.panda_model import (ARM_JOINT_NAMES, NEUTRAL_Q_RAD, PANDA_LIMITS,
+                                         friction_torque_nm)
 from panda_sim.sim.pybullet_arm import PyBulletWorld
 from panda_sim.model import robot_modes
-from panda_sim.sim.simulated_robot import (ERROR_JOINT_POSITION, ERROR_JOINT_REFLEX, ERROR_JOINT_VELOCITY, REFERENCE_SPEED_MARGIN, RobotParams, SimulatedRobot)
+from panda_sim.sim.simulated_robot import (ERROR_JOINT_POSITION, ERROR_JOINT_REFLEX,
+                                           ERROR_JOINT_VELOCITY, REFERENCE_SPEED_MARGIN,
+                                           RobotParams, SimulatedRobot)
 
 DT = 1e-3
 
