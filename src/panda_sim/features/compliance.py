@@ -161,8 +161,8 @@ from typing import Optional
 import numpy as np
 
 from panda_sim.features.force_detection import (TIME_TOLERANCE_S, ZERO_FORCE_N, ForceFilter,
-                                    ForceFilterParams, ThresholdNorm, _dominant_floats,
-                                    _frozen, _readonly)
+                                                ForceFilterParams, ThresholdNorm, _dominant_floats,
+                                                _frozen, _readonly)
 
 #: Shared read-only "unknown" vector for outputs before a value exists.
 _NAN3 = _readonly(np.full(3, np.nan))

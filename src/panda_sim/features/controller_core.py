@@ -48,7 +48,7 @@ from panda_sim.features.path_feasibility import (cartesian_inertia_kg,
 from panda_sim.model.operational_space import null_space_projector
 from panda_sim.model.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
 from panda_sim.features.task_space_control import (TaskSpaceController, joint_torques, pd_wrench,
-                                          pose_error)
+                                                   pose_error)
 from panda_sim.model.torque_shaping import scale_into_limits
 from panda_sim.features.workspace import WorkspaceGuard, region_from_params
 

@@ -59,7 +59,7 @@ import quaternion  # noqa: F401  (registers np.quaternion)
 from panda_sim.model.pose_math import _quatdiff_wxyz, _transform_parts, as_unit_quaternion
 from panda_sim.model.operational_space import cartesian_inertia, dynamically_consistent_null_space
 from panda_sim.features.task_space_control import (DEFAULT_MAX_REACH_M, PANDA_SHOULDER_M,
-                                          TaskSpaceController, _finite_floats)
+                                                   TaskSpaceController, _finite_floats)
 
 __all__ = [
     "OscGains",

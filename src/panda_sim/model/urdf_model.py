@@ -18,7 +18,7 @@ import os
 import xml.etree.ElementTree as ET
 
 from panda_sim.model.panda_model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, IDENTIFIED_INERTIALS,
-                                   MECHANICAL_STOP_MARGIN_RAD, PANDA_LIMITS, LinkInertial)
+                                         MECHANICAL_STOP_MARGIN_RAD, PANDA_LIMITS, LinkInertial)
 
 MAX_FINGER_OPENING_M = 0.04
 

@@ -19,7 +19,7 @@ from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, Marker
 
 from panda_sim.features.workspace import (BoxRegion, CylinderRegion, PolytopeRegion, SphereRegion,
-                                 UnionRegion)
+                                          UnionRegion)
 
 COLORS = {
     "region": ColorRGBA(0.2, 0.6, 1.0, 0.15),

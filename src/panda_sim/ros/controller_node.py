@@ -32,11 +32,11 @@ from panda_sim.features.paths import path_from_params
 from panda_sim.model.pose_math import pose_from_transform
 from panda_sim.ros import controller_markers as viz
 from panda_sim.features.controller_core import (FeatureController, check_path,
-                                           damping_period_limits_s, period_warning,
-                                           resolve_region_params)
+                                                damping_period_limits_s, period_warning,
+                                                resolve_region_params)
 from panda_sim.features.controller_params import (STATIC_DEFAULTS, TUNING_DEFAULTS,
-                                             config_from_params, resolve_tuning_values,
-                                             tuning_description, tuning_from_values)
+                                                  config_from_params, resolve_tuning_values,
+                                                  tuning_description, tuning_from_values)
 from panda_sim.ros.robot_state_listener import RobotStateListener
 from panda_sim.model.throttle import ThrottledReporter
 from panda_sim.features.workspace import region_from_params

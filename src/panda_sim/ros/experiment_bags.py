@@ -15,7 +15,7 @@ import numpy as np
 import rosbag
 
 from panda_sim.experiments.plan import (APPLIED, EVENTS, GOAL, JOINT_STATES, PATH, ROBOT_STATE,
-                                       ROSOUT, RUN_MARKER, TIP_STATE)
+                                        ROSOUT, RUN_MARKER, TIP_STATE)
 from panda_sim.model.panda_model import ARM_JOINT_NAMES
 
 

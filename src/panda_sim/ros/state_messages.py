@@ -8,7 +8,7 @@ from sensor_msgs.msg import JointState
 
 from panda_sim.msg import EndPointState, Errors, JointLimits, RobotState
 from panda_sim.model.panda_model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, IDENTIFIED_INERTIALS,
-                                   PANDA_LIMITS)
+                                         PANDA_LIMITS)
 from panda_sim.model.kinematics import T_flange_hand
 
 ERROR_FIELDS = Errors.__slots__

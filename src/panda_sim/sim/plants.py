@@ -28,8 +28,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from panda_sim.model.panda_model import (GAZEBO_INERTIALS, GAZEBO_JOINT_DAMPING_NMSPRAD,
-                                   GAZEBO_JOINT_FRICTION_NM, IDENTIFIED_INERTIALS, N_JOINTS,
-                                   LinkInertial)
+                                         GAZEBO_JOINT_FRICTION_NM, IDENTIFIED_INERTIALS, N_JOINTS,
+                                         LinkInertial)
 
 PLANT_NAMES = ("identified", "gazebo", "realistic")
 

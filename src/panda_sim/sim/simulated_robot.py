@@ -120,10 +120,9 @@ import numpy as np
 from panda_sim.sim.command_timing import CommandPeriodEstimator, torque_hold_s
 from panda_sim.model.dynamics import PandaDynamics
 from panda_sim.sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MODE, REQUIRED_FIELDS,
-                                     TORQUE_MODE, VELOCITY_MODE, ParsedCommand)
-from panda_sim.sim.joint_controller import (SmoothedJointReference,
-                                           acceleration_towards_position,
-                                           acceleration_towards_velocity, spring_damper_torque_nm)
+                                         TORQUE_MODE, VELOCITY_MODE, ParsedCommand)
+from panda_sim.sim.joint_controller import (SmoothedJointReference, acceleration_towards_position,
+                                            acceleration_towards_velocity, spring_damper_torque_nm)
 from panda_sim.model import robot_modes
 from panda_sim.model.panda_model import N_JOINTS, PANDA_LIMITS, friction_torque_nm
 from panda_sim.model.torque_shaping import shape_torque
