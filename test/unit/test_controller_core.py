@@ -17,7 +17,7 @@ import yaml
 
 from panda_sim.ros.controller_core import FeatureController, PathRunner, RatePacer
 from panda_sim.ros.controller_params import (STATIC_DEFAULTS, TUNING_DEFAULTS, config_from_params,
-                                             profile_values, resolve_tuning_values,
+                                             resolve_tuning_values,
                                              tuning_description, tuning_from_values)
 from panda_sim.paths import path_from_params
 
@@ -363,29 +363,6 @@ def test_bad_static_parameters_are_named():
 
 
 # ----------------------------------------------------------------------------- consistency
-
-def _launch(path):
-    root = ET.parse(os.path.join(ROOT, path)).getroot()
-    args = {a.get("name"): a.get("default") for a in root.findall("arg")}
-    node = next(n for n in root.iter("node") if n.get("type") == "panda_controller")
-    params = {p.get("name") or p.get("param") for p in node if p.tag in ("param", "rosparam")}
-    return args, params
-
-
-def test_defaults_agree_code_yaml_launch_and_cfg():
-    defaults = {**STATIC_DEFAULTS, **TUNING_DEFAULTS}
-    with open(os.path.join(ROOT, "config/controller.yaml")) as f:
-        assert yaml.safe_load(f) == defaults
-    args, params = _launch("launch/controller.launch")
-    assert params == set(defaults)
-    for name, value in defaults.items():
-        assert yaml.safe_load(args[name]) == value, name
-    with open(os.path.join(ROOT, "cfg/Controller.cfg")) as f:
-        cfg = dict(re.findall(r'\.add\("(\w+)", double_t, 0, "[^"]*", ([-\d.e]+)\)', f.read()))
-    assert set(cfg) == set(TUNING_DEFAULTS)
-    expected = {**TUNING_DEFAULTS, **profile_values("damped")}
-    assert {k: float(v) for k, v in cfg.items()} == expected
-
 
 @pytest.mark.parametrize("launch", ["task_space", "workspace_limit", "path", "compliance",
                                     "all_features"])

@@ -100,10 +100,10 @@ def test_admittance_follows_the_force_and_stops_at_the_security_threshold():
 @pytest.mark.parametrize("bad, needle", [
     (dict(osc_kp_pos_per_s2=-1.0), "kp_pos_per_s2"),
     (dict(osc_kd_ori_per_s=float("nan")), "osc_kd_ori_per_s"),
-    (dict(admittance_mass_kg=0.0), "virtual_mass_kg"),
-    (dict(admittance_damping_nspm=-50.0), "virtual_damping_nspm"),
+    (dict(admittance_mass_kg=0.0), "admittance_mass_kg"),
+    (dict(admittance_damping_nspm=-50.0), "admittance_damping_nspm"),
     (dict(admittance_dead_band_n=60.0, security_threshold_n=50.0), "security_threshold_n"),
-    (dict(osc_kp_pos_per_s2=1e9), "at most"),
+    (dict(osc_kp_pos_per_s2=1e9), r"osc_kp_pos_per_s2 must be in \[0, 100000\]"),
 ])
 def test_bad_osc_and_admittance_values_are_refused(bad, needle):
     cfg, tuning, _ = make("admittance")

@@ -5,7 +5,9 @@ law (PD, or compliance around the PD) -> ``JointCommand`` TORQUE_MODE, one comma
 state (:class:`~panda_sim.ros.robot_state_listener.RobotStateListener`), fresh every
 ``1/~rate_hz`` of robot time and repeated in between, with the state's stamp echoed. It runs
 the same in real time and in the simulator's lockstep. The composition is
-:mod:`panda_sim.ros.controller_core`; parameters are :mod:`panda_sim.ros.controller_params`;
+:mod:`panda_sim.ros.controller_core`; parameters are declared in
+:mod:`panda_sim.controller_parameters` and turned into library objects by
+:mod:`panda_sim.ros.controller_params`;
 topics, services and parameters are listed in ``docs/nodes.md``.
 """
 import copy
@@ -25,6 +27,7 @@ from visualization_msgs.msg import InteractiveMarkerFeedback, MarkerArray
 
 from panda_sim.cfg import ControllerConfig as ReconfigureType
 from panda_sim.compliance import force_env_on_robot_n
+from panda_sim.controller_parameters import CONTROLLER_PARAMETERS, TUNING_DEFAULTS
 from panda_sim.msg import JointCommand
 from panda_sim.panda_model import ARM_JOINT_NAMES
 from panda_sim.paths import path_from_params
@@ -33,9 +36,9 @@ from panda_sim.ros import controller_markers as viz
 from panda_sim.ros.controller_core import (FeatureController, check_path,
                                            damping_period_limits_s, period_warning,
                                            resolve_region_params)
-from panda_sim.ros.controller_params import (STATIC_DEFAULTS, TUNING_DEFAULTS,
-                                             config_from_params, resolve_tuning_values,
+from panda_sim.ros.controller_params import (config_from_params, resolve_tuning_values,
                                              tuning_description, tuning_from_values)
+from panda_sim.ros.params import read_private
 from panda_sim.ros.robot_state_listener import RobotStateListener
 from panda_sim.throttle import ThrottledReporter
 from panda_sim.workspace import region_from_params
@@ -65,16 +68,13 @@ class ControllerNode:
     """Reads parameters, wires topics, and calls the core once per robot state."""
 
     def __init__(self):
-        raw = {name: rospy.get_param("~" + name, default)
-               for name, default in STATIC_DEFAULTS.items()}
-        cfg = config_from_params(raw)
+        cfg = config_from_params(read_private(CONTROLLER_PARAMETERS, live=False))
         # fail early on a malformed region or path (a 'start' centre is resolved later)
         if cfg.workspace_enabled:
             region_from_params(resolve_region_params(cfg.workspace_region, np.zeros(3)))
         self.path = path_from_params(cfg.path_dict) if cfg.goal_source == "path" else None
-        values = resolve_tuning_values(
-            {n: rospy.get_param("~" + n, d) for n, d in TUNING_DEFAULTS.items()},
-            cfg.compliance_profile)
+        values = resolve_tuning_values(read_private(CONTROLLER_PARAMETERS, live=True),
+                                       cfg.compliance_profile)
         self.tuning = tuning_from_values(values, cfg)
         for name, value in values.items():  # what dynamic_reconfigure starts from
             rospy.set_param("~" + name, value)

@@ -48,12 +48,12 @@ from panda_sim.momentum_observer import MomentumObserverParams
 from panda_sim.loop_stats import LoopStats
 from panda_sim.joint_sensors import JointSensors
 from panda_sim.obstacles import obstacles_from_param
-from panda_sim.plants import PLANT_NAMES, plant_by_name
+from panda_sim.plants import plant_by_name
 from panda_sim.realtime_pacer import RealtimePacer
-from panda_sim.ros.params import get_private
+from panda_sim.ros.params import read_private
 from panda_sim.ros.robot_interface import RobotInterface, validate_joint_positions
-from panda_sim.sim_config import SIM_DEFAULTS as DEFAULTS
 from panda_sim.sim_world import SimWorld
+from panda_sim.simulator_parameters import SIMULATOR_PARAMETERS
 from panda_sim.simulated_robot import ROBOT_MODE_REFLEX, RobotParams
 from panda_sim.srv import (ApplyBodyWrench, ApplyBodyWrenchResponse, BodyRequest,
                            BodyRequestResponse, StepSimulation, StepSimulationResponse)
@@ -87,14 +87,10 @@ class SimulatorNode:
     """The world, its loop and one :class:`RobotInterface` per arm."""
 
     def __init__(self):
-        p = {k: get_private(k, v) for k, v in DEFAULTS.items()}
-        if p["ee_frame"] not in ("hand", "tcp"):
-            raise ValueError(f"~ee_frame must be 'hand' or 'tcp', got {p['ee_frame']!r}")
+        p = read_private(SIMULATOR_PARAMETERS)
         err = validate_joint_positions(p["initial_joint_positions"])
         if err:
             raise ValueError("~initial_joint_positions: " + err)
-        if p["plant"] not in PLANT_NAMES:
-            raise ValueError(f"~plant must be one of {list(PLANT_NAMES)}, got {p['plant']!r}")
         plant = plant_by_name(p["plant"], seed=int(p["plant_seed"]),
                               payload_kg=float(p["plant_payload_kg"]))
         robots = robots_from_param(p["robots"])
@@ -115,8 +111,6 @@ class SimulatorNode:
         self._pacer = None                 # real time: the pacer, whose clock stamps states
         self._ros_minus_monotonic_s = 0.0  # ROS time minus the monotonic clock
 
-        if not (np.isfinite(p["command_stale_cycles"]) and p["command_stale_cycles"] >= 0):
-            raise ValueError(f"~command_stale_cycles must be >= 0, got {p['command_stale_cycles']!r}")
         state_period_s = self.publish_every * self.dt_s
         fci_timing = bool(p["fci_timing"])
         watchdog = WatchdogParams(

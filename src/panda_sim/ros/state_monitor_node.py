@@ -1,6 +1,6 @@
 """A console view of the simulated robot, for headless runs (``scripts/state_monitor``).
 
-Params: ``~period_s`` (2.0; 0 = print nothing), ``~robot_namespace`` (panda_simulator).
+Parameters: :mod:`panda_sim.state_monitor_parameters`.
 """
 import time
 
@@ -8,7 +8,8 @@ import numpy as np
 import rospy
 
 from panda_sim.msg import RobotState
-from panda_sim.ros.params import get_private
+from panda_sim.ros.params import read_private
+from panda_sim.state_monitor_parameters import STATE_MONITOR_PARAMETERS
 
 MODE_NAMES = {0: "OTHER", 1: "IDLE", 2: "MOVE", 3: "GUIDING", 4: "REFLEX", 5: "USER_STOPPED",
               6: "AUTOMATIC_ERROR_RECOVERY"}
@@ -16,8 +17,9 @@ MODE_NAMES = {0: "OTHER", 1: "IDLE", 2: "MOVE", 3: "GUIDING", 4: "REFLEX", 5: "U
 
 class StateMonitor:
     def __init__(self):
-        self.period_s = get_private("period_s", 2.0)
-        ns = get_private("robot_namespace", "panda_simulator").rstrip("/")
+        p = read_private(STATE_MONITOR_PARAMETERS)
+        self.period_s = p["period_s"]
+        ns = p["robot_namespace"].rstrip("/")
         self.count = 0
         self.last = None
         self.t0 = time.monotonic()
@@ -53,4 +55,9 @@ class StateMonitor:
 
 def main():
     rospy.init_node("state_monitor")
-    StateMonitor().spin()
+    try:
+        monitor = StateMonitor()
+    except ValueError as exc:
+        rospy.logfatal("state_monitor: bad parameter: %s", exc)
+        raise SystemExit(1)
+    monitor.spin()
