@@ -1,53 +1,56 @@
 <?xml version="1.0"?>
 <!-- The simulated Panda on panda_simulator's topics, robot_state_publisher for TF, optional RViz.
-     Every simulator parameter (config/sim.yaml) is an arg here with the same default. -->
+     Every simulator parameter is an arg here with its default: the generated blocks come from
+     panda_sim.simulator_parameters (docs/parameters.md). -->
 <launch>
-  <arg name="robot_namespace" default="panda_simulator"/>
-  <arg name="gui" default="false" doc="PyBullet GUI window"/>
-  <arg name="plant" default="identified" doc="the simulated arm: 'identified' (model = plant), 'gazebo' (panda_simulator's damped arm with friction, as the thesis ran it) or 'realistic' (a plant that is not its model)"/>
-  <arg name="plant_seed" default="0" doc="the realistic plant's perturbation and noise seed"/>
-  <arg name="plant_payload_kg" default="0.0" doc="realistic plant: a payload at the hand the model does not know (kg)"/>
-  <arg name="physics_rate_hz" default="1000.0"/>
-  <arg name="rate" default="1000.0" doc="state publish rate (Hz); panda_simulator: 100"/>
-  <arg name="real_time_factor" default="1.0"/>
-  <arg name="max_catch_up_s" default="0.5"/>
-  <arg name="lockstep" default="false" doc="wait for a command after each state (deterministic)"/>
-  <arg name="lockstep_timeout_s" default="0.05"/>
+  <!-- BEGIN generated args of panda_simulator (tools/render_parameters.py; do not edit) -->
+  <arg name="robot_namespace" default="panda_simulator" doc="topics go under &lt;ns&gt;/..., as panda_simulator's"/>
+  <arg name="gui" default="false" doc="PyBullet GUI window (needs a display)"/>
+  <arg name="plant" default="identified" doc="the simulated arm: identified (Gaz et al. inertials; the robot's model is the same arm), gazebo (panda_simulator's heavy, damped arm with joint friction, as the thesis ran it) or realistic (perturbed inertials, friction, sensor noise and offsets; the model is the nominal arm) (identified | gazebo | realistic)"/>
+  <arg name="plant_seed" default="0" doc="the realistic plant's perturbation and noise seed (&gt;= 0)"/>
+  <arg name="plant_payload_kg" default="0.0" doc="realistic plant: a payload at the hand the model does not know (kg; &gt;= 0)"/>
+  <arg name="physics_rate_hz" default="1000.0" doc="physics step rate; the Panda's FCI runs at 1 kHz (Hz; &gt; 0)"/>
+  <arg name="rate" default="1000.0" doc="state topics rate (panda_simulator: 100 Hz) (Hz; &gt; 0)"/>
+  <arg name="real_time_factor" default="1.0" doc="simulated s per wall s in real-time mode (&gt; 0)"/>
+  <arg name="max_catch_up_s" default="0.5" doc="largest backlog made up after a machine stall (s; &gt;= 0)"/>
+  <arg name="lockstep" default="false" doc="wait for a command after each state (deterministic tests)"/>
+  <arg name="lockstep_timeout_s" default="0.05" doc="wall-clock wait for that command before stepping anyway (s; &gt;= 0)"/>
+  <arg name="initial_joint_positions" default="[-0.017792060227770554, -0.7601235411041661, 0.019782607023391807, -2.342050140544315, 0.029840531355804868, 1.5411935298621688, 0.7534486589746342]" doc="start pose (and reset with an empty list): panda_simulator's neutral pose (config/panda_simulator.yaml) (rad; 7 numbers)"/>
+  <arg name="ee_frame" default="hand" doc="hand (panda_hand, panda_simulator's tip) or tcp (+0.1034 m) (hand | tcp)"/>
+  <arg name="finger_opening_m" default="0.04" doc="each finger's distance from the hand centre (m; [0, 0.04])"/>
+  <arg name="command_timeout_s" default="0.2" doc="hold when no command came for this long (sim time) (s; [0, 1])"/>
+  <arg name="fci_timing" default="false" doc="behave like the real FCI: the two rules below, and old stamps (older than the timeout) refused; false: any client rate, any stamp"/>
+  <arg name="command_hold_periods" default="3.0" doc="without fci_timing: a TORQUE command is applied this many of its client's observed command periods after its reception (at most command_timeout_s), then the arm holds ([1, 100])"/>
+  <arg name="command_stale_cycles" default="5.0" doc="fci_timing only: a TORQUE command is held, not replayed, once the state it answers is one state period + (this - 1) physics steps old: 5 ms at 1 kHz, 14 ms at 100 Hz (0 = off) (&gt;= 0)"/>
+  <arg name="command_success_rate_min" default="0.5" doc="fci_timing only: a command arriving while fewer of the last 0.5 s of states were answered is a communication reflex (0 = off) ([0, 1])"/>
+  <arg name="lift_limits_unphysical" default="false" doc="UNPHYSICAL: no torque/rate limits, no reflexes (thesis runs)"/>
+  <arg name="hold_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]" doc="hold / brake spring per joint (Nm/rad; 7 numbers &gt;= 0)"/>
+  <arg name="hold_damping_nmsprad" default="[50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]" doc="hold / brake damper per joint (Nm s/rad; 7 numbers &gt;= 0)"/>
+  <arg name="start_paused" default="false" doc="start paused (use the step/resume services)"/>
+  <arg name="diagnostics_period_s" default="1.0" doc="/diagnostics period: rate, real-time factor, latency, rejections (s; &gt;= 0)"/>
+  <arg name="robots" default="[]" doc="[] one robot at the root; or [{name: robot1, base_position: [x, y, z]}, ...] (launch/two_robots.launch)"/>
+  <arg name="obstacles" default="[]" doc="static boxes the arm can hit: [{name: wall, position: [x, y, z], size: [sx, sy, sz], orientation_xyzw: [0, 0, 0, 1]}, ...] (world frame; panda_sim.obstacles, shown on /panda_sim/obstacles) (m)"/>
+  <arg name="force_sign" default="environment_on_robot" doc="sign of the estimated wrench: the force the environment applies to the robot (panda_simulator's, as in the thesis), or robot_on_environment (libfranka's documented sign) (environment_on_robot | robot_on_environment)"/>
+  <arg name="observer_gain_per_s" default="100.0" doc="observer gain K_O: the estimate's time constant is 1/K_O (1/s; &gt; 0)"/>
+  <arg name="observer_filter_s" default="0.005" doc="low-pass of tau_ext_hat_filtered and of the wrench (s; &gt;= 0)"/>
+  <arg name="estimator_mass_error_fraction" default="0.0" doc="model error: the estimator's link masses off by this fraction (0 = ideal; 0.1 gives the real Panda's 1.4-1.7 N at rest) ((-1, 1))"/>
+  <arg name="estimator_mass_error_pattern" default="alternating" doc="alternating (+, -, + ... per link), uniform or random (alternating | uniform | random)"/>
+  <arg name="joint_contact_threshold_nm" default="20.0" doc="contact flag on abs(tau_ext) (Nm; &gt; 0)"/>
+  <arg name="joint_collision_threshold_nm" default="300.0" doc="collision flag on abs(tau_ext); not below the contact threshold (Nm; &gt; 0)"/>
+  <arg name="cartesian_contact_threshold_n" default="20.0" doc="contact flag on the estimated force (N; &gt; 0)"/>
+  <arg name="cartesian_contact_threshold_nm" default="20.0" doc="contact flag on the estimated torque (Nm; &gt; 0)"/>
+  <arg name="cartesian_collision_threshold_n" default="300.0" doc="collision flag on the estimated force (above the compliance feature's 200 N security threshold) (N; &gt; 0)"/>
+  <arg name="cartesian_collision_threshold_nm" default="300.0" doc="collision flag on the estimated torque (Nm; &gt; 0)"/>
+  <arg name="collision_reflex" default="false" doc="a collision flag starts a reflex (franka's default is on at 20 N, which would stop every intended push)"/>
+  <arg name="impedance_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]" doc="IMPEDANCE_MODE spring per joint (franka_ros joint impedance example) (Nm/rad; 7 numbers &gt;= 0)"/>
+  <arg name="impedance_damping_nmsprad" default="[50.0, 50.0, 50.0, 20.0, 20.0, 20.0, 10.0]" doc="IMPEDANCE_MODE damper per joint (Nm s/rad; 7 numbers &gt;= 0)"/>
+  <arg name="impedance_effort_feedforward" default="false" doc="IMPEDANCE_MODE adds the command's effort as a feed-forward torque; false: the effort is ignored, as on panda_simulator"/>
+  <arg name="speed_ratio" default="0.3" doc="POSITION_MODE speed, share of the joint velocity limits (also the arm/set_speed_ratio topic) ([0, 1])"/>
+  <arg name="friction" default="false" doc="the identified joint friction of Gaz et al. 2019 (the thesis: none)"/>
+  <arg name="torque_sensor_noise_std_nm" default="0.0" doc="Gaussian noise on the measured joint torques (0.02-0.05 is plausible); 0: the plant's own (Nm; &gt;= 0)"/>
+  <arg name="torque_sensor_noise_seed" default="0" doc="seed of that noise (+1 per further robot) (&gt;= 0)"/>
+  <!-- END generated args of panda_simulator -->
   <arg name="use_sim_time" default="$(arg lockstep)" doc="publish /clock; implied by lockstep"/>
-  <arg name="initial_joint_positions" default="[-0.017792060227770554, -0.7601235411041661, 0.019782607023391807, -2.342050140544315, 0.029840531355804868, 1.5411935298621688, 0.7534486589746342]" doc="rad; panda_simulator's neutral pose"/>
-  <arg name="ee_frame" default="hand" doc="'hand' (panda_hand, panda_simulator's tip) or 'tcp'"/>
-  <arg name="finger_opening_m" default="0.04"/>
-  <arg name="command_timeout_s" default="0.2"/>
-  <arg name="fci_timing" default="false" doc="behave like the real FCI: stale window from command_stale_cycles, old stamps refused, success-rate reflex"/>
-  <arg name="command_hold_periods" default="3.0" doc="without fci_timing: a TORQUE command is applied this many of its client's command periods, at most the timeout, [1, 100]"/>
-  <arg name="command_stale_cycles" default="5.0" doc="fci_timing only: a TORQUE command is held, not replayed, once its state is one state period + (this - 1) physics steps old (0 = off)"/>
-  <arg name="command_success_rate_min" default="0.5" doc="fci_timing only: below this share of answered states (last 0.5 s) a command is a communication reflex (0 = off)"/>
-  <arg name="lift_limits_unphysical" default="false" doc="UNPHYSICAL: no torque limits, no reflexes"/>
-  <arg name="hold_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]"/>
-  <arg name="hold_damping_nmsprad" default="[50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]"/>
-  <arg name="start_paused" default="false"/>
-  <arg name="diagnostics_period_s" default="1.0"/>
-  <arg name="robots" default="[]" doc="several robots: see launch/two_robots.launch"/>
-  <arg name="obstacles" default="[]" doc="static boxes the arm can hit: [{name: wall, position: [x, y, z], size: [sx, sy, sz]}] (world frame, m)"/>
-  <arg name="force_sign" default="environment_on_robot"/>
-  <arg name="observer_gain_per_s" default="100.0"/>
-  <arg name="observer_filter_s" default="0.005"/>
-  <arg name="estimator_mass_error_fraction" default="0.0"/>
-  <arg name="estimator_mass_error_pattern" default="alternating"/>
-  <arg name="joint_contact_threshold_nm" default="20.0"/>
-  <arg name="joint_collision_threshold_nm" default="300.0"/>
-  <arg name="cartesian_contact_threshold_n" default="20.0"/>
-  <arg name="cartesian_contact_threshold_nm" default="20.0"/>
-  <arg name="cartesian_collision_threshold_n" default="300.0"/>
-  <arg name="cartesian_collision_threshold_nm" default="300.0"/>
-  <arg name="collision_reflex" default="false"/>
-  <arg name="impedance_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]"/>
-  <arg name="impedance_damping_nmsprad" default="[50.0, 50.0, 50.0, 20.0, 20.0, 20.0, 10.0]"/>
-  <arg name="impedance_effort_feedforward" default="false" doc="IMPEDANCE_MODE adds the command's effort; false: ignored, as on panda_simulator"/>
-  <arg name="speed_ratio" default="0.3"/>
-  <arg name="friction" default="false"/>
-  <arg name="torque_sensor_noise_std_nm" default="0.0"/>
-  <arg name="torque_sensor_noise_seed" default="0"/>
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="$(find panda_sim)/rviz/panda.rviz"/>
 
@@ -58,9 +61,10 @@
   <rosparam command="load" file="$(find panda_sim)/config/panda_simulator.yaml"/>
 
   <node name="panda_simulator" pkg="panda_sim" type="panda_simulator" output="screen" required="true">
-    <param name="robot_namespace" value="$(arg robot_namespace)"/>
+    <!-- BEGIN generated params of panda_simulator (tools/render_parameters.py; do not edit) -->
+    <param name="robot_namespace" type="str" value="$(arg robot_namespace)"/>
     <param name="gui" value="$(arg gui)"/>
-    <param name="plant" value="$(arg plant)"/>
+    <param name="plant" type="str" value="$(arg plant)"/>
     <param name="plant_seed" value="$(arg plant_seed)"/>
     <param name="plant_payload_kg" value="$(arg plant_payload_kg)"/>
     <param name="physics_rate_hz" value="$(arg physics_rate_hz)"/>
@@ -70,7 +74,7 @@
     <param name="lockstep" value="$(arg lockstep)"/>
     <param name="lockstep_timeout_s" value="$(arg lockstep_timeout_s)"/>
     <rosparam param="initial_joint_positions" subst_value="true">$(arg initial_joint_positions)</rosparam>
-    <param name="ee_frame" value="$(arg ee_frame)"/>
+    <param name="ee_frame" type="str" value="$(arg ee_frame)"/>
     <param name="finger_opening_m" value="$(arg finger_opening_m)"/>
     <param name="command_timeout_s" value="$(arg command_timeout_s)"/>
     <param name="fci_timing" value="$(arg fci_timing)"/>
@@ -84,11 +88,11 @@
     <param name="diagnostics_period_s" value="$(arg diagnostics_period_s)"/>
     <rosparam param="robots" subst_value="true">$(arg robots)</rosparam>
     <rosparam param="obstacles" subst_value="true">$(arg obstacles)</rosparam>
-    <param name="force_sign" value="$(arg force_sign)"/>
+    <param name="force_sign" type="str" value="$(arg force_sign)"/>
     <param name="observer_gain_per_s" value="$(arg observer_gain_per_s)"/>
     <param name="observer_filter_s" value="$(arg observer_filter_s)"/>
     <param name="estimator_mass_error_fraction" value="$(arg estimator_mass_error_fraction)"/>
-    <param name="estimator_mass_error_pattern" value="$(arg estimator_mass_error_pattern)"/>
+    <param name="estimator_mass_error_pattern" type="str" value="$(arg estimator_mass_error_pattern)"/>
     <param name="joint_contact_threshold_nm" value="$(arg joint_contact_threshold_nm)"/>
     <param name="joint_collision_threshold_nm" value="$(arg joint_collision_threshold_nm)"/>
     <param name="cartesian_contact_threshold_n" value="$(arg cartesian_contact_threshold_n)"/>
@@ -103,6 +107,7 @@
     <param name="friction" value="$(arg friction)"/>
     <param name="torque_sensor_noise_std_nm" value="$(arg torque_sensor_noise_std_nm)"/>
     <param name="torque_sensor_noise_seed" value="$(arg torque_sensor_noise_seed)"/>
+    <!-- END generated params of panda_simulator -->
   </node>
 
   <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
