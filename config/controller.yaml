@@ -22,7 +22,7 @@ fixed_goal_orientation_xyzw: []    # goal_source fixed: a quaternion [x, y, z, w
 # -- workspace limitation (A.2)
 workspace_enabled: false           # limit the EE to workspace_region
 workspace_mode: enforce            # enforce: goals clamped AND a virtual wall during motion; goal_only: goals clamped (A.2) (enforce | goal_only)
-workspace_region: {type: sphere, center: start, radius: 0.5} # thesis 5.1; types sphere/box/cylinder/polytope/union (panda_sim.workspace.region_from_params); center 'start' = the start EE position; union goals go via legal waypoints (m)
+workspace_region: {type: sphere, center: start, radius: 0.5} # thesis 5.1; sphere (center, radius), box (min, max), cylinder, polytope (A, b), union (pieces) (panda_sim.workspace.region_from_params); center 'start' = the start EE position; union goals go via legal waypoints (m)
 workspace_goal_policy: clamp       # a goal outside: clamp it onto the region (A.2) or reject it (previous goal kept) (clamp | reject)
 wall_activation_margin_m: 0.05     # virtual wall (stiffness/damping: live): braking zone depth (m; > 0)
 wall_approach_speed_mps: 0.5       # virtual wall: outward speed allowed at the braking zone's inner edge (m/s; >= 0)

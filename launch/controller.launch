@@ -21,7 +21,7 @@
   <arg name="fixed_goal_orientation_xyzw" default="[]" doc="goal_source fixed: a quaternion [x, y, z, w]; [] = the start orientation"/>
   <arg name="workspace_enabled" default="false" doc="limit the EE to workspace_region"/>
   <arg name="workspace_mode" default="enforce" doc="enforce: goals clamped AND a virtual wall during motion; goal_only: goals clamped (A.2) (enforce | goal_only)"/>
-  <arg name="workspace_region" default="{type: sphere, center: start, radius: 0.5}" doc="thesis 5.1; types sphere/box/cylinder/polytope/union (panda_sim.workspace.region_from_params); center 'start' = the start EE position; union goals go via legal waypoints (m)"/>
+  <arg name="workspace_region" default="{type: sphere, center: start, radius: 0.5}" doc="thesis 5.1; sphere (center, radius), box (min, max), cylinder, polytope (A, b), union (pieces) (panda_sim.workspace.region_from_params); center 'start' = the start EE position; union goals go via legal waypoints (m)"/>
   <arg name="workspace_goal_policy" default="clamp" doc="a goal outside: clamp it onto the region (A.2) or reject it (previous goal kept) (clamp | reject)"/>
   <arg name="wall_activation_margin_m" default="0.05" doc="virtual wall (stiffness/damping: live): braking zone depth (m; &gt; 0)"/>
   <arg name="wall_approach_speed_mps" default="0.5" doc="virtual wall: outward speed allowed at the braking zone's inner edge (m/s; &gt;= 0)"/>

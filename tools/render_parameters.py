@@ -104,13 +104,13 @@ def main(argv=None):
     parser.add_argument("--check", action="store_true",
                         help="change nothing; exit 1 if a generated file differs")
     args = parser.parse_args(argv)
-    stale = differing()
+    stale = differing(ROOT)
     if args.check:
         for relative in stale:
             print(f"{relative}: differs from the parameter tables; run "
                   f"python3 {render.GENERATOR}", file=sys.stderr)
         return 1 if stale else 0
-    texts = rendered()
+    texts = rendered(ROOT)
     for relative in stale:
         with open(os.path.join(ROOT, relative), "w") as f:
             f.write(texts[relative])

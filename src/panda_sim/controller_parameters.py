@@ -129,9 +129,9 @@ CONTROLLER_PARAMETERS = ParameterTable("panda_controller", summary=(
               "enforce: goals clamped AND a virtual wall during motion; goal_only: goals "
               "clamped (A.2)", choices=("enforce", "goal_only"), section=_WORKSPACE),
     Parameter("workspace_region", {"type": "sphere", "center": "start", "radius": 0.5}, "m",
-              "thesis 5.1; types sphere/box/cylinder/polytope/union "
-              "(panda_sim.workspace.region_from_params); center 'start' = the start EE "
-              "position; union goals go via legal waypoints", section=_WORKSPACE),
+              "thesis 5.1; sphere (center, radius), box (min, max), cylinder, polytope (A, b), "
+              "union (pieces) (panda_sim.workspace.region_from_params); center 'start' = the "
+              "start EE position; union goals go via legal waypoints", section=_WORKSPACE),
     Parameter("workspace_goal_policy", "clamp", "",
               "a goal outside: clamp it onto the region (A.2) or reject it (previous goal kept)",
               choices=("clamp", "reject"), section=_WORKSPACE),

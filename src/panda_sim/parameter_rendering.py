@@ -140,8 +140,15 @@ def render_reconfigure(table, source, package, node, name, doc):
     return "\n".join(lines) + "\n"
 
 
-def _cell(text):
-    return str(text).replace("|", "\\|")
+def _cell(text, code=False):
+    """A table cell: ``|`` escaped, and ``<``/``>`` outside code spans (``code``)."""
+    text = str(text).replace("|", "\\|")
+    return text if code else text.replace("<", "&lt;").replace(">", "&gt;")
+
+
+#: What a parameter without a stated range or choices holds, for the docs.
+_KIND_TEXT = {"bool": "true or false", "str": "a string", "list": "a list", "dict": "a dict",
+              "int": "an integer", "float": "a number"}
 
 
 def _md_default(p):
@@ -159,8 +166,8 @@ def render_markdown(table, names=None):
     def row(p):
         name = f"`{p.name}`" + (f" (arg `{p.arg}`)" if p.arg != p.name else "") + (
             " *live*" if p.live else "")
-        return (f"| {name} | {_cell(_md_default(p))} | {_cell(p.unit)} | "
-                f"{_cell(p.accepts_text)} | {_cell(p.description)} |")
+        return (f"| {name} | {_cell(_md_default(p), code=True)} | {_cell(p.unit)} | "
+                f"{_cell(p.accepts_text or _KIND_TEXT[p.kind])} | {_cell(p.description)} |")
 
     if names is not None:
         return "\n".join(head + [row(table[n]) for n in names]) + "\n"

@@ -67,16 +67,19 @@ def test_a_hand_edit_of_a_generated_line_is_found(tmp_path, relative, old, new):
     with open(path, "w") as f:
         f.write(text.replace(old, new, 1))
     assert tool.differing(root) == [relative]
-    assert tool.main is not None
 
 
-def test_the_check_exits_non_zero_on_a_difference(tmp_path, monkeypatch):
+def test_the_check_exits_non_zero_on_a_difference_and_rendering_repairs_it(tmp_path,
+                                                                          monkeypatch):
     root = _copy_tree(tmp_path)
     with open(os.path.join(root, "config/sim.yaml"), "a") as f:
         f.write("gui: true\n")
     monkeypatch.setattr(tool, "ROOT", root)
-    monkeypatch.setattr(tool, "differing", lambda: ["config/sim.yaml"])
     assert tool.main(["--check"]) == 1
+    assert tool.main([]) == 0
+    assert tool.main(["--check"]) == 0
+    assert open(os.path.join(root, "config/sim.yaml")).read() == open(
+        os.path.join(ROOT, "config/sim.yaml")).read()
 
 
 def test_rendered_files_read_back_as_the_defaults():
@@ -98,6 +101,24 @@ def test_rendered_files_read_back_as_the_defaults():
     found = dict(re.findall(r'\.add\("(\w+)", double_t, 0, "[^"]*", ([-\d.e+]+)\)', cfg))
     expected = {**CONTROLLER_PARAMETERS.defaults(live=True), **profile_values("damped")}
     assert {k: float(v) for k, v in found.items()} == expected
+
+
+def test_adding_a_static_controller_parameter_reaches_the_yaml_launch_and_docs():
+    extra = Parameter("example_mode", "off", "", "an example mode", choices=("off", "on"),
+                      section="composition")
+    tables = {**tool.default_tables(), "panda_controller": CONTROLLER_PARAMETERS.extended(extra)}
+    before, after = tool.rendered(), tool.rendered(tables=tables)
+    assert {k for k in after if after[k] != before[k]} == {
+        "config/controller.yaml", "launch/controller.launch", "docs/parameters.md"}
+    assert yaml.safe_load(after["config/controller.yaml"])["example_mode"] == "off"
+    args, params = _launch(after["launch/controller.launch"], "panda_controller")
+    assert args["example_mode"] == "off" and params["example_mode"] == "$(arg example_mode)"
+    # yaml reads a bare off as false: the docs show the quoted default
+    assert "| `example_mode` | `'off'` |  | off \\| on | an example mode |" in after[
+        "docs/parameters.md"]
+    with pytest.raises(ValueError, match=r"^~example_mode must be one of \['off', 'on'\], "
+                                         r"got 'x'$"):
+        tables["panda_controller"].validated({"example_mode": "x"})
 
 
 def test_adding_a_controller_parameter_reaches_every_generated_file(monkeypatch):
