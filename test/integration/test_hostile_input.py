@@ -485,7 +485,7 @@ class HostileInputTest(unittest.TestCase):
         t2 = time.monotonic()
         time.sleep(0.5)
         goal_lines = self.rec.lines("/panda_controller", t0, "position must be 3 finite")
-        dr_lines = self.rec.lines("/panda_controller", t0, "p_pos must be a finite number")
+        dr_lines = self.rec.lines("/panda_controller", t0, "~p_pos must be finite")
         print(f"\nbursts: 40 NaN goals in {t1 - t0:.2f} s -> {len(goal_lines)} lines, 4 NaN "
               f"p_pos updates in {t2 - t1:.2f} s -> {len(dr_lines)} lines")
         checked = 0
