@@ -2,7 +2,7 @@
 # Every one is also a launch argument of launch/sim.launch.
 robot_namespace: panda_simulator   # topics go under <ns>/..., as panda_simulator's
 gui: false                         # PyBullet GUI window (needs a display)
-plant: identified                  # the simulated arm: 'identified' (Gaz et al. inertials; the robot's model is the same arm), 'gazebo' (panda_simulator's heavy, damped arm with joint friction, as the thesis ran it) or 'realistic' (perturbed inertials, friction, sensor noise and offsets; the model is the nominal arm)
+plant: realistic                   # the simulated arm: 'realistic' (perturbed inertials, friction, sensor noise and offsets; the model is the nominal arm: a plant that is not its model), 'identified' (Gaz et al. inertials; the robot's model is the same arm: unit-level checks) or 'gazebo' (panda_simulator's heavy, damped arm with joint friction, as the thesis ran it)
 plant_seed: 0                      # the realistic plant's perturbation and noise seed (int)
 plant_payload_kg: 0.0              # realistic plant: a payload at the hand the model does not know (kg, >= 0)
 physics_rate_hz: 1000.0            # physics step rate; the Panda's FCI runs at 1 kHz

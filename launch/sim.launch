@@ -4,7 +4,7 @@
 <launch>
   <arg name="robot_namespace" default="panda_simulator"/>
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
-  <arg name="plant" default="identified" doc="the simulated arm: 'identified' (model = plant), 'gazebo' (panda_simulator's damped arm with friction, as the thesis ran it) or 'realistic' (a plant that is not its model)"/>
+  <arg name="plant" default="realistic" doc="the simulated arm: 'realistic' (a plant that is not its model: perturbed inertials, friction, sensor noise), 'identified' (model = plant: unit-level checks) or 'gazebo' (panda_simulator's damped arm with friction, as the thesis ran it)"/>
   <arg name="plant_seed" default="0" doc="the realistic plant's perturbation and noise seed"/>
   <arg name="plant_payload_kg" default="0.0" doc="realistic plant: a payload at the hand the model does not know (kg)"/>
   <arg name="physics_rate_hz" default="1000.0"/>

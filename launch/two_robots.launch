@@ -10,6 +10,7 @@
   <arg name="lockstep_timeout_s" default="0.05"/>
   <arg name="rate" default="1000.0"/>
   <arg name="rviz" default="false"/>
+  <arg name="plant" default="realistic" doc="both arms: 'realistic', 'identified' or 'gazebo' (launch/sim.launch)"/>
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
 
   <node name="panda_simulator" pkg="panda_sim" type="panda_simulator" output="screen" required="true">
@@ -18,6 +19,7 @@
     <param name="lockstep" value="$(arg lockstep)"/>
     <param name="lockstep_timeout_s" value="$(arg lockstep_timeout_s)"/>
     <param name="publish_rate_hz" value="$(arg rate)"/>
+    <param name="plant" value="$(arg plant)"/>
   </node>
 
   <group ns="robot1">

@@ -40,17 +40,39 @@ REACHABLE_SPHERE_RADIUS_M = 0.35
 COMMON_ARGS = dict(lockstep="true", lockstep_timeout_s="1.0", rviz="false")
 CONTROLLER_ARGS = dict(COMMON_ARGS, console_period_s="0.0", rate_hz="1000.0")
 TUNED = dict(profile="tuned")
-#: the thesis's Gazebo arm: no torque limits, no reflexes (UNPHYSICAL), and so no need for the
-#: controller to scale its command into the limits either
+#: the thesis's Gazebo arm: no torque limits, no rate limit, no reflexes (UNPHYSICAL), and so
+#: no need for the controller to scale its command into the limits either
 LIFTED = dict(lift_limits_unphysical="true", torque_limit_scaling="false")
+#: What a label says of a run with :data:`LIFTED`: exactly what was lifted.
+LIFTED_LABEL = "torque limits, rate limit and reflexes lifted (unphysical)"
+
+#: The two plants every experiment is run on: model = plant (the ideal row), and a plant that
+#: is not its model (the realistic row; ``src/panda_sim/plants.py``).
+IDENTIFIED = "identified"
+REALISTIC = "realistic"
+PLANT_LABEL = {IDENTIFIED: "identified plant (model = plant)",
+               REALISTIC: "realistic plant"}
+#: The realistic plant's seed of a single-run experiment (perturbation, sensor offsets, noise).
+REALISTIC_SEED = 1
+#: Force detection on the realistic plant: one simulator per trial, trial k with plant_seed and
+#: torque-sensor noise seed ``REALISTIC_TRIAL_SEEDS[k]`` (each trial a different arm).
+REALISTIC_TRIAL_SEEDS = (1, 2, 3, 4, 5)
 
 #: Fig. 4.9's forces (N) in its order.
 FORCE_ROWS = ((0.0, 0.0, -100.0), (0.0, 0.0, -200.0), (0.0, 0.0, -300.0), (0.0, 0.0, -400.0),
               (0.0, 100.0, 0.0), (0.0, 200.0, 0.0), (100.0, 0.0, 0.0), (200.0, 0.0, 0.0))
-#: Torque-sensor noise for the trials (Nm, std): "noise on", so trials differ.
-TRIAL_NOISE_NM = 0.03
-#: The realistic estimator model error: link masses off by 10 % (the real Panda's 1.5 N at rest).
-REALISTIC_MASS_ERROR = 0.1
+
+
+def plant_args(plant, seed=REALISTIC_SEED):
+    """The launch args choosing ``plant`` (and the realistic plant's seeds)."""
+    if plant == IDENTIFIED:
+        return dict(plant=IDENTIFIED)
+    return dict(plant=REALISTIC, plant_seed=str(seed), torque_sensor_noise_seed=str(seed))
+
+
+def on_plant(label, plant):
+    """A run label with its plant: 'tuned, 10 s lap; realistic plant'."""
+    return f"{label}; {PLANT_LABEL[plant]}"
 
 
 @dataclass(frozen=True)
@@ -73,26 +95,38 @@ class Experiment:
     runs: Tuple[Run, ...]
 
 
+def _on(plants, label, launch, args, scenario, params, **kw):
+    """The run on each of ``plants`` (identified first)."""
+    return [Run(on_plant(label, p), launch, dict(args, **plant_args(p)), scenario, dict(params),
+                **kw) for p in plants]
+
+
+BOTH = (IDENTIFIED, REALISTIC)
+
+
 def _force_detection(short):
-    configs = [("lifted limits (UNPHYSICAL), ideal model", "true", 0.0),
-               ("lifted limits (UNPHYSICAL), model error 10 %", "true", REALISTIC_MASS_ERROR),
-               ("Panda limits, ideal model", "false", 0.0),
-               ("Panda limits, model error 10 %", "false", REALISTIC_MASS_ERROR)]
-    if short:
-        configs = configs[:1]
-    params = dict(forces=[list(f) for f in FORCE_ROWS], trials=5, onset_s=1.0,
+    lifted = f"{LIFTED_LABEL}"
+    configs = [(lifted, "true"), ("Panda limits", "false")]
+    params = dict(forces=[list(f) for f in FORCE_ROWS], trials=1, onset_s=1.0,
                   duration_s=1.0, tail_s=0.1, settle_after_onset_s=0.3)
-    if short:
-        params.update(forces=[[0.0, 0.0, -100.0]], trials=1, onset_s=0.5, duration_s=0.5,
+    if short:  # the test: the realistic arm with the Panda's limits, -100 N (held)
+        params.update(forces=[[0.0, 0.0, -100.0]], onset_s=0.5, duration_s=0.5,
                       settle_after_onset_s=0.25)
     runs = []
-    for i, (label, lift, err) in enumerate(configs):
-        args = dict(COMMON_ARGS, rate="100.0", lift_limits_unphysical=lift,
-                    estimator_mass_error_fraction=str(err),
-                    torque_sensor_noise_std_nm=str(TRIAL_NOISE_NM),
-                    torque_sensor_noise_seed=str(10 + i))
-        runs.append(Run(label, "sim.launch", args, "force_trials", dict(params),
-                        note="states at 100 Hz (the thesis's 100 samples per second)"))
+    for label, lift in configs:
+        if short and lift == "true":
+            continue
+        args = dict(COMMON_ARGS, rate="100.0", lift_limits_unphysical=lift)
+        note = "states at 100 Hz (the thesis's 100 samples per second)"
+        if not short:  # model = plant, no noise, lockstep: every trial is the same: one
+            runs.append(Run(on_plant(label, IDENTIFIED), "sim.launch",
+                            dict(args, **plant_args(IDENTIFIED)), "force_trials",
+                            dict(params, first_trial=0), note=note))
+        seeds = REALISTIC_TRIAL_SEEDS[:1] if short else REALISTIC_TRIAL_SEEDS
+        for k, seed in enumerate(seeds):
+            runs.append(Run(on_plant(label, REALISTIC), "sim.launch",
+                            dict(args, **plant_args(REALISTIC, seed)), "force_trials",
+                            dict(params, first_trial=k, seed=seed), note=note))
     return Experiment("force_detection", 1, "Force detection (thesis 4.3.1, Fig. 4.9)",
                       FORCE_TOPICS, tuple(runs))
 
@@ -104,37 +138,41 @@ def _workspace(short):
                 workspace_enabled="true",
                 workspace_region=f"{{type: sphere, center: start, radius: {r}}}")
     params = dict(run_s=4.0 if short else 8.0, radius_m=r, goal_m=goal)
-    relaxed = dict(LIFTED)
     note = "UNPHYSICAL: with the Panda's limits the thesis gains trip a joint-velocity reflex"
-    runs = [Run("thesis gains, virtual wall (ours), reflexes relaxed", "workspace_limit.launch",
-                dict(base, workspace_mode="enforce", **relaxed), "hold", params, note=note)]
-    if not short:
-        runs += [Run("thesis gains, goals clamped only (A.2), reflexes relaxed",
-                     "workspace_limit.launch", dict(base, workspace_mode="goal_only", **relaxed),
-                     "hold", params, note=note),
-                 Run("thesis gains, virtual wall, Panda limits", "workspace_limit.launch",
-                     dict(base, workspace_mode="enforce"), "hold", params),
-                 Run("tuned, virtual wall", "workspace_limit.launch",
-                     dict(base, workspace_mode="enforce", **TUNED), "hold", params,
-                     needs="tuned")]
+    tuned = _on((REALISTIC,) if short else BOTH, "tuned, virtual wall, Panda limits",
+                "workspace_limit.launch", dict(base, workspace_mode="enforce", **TUNED), "hold",
+                params, needs="tuned")
+    if short:  # the test: the realistic arm with the Panda's limits ends inside the sphere
+        return Experiment("workspace", 2, "Workspace limitation (thesis 5.1, Fig. 5.2)",
+                          CONTROLLER_TOPICS, tuple(tuned))
+    runs = (_on(BOTH, f"thesis gains, virtual wall (ours), {LIFTED_LABEL}",
+                "workspace_limit.launch", dict(base, workspace_mode="enforce", **LIFTED), "hold",
+                params, note=note)
+            + _on((IDENTIFIED,), f"thesis gains, goals clamped only (A.2), {LIFTED_LABEL}",
+                  "workspace_limit.launch", dict(base, workspace_mode="goal_only", **LIFTED),
+                  "hold", params, note=note)
+            + _on(BOTH, "thesis gains, virtual wall, Panda limits", "workspace_limit.launch",
+                  dict(base, workspace_mode="enforce"), "hold", params)
+            + tuned)
     return Experiment("workspace", 2, "Workspace limitation (thesis 5.1, Fig. 5.2)",
                       CONTROLLER_TOPICS, tuple(runs))
 
 
 def _path(short):
-    def run(label, lap_s, extra, needs=None):
+    def run(plants, label, lap_s, extra, needs=None):
         args = dict(CONTROLLER_ARGS, path_type="cubic_circle", path_loop="false",
                     path_params=f"{{lap_duration_s: {lap_s}, laps: 1}}", **extra)
-        watch = 2.0 if short else lap_s + 1.5
-        return Run(label, "path.launch", args, "path_lap",
-                   dict(lap_duration_s=lap_s, watch_s=watch), needs=needs)
-    if short:  # the test: the tuned profile's target (RMS < 2 mm)
+        return _on(plants, label, "path.launch", args, "path_lap",
+                   dict(lap_duration_s=lap_s, watch_s=lap_s + (0.5 if short else 1.5)),
+                   needs=needs)
+    if short:  # the test: the tuned profile's target on the realistic arm, the whole lap
         return Experiment("path", 3, "Path planning: the circle of A.3 (thesis 5.2, Fig. 5.3)",
-                          CONTROLLER_TOPICS, (run("tuned, 10 s lap", 10.0, TUNED, "tuned"),))
-    runs = [run("thesis gains, 10 s lap", 10.0, {}),
-            run("thesis gains, 2 s lap (the thesis's 'rhomboid' case)", 2.0, {}),
-            run("tuned, 10 s lap", 10.0, TUNED, "tuned"),
-            run("tuned, 2 s lap", 2.0, TUNED, "tuned")]
+                          CONTROLLER_TOPICS,
+                          tuple(run((REALISTIC,), "tuned, 10 s lap", 10.0, TUNED, "tuned")))
+    runs = (run(BOTH, "thesis gains, 10 s lap", 10.0, {})
+            + run((IDENTIFIED,), "thesis gains, 2 s lap (the thesis's 'rhomboid' case)", 2.0, {})
+            + run(BOTH, "tuned, 10 s lap", 10.0, TUNED, "tuned")
+            + run(BOTH, "tuned, 2 s lap", 2.0, TUNED, "tuned"))
     return Experiment("path", 3, "Path planning: the circle of A.3 (thesis 5.2, Fig. 5.3)",
                       CONTROLLER_TOPICS, tuple(runs))
 
@@ -142,13 +180,14 @@ def _path(short):
 def _stiffness(short):
     base = dict(CONTROLLER_ARGS, law="compliance", compliance_profile="thesis")
     params = dict(force_n=[0.0, 0.0, -5.0], settle_s=0.3 if short else 0.5,
-                  duration_s=0.8 if short else 2.0, tail_s=0.1 if short else 1.5)
-    tuned = Run("tuned, thesis compliance", "compliance.launch", dict(base, **TUNED), "push",
-                params, needs="tuned")
-    runs = (tuned,) if short else (
-        Run("thesis gains, thesis compliance", "compliance.launch", base, "push", params), tuned)
+                  duration_s=2.0, tail_s=0.1 if short else 1.5)
+    tuned = _on((REALISTIC,) if short else BOTH, "tuned, thesis compliance",
+                "compliance.launch", dict(base, **TUNED), "push", params, needs="tuned")
+    runs = tuned if short else (
+        _on(BOTH, "thesis gains, thesis compliance", "compliance.launch", base, "push", params)
+        + tuned)
     return Experiment("stiffness", 4, "Stiffness control: 5 N down for 2 s (thesis 5.3, Fig. 5.4)",
-                      CONTROLLER_TOPICS, runs)
+                      CONTROLLER_TOPICS, tuple(runs))
 
 
 def _force_control(short):
@@ -156,22 +195,23 @@ def _force_control(short):
                   tail_s=0.7 if short else 2.0)
     comp = dict(CONTROLLER_ARGS, law="compliance")
     relaxed = "UNPHYSICAL: a real Panda would stop in a joint-velocity reflex"
-    tuned = Run("tuned, damped compliance", "compliance.launch",
+    tuned = _on((REALISTIC,) if short else BOTH, "tuned, damped compliance", "compliance.launch",
                 dict(comp, compliance_profile="damped", **TUNED), "push", params, needs="tuned")
-    runs = [tuned]
-    if not short:
-        runs = [Run("thesis gains, without compliance (PD), reflexes relaxed",
-                    "compliance.launch", dict(CONTROLLER_ARGS, law="pd",
-                                              **LIFTED), "push", params,
-                    note=relaxed),
-                Run("thesis gains, thesis compliance, reflexes relaxed", "compliance.launch",
-                    dict(comp, compliance_profile="thesis", **LIFTED),
-                    "push", params, note=relaxed),
-                Run("thesis gains, damped compliance (our default), Panda limits",
-                    "compliance.launch", dict(comp, compliance_profile="damped"), "push", params),
-                Run("tuned, without compliance", "compliance.launch",
-                    dict(CONTROLLER_ARGS, law="pd", **TUNED), "push", params, needs="tuned"),
-                tuned]
+    if short:
+        return Experiment("force_control", 5,
+                          "Force control: 25 N on z for 0.5 s (thesis 5.3, Fig. 5.5)",
+                          CONTROLLER_TOPICS, tuple(tuned))
+    runs = (_on((IDENTIFIED,), f"thesis gains, without compliance (PD), {LIFTED_LABEL}",
+                "compliance.launch", dict(CONTROLLER_ARGS, law="pd", **LIFTED), "push", params,
+                note=relaxed)
+            + _on((IDENTIFIED,), f"thesis gains, thesis compliance, {LIFTED_LABEL}",
+                  "compliance.launch", dict(comp, compliance_profile="thesis", **LIFTED),
+                  "push", params, note=relaxed)
+            + _on(BOTH, "thesis gains, damped compliance (our default), Panda limits",
+                  "compliance.launch", dict(comp, compliance_profile="damped"), "push", params)
+            + _on(BOTH, "tuned, without compliance", "compliance.launch",
+                  dict(CONTROLLER_ARGS, law="pd", **TUNED), "push", params, needs="tuned")
+            + tuned)
     return Experiment("force_control", 5,
                       "Force control: 25 N on z for 0.5 s (thesis 5.3, Fig. 5.5)",
                       CONTROLLER_TOPICS, tuple(runs))
@@ -200,20 +240,19 @@ def _hand_guiding(short):
     params = dict(profiles=profiles, direction=list(PUSH_DIRECTION), ramp_s=PUSH_RAMP_S,
                   settle_s=0.2)
     comp = dict(CONTROLLER_ARGS, law="compliance")
-    admittance = Run("admittance hand guiding", "compliance.launch",
-                     dict(CONTROLLER_ARGS, law="admittance", **TUNED), "push_profiles", params,
-                     needs="admittance")
-    runs = [admittance]
+    admittance = _on((REALISTIC,) if short else BOTH, "admittance hand guiding",
+                     "compliance.launch", dict(CONTROLLER_ARGS, law="admittance", **TUNED),
+                     "push_profiles", params, needs="admittance")
+    runs = admittance
     if not short:
-        runs = [Run("damped compliance (our default)", "compliance.launch",
-                    dict(comp, compliance_profile="damped"), "push_profiles", params),
-                admittance]
-        runs.insert(0, Run("thesis compliance (threshold-based), limits lifted",
-                           "compliance.launch",
-                           dict(comp, compliance_profile="thesis", **LIFTED),
-                           "push_profiles", params,
-                           note="UNPHYSICAL: its undamped force mode trips the joint-velocity "
-                                "reflex on a real Panda"))
+        runs = (_on((IDENTIFIED,), f"thesis compliance (threshold-based), {LIFTED_LABEL}",
+                    "compliance.launch", dict(comp, compliance_profile="thesis", **LIFTED),
+                    "push_profiles", params,
+                    note="UNPHYSICAL: its undamped force mode trips the joint-velocity "
+                         "reflex on a real Panda")
+                + _on(BOTH, "damped compliance (our default)", "compliance.launch",
+                      dict(comp, compliance_profile="damped"), "push_profiles", params)
+                + admittance)
     return Experiment("hand_guiding", 6,
                       "Hand guiding: thesis compliance vs admittance (proposed, chapter 6)",
                       CONTROLLER_TOPICS, tuple(runs))
@@ -223,9 +262,18 @@ _BUILDERS = (_force_detection, _workspace, _path, _stiffness, _force_control, _h
 NAMES = ("force_detection", "workspace", "path", "stiffness", "force_control", "hand_guiding")
 
 
-def experiments(short=False, only=None):
-    """The experiments in order (``only``: a collection of names to keep)."""
+#: The order ``reproduce`` runs them in: the tuned profile's targets first, the longest last
+#: (an interrupted run keeps the experiments it finished; RESULTS.md orders them by number).
+RUN_ORDER = ("path", "stiffness", "force_detection", "force_control", "workspace",
+             "hand_guiding")
+
+
+def experiments(short=False, only=None, run_order=False):
+    """The experiments by number, or in :data:`RUN_ORDER` (``only``: a collection of names to
+    keep)."""
     out = [b(short) for b in _BUILDERS]
+    if run_order:
+        out.sort(key=lambda e: RUN_ORDER.index(e.name))
     if only:
         unknown = set(only) - set(NAMES)
         if unknown:

@@ -33,6 +33,10 @@ from panda_sim.panda_model import (GAZEBO_INERTIALS, GAZEBO_JOINT_DAMPING_NMSPRA
 
 PLANT_NAMES = ("identified", "gazebo", "realistic")
 
+#: The real Panda's pose-dependent external-force offset at rest (N, |F|), what the realistic
+#: plant is calibrated against (franka_ros issue 404).
+REAL_PANDA_AT_REST_RESIDUAL_N = (1.4, 1.7)
+
 #: The links whose inertials the realistic plant perturbs (those with mass, in URDF order).
 PERTURBED_LINKS = tuple(f"panda_link{i}" for i in range(1, 8)) + ("panda_hand",)
 #: Bound of the realistic torque sensors' per-joint offsets (Nm), drawn uniformly per seed.

@@ -6,7 +6,7 @@ from panda_sim.simulated_robot import RobotParams
 SIM_DEFAULTS = dict(
     robot_namespace="panda_simulator",
     gui=False,
-    plant="identified",
+    plant="realistic",
     plant_seed=0,
     plant_payload_kg=0.0,
     physics_rate_hz=1000.0,

@@ -1,9 +1,11 @@
-"""Short versions of the reproduce experiments (a few simulated seconds each), asserting each
-figure against its target, and plot_bag on a bag of the main job recorded by hand.
+"""Short versions of the reproduce experiments (a few simulated seconds each, one run each, on
+the realistic plant), asserting each figure the docs claim, and plot_bag on a bag of the main
+job recorded by hand.
 
-Run by tools/test.sh (needs the built workspace: ``source tools/env.sh``). Each test reads the
-figures ``reproduce --short`` computed from its bag (NAME.json). Runs needing the tuned profile
-or the admittance law are skipped, with the reason, while the controller lacks them.
+Run by tools/test.sh (needs the built workspace: ``source tools/env.sh``). The module's fixture
+runs ``reproduce --short`` once; each test reads the figures it computed from its bag
+(NAME.json) and fails when its row is missing or "not available" (a controller feature the
+docs claim is missing is a failure, not a skip).
 """
 import json
 import math
@@ -15,7 +17,9 @@ import time
 
 import pytest
 
+from panda_sim import experiment_plan as plan
 from panda_sim.experiment_plan import PATH, TIP_STATE
+from panda_sim.plants import REAL_PANDA_AT_REST_RESIDUAL_N
 from panda_sim.ros.experiment_bags import wait_for_closed_bag
 from panda_sim.ros.reproduce import free_port
 
@@ -24,8 +28,7 @@ OUT = os.environ.get("PANDA_SIM_REPRODUCE_TEST_OUT", "/tmp/panda_sim_reproduce_s
 
 def _tool(name):
     path = shutil.which(name)
-    if path is None:
-        pytest.skip(f"{name} not on PATH (source tools/env.sh)")
+    assert path is not None, f"{name} not on PATH (source tools/env.sh)"
     return path
 
 
@@ -50,47 +53,64 @@ def _report(out, name):
 
 
 def _row(rep, label, **match):
+    """The row of run ``label`` on the realistic plant; a missing or not-available row fails."""
+    label = plan.on_plant(label, plan.REALISTIC)
     for r in rep["rows"]:
         if r["run"] == label and all(r.get(k) == v for k, v in match.items()):
-            if str(r.get("status", "")).startswith("not available"):
-                pytest.skip(f"{rep['name']} '{label}': {r['status']}")
+            assert not str(r.get("status", "")).startswith("not available"), \
+                f"{rep['name']} '{label}': {r['status']}"
             return r
     raise AssertionError(f"no row {label!r} {match} in {rep['rows']}")
 
 
-def test_force_detection_within_2_percent_with_limits_lifted(results):
+def test_force_estimate_within_5_percent_on_the_realistic_plant(results):
+    """docs: on the realistic arm with the Panda's limits the estimate of a held -100 N push is
+    within 5 % of it, and its at-rest residual is of the real Panda's order (1.4-1.7 N)."""
     rep = _report(results, "force_detection")
-    r = _row(rep, "lifted limits (UNPHYSICAL), ideal model", applied=[0.0, 0.0, -100.0])
+    r = _row(rep, "Panda limits", applied=[0.0, 0.0, -100.0])
     print(f"detected {r['detected']} N: {r['ratio_pct']:.2f} % along F, leak {r['leak_pct']:.2f} %")
-    assert abs(r["ratio_pct"] - 100.0) < 2.0
-    assert r["leak_pct"] < 2.0
-    rest = _row(rep, "lifted limits (UNPHYSICAL), ideal model", status="at rest (residual)")
-    assert max(abs(v) for v in rest["detected"]) < 0.5  # noise only, the model is exact
+    assert abs(r["ratio_pct"] - 100.0) < 5.0
+    assert r["leak_pct"] < 5.0
+    assert r["reflex"] == "0/1"
+    rest = _row(rep, "Panda limits", applied=[0.0, 0.0, 0.0])
+    lo, hi = REAL_PANDA_AT_REST_RESIDUAL_N
+    print(f"at rest |F| {rest['residual_norm_n']:.2f} N (real Panda {lo}-{hi} N)")
+    # not the identified plant's exact zero: the model error shows, of the real arm's order
+    assert 0.5 * lo < rest["residual_norm_n"] < 2.0 * hi
 
 
-def test_workspace_never_beyond_the_boundary(results):
+def test_workspace_with_panda_limits_ends_inside_the_boundary(results):
+    """docs: the tuned profile with the virtual wall and the Panda's limits reaches the sphere
+    and ends at or inside it (never beyond: the excursion is <= 0)."""
     rep = _report(results, "workspace")
-    r = _row(rep, "thesis gains, virtual wall (ours), reflexes relaxed")
-    print(f"excursion {r['excursion_mm']:.2f} mm, steady {r['steady_mm']:.1f} mm")
-    # the wall is a spring-damper (3000 N/m, 150 N s/m): the thesis PD, 0.45 m from its goal,
-    # arrives fast and the wall yields a few millimetres (5.7 mm in the full run)
-    assert r["excursion_mm"] <= 8.0
-    assert abs(r["steady_mm"]) <= 3.0      # then it rests on the boundary
-    assert r["excursion_mm"] > -20.0       # it got to the boundary (the goal lies beyond)
+    r = _row(rep, "tuned, virtual wall, Panda limits")
+    print(f"excursion {r['excursion_mm']:.2f} mm, steady {r['steady_mm']:.2f} mm, {r['status']}")
+    assert not r["status"], r["status"]          # no reflex
+    assert r["excursion_mm"] <= 0.0              # never beyond
+    assert r["steady_mm"] <= 0.0                 # ends at or inside
+    assert r["steady_mm"] > -5.0                 # it got to the boundary (the goal lies beyond)
 
 
-def test_circle_tracking_of_the_tuned_profile_under_2_mm(results):
+def test_circle_tracking_of_the_tuned_profile_under_2_mm_over_the_lap(results):
+    """docs: the tuned profile's RMS tracking error over the whole 10 s lap < 2 mm."""
     rep = _report(results, "path")
     r = _row(rep, "tuned, 10 s lap")
-    print(f"RMS {r['rms_mm']:.2f} mm, max {r['max_mm']:.2f} mm, feasibility {r['feasibility']}")
+    print(f"RMS {r['rms_mm']:.3f} mm, max {r['max_mm']:.3f} mm, feasibility {r['feasibility']}")
+    lap = next(x for x in rep["runs"] if x["label"] == r["run"])["params"]
+    assert lap["lap_duration_s"] == 10.0 and lap["watch_s"] >= 10.0   # the whole lap
     assert r["rms_mm"] < 2.0
+    assert r["feasibility"] == "feasible"
 
 
 def test_stiffness_deviation_of_the_tuned_profile_under_2_mm(results):
+    """docs: 5 N down for 2 s moves the tuned profile's EE by less than 2 mm."""
     rep = _report(results, "stiffness")
     r = _row(rep, "tuned, thesis compliance")
-    print(f"max deviation {r['max_dev_mm']:.2f} mm under 5 N")
+    push = next(x for x in rep["runs"] if x["label"] == r["run"])["params"]
+    assert push["force_n"] == [0.0, 0.0, -5.0] and push["duration_s"] == 2.0
+    print(f"max deviation {r['max_dev_mm']:.3f} mm under 5 N")
     assert r["max_dev_mm"] < 2.0
+    assert r["max_dev_mm"] > 0.01                # it did feel the push
 
 
 def test_force_control_tuned_damped_compliance_is_speed_limited(results):

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from panda_sim import experiment_metrics as em
+from panda_sim import experiment_plan as plan
 from panda_sim import thesis_results
 from panda_sim.experiment_plan import NAMES, experiments, trapezoid_layers
 
@@ -108,10 +109,25 @@ def test_plan_has_the_six_experiments_and_short_versions():
     for e in short:
         assert len(e.runs) == 1, e.name
     fd = full[0]
-    assert len(fd.runs) == 4 and fd.runs[0].params["trials"] == 5
     assert len(fd.runs[0].params["forces"]) == len(thesis_results.FIG_4_9_DETECTED_N)
+    # the realistic force trials: one simulator per trial, each with its own plant and noise seed
+    for config in ("Panda limits", plan.LIFTED_LABEL):
+        real = [r for r in fd.runs if r.label == plan.on_plant(config, plan.REALISTIC)]
+        seeds = [(r.args["plant_seed"], r.args["torque_sensor_noise_seed"]) for r in real]
+        assert len(real) == 5 and len(set(seeds)) == 5, seeds
+        assert sorted(r.params["first_trial"] for r in real) == list(range(5))
+        ideal = [r for r in fd.runs if r.label == plan.on_plant(config, plan.IDENTIFIED)]
+        assert len(ideal) == 1 and ideal[0].args["plant"] == plan.IDENTIFIED
     for e in full:
+        plants = {r.args["plant"] for r in e.runs}
+        assert plants == {plan.IDENTIFIED, plan.REALISTIC}, e.name  # ideal and realistic rows
         for r in e.runs:
             assert r.args["lockstep"] == "true" and r.args["rviz"] == "false"
+            assert plan.PLANT_LABEL[r.args["plant"]] in r.label
+            if r.args.get("lift_limits_unphysical") == "true":
+                assert plan.LIFTED_LABEL in r.label, r.label
+    for e in short:  # the tests: the realistic plant, the figure the docs claim
+        assert e.runs[0].args["plant"] == plan.REALISTIC, e.name
+    assert [e.name for e in experiments(run_order=True)] == list(plan.RUN_ORDER)
     with pytest.raises(ValueError):
         experiments(only=["nope"])

@@ -149,7 +149,8 @@ class RunContext:
 
 
 def force_trials(ctx, p, label):
-    """Fig. 4.9: per force, ``trials`` times: reset, the force at ``onset_s`` for ``duration_s``."""
+    """Fig. 4.9: per force, ``trials`` times: reset, the force at ``onset_s`` for ``duration_s``.
+    Trials are numbered from ``first_trial`` (a run per trial: the trial's own seeded plant)."""
     n = len(p["forces"]) * p["trials"]
     k = 0
     for force in p["forces"]:
@@ -158,7 +159,8 @@ def force_trials(ctx, p, label):
             ctx.paused_restart(controller=False)
             t0 = ctx.now_s
             ctx.push(force, t0 + p["onset_s"], p["duration_s"])
-            ctx.mark("trial", force_n=force, trial=trial, t0=t0, onset_s=p["onset_s"],
+            ctx.mark("trial", force_n=force, trial=p.get("first_trial", 0) + trial, t0=t0,
+                     seed=p.get("seed"), onset_s=p["onset_s"],
                      duration_s=p["duration_s"], settle_after_onset_s=p["settle_after_onset_s"])
             ctx.resume()
             ctx.wait_until_sim(t0 + p["onset_s"] + p["duration_s"] + p["tail_s"],
@@ -207,7 +209,8 @@ def push_profiles(ctx, p, label):
                                                        ramp_s, layers=layers):
             ctx.push([share * d for d in p["direction"]], start, duration)
         release = onset + 2 * ramp_s + prof["hold_s"]  # the force is back to zero
-        ctx.mark("profile", t0=t0, onset_s=onset, release_s=release, **prof)
+        ctx.mark("profile", t0=t0, onset_s=onset, release_s=release,
+                 **dict(prof, ramp_s=ramp_s))
         ctx.resume()
         ctx.wait_until_sim(release + prof["rest_s"],
                            f"{label}: {prof['name']} ({i + 1}/{len(p['profiles'])})")

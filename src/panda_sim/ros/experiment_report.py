@@ -19,8 +19,11 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from panda_sim import experiment_metrics as em  # noqa: E402
+from panda_sim import experiment_plan as plan  # noqa: E402
 from panda_sim import thesis_results as thesis  # noqa: E402
 from panda_sim.panda_model import PANDA_LIMITS  # noqa: E402
+from panda_sim.plants import REAL_PANDA_AT_REST_RESIDUAL_N  # noqa: E402
+from panda_sim.workspace import WallParams  # noqa: E402
 
 ROBOT_MODE_REFLEX = 4
 NOT_AVAILABLE = "not available"
@@ -35,6 +38,7 @@ class Report:
     notes: list = field(default_factory=list)
     thesis: str = ""
     figure: object = None
+    runs: list = field(default_factory=list)   # what ran: label, launch, args, params
 
     def row(self, label):
         """The first row whose ``run`` is ``label``."""
@@ -60,7 +64,8 @@ def markdown_table(report):
     sep = "|" + "---|" * len(report.columns)
     lines = [head, sep]
     for r in report.rows:
-        lines.append("| " + " | ".join(_fmt(r.get(k)) for k, _ in report.columns) + " |")
+        lines.append("| " + " | ".join(_fmt(r.get(k)).replace("|", "\\|")
+                                       for k, _ in report.columns) + " |")
     return "\n".join(lines)
 
 
@@ -79,9 +84,21 @@ def write(report, out_dir):
     with open(base + ".md", "w") as f:
         f.write(section_markdown(report, image=report.name + ".png"))
     with open(base + ".json", "w") as f:
-        json.dump(dict(name=report.name, title=report.title, rows=report.rows,
-                       notes=report.notes), f, indent=1, default=_json_default)
+        json.dump(report_dict(report), f, indent=1, default=_json_default)
     return base
+
+
+def report_dict(report):
+    """What NAME.json holds: everything ``RESULTS.md``'s section is made of."""
+    return dict(name=report.name, title=report.title, thesis=report.thesis,
+                columns=[list(c) for c in report.columns], rows=report.rows,
+                notes=report.notes, runs=report.runs)
+
+
+def report_from_dict(d):
+    """The :class:`Report` (without its figure) of a NAME.json."""
+    return Report(d["name"], d["title"], [tuple(c) for c in d["columns"]], rows=d["rows"],
+                  notes=d["notes"], thesis=d.get("thesis", ""), runs=d.get("runs", []))
 
 
 def _json_default(v):
@@ -103,12 +120,15 @@ def section_markdown(report, image=None, heading="##"):
     return "\n".join(parts) + "\n"
 
 
-def results_markdown(reports, header=""):
+def results_markdown(reports, header="", image_prefix=""):
+    """``RESULTS.md``: the header, then each report's section in the experiments' order; the
+    plots linked as ``image_prefix + NAME.png``."""
+    order = {name: i for i, name in enumerate(plan.NAMES)}
     out = ["# Reproduction of the thesis's results", ""]
     if header:
         out += [header, ""]
-    for r in reports:
-        out.append(section_markdown(r, image=r.name + ".png"))
+    for r in sorted(reports, key=lambda r: order.get(r.name, len(order))):
+        out.append(section_markdown(r, image=image_prefix + r.name + ".png"))
     return "\n".join(out)
 
 
@@ -151,47 +171,96 @@ def _fig(n, title, ncols=None, size=(11.0, 4.0)):
 
 
 # -- 1 force detection -------------------------------------------------------------------------
+def _group_by_label(runs):
+    """[(label, [runs])] in first-seen order: the runs of one configuration (a run per trial
+    when every trial has its own seeded plant)."""
+    groups = {}
+    for run in runs:
+        groups.setdefault(run.label, []).append(run)
+    return list(groups.items())
+
+
+def _run_arg(runs, key, default=None):
+    """A launch arg of the runs (from their start markers), or ``default``."""
+    for run in runs:
+        v = run.meta.get("args", {}).get(key)
+        if v is not None:
+            return v
+    return default
+
+
+def _span(values, fmt="{:g}"):
+    """'0.3' or '0.3-0.5': the range of the values as measured."""
+    vals = sorted(set(float(v) for v in values))
+    if not vals:
+        return "-"
+    if len(vals) == 1:
+        return fmt.format(vals[0])
+    return f"{fmt.format(vals[0])}-{fmt.format(vals[-1])}"
+
+
+def _trial_figures(run, m, tau_max):
+    """(detected, saturated, reflex, moved_m, reflex delay or None, residual or None) of one
+    trial marker ``m`` of ``run``."""
+    onset = m["t0"] + m["onset_s"]
+    end = onset + m["duration_s"]
+    refl = em.first_time(*_slice(run.mode_t, run.robot_mode == ROBOT_MODE_REFLEX,
+                                 start=onset, end=end + 0.2)) if run.mode_t.size else None
+    t, f = _slice(run.tip_t, run.tip_force_n, start=onset + m["settle_after_onset_s"],
+                  end=end if refl is None else min(end, refl))
+    detected = f.mean(axis=0) if len(t) else np.full(3, np.nan)
+    if refl is not None and refl < onset + m["settle_after_onset_s"]:
+        # a reflex before the settled window: the estimate as the reflex struck
+        t, f = _slice(run.tip_t, run.tip_force_n, start=onset, end=refl)
+        detected = f[-1] if len(t) else np.full(3, np.nan)
+    tr, fr = _slice(run.tip_t, run.tip_force_n, start=m["t0"] + 0.3, end=onset - 0.05)
+    residual = fr.mean(axis=0) if len(tr) else None
+    _, e = _slice(run.effort_t, run.effort_nm, start=onset, end=end)
+    saturated = bool(len(e) and (np.abs(e) >= 0.99 * tau_max).any())
+    tp, xp = _slice(run.tip_t, run.tip_position_m, start=onset - 0.01, end=end)
+    moved = float(em.displacement_m(xp, xp[0]).max()) if len(tp) else float("nan")
+    return (detected, saturated, refl is not None, moved,
+            None if refl is None else refl - onset, residual)
+
+
 def analyze_force_detection(runs):
     rep = Report("force_detection", "1. Force detection (thesis 4.3.1, Fig. 4.9)", [
         ("run", "configuration"), ("applied", "applied F (N)"), ("detected", "detected mean (N)"),
-        ("ratio_pct", "along F %"), ("leak_pct", "leak %"), ("spread_pct", "trial spread %"),
-        ("thesis_detected", "thesis detected (N)"), ("thesis_ratio_pct", "thesis along F %"),
-        ("thesis_leak_pct", "thesis leak %"), ("saturated", "trials over the torque limits"),
+        ("ratio_pct", "along F %"), ("leak_pct", "leak %"), ("trials", "trials (seeds)"),
+        ("spread_pct", "trial spread of along F, max - min (%)"),
+        ("thesis_detected", "thesis detected (N), Fig. 4.9 table"),
+        ("thesis_ratio_pct", "thesis along F %, Fig. 4.9 table"),
+        ("thesis_leak_pct", "thesis leak %, Fig. 4.9 table"),
+        ("saturated", "trials over the torque limits"),
         ("reflex", "reflex trials"), ("moved_mm", "EE moved (mm)"), ("status", "note")])
-    rep.thesis = ("the wrist force read from Gazebo's simulated robot: 97/90/86/80 % of "
-                  "-100/-200/-300/-400 N on z, leakage up to 27 % at 200 N; at rest "
+    rep.thesis = ("section 4.3.1 reads the wrist force of Gazebo's simulated robot; its text "
+                  "gives 97/90/86/80 % of -100/-200/-300/-400 N on z and a leakage of 27 % at "
+                  "200 N and 50 % at 400 N; the table of Fig. 4.9 (the thesis columns below) "
+                  "gives 97.7/90.9/86.8/80.4 % and 25.6 % and 42.1 %; at rest (text) "
                   f"{list(thesis.AT_REST_RESIDUAL_N)} N. Ours is a momentum observer on the "
-                  "measured joint torques (torque-sensor noise 0.03 Nm on, so trials differ).")
+                  "measured joint torques.")
     tau_max = PANDA_LIMITS.tau_max_nm
+    lo, hi = REAL_PANDA_AT_REST_RESIDUAL_N
     series = {}
-    for run in runs:
-        trials = run.markers_of("trial")
-        by_force, residuals = {}, []
-        for m in trials:
-            onset = m["t0"] + m["onset_s"]
-            end = onset + m["duration_s"]
-            refl = em.first_time(*_slice(run.mode_t, run.robot_mode == ROBOT_MODE_REFLEX,
-                                         start=onset, end=end + 0.2)) if run.mode_t.size else None
-            t, f = _slice(run.tip_t, run.tip_force_n, start=onset + m["settle_after_onset_s"],
-                          end=end if refl is None else min(end, refl))
-            detected = f.mean(axis=0) if len(t) else np.full(3, np.nan)
-            if refl is not None and refl < onset + m["settle_after_onset_s"]:
-                # a reflex before the settled window: the estimate as the reflex struck
-                t, f = _slice(run.tip_t, run.tip_force_n, start=onset, end=refl)
-                detected = f[-1] if len(t) else np.full(3, np.nan)
-            tr, fr = _slice(run.tip_t, run.tip_force_n, start=m["t0"] + 0.3, end=onset - 0.05)
-            if len(tr):
-                residuals.append(fr.mean(axis=0))
-            _, e = _slice(run.effort_t, run.effort_nm, start=onset, end=end)
-            saturated = bool(len(e) and (np.abs(e) >= 0.99 * tau_max).any())
-            tp, xp = _slice(run.tip_t, run.tip_position_m, start=onset - 0.01, end=end)
-            moved = float(em.displacement_m(xp, xp[0]).max()) if len(tp) else float("nan")
-            by_force.setdefault(tuple(m["force_n"]), []).append(
-                (detected, saturated, refl is not None, moved,
-                 None if refl is None else refl - onset))
-            if m["trial"] == 0:
-                ts, fs = _slice(run.tip_t, run.tip_force_n, start=m["t0"], end=end + 0.1)
-                series.setdefault(run.label, []).append((tuple(m["force_n"]), ts - m["t0"], fs))
+    windows = dict(onset=[], duration=[], settle=[])
+    for label, group in _group_by_label(runs):
+        by_force, residuals, seeds = {}, [], set()
+        for run in group:
+            for m in run.markers_of("trial"):
+                windows["onset"].append(m["onset_s"])
+                windows["duration"].append(m["duration_s"])
+                windows["settle"].append(m["settle_after_onset_s"])
+                if m.get("seed") is not None:
+                    seeds.add(int(m["seed"]))
+                fig = _trial_figures(run, m, tau_max)
+                if fig[5] is not None:
+                    residuals.append(fig[5])
+                by_force.setdefault(tuple(m["force_n"]), []).append(fig[:5])
+                if m["trial"] == 0:
+                    ts, fs = _slice(run.tip_t, run.tip_force_n, start=m["t0"],
+                                    end=m["t0"] + m["onset_s"] + m["duration_s"] + 0.1)
+                    series.setdefault(label, []).append((tuple(m["force_n"]), ts - m["t0"], fs))
+        seed_text = f" ({', '.join(str(s) for s in sorted(seeds))})" if seeds else ""
         for force, items in by_force.items():
             det = np.array([i[0] for i in items])
             ok = np.all(np.isfinite(det), axis=1)
@@ -207,9 +276,9 @@ def analyze_force_detection(runs):
                 note = (f"joint velocity reflex {1000 * min(delays):.0f}-"
                         f"{1000 * max(delays):.0f} ms after onset: the estimate as it struck")
             rep.rows.append(dict(
-                run=run.label, applied=list(force), detected=[round(v, 2) for v in mean],
-                ratio_pct=100 * along, leak_pct=100 * leak,
-                spread_pct=100 * (max(ratios) - min(ratios)) if ratios else None,
+                run=label, applied=list(force), detected=[round(v, 2) for v in mean],
+                ratio_pct=100 * along, leak_pct=100 * leak, trials=f"{n}{seed_text}",
+                spread_pct=100 * (max(ratios) - min(ratios)) if len(ratios) > 1 else None,
                 thesis_detected=[round(v, 2) for v in th] if th else None,
                 thesis_ratio_pct=100 * th_along if th else None,
                 thesis_leak_pct=100 * th_leak if th else None,
@@ -218,27 +287,41 @@ def analyze_force_detection(runs):
                 moved_mm=1000 * float(np.nanmax([i[3] for i in items])), status=note))
         if residuals:
             res = np.mean(residuals, axis=0)
-            rep.rows.append(dict(run=run.label, applied=[0.0, 0.0, 0.0],
+            norms = [float(np.linalg.norm(r)) for r in residuals]
+            rep.rows.append(dict(run=label, applied=[0.0, 0.0, 0.0],
                                  detected=[round(v, 3) for v in res],
+                                 trials=f"{len(residuals)}{seed_text}",
+                                 residual_norm_n=float(np.mean(norms)),
+                                 residual_norm_min_n=min(norms),
+                                 residual_norm_max_n=max(norms),
                                  thesis_detected=list(thesis.AT_REST_RESIDUAL_N),
-                                 status="at rest (residual)"))
+                                 status=f"at rest (residual): |F| {_span(norms, '{:.2f}')} N "
+                                        f"(real Panda {lo}-{hi} N)"))
     rep.notes += [
         "along F: the mean detected force projected on the applied direction over the settled "
-        "window (0.3 s after onset to the end of the 1 s push; a reflex before that: the "
-        "estimate at the reflex, still rising: the observer needs about 45 ms), as a share of "
-        "|F|; leak: the largest cross-axis component as a share of |F|; mean of 5 trials.",
-        "lifted limits = lift_limits_unphysical:=true (no torque/rate limits, no reflexes): not "
-        "a Panda any more, but what the thesis's Gazebo arm did; 'trials over the torque "
-        "limits' counts trials whose measured joint torque reached 87/12 Nm (with the limits "
-        "lifted: would have saturated a Panda); with the Panda's limits those joints saturate, "
-        "the arm gives way (EE moved, the simulator's hold spring behind it) and may end in a "
-        "joint-limit reflex (the estimate is averaged until then).",
-        "model error 10 %: the estimator's link masses are off by +-10 % "
-        "(estimator_mass_error_fraction 0.1), the real Panda's 1.5 N residual at rest.",
-    ]
+        f"window ({_span(windows['settle'])} s after onset to the end of the "
+        f"{_span(windows['duration'])} s push, onset {_span(windows['onset'])} s after the reset;"
+        " a reflex before that: the estimate at the reflex, still rising: the observer needs "
+        "about 45 ms), as a share of |F|; leak: the largest cross-axis component as a share of "
+        "|F|; the mean over the trials column's trials. Spread: the largest minus the smallest "
+        "trial's share along F ('-' with one trial).",
+        "identified plant (model = plant): no sensor noise, lockstep, so every trial is the "
+        "same and one is run; realistic plant: one simulator per trial, trial k with plant_seed"
+        " and torque-sensor noise seed k (the seeds column): a different arm (perturbed "
+        "inertials, sensor offsets) and noise per trial; the model is the nominal arm.",
+        f"{plan.LIFTED_LABEL} = lift_limits_unphysical:=true (and the controller's "
+        "torque_limit_scaling off): not a Panda any more, but what the thesis's Gazebo arm did;"
+        " 'trials over the torque limits' counts trials whose measured joint torque reached "
+        "87/12 Nm (with the limits lifted: would have saturated a Panda); with the Panda's "
+        "limits those joints saturate, the arm gives way (EE moved, the simulator's hold spring"
+        " behind it) and may end in a joint-limit reflex (the estimate is averaged until then).",
+        "at rest: the estimate from 0.3 s after the reset to 0.05 s before the onset, averaged "
+        f"per trial; |F| the range over trials, against the real Panda's {lo}-{hi} N "
+        "pose-dependent offset (franka_ros issue 404) and the thesis's Gazebo value (text).",
+    ] if runs else []
     if series:
         fig, axes = _fig(2, rep.title)
-        labels = [r.label for r in runs]
+        labels = [label for label, _ in _group_by_label(runs)]
         forces = [f for f in thesis.FIG_4_9_DETECTED_N]
         width = 0.8 / (len(labels) + 1)
         xs = np.arange(len(forces))
@@ -256,7 +339,7 @@ def analyze_force_detection(runs):
         axes[0].set_ylabel("detected along F (% of |F|)")
         axes[0].set_ylim(0, 140)
         axes[0].legend(fontsize=6, loc="upper center", ncol=2)
-        lab = labels[1] if len(labels) > 1 else labels[0]  # limits lifted, model error on
+        lab = next((lab for lab in labels if plan.PLANT_LABEL[plan.REALISTIC] in lab), labels[0])
         for force, ts, fs in series.get(lab, []):
             axis = int(np.argmax(np.abs(force)))
             axes[1].plot(ts, fs[:, axis], label=f"{[int(v) for v in force]} N")
@@ -278,10 +361,15 @@ def analyze_workspace(runs):
         ("status", "note")])
     rep.thesis = thesis.CHAPTER5_CLAIMS["workspace"]
     fig, axes = _fig(1, rep.title, size=(9.0, 4.0))
+    wall = WallParams()
+    wall_k = [float(_run_arg([r], "wall_stiffness_n_per_m", wall.stiffness_n_per_m)) for r in runs]
+    wall_d = [float(_run_arg([r], "wall_damping_n_s_per_m", wall.damping_n_s_per_m)) for r in runs]
+    run_s = []
     for run in runs:
         center, radius = _sphere_from_logs(run)
         for m in run.markers_of("window") or [dict(t0=run.tip_t[0], run_s=run.tip_t[-1] -
                                                    run.tip_t[0], radius_m=radius)]:
+            run_s.append(m["run_s"])
             t, x = _slice(run.tip_t, run.tip_position_m, start=m["t0"], end=m["t0"] + m["run_s"])
             if len(t) < 2:
                 continue
@@ -303,15 +391,16 @@ def analyze_workspace(runs):
     fig.tight_layout()
     rep.figure = fig
     rep.notes += [
-        f"the thesis's sphere is 0.5 m around the default EE pose with the goal on +x beyond it; "
-        f"with the hand pointing down the Panda reaches only about 0.40 m along +x from there, "
-        f"so the sphere used is the largest reachable one (see the radius column); goal 0.8 m "
-        f"along +x, clamped onto the sphere.",
+        "the thesis's sphere is 0.5 m around the default EE pose with the goal on +x beyond it; "
+        "with the hand pointing down the Panda reaches only about 0.40 m along +x from there, "
+        "so the sphere used is the largest reachable one (see the radius column); goal 0.8 m "
+        "along +x, clamped onto the sphere.",
         "steady state: mean distance to the surface over the last 1 s (negative = inside); "
         "excursion: the largest distance beyond it (must be <= 0; the virtual wall is a "
-        "spring-damper, 3000 N/m and 150 N s/m, that yields a few millimetres to an arm "
-        "arriving as fast as the thesis gains bring it; A.2's goal clamping alone lets the "
-        "underdamped PD overshoot by centimetres).",
+        f"spring-damper, {_span(wall_k)} N/m and {_span(wall_d)} N s/m in these runs, that "
+        "yields a few millimetres to an arm arriving as fast as the thesis gains bring it; "
+        "A.2's goal clamping alone lets the underdamped PD overshoot by centimetres).",
+        f"watched for {_span(run_s)} s of simulated time from the start.",
     ]
     return rep
 
@@ -425,8 +514,12 @@ def analyze_stiffness(runs):
         ("after_mm", "deviation 1 s after release (mm)"), ("status", "note")])
     rep.thesis = thesis.CHAPTER5_CLAIMS["stiffness"]
     fig, axes = _fig(1, rep.title, size=(9.0, 4.0))
+    pushes, durations, off, on = [], [], 0.0, 0.0
     for run in runs:
         t0, on, off, end = _push_window(run)
+        durations.append(round(off - on, 3))
+        for m in run.markers_of("window")[:1]:
+            pushes.append(m["force_n"][2])
         tb, xb = _slice(run.tip_t, run.tip_position_m, start=on - 0.2, end=on)
         t, x = _slice(run.tip_t, run.tip_position_m, start=t0, end=end)
         if len(tb) == 0 or len(t) < 2:
@@ -443,7 +536,8 @@ def analyze_stiffness(runs):
         axes[0].plot(t - on, 1000 * (x[:, 2] - x0[2]), label=f"{run.label}: z error")
     return _finish_push_plot(rep, fig, axes[0], off - on, "EE position error (mm)",
                              "deviation: distance of the EE from where it rested before the push "
-                             "(the thesis's 'error'); grey band: the push.")
+                             f"(the thesis's 'error'; a push of {_span(pushes)} N on z for "
+                             f"{_span(durations)} s); grey band: the push.")
 
 
 def _finish_push_plot(rep, fig, ax, push_s, ylabel, note):
@@ -465,8 +559,13 @@ def analyze_force_control(runs):
         ("reflex", "reflex"), ("status", "note")])
     rep.thesis = thesis.CHAPTER5_CLAIMS["force_control"]
     fig, axes = _fig(1, rep.title, size=(9.0, 4.0))
+    pushes, durations, push_s = [], [], 0.0
     for run in runs:
         t0, on, off, end = _push_window(run)
+        push_s = off - on
+        durations.append(round(push_s, 3))
+        for m in run.markers_of("window")[:1]:
+            pushes.append(m["force_n"][2])
         t, x = _slice(run.tip_t, run.tip_position_m, start=on - 0.2, end=end)
         if len(t) < 3:
             rep.rows.append(dict(run=run.label, status="no data"))
@@ -479,9 +578,10 @@ def analyze_force_control(runs):
                              max_disp_mm=1000 * disp.max(), final_disp_mm=1000 * disp[-1],
                              reflex=bool(refl), status=_reflex_note(refl)))
         axes[0].plot(t - on, v[:, 2], label=run.label)
-    return _finish_push_plot(rep, fig, axes[0], 0.5, "EE velocity v_z (m/s)",
+    return _finish_push_plot(rep, fig, axes[0], push_s, "EE velocity v_z (m/s)",
                              "velocity: central differences of the EE position (1 kHz); the push "
-                             "acts downwards (-z) on panda_link7; grey band: the push.")
+                             f"({_span(pushes)} N on z, {_span(durations)} s) acts on "
+                             "panda_link7; grey band: the push.")
 
 
 # -- 6 hand guiding -------------------------------------------------------------------------------
@@ -499,8 +599,10 @@ def analyze_hand_guiding(runs):
                 profiles.append(m["name"])
     fig, axes = _fig(max(1, len(profiles)), rep.title, ncols=min(3, max(1, len(profiles))),
                      size=(12.0, 3.4))
+    ramps = []
     for run in runs:
         for m in run.markers_of("profile"):
+            ramps.append(m.get("ramp_s", plan.PUSH_RAMP_S))
             end = m["release_s"] + m["rest_s"] - 0.02  # the next profile's reset comes after
             t, x = _slice(run.tip_t, run.tip_position_m, start=m["onset_s"] - 0.05, end=end)
             if len(t) < 3 or run.applied_t.size < 2:
@@ -529,7 +631,8 @@ def analyze_hand_guiding(runs):
     fig.tight_layout()
     rep.figure = fig
     rep.notes += [
-        "push profiles: trapezoids along +y on panda_link7 (0.1 s ramps), like a hand's short "
+        f"push profiles: trapezoids along +y on panda_link7 ({_span(ramps)} s ramps), like a "
+        "hand's short "
         "pushes and steady pulls; operator work: the integral of F . v (applied force, EE "
         "velocity) from the onset until 'rest' after release; peak force to move 10 cm: the "
         "largest force applied until the tool was 10 cm from its start; overshoot: travel along "

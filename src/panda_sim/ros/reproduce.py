@@ -159,10 +159,12 @@ def run_experiment(exp, out_dir, procs, master, features, progress):
     return bag, skipped, failed
 
 
-def analyze_bag(name, bag, out_dir, skipped=(), failed=()):
+def analyze_bag(name, bag, out_dir, skipped=(), failed=(), plan_runs=()):
     from panda_sim.ros import experiment_report as report
     from panda_sim.ros.experiment_bags import read_runs
     rep = report.analyze(name, read_runs(bag, default_label=name))
+    rep.runs = [dict(label=r.label, launch=r.launch, args=r.args, scenario=r.scenario,
+                     params=r.params) for r in plan_runs]
     for run, reason in skipped:
         report.not_available_row(rep, run.label, reason)
     for run, error in failed:
@@ -171,21 +173,78 @@ def analyze_bag(name, bag, out_dir, skipped=(), failed=()):
     return rep
 
 
-def _write_results(reports, out_dir, features, progress, short):
+def source_commit():
+    """(commit, clean) of the package's git checkout, (None, False) outside one."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
+        os.path.abspath(__file__)))))
+    try:
+        commit = subprocess.run(["git", "-C", root, "rev-parse", "HEAD"], check=True,
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                text=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain",
+                                "--untracked-files=no"], check=True, stdout=subprocess.PIPE,
+                               stderr=subprocess.DEVNULL, text=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return None, False
+    return commit, not dirty
+
+
+def _cpu_model():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown CPU"
+
+
+def run_meta(argv, features, started_s):
+    """What RESULTS.md's header says: the command, the commit, the machine, the dates."""
+    commit, clean = source_commit()
+    return dict(command="reproduce " + " ".join(argv), commit=commit, clean=clean,
+                machine=os.uname().nodename, cpus=os.cpu_count(), cpu_model=_cpu_model(),
+                started_utc=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(started_s)),
+                finished_utc=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+                features=features, experiments=[])
+
+
+def results_header(meta):
+    """RESULTS.md's header from a run's ``run.json``."""
+    commit = meta.get("commit") or "unknown"
+    state = "" if meta.get("clean") else " plus uncommitted changes"
+    done = ", ".join(f"{e['name']} ({e['wall_s'] / 60:.0f} min)" for e in meta["experiments"])
+    feats = ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in meta["features"].items())
+    return (f"`{meta['command']}` at commit `{commit}`{state}, on {meta['machine']} "
+            f"({meta['cpus']} cores, {meta['cpu_model']}), {meta['started_utc']} to "
+            f"{meta['finished_utc']}, one run; experiments (wall time): {done}; controller "
+            f"features: {feats}. Every figure is computed from the experiment's bag "
+            f"(bags/NAME.bag) alone; each run's launch args and scenario parameters are in "
+            f"NAME.json (`runs`).")
+
+
+def _write_results(reports, out_dir, meta, progress, finished=True):
+    """RESULTS.md and run.json (``finished``: the run ends now; False: the bags' own run)."""
     from panda_sim.ros.experiment_report import results_markdown
-    header = (f"`reproduce{' --short' if short else ''}`, {time.strftime('%Y-%m-%d %H:%M')}"
-              f" on {os.uname().nodename} ({os.cpu_count()} cores); controller features: "
-              + ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in features.items())
-              + ". Every figure is computed from the experiment's bag (bags/NAME.bag) alone.")
+    if finished:
+        meta = dict(meta, finished_utc=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
     with open(os.path.join(out_dir, "RESULTS.md"), "w") as f:
-        f.write(results_markdown(reports, header))
+        f.write(results_markdown(reports, results_header(meta)))
+    with open(os.path.join(out_dir, "run.json"), "w") as f:
+        json.dump(meta, f, indent=1)
     with open(os.path.join(out_dir, "features.json"), "w") as f:
-        json.dump(features, f)
+        json.dump(meta["features"], f)
     progress(f"wrote {os.path.join(out_dir, 'RESULTS.md')}")
 
 
-def _analyze_only(exps, out_dir, features, progress, short):
+def _analyze_only(exps, out_dir, features, progress, argv):
     reports = []
+    meta = run_meta(argv, features, time.time())
+    old = os.path.join(out_dir, "run.json")
+    if os.path.exists(old):  # the run's own header: its commit, machine and dates
+        with open(old) as f:
+            meta = json.load(f)
     for exp in exps:
         bag = os.path.join(out_dir, "bags", exp.name + ".bag")
         if not os.path.exists(bag):
@@ -193,9 +252,9 @@ def _analyze_only(exps, out_dir, features, progress, short):
             continue
         skipped = [(r, f"the controller has no {r.needs!r} yet") for r in exp.runs
                    if r.needs and not features.get(r.needs)]
-        reports.append(analyze_bag(exp.name, bag, out_dir, skipped))
+        reports.append(analyze_bag(exp.name, bag, out_dir, skipped, plan_runs=exp.runs))
         progress(f"{exp.name}: analysed {bag}")
-    _write_results(reports, out_dir, features, progress, short)
+    _write_results(reports, out_dir, meta, progress, finished=False)
     return 0
 
 
@@ -210,11 +269,13 @@ def main(argv=None):
     a = ap.parse_args(argv)
     out_dir = os.path.abspath(a.out)
     os.makedirs(out_dir, exist_ok=True)
-    exps = plan.experiments(short=a.short, only=a.only)
+    exps = plan.experiments(short=a.short, only=a.only, run_order=True)
     features = controller_features()
     progress = Progress()
+    argv = sys.argv[1:] if argv is None else list(argv)
     if a.analyze_only:
-        return _analyze_only(exps, out_dir, features, progress, a.short)
+        return _analyze_only(exps, out_dir, features, progress, argv)
+    meta = run_meta(argv, features, time.time())
     port = free_port()
     uri = f"http://localhost:{port}"
     env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOSTNAME="localhost",
@@ -245,10 +306,13 @@ def main(argv=None):
             bag, skipped, failed = run_experiment(exp, out_dir, procs, master, features,
                                                   progress)
             progress("analysing the bag")
-            reports.append(analyze_bag(exp.name, bag, out_dir, skipped, failed))
+            reports.append(analyze_bag(exp.name, bag, out_dir, skipped, failed, exp.runs))
+            meta["experiments"].append(dict(name=exp.name, wall_s=time.monotonic() - t,
+                                            runs=len(exp.runs), failed=len(failed)))
             progress(f"done in {time.monotonic() - t:.0f} s -> {exp.name}.png/.csv/.md")
+            # after each experiment: an interrupted run still leaves the finished ones
+            _write_results(reports, out_dir, meta, progress)
         progress.prefix = ""
-        _write_results(reports, out_dir, features, progress, a.short)
     finally:
         try:
             import rospy
