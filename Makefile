@@ -1,5 +1,5 @@
 # The two commands of the README. Both install what is missing first (tools/setup.sh).
-.PHONY: run test test-long setup bench reproduce
+.PHONY: run test test-long setup bench reproduce results
 run:          ## the main job: the simulated Panda (RViz if a display is available)
 	bash tools/run.sh
 test:         ## the whole default test suite
@@ -12,3 +12,5 @@ bench:        ## the performance benchmark (prints figures)
 	bash tools/setup.sh && bash -c 'source tools/env.sh && python3 tools/benchmark.py $(BENCH_ARGS)'
 reproduce:    ## every thesis experiment, headless, into OUT (default out/reproduce): plots, CSV, RESULTS.md
 	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim reproduce --out $(or $(OUT),out/reproduce) $(REPRODUCE_ARGS)'
+results:      ## the committed results: the full reproduce at the checked-out commit, then docs/RESULTS.md, docs/results/ and every generated doc block from its JSON
+	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim reproduce --out out/reproduce && python3 tools/render_results.py --from out/reproduce'

@@ -210,22 +210,9 @@ def run_meta(argv, features, started_s):
                 features=features, experiments=[])
 
 
-def results_header(meta):
-    """RESULTS.md's header from a run's ``run.json``."""
-    commit = meta.get("commit") or "unknown"
-    state = "" if meta.get("clean") else " plus uncommitted changes"
-    done = ", ".join(f"{e['name']} ({e['wall_s'] / 60:.0f} min)" for e in meta["experiments"])
-    feats = ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in meta["features"].items())
-    return (f"`{meta['command']}` at commit `{commit}`{state}, on {meta['machine']} "
-            f"({meta['cpus']} cores, {meta['cpu_model']}), {meta['started_utc']} to "
-            f"{meta['finished_utc']}, one run; experiments (wall time): {done}; controller "
-            f"features: {feats}. Every figure is computed from the experiment's bag "
-            f"(bags/NAME.bag) alone; each run's launch args and scenario parameters are in "
-            f"NAME.json (`runs`).")
-
-
 def _write_results(reports, out_dir, meta, progress, finished=True):
     """RESULTS.md and run.json (``finished``: the run ends now; False: the bags' own run)."""
+    from panda_sim.results_docs import results_header
     from panda_sim.ros.experiment_report import results_markdown
     if finished:
         meta = dict(meta, finished_utc=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))

@@ -1,0 +1,379 @@
+"""The docs' figures, generated from one ``reproduce`` run's committed JSON (no rospy).
+
+``reproduce`` writes ``NAME.json`` per experiment and ``run.json`` (commit, command, machine,
+dates); ``tools/render_results.py`` copies them into ``docs/results/`` and rewrites from them
+alone: ``docs/RESULTS.md`` (whole), and every marked block of the docs::
+
+    <!-- results-summary:begin -->   ...   <!-- results-summary:end -->
+
+(README.md, docs/reproduce.md: the summary table; docs/tuned_profile.md: ``results-tuned``, the
+tuned profile's targets; docs/plants.md: ``results-residual``, the at-rest residual).
+:func:`stale_docs` says which files differ from what the JSON gives: a unit test fails on it.
+"""
+import json
+import math
+import os
+import re
+
+from panda_sim import experiment_plan as plan
+from panda_sim import thesis_results as thesis
+from panda_sim.plants import REAL_PANDA_AT_REST_RESIDUAL_N
+
+#: Where the committed run lives (relative to the repository root).
+RESULTS_DIR = os.path.join("docs", "results")
+#: The plots, as the docs link them (``IMAGE_PREFIX + NAME.png`` under docs/).
+IMAGE_DIR = os.path.join("docs", "img")
+IMAGE_PREFIX = "img/reproduce_"
+RESULTS_MD = os.path.join("docs", "RESULTS.md")
+#: Marked block name -> the files that hold it.
+BLOCKS = {
+    "results-summary": ("README.md", os.path.join("docs", "reproduce.md")),
+    "results-tuned": (os.path.join("docs", "tuned_profile.md"),),
+    "results-residual": (os.path.join("docs", "plants.md"),),
+}
+#: The tuned profile's targets on the realistic plant.
+CIRCLE_RMS_TARGET_MM = 2.0
+STIFFNESS_TARGET_MM = 2.0
+FORCE_ESTIMATE_TARGET_PCT = 5.0
+
+I, R = plan.IDENTIFIED, plan.REALISTIC
+MISSING = "not in this run"
+
+
+def load_run(results_dir):
+    """(meta, {name: report dict}) of a run's JSON in ``results_dir``."""
+    with open(os.path.join(results_dir, "run.json")) as f:
+        meta = json.load(f)
+    reports = {}
+    for name in plan.NAMES:
+        path = os.path.join(results_dir, name + ".json")
+        if os.path.exists(path):
+            with open(path) as f:
+                reports[name] = json.load(f)
+    return meta, reports
+
+
+def _g(v, unit=""):
+    """A figure as the tables print it (3 significant digits), with its unit."""
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    if isinstance(v, str):
+        return v
+    text = f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
+    return text + (f" {unit}" if unit else "")
+
+
+def _row(reports, name, label, plant, **match):
+    rep = reports.get(name)
+    if rep is None:
+        return None
+    full = plan.on_plant(label, plant)
+    for r in rep["rows"]:
+        if r.get("run") == full and all(r.get(k) == v for k, v in match.items()):
+            if str(r.get("status", "")).startswith("not available"):
+                return None
+            return r
+    return None
+
+
+def _cell(row, text):
+    return MISSING if row is None else text(row)
+
+
+def _z_rows(reports, config, plant):
+    rows = [_row(reports, "force_detection", config, plant, applied=[0.0, 0.0, -f])
+            for f in (100.0, 200.0, 300.0, 400.0)]
+    return None if any(r is None for r in rows) else rows
+
+
+def _trials(row):
+    """'5 trials, seeds 1, 2, 3, 4, 5' from a row's trials column ('5 (1, 2, 3, 4, 5)')."""
+    m = re.match(r"(\d+)(?: \((.*)\))?", str(row.get("trials", "")))
+    if not m:
+        return str(row.get("trials", ""))
+    n = int(m.group(1))
+    text = f"{n} trial{'s' if n != 1 else ''}"
+    if m.group(2):
+        text += f", seed{'s' if ',' in m.group(2) else ''} {m.group(2)}"
+    return text
+
+
+def _along(rows):
+    return " / ".join(_g(r["ratio_pct"]) for r in rows) + " %"
+
+
+def _spread(rows):
+    spreads = [r["spread_pct"] for r in rows if r.get("spread_pct") is not None]
+    return (f" (trial spread up to {_g(max(spreads))} %, {_trials(rows[0])})" if spreads
+            else f" ({_trials(rows[0])})")
+
+
+def _leak(rows):
+    return f"{_g(rows[1]['leak_pct'])} % at 200 N, {_g(rows[3]['leak_pct'])} % at 400 N"
+
+
+def _residual(row):
+    if row.get("residual_norm_min_n") is None:
+        return f"{row['detected']} N"
+    lo, hi = row["residual_norm_min_n"], row["residual_norm_max_n"]
+    span = _g(lo) if abs(hi - lo) < 5e-3 else f"{_g(lo)}-{_g(hi)}"
+    return f"\\|F\\| {span} N (mean {_g(row['residual_norm_n'])} N, {_trials(row)})"
+
+
+def _held(reports, plant):
+    """The Panda-limits force rows: which were held, which ended in a reflex."""
+    rep = reports.get("force_detection")
+    label = plan.on_plant("Panda limits", plant)
+    rows = [r for r in (rep or {}).get("rows", []) if r.get("run") == label
+            and r.get("ratio_pct") is not None]
+    if not rows:
+        return MISSING
+    held = [r for r in rows if r["reflex"].startswith("0/")]
+    refl = [r for r in rows if not r["reflex"].startswith("0/")]
+    text = "held: " + ", ".join(f"{_force(r)} ({_g(r['ratio_pct'])} %)" for r in held)
+    if refl:
+        text += "; reflex: " + ", ".join(f"{_force(r)} (trials {r['reflex']})" for r in refl)
+    return text
+
+
+def _force(r):
+    axis = max(range(3), key=lambda k: abs(r["applied"][k]))
+    return f"{_g(r['applied'][axis])} N on {'xyz'[axis]}"
+
+
+def summary_rows(reports):
+    """[(experiment, thesis with its source, identified plant, realistic plant)]."""
+    out = []
+    lifted = plan.LIFTED_LABEL
+    fig49 = [100 * thesis.FIG_4_9_DETECTED_N[(0.0, 0.0, -f)][2] / -f
+             for f in (100.0, 200.0, 300.0, 400.0)]
+    zi, zr = _z_rows(reports, lifted, I), _z_rows(reports, lifted, R)
+    out.append((f"1 force detection, -100/-200/-300/-400 N on z, detected along F ({lifted})",
+                "text (4.3.1): " + " / ".join(f"{100 * thesis.TEXT_RATIOS[-f]:.0f}"
+                                              for f in (100.0, 200.0, 300.0, 400.0))
+                + " %; Fig. 4.9 table: " + " / ".join(f"{v:.1f}" for v in fig49) + " %",
+                MISSING if zi is None else _along(zi) + _spread(zi),
+                MISSING if zr is None else _along(zr) + _spread(zr)))
+    th_leak = [100 * v for v in (thesis_leak(200.0), thesis_leak(400.0))]
+    out.append((f"1 cross-axis leakage on z ({lifted})",
+                f"text (4.3.1): {100 * thesis.TEXT_LEAKAGE[200.0]:.0f} % at 200 N, "
+                f"{100 * thesis.TEXT_LEAKAGE[400.0]:.0f} % at 400 N; Fig. 4.9 table: "
+                f"{th_leak[0]:.1f} %, {th_leak[1]:.1f} %",
+                MISSING if zi is None else _leak(zi), MISSING if zr is None else _leak(zr)))
+    out.append(("1 force detection with the Panda's limits (Fig. 4.9's forces)", "-",
+                _held(reports, I), _held(reports, R)))
+    lo, hi = REAL_PANDA_AT_REST_RESIDUAL_N
+    rest = [0.0, 0.0, 0.0]
+    out.append((f"1 at-rest residual, Panda limits (real Panda: {lo}-{hi} N)",
+                f"text (4.3.1): {list(thesis.AT_REST_RESIDUAL_N)} N",
+                _cell(_row(reports, "force_detection", "Panda limits", I, applied=rest),
+                      _residual),
+                _cell(_row(reports, "force_detection", "Panda limits", R, applied=rest),
+                      _residual)))
+
+    def ws(r):
+        text = (f"rests {_g(r['steady_mm'], 'mm')} (negative: inside), max excursion "
+                f"{_g(r['excursion_mm'], 'mm')}")
+        return text + (f"; {r['status']}" if r.get("status") else "")
+    for label in (f"thesis gains, virtual wall (ours), {lifted}",
+                  "thesis gains, virtual wall, Panda limits", "tuned, virtual wall, Panda limits"):
+        out.append((f"2 workspace, sphere r = {plan.REACHABLE_SPHERE_RADIUS_M} m: {label}",
+                    "Fig. 5.2 (no numbers): 'stays below the border'",
+                    _cell(_row(reports, "workspace", label, I), ws),
+                    _cell(_row(reports, "workspace", label, R), ws)))
+
+    def path(r):
+        return (f"RMS {_g(r['rms_mm'], 'mm')} (max {_g(r['max_mm'])}), contour "
+                f"{_g(r['contour_rms_mm'], 'mm')}; check: {r['feasibility']}")
+    for label, target in (("thesis gains, 10 s lap", ""),
+                          ("tuned, 10 s lap", f" (target RMS < {CIRCLE_RMS_TARGET_MM:g} mm)"),
+                          ("tuned, 2 s lap", "")):
+        out.append((f"3 circle of A.3, {label}, whole lap{target}",
+                    "Fig. 5.3 (no numbers): followed; too short a lap: 'rhomboidal'",
+                    _cell(_row(reports, "path", label, I), path),
+                    _cell(_row(reports, "path", label, R), path)))
+
+    def stiff(r):
+        return (f"max {_g(r['max_dev_mm'], 'mm')}, at the end of the push "
+                f"{_g(r['end_dev_mm'], 'mm')}")
+    for label, target in (("thesis gains, thesis compliance", ""),
+                          ("tuned, thesis compliance",
+                           f" (target < {STIFFNESS_TARGET_MM:g} mm)")):
+        out.append((f"4 stiffness, 5 N down for 2 s: {label}{target}",
+                    "Fig. 5.4 (no numbers): 'the error is really low'",
+                    _cell(_row(reports, "stiffness", label, I), stiff),
+                    _cell(_row(reports, "stiffness", label, R), stiff)))
+
+    def fc(r):
+        text = (f"peak {_g(r['peak_speed_mps'], 'm/s')}, moved {_g(r['max_disp_mm'], 'mm')}, "
+                f"{'reflex' if r['reflex'] else 'no reflex'}")
+        return text
+    for label in ("thesis gains, damped compliance (our default), Panda limits",
+                  "tuned, without compliance", "tuned, damped compliance"):
+        out.append((f"5 force control, 25 N on z for 0.5 s: {label}",
+                    "Fig. 5.5 (no numbers): faster along the force with the feature",
+                    _cell(_row(reports, "force_control", label, I), fc),
+                    _cell(_row(reports, "force_control", label, R), fc)))
+
+    def hg(r):
+        text = (f"{_g(r['work_j'], 'J')}, moved {_g(r['max_disp_mm'], 'mm')}, overshoot "
+                f"{_g(r['overshoot_mm'], 'mm')}, peak {_g(r['peak_speed_mps'], 'm/s')}")
+        return text + (f"; {r['status']}" if r.get("status") else "")
+    for label in ("damped compliance (our default)", "admittance hand guiding"):
+        out.append((f"6 hand guiding, short push 50 N: {label} (operator work, ...)",
+                    "not run (proposed, chapter 6)",
+                    _cell(_row(reports, "hand_guiding", label, I, profile="short push 50 N"),
+                          hg),
+                    _cell(_row(reports, "hand_guiding", label, R, profile="short push 50 N"),
+                          hg)))
+    return out
+
+
+def thesis_leak(force_n):
+    """Fig. 4.9 table's largest cross-axis share for ``force_n`` on -z."""
+    key = (0.0, 0.0, -float(force_n))
+    d = thesis.FIG_4_9_DETECTED_N[key]
+    return max(abs(d[0]), abs(d[1])) / float(force_n)
+
+
+def _table(head, rows):
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def results_header(meta):
+    """RESULTS.md's header from a run's ``run.json``: command, commit, machine, dates."""
+    commit = meta.get("commit") or "unknown"
+    state = "" if meta.get("clean") else " plus uncommitted changes"
+    done = ", ".join(f"{e['name']} ({e['wall_s'] / 60:.0f} min)" for e in meta["experiments"])
+    feats = ", ".join(f"{k} {'yes' if v else 'no'}" for k, v in meta["features"].items())
+    return (f"`{meta['command']}` at commit `{commit}`{state}, on {meta['machine']} "
+            f"({meta['cpus']} cores, {meta['cpu_model']}), {meta['started_utc']} to "
+            f"{meta['finished_utc']}, one run; experiments (wall time): {done}; controller "
+            f"features: {feats}. Every figure is computed from the experiment's bag "
+            f"(bags/NAME.bag) alone; each run's launch args and scenario parameters are in "
+            f"NAME.json (`runs`).")
+
+
+def run_line(meta):
+    commit = (meta.get("commit") or "unknown")[:12]
+    return (f"From one run, `{meta['command']}` at commit `{commit}`"
+            f"{'' if meta.get('clean') else ' (plus uncommitted changes)'} on {meta['machine']}"
+            f" ({meta['cpus']} cores), {meta['started_utc']} to {meta['finished_utc']}; "
+            f"generated by `tools/render_results.py` from `docs/results/*.json`.")
+
+
+def summary_block(meta, reports):
+    head = ("experiment", "thesis (its source)", "ours, " + plan.PLANT_LABEL[I],
+            "ours, " + plan.PLANT_LABEL[R])
+    return (run_line(meta) + "\n\n" + _table(head, summary_rows(reports)) + "\n\n"
+            + targets_block(meta, reports, with_run_line=False) + "\n\n"
+            + "`test/experiments/test_reproduce_short.py` (part of `make test`) runs a "
+              "few-seconds version of each experiment on the realistic plant and asserts these "
+              "targets, so a regression fails CI.")
+
+
+def target_rows(reports):
+    """[(target, identified, realistic, met on the realistic plant)]."""
+    out = []
+
+    def met(row, ok):
+        return "-" if row is None else ("met" if ok(row) else "**missed**")
+    ci = _row(reports, "path", "tuned, 10 s lap", I)
+    cr = _row(reports, "path", "tuned, 10 s lap", R)
+    ok = lambda r: r["rms_mm"] < CIRCLE_RMS_TARGET_MM  # noqa: E731
+    out.append((f"tuned circle, whole 10 s lap: RMS tracking < {CIRCLE_RMS_TARGET_MM:g} mm",
+                _cell(ci, lambda r: _g(r["rms_mm"], "mm")),
+                _cell(cr, lambda r: _g(r["rms_mm"], "mm")), met(cr, ok)))
+    si = _row(reports, "stiffness", "tuned, thesis compliance", I)
+    sr = _row(reports, "stiffness", "tuned, thesis compliance", R)
+    ok = lambda r: r["max_dev_mm"] < STIFFNESS_TARGET_MM  # noqa: E731
+    out.append((f"tuned, 5 N down for 2 s: max deviation < {STIFFNESS_TARGET_MM:g} mm",
+                _cell(si, lambda r: _g(r["max_dev_mm"], "mm")),
+                _cell(sr, lambda r: _g(r["max_dev_mm"], "mm")), met(sr, ok)))
+    f100 = [0.0, 0.0, -100.0]
+    fi = _row(reports, "force_detection", "Panda limits", I, applied=f100)
+    fr = _row(reports, "force_detection", "Panda limits", R, applied=f100)
+    ok = lambda r: abs(r["ratio_pct"] - 100.0) < FORCE_ESTIMATE_TARGET_PCT  # noqa: E731
+    out.append((f"force estimate of -100 N (Panda limits) within {FORCE_ESTIMATE_TARGET_PCT:g} %",
+                _cell(fi, lambda r: _g(r["ratio_pct"], "%")),
+                _cell(fr, lambda r: _g(r["ratio_pct"], "%") + f" ({_trials(r)})"),
+                met(fr, ok)))
+    lo, hi = REAL_PANDA_AT_REST_RESIDUAL_N
+    rest = [0.0, 0.0, 0.0]
+    ri = _row(reports, "force_detection", "Panda limits", I, applied=rest)
+    rr = _row(reports, "force_detection", "Panda limits", R, applied=rest)
+    out.append((f"at-rest residual, against the real Panda's {lo}-{hi} N (reported)",
+                _cell(ri, _residual), _cell(rr, _residual),
+                "-" if rr is None else ("within" if lo <= rr["residual_norm_n"] <= hi
+                                        else "mean outside")))
+    return out
+
+
+def targets_block(meta, reports, with_run_line=True):
+    head = ("target (tuned profile, realistic plant)", plan.PLANT_LABEL[I], plan.PLANT_LABEL[R],
+            "on the realistic plant")
+    text = _table(head, target_rows(reports))
+    return (run_line(meta) + "\n\n" + text) if with_run_line else text
+
+
+def residual_block(meta, reports):
+    lo, hi = REAL_PANDA_AT_REST_RESIDUAL_N
+    rows = []
+    for plant in (I, R):
+        r = _row(reports, "force_detection", "Panda limits", plant, applied=[0.0, 0.0, 0.0])
+        rows.append((plan.PLANT_LABEL[plant], _cell(r, _residual)))
+    return (run_line(meta) + f" The observer's at-rest estimate in the force-detection "
+            f"experiment (the real Panda: {lo}-{hi} N):\n\n"
+            + _table(("plant", "at-rest residual"), rows))
+
+
+def results_md(meta, reports):
+    """docs/RESULTS.md: the run's header, the targets, then every experiment's section."""
+    from panda_sim.ros.experiment_report import report_from_dict, results_markdown
+    header = (results_header(meta) + "\n\n## Targets of the tuned profile\n\n"
+              + targets_block(meta, reports, with_run_line=False)
+              + "\n\nIdentified plant: the robot's model is the simulated arm (an upper bound)."
+              " Realistic plant: perturbed inertials, joint friction, sensor noise and "
+              "offsets, quantised encoders; the model is the nominal arm (docs/plants.md).")
+    return results_markdown([report_from_dict(d) for d in reports.values()], header,
+                            image_prefix=IMAGE_PREFIX)
+
+
+BLOCK_RENDERERS = {"results-summary": summary_block, "results-tuned": targets_block,
+                   "results-residual": residual_block}
+
+
+def replace_block(text, name, body):
+    """``text`` with the block between ``<!-- name:begin -->`` and ``<!-- name:end -->``
+    replaced by ``body``; ValueError when the markers are missing."""
+    pattern = re.compile(rf"(<!-- {re.escape(name)}:begin -->\n).*?(<!-- "
+                         rf"{re.escape(name)}:end -->)", re.S)
+    if not pattern.search(text):
+        raise ValueError(f"no <!-- {name}:begin --> ... <!-- {name}:end --> block")
+    return pattern.sub(lambda m: m.group(1) + body.rstrip("\n") + "\n" + m.group(2), text,
+                       count=1)
+
+
+def rendered(root, results_dir=None):
+    """{path relative to root: the text it must have} from the committed JSON."""
+    meta, reports = load_run(results_dir or os.path.join(root, RESULTS_DIR))
+    out = {RESULTS_MD: results_md(meta, reports)}
+    for name, files in BLOCKS.items():
+        body = BLOCK_RENDERERS[name](meta, reports)
+        for rel in files:
+            with open(os.path.join(root, rel)) as f:
+                text = out.get(rel, f.read())
+            out[rel] = replace_block(text, name, body)
+    return out
+
+
+def stale_docs(root):
+    """The docs (relative paths) whose figures differ from the committed JSON."""
+    stale = []
+    for rel, text in rendered(root).items():
+        with open(os.path.join(root, rel)) as f:
+            if f.read() != text:
+                stale.append(rel)
+    return stale
