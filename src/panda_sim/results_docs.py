@@ -314,7 +314,17 @@ def target_rows(reports):
 def targets_block(meta, reports, with_run_line=True):
     head = ("target (tuned profile, realistic plant)", plan.PLANT_LABEL[I], plan.PLANT_LABEL[R],
             "on the realistic plant")
-    text = _table(head, target_rows(reports))
+    rows = target_rows(reports)
+    text = _table(head, rows)
+    if any(r[3] == "**missed**" for r in rows):
+        text += ("\n\nA missed target is shown as measured: the plant is not tuned to meet it.")
+    if rows[3][3] == "mean outside":
+        text += ("\n\nThe at-rest residual is one per seed (each seed a different arm: its "
+                 "inertials and sensor offsets) at the neutral pose; the realistic plant's "
+                 "perturbation is calibrated on the median over seeds and poses "
+                 "(`test/unit/test_plants.py`, docs/plants.md), not on this pose, so "
+                 "the range over these seeds, not its mean, is what compares with the real "
+                 "Panda's pose-dependent offset.")
     return (run_line(meta) + "\n\n" + text) if with_run_line else text
 
 

@@ -32,11 +32,16 @@ WATCH_S = 3.0 if LONG else 1.0
 MOVE, IDLE, REFLEX = 2, 1, 4
 
 #: the controller scenarios: lockstep waits long enough for a loaded machine's controller
-SIM_PARAMS = dict(lockstep=True, lockstep_timeout_s=0.5)
+#: model = plant: the raw clients command zero torque on top of the robot's gravity
+#: compensation and the no-jump bounds (5 mm) assume it exact (on the realistic plant the arm
+#: drifts about 0.1 m under such a client), and the thesis PD at 100 Hz reaches the path's start
+#: only where no gravity-compensation error or friction holds it short
+PLANT = "identified"
+SIM_PARAMS = dict(lockstep=True, lockstep_timeout_s=0.5, plant=PLANT)
 #: for the clumsy clients (tests c-f): the FCI's rules (old stamps refused, the success-rate
 #: reflex, the stale window of a 1 kHz robot); lockstep steps on after 50 ms of wall time
 #: without an answer, so that a client skipping states costs little time
-SIM_PARAMS_CLIENTS = dict(lockstep=True, lockstep_timeout_s=0.05, fci_timing=True)
+SIM_PARAMS_CLIENTS = dict(lockstep=True, lockstep_timeout_s=0.05, fci_timing=True, plant=PLANT)
 CTRL_PARAMS = dict(goal_source="path", path_type="cubic_circle", rate_hz=100.0,
                    marker_enabled=False, console_period_s=0.0, law="pd")
 
