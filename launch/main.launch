@@ -15,7 +15,9 @@
   <arg name="rate_hz" default="1000.0"/>
   <!-- thesis: the PD with the thesis's gains; tuned: operational-space control (docs/tuned_profile.md) -->
   <arg name="profile" default="thesis"/>
+  <arg name="plant" default="realistic" doc="the simulated arm (launch/sim.launch): 'realistic', 'identified' or 'gazebo'"/>
   <include file="$(find panda_sim)/launch/path.launch">
+    <arg name="plant" value="$(arg plant)"/>
     <arg name="rate_hz" value="$(arg rate_hz)"/>
     <arg name="profile" value="$(arg profile)"/>
     <arg name="rviz" value="$(arg rviz)"/>

@@ -26,6 +26,7 @@
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
   <arg name="ee_frame" default="hand"/>
   <arg name="lift_limits_unphysical" default="false"/>
+  <arg name="plant" default="realistic" doc="the simulated arm (launch/sim.launch): 'realistic', 'identified' or 'gazebo'"/>
   <arg name="profile" default="thesis" doc="task-space law: thesis (PD, thesis gains) or tuned (operational-space control, 1 kHz; docs/tuned_profile.md)"/>
   <arg name="rate_hz" default="$(eval 1000.0 if arg('profile') == 'tuned' else 100.0)" doc="control rate; the thesis's publish_rate is 100 (profile tuned: 1000)"/>
   <arg name="law" default="pd"/>
