@@ -30,11 +30,12 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
     Parameter("robot_namespace", "panda_simulator", "",
               "topics go under <ns>/..., as panda_simulator's", section=_WORLD),
     Parameter("gui", False, "", "PyBullet GUI window (needs a display)", section=_WORLD),
-    Parameter("plant", "identified", "",
-              "the simulated arm: identified (Gaz et al. inertials; the robot's model is the "
-              "same arm), gazebo (panda_simulator's heavy, damped arm with joint friction, as "
-              "the thesis ran it) or realistic (perturbed inertials, friction, sensor noise and "
-              "offsets; the model is the nominal arm)",
+    Parameter("plant", "realistic", "",
+              "the simulated arm: realistic (perturbed inertials, friction, sensor noise and "
+              "offsets; the model is the nominal arm: a plant that is not its model), "
+              "identified (Gaz et al. inertials; the robot's model is the same arm: unit-level "
+              "checks) or gazebo (panda_simulator's heavy, damped arm with joint friction, as "
+              "the thesis ran it)",
               choices=tuple(PLANT_NAMES), section=_WORLD),
     Parameter("plant_seed", 0, "", "the realistic plant's perturbation and noise seed",
               minimum=0, section=_WORLD),
