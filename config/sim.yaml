@@ -22,6 +22,12 @@ command_success_rate_min: 0.5      # fci_timing only: a command arriving while f
 lift_limits_unphysical: false      # UNPHYSICAL: no torque/rate limits, no reflexes (thesis runs)
 hold_stiffness_nmprad: [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]
 hold_damping_nmsprad: [50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]
+# Integral action of that joint position loop (hold, POSITION, VELOCITY, trajectories), as a
+# joint PID's: it removes the static error of a model that is not the plant (docs/fri.md)
+hold_integral_gain_nmpradps: [3000.0, 3000.0, 3000.0, 3000.0, 1250.0, 750.0, 250.0]  # Ki (Nm per rad s), >= 0 each, 0 = off; the hold stiffness / 0.2 s; the loop is stable at every pose up to about twice these
+hold_integral_limit_nm: [12.0, 12.0, 12.0, 12.0, 2.0, 2.0, 2.0]  # anti-windup clamp of the integral torque (Nm), >= 0 each
+hold_integral_speed_radps: 0.05    # a joint integrates fully while it and its reference rest, not at all from this speed of either on (rad/s), > 0
+hold_integral_decay_s: 0.2         # and forgets its integral with this time constant while moving that fast (s), > 0
 start_paused: false                # start paused (use the step/resume services)
 diagnostics_period_s: 1.0          # /diagnostics: rate, real-time factor, latency, rejections
 robots: []                         # [] one robot at the root; or [{name: robot1, base_position: [x, y, z]}, ...]

@@ -25,6 +25,10 @@
   <arg name="lift_limits_unphysical" default="false" doc="UNPHYSICAL: no torque limits, no reflexes"/>
   <arg name="hold_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]"/>
   <arg name="hold_damping_nmsprad" default="[50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]"/>
+  <arg name="hold_integral_gain_nmpradps" default="[3000.0, 3000.0, 3000.0, 3000.0, 1250.0, 750.0, 250.0]" doc="integral gain of the joint position loop (Nm per rad s), 0 = off"/>
+  <arg name="hold_integral_limit_nm" default="[12.0, 12.0, 12.0, 12.0, 2.0, 2.0, 2.0]" doc="anti-windup clamp of its torque (Nm)"/>
+  <arg name="hold_integral_speed_radps" default="0.05" doc="no integration from this speed of the joint or its reference on (rad/s)"/>
+  <arg name="hold_integral_decay_s" default="0.2" doc="the integral is forgotten with this time constant while moving (s)"/>
   <arg name="start_paused" default="false"/>
   <arg name="diagnostics_period_s" default="1.0"/>
   <arg name="robots" default="[]" doc="several robots: see launch/two_robots.launch"/>
@@ -80,6 +84,10 @@
     <param name="lift_limits_unphysical" value="$(arg lift_limits_unphysical)"/>
     <rosparam param="hold_stiffness_nmprad" subst_value="true">$(arg hold_stiffness_nmprad)</rosparam>
     <rosparam param="hold_damping_nmsprad" subst_value="true">$(arg hold_damping_nmsprad)</rosparam>
+    <rosparam param="hold_integral_gain_nmpradps" subst_value="true">$(arg hold_integral_gain_nmpradps)</rosparam>
+    <rosparam param="hold_integral_limit_nm" subst_value="true">$(arg hold_integral_limit_nm)</rosparam>
+    <param name="hold_integral_speed_radps" value="$(arg hold_integral_speed_radps)"/>
+    <param name="hold_integral_decay_s" value="$(arg hold_integral_decay_s)"/>
     <param name="start_paused" value="$(arg start_paused)"/>
     <param name="diagnostics_period_s" value="$(arg diagnostics_period_s)"/>
     <rosparam param="robots" subst_value="true">$(arg robots)</rosparam>

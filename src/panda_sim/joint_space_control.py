@@ -33,6 +33,26 @@ Spring-damper
     leaves the static stiffness exactly ``K``: under a constant external torque ``tau`` the
     joint settles at ``tau / K`` from the reference.
     :func:`closed_loop_spectral_radius` checks a gain set against a mass matrix.
+
+Integral action
+    A spring-damper around a model's inverse dynamics leaves a static error of (model error
+    torque) / ``K``: on a plant that is not its model about a milliradian at the Panda's hold
+    gains. :class:`JointIntegrator` adds an integral torque ``tau_i`` per joint, as a joint
+    PID's integral term does, with ``tau_i' = w Ki (q_r - q) - (1 - w) tau_i / decay`` and
+    ``w = max(0, 1 - v / speed)``, ``v`` the larger of the reference's and the joint's speed:
+    it integrates while reference and joint rest (a hold, the end of a move) and forgets while
+    either moves fast. What a moving joint meets and a resting one does not
+    (velocity-dependent friction, dynamic model errors), the model error at the pose a move
+    started from, and the error of a transient (a joint catching up, or swinging back after a
+    push) then do not become an overshoot where the motion ends.
+    Anti-windup: ``tau_i`` is clamped to ``+-limit_nm``; it does not grow on a joint whose
+    drive saturated (torque or torque-rate limit) on the step before, and it holds still on a
+    joint whose error is beyond ``band_rad`` (the simulator sets ``limit / K``: an error whose
+    spring torque exceeds what the integral may supply is a push or a collision, not a model
+    error, and integrating it would only wind up). The closed loop with it
+    (``M e'' = -K e - D e' - Ki int e``) is stable for ``Ki < K D / M`` in the continuous
+    limit; :func:`closed_loop_spectral_radius` takes ``integral_gain_nmpradps`` to check the
+    discrete loop.
 """
 from dataclasses import dataclass, field
 
@@ -201,8 +221,57 @@ def spring_damper_torque_nm(q_rad, dq_radps, q_r_rad, dq_r_radps, stiffness_nmpr
     return stiffness_nmprad * (q_r_rad - q_rad) + damping_nmsprad * de
 
 
+class JointIntegrator:
+    """The integral term of a joint position loop, with anti-windup.
+
+    Parameters
+    ----------
+    gain_nmpradps : ndarray
+        ``Ki`` per joint (Nm per rad s, >= 0; 0 switches a joint's integral off).
+    limit_nm : ndarray
+        Clamp of the integral torque per joint (Nm, >= 0).
+    speed_radps : float
+        Speed (of the reference or the joint) at and above which a joint does not integrate
+        (rad/s, > 0).
+    decay_s : float
+        Time constant with which a joint moving that fast forgets its integral (s, > 0).
+    band_rad : ndarray, optional
+        Errors beyond which a joint does not integrate (rad, > 0; default: no band).
+    """
+
+    def __init__(self, gain_nmpradps, limit_nm, speed_radps, decay_s, band_rad=np.inf):
+        self.gain_nmpradps = np.asarray(gain_nmpradps, dtype=float)
+        self.limit_nm = np.asarray(limit_nm, dtype=float)
+        self.speed_radps = float(speed_radps)
+        self.decay_s = float(decay_s)
+        self.band_rad = np.broadcast_to(np.asarray(band_rad, dtype=float),
+                                        self.gain_nmpradps.shape)
+        #: the integral torque (Nm)
+        self.torque_nm = np.zeros(self.gain_nmpradps.shape)
+
+    def reset(self):
+        """Start over at zero (the loop it belongs to stopped or restarted)."""
+        self.torque_nm[:] = 0.0
+
+    def update(self, error_rad, speed_radps, dt_s, saturated=None):
+        """Integrate one step of the position error ``q_r - q`` (rad) at ``speed_radps`` (per
+        joint, the larger of the reference's and the joint's) and return the integral torque
+        (Nm), clamped to the limit. Where ``saturated`` (bool per joint) is true the integral
+        may shrink but not grow."""
+        error = np.asarray(error_rad, dtype=float)
+        weight = np.maximum(1.0 - np.abs(speed_radps) / self.speed_radps, 0.0)
+        step = np.where(np.abs(error) <= self.band_rad, self.gain_nmpradps * weight * error * dt_s,
+                        0.0)
+        if saturated is not None:
+            growing = step * self.torque_nm > 0.0
+            step = np.where(saturated & growing, 0.0, step)
+        forget = (1.0 - weight) * min(dt_s / self.decay_s, 1.0)
+        self.torque_nm = _clip(self.torque_nm * (1.0 - forget) + step, self.limit_nm)
+        return self.torque_nm
+
+
 def closed_loop_spectral_radius(mass_matrix, stiffness_nmprad, damping_nmsprad, dt_s,
-                                implicit_damper=True):
+                                implicit_damper=True, integral_gain_nmpradps=None):
     """Spectral radius of the linearised closed loop of :func:`spring_damper_torque_nm`.
 
     The joint error ``e`` under ``M de'' = -K e - D e'`` (gravity compensated, reference at
@@ -219,6 +288,9 @@ def closed_loop_spectral_radius(mass_matrix, stiffness_nmprad, damping_nmsprad, 
         Control and physics step.
     implicit_damper : bool
         The damper of :func:`spring_damper_torque_nm` (True) or the explicit one.
+    integral_gain_nmpradps : ndarray, optional
+        :class:`JointIntegrator`'s ``Ki`` (unclamped), integrated before the torque is
+        computed as the simulator does; None: no integral term.
 
     Returns
     -------
@@ -236,6 +308,15 @@ def closed_loop_spectral_radius(mass_matrix, stiffness_nmprad, damping_nmsprad, 
     else:
         V = eye - dt_s * M_inv @ D
     dv_de = -dt_s * M_inv @ K
-    # v+ = dv_de e + V v ;  e+ = e + dt v+
-    A = np.block([[eye + dt_s * dv_de, dt_s * V], [dv_de, V]])
+    if integral_gain_nmpradps is None:
+        # v+ = dv_de e + V v ;  e+ = e + dt v+
+        A = np.block([[eye + dt_s * dv_de, dt_s * V], [dv_de, V]])
+        return float(np.max(np.abs(np.linalg.eigvals(A))))
+    # the integral z of e: z+ = z + dt e, its torque Ki z+ acts like the spring's
+    dv_dz = -dt_s * M_inv @ np.diag(integral_gain_nmpradps)
+    dv_de = dv_de + dt_s * dv_dz
+    zero = np.zeros((n, n))
+    A = np.block([[eye + dt_s * dv_de, dt_s * V, dt_s * dv_dz],
+                  [dv_de, V, dv_dz],
+                  [dt_s * eye, zero, eye]])
     return float(np.max(np.abs(np.linalg.eigvals(A))))

@@ -50,6 +50,21 @@ Hold
     simulated time from when a command was received), the arm holds the pose where the hold
     began with the hold spring-damper.
 
+Integral action
+    The joint position loop (the hold, POSITION and VELOCITY tracking, trajectories: one loop
+    with the hold gains, as panda_simulator's position controller serves both its hold and its
+    trajectories) adds an integral term, as a joint PID's
+    (:class:`~panda_sim.joint_space_control.JointIntegrator`; ``hold_integral_gain_nmpradps``,
+    ``hold_integral_limit_nm``, ``hold_integral_speed_radps``, ``hold_integral_decay_s``):
+    without it a model that is not the plant leaves about a milliradian of static error. It
+    integrates while reference and joint rest and forgets while they move, is clamped, does not grow
+    on a saturated drive, and holds still on a joint whose spring torque exceeds the clamp (a
+    push, not a model error). Passing between the hold, POSITION, VELOCITY and a trajectory
+    keeps it (bumpless); it restarts at zero whenever that loop does not run for a step
+    (TORQUE_MODE, IMPEDANCE_MODE, a reflex or user-stop brake, which is the plain
+    spring-damper), on error recovery and on :meth:`SimulatedRobot.reset`. On a plant that is
+    not its model a trajectory to a pose ends within 1e-3 rad of it (``test_position_integral``).
+
 Stale torques
     A TORQUE_MODE effort is a torque computed from one state (its damping from that state's
     velocity); replayed for much longer than its client takes to send the next one it is not
@@ -121,7 +136,7 @@ from panda_sim.command_timing import CommandPeriodEstimator, torque_hold_s
 from panda_sim.dynamics_model import PandaDynamics
 from panda_sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MODE, REQUIRED_FIELDS,
                                      TORQUE_MODE, VELOCITY_MODE, ParsedCommand)
-from panda_sim.joint_space_control import (SmoothedJointReference,
+from panda_sim.joint_space_control import (JointIntegrator, SmoothedJointReference,
                                            acceleration_towards_position,
                                            acceleration_towards_velocity, spring_damper_torque_nm)
 from panda_sim.panda_model import N_JOINTS, PANDA_LIMITS, friction_torque_nm
@@ -155,6 +170,18 @@ def _default_hold_damping():
     return np.array([50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0])
 
 
+def _default_hold_integral_gain():
+    # an integral time K / Ki of 0.2 s on every joint: the static error of a model mismatch
+    # decays in about a second, well inside the stable range (Ki < K D / M) at every pose
+    return _default_hold_stiffness() / 0.2
+
+
+def _default_hold_integral_limit():
+    # about a seventh of the drives' torque limits (87 Nm, 12 Nm): several times the gravity
+    # error of a few per cent of mass and a centimetre of centre of mass (Nm)
+    return np.array([12.0, 12.0, 12.0, 12.0, 2.0, 2.0, 2.0])
+
+
 def _default_impedance_stiffness():
     # franka_ros joint_impedance_example_controller k_gains (Nm/rad)
     return np.array([600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0])
@@ -172,6 +199,14 @@ def _gains(name, value):
     return a
 
 
+def _integral_band_rad(params):
+    """Errors beyond which the position loop does not integrate: where the hold spring's
+    torque exceeds the integral's clamp (rad; no band where the stiffness is 0)."""
+    k = params.hold_stiffness_nmprad
+    return np.divide(params.hold_integral_limit_nm, k, out=np.full(N_JOINTS, np.inf),
+                     where=k > 0.0)
+
+
 @dataclass
 class RobotParams:
     """Behaviour of the simulated controller box. Defaults are the real Panda's.
@@ -184,6 +219,18 @@ class RobotParams:
         The internal joint controller: the hold, the brake, and the feedback of POSITION and
         VELOCITY tracking. Defaults [600, 600, 600, 600, 250, 150, 50] Nm/rad and
         [50, 50, 50, 40, 15, 10, 4] Nm s/rad.
+    hold_integral_gain_nmpradps : ndarray
+        Integral gain of that joint controller (Nm per rad s, >= 0; 0 switches it off on a
+        joint); see *Integral action*. Default: the hold stiffness / 0.2 s, [3000, 3000, 3000,
+        3000, 1250, 750, 250].
+    hold_integral_limit_nm : ndarray
+        Anti-windup clamp of its integral torque (Nm, >= 0). Default [12, 12, 12, 12, 2, 2, 2].
+    hold_integral_speed_radps : float
+        A joint integrates fully while it and its reference rest, less as the faster of them
+        moves faster, not at all from this speed on (rad/s, > 0). Default 0.05.
+    hold_integral_decay_s : float
+        Time constant with which a joint moving at that speed or faster (or whose reference
+        does) forgets its integral (s, > 0). Default 0.2.
     impedance_stiffness_nmprad, impedance_damping_nmsprad : ndarray
         IMPEDANCE_MODE's spring-damper. Defaults: franka_ros
         joint_impedance_example_controller's k_gains [600, 600, 600, 600, 250, 150, 50] Nm/rad
@@ -229,6 +276,10 @@ class RobotParams:
     command_timeout_s: float = 0.2
     hold_stiffness_nmprad: np.ndarray = field(default_factory=_default_hold_stiffness)
     hold_damping_nmsprad: np.ndarray = field(default_factory=_default_hold_damping)
+    hold_integral_gain_nmpradps: np.ndarray = field(default_factory=_default_hold_integral_gain)
+    hold_integral_limit_nm: np.ndarray = field(default_factory=_default_hold_integral_limit)
+    hold_integral_speed_radps: float = 0.05
+    hold_integral_decay_s: float = 0.2
     lift_limits_unphysical: bool = False
     impedance_stiffness_nmprad: np.ndarray = field(default_factory=_default_impedance_stiffness)
     impedance_damping_nmsprad: np.ndarray = field(default_factory=_default_impedance_damping)
@@ -245,6 +296,7 @@ class RobotParams:
 
     def __post_init__(self):
         for name in ("hold_stiffness_nmprad", "hold_damping_nmsprad",
+                     "hold_integral_gain_nmpradps", "hold_integral_limit_nm",
                      "impedance_stiffness_nmprad", "impedance_damping_nmsprad"):
             setattr(self, name, _gains(name, getattr(self, name)))
         if not 0.0 <= self.command_timeout_s <= 1.0:
@@ -259,6 +311,10 @@ class RobotParams:
                 and 1.0 <= self.command_hold_periods <= 100.0):
             raise ValueError("command_hold_periods must be in [1, 100], got "
                              f"{self.command_hold_periods!r}")
+        for name in ("hold_integral_speed_radps", "hold_integral_decay_s"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} must be finite and > 0, got {value!r}")
         if not (np.isfinite(self.reference_smoothing_s) and self.reference_smoothing_s >= 0.0):
             raise ValueError("reference_smoothing_s must be finite and >= 0, got "
                              f"{self.reference_smoothing_s!r}")
@@ -337,6 +393,12 @@ class SimulatedRobot:
         self._period = CommandPeriodEstimator(min_period_s=self.dt_s)
         self._hold_q = None
         self._tracking_ref = SmoothedJointReference(self.params.reference_smoothing_s, self.dt_s)
+        self._integral = JointIntegrator(self.params.hold_integral_gain_nmpradps,
+                                         self.params.hold_integral_limit_nm,
+                                         self.params.hold_integral_speed_radps,
+                                         self.params.hold_integral_decay_s,
+                                         band_rad=_integral_band_rad(self.params))
+        self._integral_used = False        # the position loop's integral ran this step
         self._impedance_offset = SmoothedJointReference(self.params.reference_smoothing_s,
                                                         self.dt_s)
         self._control_mode = None          # the mode whose reference is running; None: hold
@@ -368,6 +430,7 @@ class SimulatedRobot:
         self._command_state_s = -np.inf
         self._hold_q = q.copy()
         self._control_mode = None
+        self._integral.reset()
         self._end_trajectory("the arm was reset")
         self._recovery_allowed = False
         self._position_check_off[:] = False
@@ -479,6 +542,7 @@ class SimulatedRobot:
         st.robot_mode = ROBOT_MODE_IDLE
         self._recovery_allowed = False
         self._drop_command_and_hold()
+        self._integral.reset()
         q = self._hold_q
         lo, hi = self.limits.q_min_rad, self.limits.q_max_rad
         outside = (q < lo) | (q > hi)
@@ -584,6 +648,9 @@ class SimulatedRobot:
         else:
             request = self._hold(q, dq, g, braked)
         st.command_stale = stale
+        if not self._integral_used:   # the position loop did not run: its integral restarts
+            self._integral.reset()
+        self._integral_used = False
         p = self.params
         if p.lift_limits_unphysical:
             tau_motor, saturated = request, np.zeros(N_JOINTS, bool)
@@ -617,9 +684,20 @@ class SimulatedRobot:
         st.tau_commanded_nm = self._zeros.copy()
         st.q_d_rad, st.dq_d_radps = self._hold_q.copy(), self._zeros.copy()
         p = self.params
-        return g + spring_damper_torque_nm(q, dq, self._hold_q, self._zeros,
-                                           p.hold_stiffness_nmprad, p.hold_damping_nmsprad,
-                                           self._terms.mass_matrix, self.dt_s)
+        request = g + spring_damper_torque_nm(q, dq, self._hold_q, self._zeros,
+                                              p.hold_stiffness_nmprad, p.hold_damping_nmsprad,
+                                              self._terms.mass_matrix, self.dt_s)
+        if braked:   # the brake is the plain spring-damper
+            return request
+        return request + self._position_integral(self._hold_q - q, self._zeros, dq)
+
+    def _position_integral(self, error_rad, dq_r_radps, dq_radps):
+        """The integral torque of the joint position loop (hold, POSITION, VELOCITY,
+        trajectories) for this step's error ``q_r - q``, the reference and the joints moving at
+        ``dq_r_radps`` and ``dq_radps``; see *Integral action*."""
+        self._integral_used = True
+        speed = np.maximum(np.abs(dq_r_radps), np.abs(dq_radps))
+        return self._integral.update(error_rad, speed, self.dt_s, self.status.torque_saturated)
 
     def _track_trajectory(self, now_s, q, dq, g):
         traj = self._trajectory
@@ -638,6 +716,7 @@ class SimulatedRobot:
         M = terms.mass_matrix
         request = M @ ddq_d + terms.coriolis_nm + g + spring_damper_torque_nm(
             q, dq, q_d, dq_d, p.hold_stiffness_nmprad, p.hold_damping_nmsprad, M, self.dt_s)
+        request += self._position_integral(q_d - q, dq_d, dq)
         st.q_d_rad, st.dq_d_radps = q_d, dq_d
         st.tau_commanded_nm = request - g
         return request
@@ -698,6 +777,7 @@ class SimulatedRobot:
             ref.advance(ddx)  # ref.ddq_radps2: the reference's acceleration over this step
             request = M @ ref.ddq_radps2 + nonlinear + spring_damper_torque_nm(
                 q, dq, q_d, dq_d, p.hold_stiffness_nmprad, p.hold_damping_nmsprad, M, self.dt_s)
+            request += self._position_integral(q_d - q, dq_d, dq)
         st.q_d_rad, st.dq_d_radps = q_d, dq_d
         st.tau_commanded_nm = request - g
         return request

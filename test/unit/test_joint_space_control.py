@@ -3,8 +3,8 @@ import numpy as np
 import pybullet
 import pytest
 
-from panda_sim.joint_space_control import (JointReference, SmoothedJointReference,
-                                           acceleration_towards_position,
+from panda_sim.joint_space_control import (JointIntegrator, JointReference,
+                                           SmoothedJointReference, acceleration_towards_position,
                                            acceleration_towards_velocity,
                                            closed_loop_spectral_radius, spring_damper_torque_nm)
 from panda_sim.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
@@ -182,3 +182,51 @@ def test_the_explicit_damper_would_be_unstable_where_joint_axes_line_up(mass_mat
                                        implicit_damper=False) > 1.0
     assert closed_loop_spectral_radius(q2_zero, p.impedance_stiffness_nmprad,
                                        p.impedance_damping_nmsprad, DT) < 1.0
+
+
+# -- integral action ----------------------------------------------------------------------
+
+def test_integrator_integrates_at_rest_is_clamped_and_forgets_while_moving():
+    ki, limit = np.full(7, 1000.0), np.full(7, 2.0)
+    integ = JointIntegrator(ki, limit, speed_radps=0.05, decay_s=0.2)
+    e = np.full(7, 1e-3)
+    for _ in range(100):                         # 0.1 s of 1 mrad at rest: 1000 * 1e-3 * 0.1
+        tau = integ.update(e, np.zeros(7), DT)
+    np.testing.assert_allclose(tau, 0.1)
+    for _ in range(10_000):                      # clamped
+        tau = integ.update(e, np.zeros(7), DT)
+    np.testing.assert_allclose(tau, limit)
+    before = integ.torque_nm.copy()
+    integ.update(-e, np.full(7, 0.025), DT)     # half the speed: half the rate, half the decay
+    np.testing.assert_allclose(integ.torque_nm,
+                               before * (1 - 0.5 * DT / 0.2) - 0.5 * 1000 * 1e-3 * DT)
+    for _ in range(1000):                        # moving fast for 5 time constants: forgotten
+        integ.update(e, np.full(7, 0.5), DT)
+    assert np.abs(integ.torque_nm).max() < 2.0 * np.exp(-4.9)
+    integ.reset()
+    np.testing.assert_array_equal(integ.torque_nm, 0.0)
+
+
+def test_integrator_anti_windup_saturation_and_band():
+    integ = JointIntegrator(np.full(7, 1000.0), np.full(7, 5.0), 0.05, 0.2,
+                            band_rad=np.full(7, 0.01))
+    integ.torque_nm[:] = 1.0
+    saturated = np.array([True] * 3 + [False] * 4)
+    integ.update(np.full(7, 1e-3), np.zeros(7), DT, saturated)   # no growth where saturated
+    np.testing.assert_allclose(integ.torque_nm, [1.0] * 3 + [1.001] * 4)
+    integ.update(np.full(7, -1e-3), np.zeros(7), DT, saturated)  # shrinking is allowed
+    np.testing.assert_allclose(integ.torque_nm, [0.999] * 3 + [1.0] * 4)
+    integ.update(np.full(7, 0.02), np.zeros(7), DT)              # beyond the band: still
+    np.testing.assert_allclose(integ.torque_nm, [0.999] * 3 + [1.0] * 4)
+
+
+def test_default_hold_integral_is_stable_at_every_pose_and_triple_would_not_be(mass_matrices):
+    p = RobotParams()
+    k, d, ki = p.hold_stiffness_nmprad, p.hold_damping_nmsprad, p.hold_integral_gain_nmpradps
+    for model in ("simulator", "identified"):
+        radii = [closed_loop_spectral_radius(M, k, d, DT, integral_gain_nmpradps=ki)
+                 for M in mass_matrices[model]]
+        assert max(radii) < 1.0, model
+    # config/sim.yaml's "stable at every pose up to about twice these": three times is not
+    assert max(closed_loop_spectral_radius(M, k, d, DT, integral_gain_nmpradps=3.0 * ki)
+               for M in mass_matrices["simulator"]) > 1.0
