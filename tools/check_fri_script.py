@@ -1,0 +1,219 @@
+#!/usr/bin/env python3
+"""The short franka_ros_interface (FRI) script tools/check_fri runs against sim.launch, written
+against FRI's public API as its users write it: ArmInterface(), move_to_neutral(),
+endpoint_pose(), a 100 Hz set_joint_torques loop for 1 s, move_to_joint_positions(),
+RobotEnable().enable() after a reflex, and GripperInterface().open() / grasp() where a gripper
+is served. Each step prints ``PASS <step>`` or ``FAIL <step>: <why>``; the exit code is the
+number of failed steps.
+
+Before FRI is imported, :func:`install_stubs` puts stand-ins in ``sys.modules`` for what FRI
+imports and panda_sim's layout does not provide, each only when the real module cannot be
+found, and prints ``STUB <module>: <why>``:
+
+* ``franka_moveit`` (imports moveit_commander): its ``PandaMoveGroupInterface`` raises, which
+  ArmInterface catches, so moves go through the trajectory action instead of MoveIt;
+* ``rospy_message_converter.message_converter``: ``convert_ros_message_to_dictionary`` only
+  (ArmInterface turns the error flags into a dict with it);
+* ``tf``: its ``TransformListener`` raises (only FRI's frame-changing calls use it, and those
+  cannot work in this layout);
+* ``franka_msgs.srv`` and ``franka_control.srv``: service types panda_sim does not serve
+  (frame and collision-behaviour services); each type raises when instantiated.
+"""
+import importlib.util
+import sys
+import time
+import types
+
+#: why each stand-in is needed, by module name
+STUB_REASONS = {
+    "franka_moveit": "MoveIt (moveit_commander) is not installed; ArmInterface uses the "
+                     "trajectory action",
+    "rospy_message_converter": "not installed; a stand-in converts the error flags",
+    "tf": "ROS tf (Python) is not installed; only FRI's frame-changing calls need it",
+    "franka_msgs.srv": "panda_sim does not serve FRI's frame and collision services",
+    "franka_control.srv": "panda_sim does not serve FRI's frame services",
+}
+
+
+def _missing(name):
+    try:
+        return importlib.util.find_spec(name) is None
+    except (ImportError, ValueError):   # a parent package is missing, or has no spec
+        return True
+
+
+def _unavailable(what):
+    def fail(*_args, **_kwargs):
+        raise RuntimeError(f"{what} is not available against panda_sim (tools/check_fri stub)")
+    return fail
+
+
+class _UnavailableType:
+    """A placeholder message or service type: importable, never usable."""
+
+    def __init__(self, *args, **kwargs):
+        raise RuntimeError(f"{type(self).__name__} is not served by panda_sim "
+                           "(tools/check_fri stub)")
+
+
+def _type_module(name):
+    """A module whose every attribute is a placeholder type (PEP 562 ``__getattr__``)."""
+    module = types.ModuleType(name)
+
+    def __getattr__(attr):
+        if attr.startswith("__"):
+            raise AttributeError(attr)
+        cls = type(attr, (_UnavailableType,), {})
+        setattr(module, attr, cls)
+        return cls
+
+    module.__getattr__ = __getattr__
+    return module
+
+
+def message_to_dict(msg):
+    """A ROS message as a dict of its fields (nested messages and lists of them too)."""
+    if hasattr(msg, "__slots__"):
+        return {f: message_to_dict(getattr(msg, f)) for f in msg.__slots__}
+    if isinstance(msg, (list, tuple)):
+        return [message_to_dict(v) for v in msg]
+    return msg
+
+
+def install_stubs(modules=None, report=print):
+    """Stand-ins for the modules of :data:`STUB_REASONS` that cannot be found; returns the
+    names stubbed."""
+    stubbed = []
+    for name in STUB_REASONS:
+        if modules is not None and name not in modules:
+            continue
+        if name in sys.modules or not _missing(name):
+            continue
+        if name == "franka_moveit":
+            m = types.ModuleType(name)
+            m.PandaMoveGroupInterface = type("PandaMoveGroupInterface", (), {
+                "__init__": _unavailable("MoveIt's PandaMoveGroupInterface")})
+            sys.modules[name] = m
+        elif name == "rospy_message_converter":
+            pkg = types.ModuleType(name)
+            conv = types.ModuleType(name + ".message_converter")
+            conv.convert_ros_message_to_dictionary = message_to_dict
+            pkg.message_converter = conv
+            sys.modules[name], sys.modules[conv.__name__] = pkg, conv
+        elif name == "tf":
+            m = types.ModuleType(name)
+            m.TransformListener = _unavailable("tf.TransformListener")
+            for exc in ("LookupException", "ConnectivityException", "ExtrapolationException"):
+                setattr(m, exc, type(exc, (Exception,), {}))
+            sys.modules[name] = m
+        else:   # a service module inside a (maybe missing) message package
+            parent_name = name.rsplit(".", 1)[0]
+            if parent_name not in sys.modules:
+                if _missing(parent_name):
+                    sys.modules[parent_name] = types.ModuleType(parent_name)
+                else:
+                    importlib.import_module(parent_name)
+            module = _type_module(name)
+            sys.modules[name] = module
+            setattr(sys.modules[parent_name], "srv", module)
+        stubbed.append(name)
+        report(f"STUB {name}: {STUB_REASONS[name]}")
+    return stubbed
+
+
+def main():
+    install_stubs()
+    import rospy
+    from franka_interface import ArmInterface, RobotEnable   # noqa: the checkout's
+
+    failures = 0
+
+    def step(name, fn):
+        nonlocal failures
+        try:
+            fn()
+            print(f"PASS {name}", flush=True)
+            return True
+        except Exception as e:   # noqa: BLE001 - every failure is reported, none stops the run
+            failures += 1
+            print(f"FAIL {name}: {type(e).__name__}: {e}", flush=True)
+            return False
+
+    rospy.init_node("check_fri")
+    arm = None
+
+    def construct():
+        nonlocal arm
+        arm = ArmInterface()
+        if not arm.joint_names():
+            raise RuntimeError("ArmInterface found no joint names")
+
+    if not step("ArmInterface()", construct):
+        return failures
+    names = arm.joint_names()
+    neutral = rospy.get_param("/robot_config/neutral_pose")
+
+    def within(target, tolerance_rad=1e-3):
+        q = arm.joint_angles()
+        err = max(abs(q[n] - target[n]) for n in names)
+        if err >= tolerance_rad:
+            raise RuntimeError(f"{err:.2e} rad from the target")
+
+    step("move_to_neutral()", lambda: (arm.move_to_neutral(), within(neutral)))
+
+    def pose():
+        p = arm.endpoint_pose()
+        if len(p["position"]) != 3:
+            raise RuntimeError(f"endpoint_pose() = {p!r}")
+    step("endpoint_pose()", pose)
+
+    def torque_loop():
+        rate = rospy.Rate(100)
+        end = time.monotonic() + 1.0
+        modes = set()
+        while time.monotonic() < end:
+            arm.set_joint_torques({n: 0.0 for n in names})
+            modes.add(arm.get_robot_status()["robot_mode"].name)
+            rate.sleep()
+        if arm.error_in_current_state():
+            raise RuntimeError(f"errors: {arm.what_errors()}")
+        if "ROBOT_MODE_REFLEX" in modes:
+            raise RuntimeError(f"modes seen: {sorted(modes)}")
+    step("set_joint_torques at 100 Hz for 1 s", torque_loop)
+
+    target = {n: neutral[n] + d for n, d in zip(names, (0.2, 0.1, -0.2, 0.2, 0.2, -0.1, -0.3))}
+    step("move_to_joint_positions()", lambda: (arm.move_to_joint_positions(target),
+                                               within(target)))
+
+    def reflex_and_enable():
+        spin = {n: 0.0 for n in names}
+        spin[names[-1]] = 10.0
+        deadline = time.monotonic() + 30.0
+        while arm.in_safe_state() and time.monotonic() < deadline:
+            arm.set_joint_torques(spin)
+            time.sleep(0.01)
+        if arm.in_safe_state():
+            raise RuntimeError("no reflex provoked")
+        time.sleep(0.5)
+        RobotEnable().enable()
+        time.sleep(0.5)
+        if not arm.in_safe_state():
+            raise RuntimeError(f"still not safe: {arm.get_robot_status()}")
+    step("RobotEnable().enable() after a reflex", reflex_and_enable)
+
+    if rospy.has_param("/franka_gripper/robot_ip"):
+        from franka_interface import GripperInterface
+
+        def gripper():
+            g = GripperInterface()
+            if not g.open():
+                raise RuntimeError("open() failed")
+            g.grasp(0.0, 10.0)
+        step("GripperInterface().open(), grasp()", gripper)
+    else:
+        print("SKIP GripperInterface: no /franka_gripper/robot_ip (no gripper served)")
+    return failures
+
+
+if __name__ == "__main__":
+    sys.exit(main())
