@@ -34,6 +34,10 @@ command_success_rate_min: 0.5      # fci_timing only: a command arriving while f
 lift_limits_unphysical: false      # UNPHYSICAL: no torque/rate limits, no reflexes (thesis runs)
 hold_stiffness_nmprad: [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0] # hold / brake spring per joint (Nm/rad; 7 numbers >= 0)
 hold_damping_nmsprad: [50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0] # hold / brake damper per joint (Nm s/rad; 7 numbers >= 0)
+hold_integral_gain_nmpradps: [3000.0, 3000.0, 3000.0, 3000.0, 1250.0, 750.0, 250.0] # integral gain Ki of the joint position loop (hold, POSITION, VELOCITY, trajectories), as a joint PID's: it removes the static error of a model that is not the plant (docs/fri.md); 0 = off; the defaults are the hold stiffness / 0.2 s, and the loop is stable at every pose up to about twice these (Nm/(rad s); 7 numbers >= 0)
+hold_integral_limit_nm: [12.0, 12.0, 12.0, 12.0, 2.0, 2.0, 2.0] # anti-windup clamp of the integral torque per joint (Nm; 7 numbers >= 0)
+hold_integral_speed_radps: 0.05    # a joint integrates fully while it and its reference rest, not at all from this speed of either on (rad/s; > 0)
+hold_integral_decay_s: 0.2         # the integral's forgetting time constant while the joint moves that fast (s; > 0)
 
 # -- external force estimate (a generalized-momentum observer on the measured joint torques, with the estimator's own copy of the model; never read back from the applied wrench)
 force_sign: environment_on_robot   # sign of the estimated wrench: the force the environment applies to the robot (panda_simulator's, as in the thesis), or robot_on_environment (libfranka's documented sign) (environment_on_robot | robot_on_environment)

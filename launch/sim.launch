@@ -26,6 +26,10 @@
   <arg name="lift_limits_unphysical" default="false" doc="UNPHYSICAL: no torque/rate limits, no reflexes (thesis runs)"/>
   <arg name="hold_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]" doc="hold / brake spring per joint (Nm/rad; 7 numbers &gt;= 0)"/>
   <arg name="hold_damping_nmsprad" default="[50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]" doc="hold / brake damper per joint (Nm s/rad; 7 numbers &gt;= 0)"/>
+  <arg name="hold_integral_gain_nmpradps" default="[3000.0, 3000.0, 3000.0, 3000.0, 1250.0, 750.0, 250.0]" doc="integral gain Ki of the joint position loop (hold, POSITION, VELOCITY, trajectories), as a joint PID's: it removes the static error of a model that is not the plant (docs/fri.md); 0 = off; the defaults are the hold stiffness / 0.2 s, and the loop is stable at every pose up to about twice these (Nm/(rad s); 7 numbers &gt;= 0)"/>
+  <arg name="hold_integral_limit_nm" default="[12.0, 12.0, 12.0, 12.0, 2.0, 2.0, 2.0]" doc="anti-windup clamp of the integral torque per joint (Nm; 7 numbers &gt;= 0)"/>
+  <arg name="hold_integral_speed_radps" default="0.05" doc="a joint integrates fully while it and its reference rest, not at all from this speed of either on (rad/s; &gt; 0)"/>
+  <arg name="hold_integral_decay_s" default="0.2" doc="the integral's forgetting time constant while the joint moves that fast (s; &gt; 0)"/>
   <arg name="start_paused" default="false" doc="start paused (use the step/resume services)"/>
   <arg name="diagnostics_period_s" default="1.0" doc="/diagnostics period: rate, real-time factor, latency, rejections (s; &gt;= 0)"/>
   <arg name="robots" default="[]" doc="[] one robot at the root; or [{name: robot1, base_position: [x, y, z]}, ...] (launch/two_robots.launch)"/>
@@ -84,6 +88,10 @@
     <param name="lift_limits_unphysical" value="$(arg lift_limits_unphysical)"/>
     <rosparam param="hold_stiffness_nmprad" subst_value="true">$(arg hold_stiffness_nmprad)</rosparam>
     <rosparam param="hold_damping_nmsprad" subst_value="true">$(arg hold_damping_nmsprad)</rosparam>
+    <rosparam param="hold_integral_gain_nmpradps" subst_value="true">$(arg hold_integral_gain_nmpradps)</rosparam>
+    <rosparam param="hold_integral_limit_nm" subst_value="true">$(arg hold_integral_limit_nm)</rosparam>
+    <param name="hold_integral_speed_radps" value="$(arg hold_integral_speed_radps)"/>
+    <param name="hold_integral_decay_s" value="$(arg hold_integral_decay_s)"/>
     <param name="start_paused" value="$(arg start_paused)"/>
     <param name="diagnostics_period_s" value="$(arg diagnostics_period_s)"/>
     <rosparam param="robots" subst_value="true">$(arg robots)</rosparam>

@@ -87,6 +87,22 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
               "hold / brake spring per joint", length=_N, minimum=0.0, section=_COMMANDS),
     Parameter("hold_damping_nmsprad", _ROBOT.hold_damping_nmsprad.tolist(), "Nm s/rad",
               "hold / brake damper per joint", length=_N, minimum=0.0, section=_COMMANDS),
+    Parameter("hold_integral_gain_nmpradps", _ROBOT.hold_integral_gain_nmpradps.tolist(),
+              "Nm/(rad s)",
+              "integral gain Ki of the joint position loop (hold, POSITION, VELOCITY, "
+              "trajectories), as a joint PID's: it removes the static error of a model that is "
+              "not the plant (docs/fri.md); 0 = off; the defaults are the hold stiffness / 0.2 s, "
+              "and the loop is stable at every pose up to about twice these",
+              length=_N, minimum=0.0, section=_COMMANDS),
+    Parameter("hold_integral_limit_nm", _ROBOT.hold_integral_limit_nm.tolist(), "Nm",
+              "anti-windup clamp of the integral torque per joint", length=_N, minimum=0.0,
+              section=_COMMANDS),
+    Parameter("hold_integral_speed_radps", _ROBOT.hold_integral_speed_radps, "rad/s",
+              "a joint integrates fully while it and its reference rest, not at all from this "
+              "speed of either on", minimum=0.0, minimum_exclusive=True, section=_COMMANDS),
+    Parameter("hold_integral_decay_s", _ROBOT.hold_integral_decay_s, "s",
+              "the integral's forgetting time constant while the joint moves that fast",
+              minimum=0.0, minimum_exclusive=True, section=_COMMANDS),
     Parameter("start_paused", False, "", "start paused (use the step/resume services)",
               section=_PACING),
     Parameter("diagnostics_period_s", 1.0, "s",
