@@ -5,8 +5,15 @@ A thin wrapper: no control logic (that is :mod:`panda_sim.simulated_robot`), no 
 
 PyBullet pitfalls handled here (see the reference sheet): the default velocity motors are
 disabled after load and after each reset; links' hidden damping is set to 0; the model
-functions get Python lists; torques are sent once per step (they are cleared after
-``stepSimulation``); external forces are re-applied every step by the caller.
+functions get Python lists (and all 9 movable DoFs: the 7 arm joints and the two fingers);
+torques are sent once per step (they are cleared after ``stepSimulation``); external forces
+are re-applied every step by the caller.
+
+The fingers are prismatic joints (0 to 0.04 m each), mirrored by a gear constraint (the real
+hand's fingers share one drive) and driven by a PyBullet position motor with a force limit
+(:meth:`PyBulletArm.drive_fingers`, from :mod:`panda_sim.gripper`); the motor persists between
+steps, so a still gripper costs no call per step. Their contact (friction 1.0 with a friction
+anchor, stiffness 30000 N/m, damping 1000 N s/m) is pybullet_data's.
 """
 import os
 import tempfile
@@ -14,9 +21,14 @@ import tempfile
 import numpy as np
 import pybullet
 
-from panda_sim.panda_model import ARM_JOINT_NAMES, N_JOINTS
+from panda_sim.panda_model import ARM_JOINT_NAMES, FINGER_JOINT_NAMES, N_JOINTS
 from panda_sim.plants import plant_by_name
-from panda_sim.urdf_model import build_urdf
+from panda_sim.urdf_model import MAX_FINGER_OPENING_M, build_urdf
+
+#: The gear constraint that mirrors the fingers: the largest force it may apply (N) and its
+#: error reduction (drift correction per step).
+FINGER_GEAR_MAX_FORCE_N = 1000.0
+FINGER_GEAR_ERP = 0.1
 
 
 class PyBulletWorld:
@@ -36,19 +48,31 @@ class PyBulletWorld:
         self.arms.append(arm)
         return arm
 
-    def add_box(self, position_m, size_m, orientation_xyzw=(0.0, 0.0, 0.0, 1.0)):
-        """A static box (an obstacle: :mod:`panda_sim.obstacles`); returns its body id."""
+    def add_box(self, position_m, size_m, orientation_xyzw=(0.0, 0.0, 0.0, 1.0), mass_kg=0.0,
+                lateral_friction=None):
+        """A box (an obstacle or an object: :mod:`panda_sim.obstacles`): static with mass 0,
+        else dynamic (inertia of a uniform box); ``lateral_friction`` None keeps PyBullet's
+        default (0.5; the friction of a contact is the product of its two bodies'). Returns its
+        body id."""
         half = [0.5 * float(v) for v in size_m]
         shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half,
                                               physicsClientId=self.client)
         visual = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=half,
                                             rgbaColor=[0.6, 0.45, 0.3, 1.0],
                                             physicsClientId=self.client)
-        return pybullet.createMultiBody(baseMass=0.0, baseCollisionShapeIndex=shape,
+        body = pybullet.createMultiBody(baseMass=float(mass_kg), baseCollisionShapeIndex=shape,
                                         baseVisualShapeIndex=visual,
                                         basePosition=[float(v) for v in position_m],
                                         baseOrientation=[float(v) for v in orientation_xyzw],
                                         physicsClientId=self.client)
+        if lateral_friction is not None:
+            pybullet.changeDynamics(body, -1, lateralFriction=float(lateral_friction),
+                                    physicsClientId=self.client)
+        return body
+
+    def body_pose(self, body):
+        """``(position_m, orientation_xyzw)`` of a body's base in the world."""
+        return pybullet.getBasePositionAndOrientation(body, physicsClientId=self.client)
 
     def step(self):
         pybullet.stepSimulation(physicsClientId=self.client)
@@ -62,7 +86,8 @@ class PyBulletArm:
     """One Panda in a :class:`PyBulletWorld`, with its arm joints torque-controlled.
 
     :param base_position_m: where panda_link0 sits in the world.
-    :param finger_opening_m: each finger's distance from the hand centre (fingers are held).
+    :param finger_opening_m: each finger's distance from the hand centre at the start, where
+        they hold until :meth:`drive_fingers` moves them.
     :param ee_tcp: end-effector point: False for panda_hand (panda_simulator's tip, at the
         flange), True for the hand TCP 0.1034 m further along the hand's z.
     :param plant: what the arm is made of (a :class:`~panda_sim.plants.PlantSpec`;
@@ -82,7 +107,7 @@ class PyBulletArm:
         self.client = world.client
         self.plant = plant or plant_by_name("identified")
         urdf = build_urdf(for_simulator=True, finger_opening_m=finger_opening_m,
-                          inertials=self.plant.inertials)
+                          inertials=self.plant.inertials, movable_fingers=True)
         fd, path = tempfile.mkstemp(suffix=".urdf", prefix="panda_sim_")
         with os.fdopen(fd, "w") as f:
             f.write(urdf)
@@ -99,6 +124,8 @@ class PyBulletArm:
             names[info[1].decode()] = j
             names["link:" + info[12].decode()] = j
         self.joint_ids = [names[n] for n in ARM_JOINT_NAMES]
+        self.finger_ids = [names[n] for n in FINGER_JOINT_NAMES]
+        self._state_ids = self.joint_ids + self.finger_ids
         self.link_ids = {n[5:]: j for n, j in names.items() if n.startswith("link:")}
         self.link_ids["panda_link0"] = -1
         self.hand_link = self.link_ids["panda_hand"]
@@ -120,6 +147,18 @@ class PyBulletArm:
         self._damped = bool(np.any(self._damping))
         self._dq_last = np.zeros(N_JOINTS)
         self._link_mass = {}
+        self._finger_states = ((float(finger_opening_m), 0.0, None, 0.0),) * 2
+        f1, f2 = self.finger_ids
+        gear = pybullet.createConstraint(self.body, f1, self.body, f2, pybullet.JOINT_GEAR,
+                                         [1, 0, 0], [0, 0, 0], [0, 0, 0],
+                                         physicsClientId=self.client)
+        pybullet.changeConstraint(gear, gearRatio=-1, erp=FINGER_GEAR_ERP,
+                                  maxForce=FINGER_GEAR_MAX_FORCE_N, physicsClientId=self.client)
+        for j in self.finger_ids:
+            pybullet.resetJointState(self.body, j, float(finger_opening_m), 0.0,
+                                     physicsClientId=self.client)
+        pybullet.setJointMotorControl2(self.body, self.finger_ids[1], pybullet.VELOCITY_CONTROL,
+                                       force=0.0, physicsClientId=self.client)
         self.reset(np.zeros(N_JOINTS))
 
     # -- state -------------------------------------------------------------------------
@@ -134,11 +173,52 @@ class PyBulletArm:
         self._dq_last = np.zeros(N_JOINTS)
 
     def joint_state(self):
-        """``(q_rad, dq_radps)`` as arrays of 7."""
-        states = pybullet.getJointStates(self.body, self.joint_ids, physicsClientId=self.client)
-        q = np.array([s[0] for s in states])
-        self._dq_last = dq = np.array([s[1] for s in states])
+        """``(q_rad, dq_radps)`` of the arm as arrays of 7; the fingers' state is read in the
+        same call (:attr:`finger_q_m`, :attr:`finger_dq_mps`, :attr:`finger_force_n`)."""
+        states = pybullet.getJointStates(self.body, self._state_ids, physicsClientId=self.client)
+        q = np.array([s[0] for s in states[:N_JOINTS]])
+        self._dq_last = dq = np.array([s[1] for s in states[:N_JOINTS]])
+        self._finger_states = states[N_JOINTS:]
         return q, dq
+
+    # the fingers as last read (by joint_state), unpacked only when asked for
+    @property
+    def finger_q_m(self):
+        """Finger joint positions (m)."""
+        return [s[0] for s in self._finger_states]
+
+    @property
+    def finger_dq_mps(self):
+        """Finger joint velocities (m/s)."""
+        return [s[1] for s in self._finger_states]
+
+    @property
+    def finger_force_n(self):
+        """The finger motors' forces (N)."""
+        return [s[3] for s in self._finger_states]
+
+    @property
+    def finger_width_m(self):
+        """The opening between the fingers (m): the sum of the two finger joints."""
+        f1, f2 = self._finger_states
+        return f1[0] + f2[0]
+
+    @property
+    def finger_width_rate_mps(self):
+        f1, f2 = self._finger_states
+        return f1[1] + f2[1]
+
+    def drive_fingers(self, width_m, width_rate_mps, force_n):
+        """Both fingers towards half of ``width_m`` each (velocity feed-forward half of
+        ``width_rate_mps``), each pushing with at most ``force_n``; lasts until the next
+        call. One position motor drives finger 1 and the gear constraint mirrors finger 2, so
+        the motor's limit is twice the force per finger (each finger's contact load reaches
+        the motor through the gear)."""
+        half = min(max(0.5 * float(width_m), 0.0), MAX_FINGER_OPENING_M)
+        pybullet.setJointMotorControl2(
+            self.body, self.finger_ids[0], pybullet.POSITION_CONTROL, targetPosition=half,
+            targetVelocity=0.5 * float(width_rate_mps), force=2.0 * float(force_n),
+            physicsClientId=self.client)
 
     def apply_joint_torques(self, tau_nm):
         """Torques for the next step only (PyBullet clears them after each step); the plant's
@@ -151,10 +231,15 @@ class PyBulletArm:
             physicsClientId=self.client)
 
     # -- model -------------------------------------------------------------------------
+    # PyBullet's model of the 9-DoF plant, restricted to the arm: the fingers where they were
+    # last read, still (what the robot's 7-DoF model assumes: rigid parts of the hand).
     def inverse_dynamics(self, q_rad, dq_radps, ddq_radps2):
         return np.array(pybullet.calculateInverseDynamics(
-            self.body, [float(v) for v in q_rad], [float(v) for v in dq_radps],
-            [float(v) for v in ddq_radps2], physicsClientId=self.client))
+            self.body, self._with_fingers(q_rad), [float(v) for v in dq_radps] + [0.0, 0.0],
+            [float(v) for v in ddq_radps2] + [0.0, 0.0], physicsClientId=self.client))[:N_JOINTS]
+
+    def _with_fingers(self, q_rad):
+        return [float(v) for v in q_rad] + [float(v) for v in self.finger_q_m]
 
     def gravity_nm(self, q_rad):
         """g(q)."""
@@ -162,14 +247,16 @@ class PyBulletArm:
 
     def mass_matrix(self, q_rad):
         return np.array(pybullet.calculateMassMatrix(
-            self.body, [float(v) for v in q_rad], physicsClientId=self.client))
+            self.body, self._with_fingers(q_rad),
+            physicsClientId=self.client))[:N_JOINTS, :N_JOINTS]
 
     def ee_jacobian(self, q_rad):
         """6x7 Jacobian (linear; angular) of the EE point in the world frame."""
+        zeros = self._zeros + [0.0, 0.0]
         lin, ang = pybullet.calculateJacobian(
-            self.body, self.hand_link, self._jac_local, [float(v) for v in q_rad],
-            self._zeros, self._zeros, physicsClientId=self.client)
-        return np.vstack((np.array(lin), np.array(ang)))
+            self.body, self.hand_link, self._jac_local, self._with_fingers(q_rad), zeros, zeros,
+            physicsClientId=self.client)
+        return np.vstack((np.array(lin), np.array(ang)))[:, :N_JOINTS]
 
     def link_pose(self, link_name):
         """``T_world_link`` of a URDF link frame (not its centre of mass)."""
@@ -195,14 +282,15 @@ class PyBulletArm:
     # -- bodies as Gazebo sees them ----------------------------------------------------
     def lumped_bodies(self):
         """``{link name: body name}``: links joined by fixed joints belong to the body of the
-        first movable link above them (Gazebo's lumping), e.g. panda_hand -> panda_link7."""
+        first movable link above them (Gazebo's lumping), e.g. panda_hand -> panda_link7. The
+        fingers count as part of the hand here, as in the robot's 7-DoF model."""
         parent_of = {}
         fixed = set()
         for j in range(pybullet.getNumJoints(self.body, physicsClientId=self.client)):
             info = pybullet.getJointInfo(self.body, j, physicsClientId=self.client)
             child = info[12].decode()
             parent_of[child] = info[16]  # parent link index
-            if info[2] == pybullet.JOINT_FIXED:
+            if info[2] == pybullet.JOINT_FIXED or info[0] in self.finger_ids:
                 fixed.add(child)
         index_to_name = {j: n for n, j in self.link_ids.items()}
         out = {}

@@ -3,10 +3,12 @@ one physics step.
 
 :class:`SimulatedArm` is one Panda as the simulator runs it: the PyBullet arm (the plant), the
 robot's model of it (:class:`~panda_sim.dynamics_model.PandaDynamics`), its controller box
-(:class:`~panda_sim.simulated_robot.SimulatedRobot`) and its force estimator. :class:`SimWorld`
-steps them all: per step, each arm decides its torques and updates its estimate from the state
-observed after the previous step (read once, model evaluated once), Gazebo-style body wrenches
-are applied, PyBullet steps, and each arm observes its new state and checks its limits.
+(:class:`~panda_sim.simulated_robot.SimulatedRobot`), its force estimator and its hand
+(:class:`~panda_sim.gripper.Gripper`). :class:`SimWorld` steps them all: per step, each arm
+decides its torques and updates its estimate from the state observed after the previous step
+(read once, model evaluated once), its gripper advances its command and drives the fingers,
+Gazebo-style body wrenches are applied, PyBullet steps, and each arm observes its new state and
+checks its limits.
 
 The simulator node (:mod:`panda_sim.ros.simulator_node`) wires this to ROS; benchmarks and
 tests run it in-process.
@@ -18,6 +20,7 @@ import numpy as np
 from panda_sim.contact_monitor import contact_flags
 from panda_sim.dynamics_model import PandaDynamics
 from panda_sim.external_force_estimator import ExternalForceEstimator
+from panda_sim.gripper import Gripper
 from panda_sim.joint_sensors import JointSensors
 from panda_sim.pybullet_arm import PyBulletWorld
 from panda_sim.simulated_robot import SimulatedRobot
@@ -49,10 +52,11 @@ class SimulatedArm:
     :param model: the robot's model of the arm (default: the identified Panda).
     :param sensors: what the robot measures of the joints (a
         :class:`~panda_sim.joint_sensors.JointSensors`; default exact).
+    :param gripper_params: :class:`~panda_sim.gripper.GripperParams` (default the Franka Hand).
     """
 
     def __init__(self, arm, dt_s, robot_params, estimator_params, contact_thresholds,
-                 model=None, sensors=None):
+                 model=None, sensors=None, gripper_params=None):
         self.arm = arm
         self.sensors = sensors or JointSensors()
         self.model = model or PandaDynamics(ee_tcp=arm.ee_tcp)
@@ -71,6 +75,9 @@ class SimulatedArm:
                            for b in set(lumped.values())}
         self.terms = None
         self.observe()
+        #: the hand: its command, advanced every step from the fingers' measured width
+        self.gripper = Gripper(gripper_params, width_m=arm.finger_width_m)
+        self._drive_fingers(0.0)
 
     def reset(self, q_rad):
         """Teleport to ``q_rad`` at rest and hold there; the estimator starts over."""
@@ -118,8 +125,15 @@ class SimulatedArm:
             if self.contact.joint_collision.any():
                 errors.add("joint_reflex")
             events.collision_errors = set(self.robot.trigger_reflex(errors))
+        if self.gripper.needs_update:
+            self._drive_fingers(now_s)
         self._apply_wrenches(wrenches)
         return events
+
+    def _drive_fingers(self, now_s):
+        drive = self.gripper.update(now_s, self.arm.finger_width_m, self.arm.finger_width_rate_mps)
+        if drive is not None:
+            self.arm.drive_fingers(drive.width_m, drive.width_rate_mps, drive.force_n)
 
     def _apply_wrenches(self, wrenches):
         truth = np.zeros(6)
@@ -151,10 +165,11 @@ class SimWorld:
         return self.step_count * self.dt_s
 
     def add_arm(self, robot_params, estimator_params, contact_thresholds, model=None,
-                sensors=None, **arm_kwargs):
+                sensors=None, gripper_params=None, **arm_kwargs):
         """A new arm (``arm_kwargs`` go to :class:`~panda_sim.pybullet_arm.PyBulletArm`)."""
         arm = SimulatedArm(self.physics.add_arm(**arm_kwargs), self.dt_s, robot_params,
-                           estimator_params, contact_thresholds, model=model, sensors=sensors)
+                           estimator_params, contact_thresholds, model=model, sensors=sensors,
+                           gripper_params=gripper_params)
         self.arms.append(arm)
         return arm
 

@@ -8,8 +8,10 @@ wider joint limits. This module rewrites that file:
 * Franka's joint limits as URDF limits (what RViz and JointLimits show); for the simulator the
   hard limits sit :data:`panda_model.MECHANICAL_STOP_MARGIN_RAD` further out, as mechanical end
   stops behind the software limits, so that the reflex fires before the stop is hit;
-* the fingers become fixed joints at the requested opening for the simulator (held, not
-  actuated), while the RViz model keeps them prismatic;
+* for the robot's model the fingers become fixed joints at the requested opening (rigid parts
+  of the hand, so the model keeps 7 DoF); for the PyBullet plant (``movable_fingers``) and for
+  RViz they stay prismatic, 0 to :data:`MAX_FINGER_OPENING_M` each, without the mimic tag
+  (the gripper drives both fingers: :mod:`panda_sim.gripper`);
 * mesh references (``package://meshes/...``, which resolve nowhere) become absolute paths for
   PyBullet or ``file://`` URIs for RViz. The meshes are never copied into this repository.
 * an optional name prefix (``robot1/``) for several robots in one world.
@@ -43,12 +45,15 @@ def _set_inertial(link, inertial):
 
 
 def build_urdf(for_simulator, finger_opening_m=0.04, prefix="", source_dir=None,
-               inertials=None):
+               inertials=None, movable_fingers=False):
     """Return the rewritten URDF as a string.
 
-    :param for_simulator: True for the PyBullet model (mechanical stops, fixed fingers,
-        plain mesh paths), False for RViz / robot_state_publisher (``file://`` meshes).
-    :param finger_opening_m: distance of each finger from the hand's centre, [0, 0.04] m.
+    :param for_simulator: True for the simulator (mechanical stops, plain mesh paths), False
+        for RViz / robot_state_publisher (``file://`` meshes).
+    :param finger_opening_m: distance of each finger from the hand's centre, [0, 0.04] m,
+        where the simulator's fixed fingers sit.
+    :param movable_fingers: with ``for_simulator``: the fingers stay prismatic joints (the
+        PyBullet plant) instead of fixed ones (the 7-DoF model).
     :param prefix: prepended to every link and joint name (e.g. ``"robot1/"``), for several
         robots in one world.
     :param inertials: ``{link name: LinkInertial}`` (default: the identified ones); links not
@@ -93,6 +98,12 @@ def build_urdf(for_simulator, finger_opening_m=0.04, prefix="", source_dir=None,
             lim.set("effort", repr(float(PANDA_LIMITS.tau_max_nm[i])))
             for dyn in joint.findall("dynamics"):
                 joint.remove(dyn)
+        elif name in FINGER_JOINT_NAMES and for_simulator and movable_fingers:
+            lim = joint.find("limit")
+            lim.set("lower", "0.0")
+            lim.set("upper", repr(MAX_FINGER_OPENING_M))
+            for el in joint.findall("mimic"):   # PyBullet ignores it; the gripper drives both
+                joint.remove(el)
         elif name in FINGER_JOINT_NAMES and for_simulator:
             # held at the requested opening: a fixed joint shifted along the finger's axis
             axis = [float(v) for v in joint.find("axis").get("xyz").split()]
