@@ -19,6 +19,7 @@ add_message_files(FILES
   ControllerState.msg
   HardwareInterfaceResources.msg
   JointTolerance.msg
+  GraspEpsilon.msg
 )
 add_service_files(FILES
   ApplyBodyWrench.srv
@@ -32,7 +33,8 @@ add_service_files(FILES
   ListControllerTypes.srv
   ReloadControllerLibraries.srv
 )
-add_action_files(FILES ErrorRecovery.action FollowJointTrajectory.action)
+add_action_files(FILES ErrorRecovery.action FollowJointTrajectory.action Grasp.action Move.action
+  Homing.action Stop.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs trajectory_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs actionlib_msgs

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Generate the vendors' message packages (franka_msgs, franka_core_msgs, gazebo_msgs,
-controller_manager_msgs, control_msgs) into a catkin workspace from panda_sim's own definitions
+controller_manager_msgs, control_msgs, franka_gripper) into a catkin workspace from panda_sim's own definitions
 (msg/, srv/, action/).
 
 A client written for panda_simulator imports these names; panda_sim publishes its own
@@ -35,6 +35,8 @@ VENDOR_PACKAGES = {
                                          "ReloadControllerLibraries"]),
     "control_msgs": dict(matches="control_msgs 1.5 (ROS Noetic)",
                          msg=["JointTolerance"], action=["FollowJointTrajectory"]),
+    "franka_gripper": dict(matches="franka_ros 0.7.1",
+                           msg=["GraspEpsilon"], action=["Grasp", "Move", "Homing", "Stop"]),
 }
 KINDS = {"msg": "add_message_files", "srv": "add_service_files", "action": "add_action_files"}
 #: written into each generated package: only a directory holding it is replaced or removed

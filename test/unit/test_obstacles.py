@@ -38,6 +38,23 @@ def test_param_refuses_bad_boxes(bad):
         obstacles_from_param(bad)
 
 
+def test_a_box_with_mass_and_friction_is_a_dynamic_object():
+    box, table = obstacles_from_param([
+        {"name": "box", "position": [0.3, 0, 0.5], "size": [0.05] * 3, "mass_kg": 0.2,
+         "friction": 1.0},
+        {"name": "table", "position": [0.3, 0, 0.2], "size": [0.4] * 3}])
+    assert box.dynamic and box.mass_kg == 0.2 and box.friction == 1.0
+    assert not table.dynamic and table.friction is None
+
+
+@pytest.mark.parametrize("extra", [{"mass_kg": -0.1}, {"mass_kg": float("nan")},
+                                   {"mass_kg": 1e3}, {"friction": -1.0}, {"friction": "grippy"},
+                                   {"friction": 50.0}])
+def test_param_refuses_bad_mass_or_friction(extra):
+    with pytest.raises(ValueError, match="mass_kg|friction"):
+        obstacles_from_param([dict({"position": [0, 0, 0], "size": [1, 1, 1]}, **extra)])
+
+
 def _press_down(with_table):
     """Push the hand down with 30 N (tau = J^T F) for 1 s; returns the lowest EE z and the
     number of arm-table contact points at the end."""

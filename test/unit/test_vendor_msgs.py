@@ -30,6 +30,16 @@ REFERENCE_MD5 = {
     "control_msgs/FollowJointTrajectoryActionGoal": "cff5c1d533bf2f82dd0138d57f4304bb",
     "control_msgs/FollowJointTrajectoryActionResult": "c4fb3b000dc9da4fd99699380efcc5d9",
     "control_msgs/FollowJointTrajectoryActionFeedback": "d8920dc4eae9fc107e00999cce4be641",
+    # franka_interface_compat.md, "Gripper": franka_gripper 0.7.1
+    "franka_gripper/GraspEpsilon": "95b2c5464a6f679bd1dacaf86414f095",
+    "franka_gripper/GraspActionGoal": "7bd1a6e7f94ef15bb6dd05cb170e7909",
+    "franka_gripper/MoveActionGoal": "f8907a1e7bb902f2e4c7db8e1cf3d24f",
+    "franka_gripper/StopActionGoal": "4b30be6cd12b9e72826df56b481f40e0",
+    "franka_gripper/HomingActionGoal": "4b30be6cd12b9e72826df56b481f40e0",
+    **{f"franka_gripper/{a}ActionResult": "89dbc4e75593b525bbbea3a150532ed6"
+       for a in ("Grasp", "Move", "Stop", "Homing")},
+    **{f"franka_gripper/{a}ActionFeedback": "aae20e09065c3809e8a8e87c4c8953fd"
+       for a in ("Grasp", "Move", "Stop", "Homing")},
 }
 SERVICES = {"ApplyBodyWrench", "BodyRequest", "ListControllers", "SwitchController",
             "LoadController", "UnloadController", "ListControllerTypes",
