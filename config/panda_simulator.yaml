@@ -1,8 +1,8 @@
 # panda_simulator's robot parameters (its panda_gazebo/config/robot_details.yaml), loaded at the
 # root by launch/sim.launch: franka_ros_interface's ArmInterface reads them to find the arm.
 # /robot_description_semantic is never set (ArmInterface would then start MoveIt), nor any root
-# parameter named /X/type (it would be listed as a controller). /franka_gripper/robot_ip belongs
-# with gripper action servers, which panda_sim does not serve.
+# parameter named /X/type (it would be listed as a controller). /franka_gripper/robot_ip tells
+# GripperInterface that the gripper's actions are served (panda_sim serves them: docs/gripper.md).
 SIMULATOR_: true   # franka_ros_interface then uses the namespace /panda_simulator
 robot_config:
   joint_names: [panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5,
@@ -66,6 +66,8 @@ gripper_config:
   default_grasp_epsilon:       # m
     inner: 0.005
     outer: 0.005
+franka_gripper:
+  robot_ip: simulated          # only its presence is read
 controllers_config:
   position_controller: panda_simulator/position_joint_position_controller
   torque_controller: panda_simulator/effort_joint_torque_controller

@@ -13,7 +13,8 @@ lockstep: false                    # wait for a command after each state (determ
 lockstep_timeout_s: 0.05           # wall-clock wait for that command before stepping anyway
 initial_joint_positions: [-0.017792060227770554, -0.7601235411041661, 0.019782607023391807, -2.342050140544315, 0.029840531355804868, 1.5411935298621688, 0.7534486589746342]  # rad, panda_simulator's neutral pose (config/panda_simulator.yaml)
 ee_frame: hand                     # 'hand' (panda_hand, panda_simulator's tip) or 'tcp' (+0.1034 m)
-finger_opening_m: 0.04             # each finger's distance from the hand centre, [0, 0.04]
+finger_opening_m: 0.04             # each finger's distance from the hand centre at the start, [0, 0.04] m (the gripper then moves them: docs/gripper.md)
+gripper_publish_rate_hz: 30.0      # /franka_gripper/joint_states rate, (0, 1000] Hz (franka_gripper's publish_rate default)
 command_timeout_s: 0.2             # hold when no command for this long (sim time), [0, 1]
 fci_timing: false                  # behave like the real FCI: the two rules below, and old stamps (older than the timeout) refused; false: any client rate, any stamp
 command_hold_periods: 3.0          # without fci_timing: a TORQUE command is applied this many of its client's observed command periods after its reception (at most command_timeout_s), then the arm holds, [1, 100]

@@ -17,6 +17,7 @@
   <arg name="initial_joint_positions" default="[-0.017792060227770554, -0.7601235411041661, 0.019782607023391807, -2.342050140544315, 0.029840531355804868, 1.5411935298621688, 0.7534486589746342]" doc="rad; panda_simulator's neutral pose"/>
   <arg name="ee_frame" default="hand" doc="'hand' (panda_hand, panda_simulator's tip) or 'tcp'"/>
   <arg name="finger_opening_m" default="0.04"/>
+  <arg name="gripper_publish_rate_hz" default="30.0" doc="/franka_gripper/joint_states rate (Hz)"/>
   <arg name="command_timeout_s" default="0.2"/>
   <arg name="fci_timing" default="false" doc="behave like the real FCI: stale window from command_stale_cycles, old stamps refused, success-rate reflex"/>
   <arg name="command_hold_periods" default="3.0" doc="without fci_timing: a TORQUE command is applied this many of its client's command periods, at most the timeout, [1, 100]"/>
@@ -72,6 +73,7 @@
     <rosparam param="initial_joint_positions" subst_value="true">$(arg initial_joint_positions)</rosparam>
     <param name="ee_frame" value="$(arg ee_frame)"/>
     <param name="finger_opening_m" value="$(arg finger_opening_m)"/>
+    <param name="gripper_publish_rate_hz" value="$(arg gripper_publish_rate_hz)"/>
     <param name="command_timeout_s" value="$(arg command_timeout_s)"/>
     <param name="fci_timing" value="$(arg fci_timing)"/>
     <param name="command_hold_periods" value="$(arg command_hold_periods)"/>

@@ -18,6 +18,7 @@ SIM_DEFAULTS = dict(
     initial_joint_positions=NEUTRAL_Q_RAD.tolist(),
     ee_frame="hand",
     finger_opening_m=0.04,
+    gripper_publish_rate_hz=30.0,
     command_timeout_s=RobotParams().command_timeout_s,
     fci_timing=RobotParams().fci_timing,
     command_hold_periods=RobotParams().command_hold_periods,

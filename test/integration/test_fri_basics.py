@@ -83,10 +83,13 @@ class FriBasicsTest(unittest.TestCase):
         self.assertEqual(rospy.get_param("/gripper_config/default_grasp_epsilon/inner"), 0.005)
         self.assertEqual(rospy.get_param("/controllers_config/default_controller"),
                          "panda_simulator/position_joint_position_controller")
-        # the sheet: never the semantic description; no gripper address without its actions;
-        # no root /X/type (FRI would list it as a controller)
+        # the sheet: never the semantic description; the gripper address only with its
+        # actions (served); no root /X/type (FRI would list it as a controller)
         self.assertFalse(rospy.has_param("/robot_description_semantic"))
-        self.assertFalse(rospy.has_param("/franka_gripper/robot_ip"))
+        self.assertTrue(rospy.has_param("/franka_gripper/robot_ip"))
+        topics = {t for t, _ in rospy.get_published_topics()}
+        for action in ("homing", "grasp", "move", "stop"):
+            self.assertIn(f"/franka_gripper/{action}/status", topics)
         for name in rospy.get_param_names():
             parts = name.strip("/").split("/")
             self.assertFalse(len(parts) == 2 and parts[1] == "type", name)

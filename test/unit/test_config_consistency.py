@@ -1,5 +1,6 @@
 """Each node's parameters: code defaults == config/*.yaml == launch arg defaults."""
 import os
+import pathlib
 import xml.etree.ElementTree as ET
 
 import pytest
@@ -77,12 +78,14 @@ def test_panda_simulator_parameters_match_the_model():
 
 def test_panda_simulator_parameters_are_loaded_at_the_root_by_sim_launch():
     """sim.launch loads the file at the root; nothing franka_ros_interface would misread
-    (MoveIt's semantic description, a root /X/type it would list as a controller, a gripper
-    address without gripper actions)."""
+    (MoveIt's semantic description, a root /X/type it would list as a controller); the gripper
+    address that makes GripperInterface wait for the gripper actions, which the simulator
+    serves (panda_sim.ros.gripper_actions)."""
     root = ET.parse(os.path.join(ROOT, "launch/sim.launch")).getroot()
     loads = [r.get("file") for r in root.findall("rosparam") if r.get("command") == "load"]
     assert "$(find panda_sim)/config/panda_simulator.yaml" in loads
     params = _load_yaml("config/panda_simulator.yaml")
     assert "robot_description_semantic" not in params
-    assert "franka_gripper" not in params
+    assert set(params["franka_gripper"]) == {"robot_ip"}
+    assert (pathlib.Path(ROOT) / "src/panda_sim/ros/gripper_actions.py").is_file()
     assert not any(isinstance(v, dict) and "type" in v for v in params.values())

@@ -50,6 +50,7 @@ from panda_sim.joint_sensors import JointSensors
 from panda_sim.obstacles import obstacles_from_param
 from panda_sim.plants import PLANT_NAMES, plant_by_name
 from panda_sim.realtime_pacer import RealtimePacer
+from panda_sim.ros.gripper_actions import GripperActionServers
 from panda_sim.ros.params import get_private
 from panda_sim.ros.robot_interface import RobotInterface, validate_joint_positions
 from panda_sim.sim_config import SIM_DEFAULTS as DEFAULTS
@@ -63,6 +64,9 @@ from panda_sim.throttle import ThrottledReporter
 #: The command success rate is taken over this much simulated time of states (s): longer than
 #: the command timeout, so that any gap short of it lies within the window.
 COMMAND_RATE_WINDOW_S = 0.5
+#: ``/panda_sim/obstacles`` is published again at this rate while a dynamic box (an object) is
+#: in the world, with the objects' current poses (Hz)
+OBJECT_MARKER_RATE_HZ = 10.0
 
 
 def robots_from_param(value):
@@ -99,6 +103,9 @@ class SimulatorNode:
                               payload_kg=float(p["plant_payload_kg"]))
         robots = robots_from_param(p["robots"])
         obstacles = obstacles_from_param(p["obstacles"])
+        if not 0.0 < p["gripper_publish_rate_hz"] <= 1000.0:
+            raise ValueError("~gripper_publish_rate_hz must be in (0, 1000] Hz, got "
+                             f"{p['gripper_publish_rate_hz']!r}")
         self.p = p
         self.dt_s = 1.0 / p["physics_rate_hz"]
         self.publish_every = max(1, int(round(p["physics_rate_hz"] / p["publish_rate_hz"])))
@@ -145,10 +152,13 @@ class SimulatorNode:
             rospy.logwarn("~lift_limits_unphysical is true: torque limits, torque-rate limit and "
                           "reflexes are OFF. This is not a Panda any more.")
         self.world = SimWorld(self.dt_s, gui=p["gui"])
+        self.obstacle_bodies = []
         for box in obstacles:
-            self.world.physics.add_box(box.position_m, box.size_m, box.orientation_xyzw)
-            rospy.loginfo("panda_sim: obstacle %s: box %s m at %s m", box.name,
-                          list(box.size_m), list(box.position_m))
+            self.obstacle_bodies.append(self.world.physics.add_box(
+                box.position_m, box.size_m, box.orientation_xyzw, box.mass_kg, box.friction))
+            rospy.loginfo("panda_sim: obstacle %s: box %s m at %s m%s", box.name,
+                          list(box.size_m), list(box.position_m),
+                          f", {box.mass_kg} kg, friction {box.friction}" if box.dynamic else "")
         self.obstacles = obstacles
         ee_tcp = p["ee_frame"] == "tcp"
         estimator_params = EstimatorParams(
@@ -191,6 +201,8 @@ class SimulatorNode:
                 bodies[f"{r.model_name}::{body}"] = (r, body)
         self._lumped = lumped
         self._bodies = bodies
+        self.grippers = [GripperActionServers(r, p["gripper_publish_rate_hz"])
+                         for r in self.robots]
         self.wrenches = WrenchSchedule(BodyNames(lumped, model_name=None))
         if len(self.robots) > 1 or robots[0][0]:
             self._broadcast_bases()
@@ -215,7 +227,8 @@ class SimulatorNode:
                       p["ee_frame"], ", paused" if self.paused else "")
 
     def _publish_obstacles(self, frame):
-        """The obstacles as latched RViz cubes on ``/panda_sim/obstacles``."""
+        """The obstacles as latched RViz cubes on ``/panda_sim/obstacles`` (objects at their
+        current poses, :data:`OBJECT_MARKER_RATE_HZ`)."""
         arr = MarkerArray()
         for i, box in enumerate(self.obstacles):
             m = Marker(type=Marker.CUBE, action=Marker.ADD, ns="obstacles", id=i)
@@ -230,6 +243,22 @@ class SimulatorNode:
         self.pub_obstacles = rospy.Publisher("/panda_sim/obstacles", MarkerArray, queue_size=1,
                                              latch=True)
         self.pub_obstacles.publish(arr)
+        if any(box.dynamic for box in self.obstacles):   # objects move: their poses again
+            self._obstacle_markers = arr
+            rospy.Timer(rospy.Duration(1.0 / OBJECT_MARKER_RATE_HZ), self._republish_objects)
+
+    def _republish_objects(self, _event):
+        with self.lock:
+            poses = [self.world.physics.body_pose(b) if box.dynamic else None
+                     for box, b in zip(self.obstacles, self.obstacle_bodies)]
+            stamp = self.stamp()
+        for m, pose in zip(self._obstacle_markers.markers, poses):
+            m.header.stamp = stamp
+            if pose is not None:
+                (m.pose.position.x, m.pose.position.y, m.pose.position.z), q = pose
+                m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z, \
+                    m.pose.orientation.w = q
+        self.pub_obstacles.publish(self._obstacle_markers)
 
     def _broadcast_bases(self):
         self._static_tf = StaticTransformBroadcaster()

@@ -40,7 +40,7 @@ class StateMessageBuilder:
     """Builds RobotState, EndPointState and JointState for one arm.
 
     :param ee_tcp: whether the EE frame is the hand TCP (else panda_hand).
-    :param finger_opening_m: reported finger joint positions.
+    :param finger_opening_m: finger joint positions reported until :meth:`fill` is given them.
     :param prefix: joint-name prefix for several robots.
     """
 
@@ -74,11 +74,13 @@ class StateMessageBuilder:
         self._errors_cache = {}
 
     def fill(self, stamp, sim_time_s, terms, status, tau_ext_nm=None, wrench_o=None,
-             wrench_k=None, contact=None):
+             wrench_k=None, contact=None, finger_q_m=None, finger_dq_mps=None):
         """Refill all three messages and return them (RobotState, EndPointState, JointState).
 
         :param terms: the robot's model at the published state (``DynamicsTerms``): q, dq, M,
             C dq, g, J and the EE pose all of that one instant.
+        :param finger_q_m, finger_dq_mps: the finger joints' positions and velocities (two
+            each) for the JointState.
         """
         q, dq, jacobian = terms.q_rad, terms.dq_radps, terms.jacobian_ee
         rs = self.robot_state
@@ -114,8 +116,11 @@ class StateMessageBuilder:
             w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = v[3:]
         js = self.joint_state
         js.header.stamp = stamp
+        if finger_q_m is not None:
+            self._fingers = list(finger_q_m)
         js.position = q.tolist() + self._fingers
-        js.velocity = dq.tolist() + [0.0, 0.0]
+        js.velocity = dq.tolist() + (list(finger_dq_mps) if finger_dq_mps is not None
+                                     else [0.0, 0.0])
         js.effort = status.tau_measured_nm.tolist() + [0.0, 0.0]
         return rs, tip, js
 

@@ -1,0 +1,119 @@
+"""``<robot root>/franka_gripper/``: franka_gripper 0.7.1's ``homing``, ``grasp``, ``move`` and
+``stop`` actions and ``joint_states`` for one arm's hand.
+
+The goals start commands of the hand's core (:class:`~panda_sim.gripper.Gripper`, owned by the
+simulated arm), which the simulator's loop advances every physics step; this module only
+accepts, cancels and reports the outcome (checked at :data:`MONITOR_RATE_HZ`), as franka_gripper
+does: a command that ran to its end succeeds with ``result.success`` telling whether it did what
+was asked (a grasp that closed on nothing: false); one that was refused, blocked, stopped or
+replaced is aborted with the reason in ``result.error``; a cancelled one is cancelled (the
+fingers hold where they are). ``joint_states`` carries panda_finger_joint1/2 at half the width
+each (as franka_gripper), their width rates and the finger force.
+"""
+import actionlib
+import rospy
+from sensor_msgs.msg import JointState
+
+from panda_sim.gripper import GRASP, HOMING, MOVE, STOP, GripperOutcome
+from panda_sim.msg import (GraspAction, GraspResult, HomingAction, HomingResult, MoveAction,
+                           MoveResult, StopAction, StopResult)
+from panda_sim.panda_model import FINGER_JOINT_NAMES
+
+MONITOR_RATE_HZ = 100.0
+ACTIONS = {HOMING: (HomingAction, HomingResult), GRASP: (GraspAction, GraspResult),
+           MOVE: (MoveAction, MoveResult), STOP: (StopAction, StopResult)}
+
+
+class GripperActionServers:
+    """The four actions and the joint states of one robot's hand.
+
+    :param robot: its :class:`~panda_sim.ros.robot_interface.RobotInterface`.
+    :param publish_rate_hz: rate of ``joint_states``.
+    """
+
+    def __init__(self, robot, publish_rate_hz):
+        self.robot = robot
+        self.node = robot.node
+        self.gripper = robot.sim.gripper
+        root = f"/{robot.name}/" if robot.name else "/"
+        ns = root + "franka_gripper/"
+        self.active = []   # (kind, goal handle, GripperTask)
+        self.servers = {}
+        for kind, (action, _result) in ACTIONS.items():
+            server = actionlib.ActionServer(
+                ns + kind, action, lambda h, k=kind: self._on_goal(k, h), self._on_cancel,
+                auto_start=False)
+            server.start()
+            self.servers[kind] = server
+        self.js = JointState(name=[robot.prefix + n for n in FINGER_JOINT_NAMES])
+        self.pub_js = rospy.Publisher(ns + "joint_states", JointState, queue_size=1)
+        rospy.Timer(rospy.Duration(1.0 / MONITOR_RATE_HZ), self._monitor)
+        rospy.Timer(rospy.Duration(1.0 / float(publish_rate_hz)), self._publish_joint_states)
+
+    def _on_goal(self, kind, handle):
+        g = handle.get_goal()
+        handle.set_accepted()
+        node, arm = self.node, self.robot.arm
+        with node.lock:
+            now, width = node.sim_time_s, arm.finger_width_m
+            if kind == MOVE:
+                started = self.gripper.move(g.width, g.speed, now, width)
+            elif kind == GRASP:
+                started = self.gripper.grasp(g.width, g.speed, g.force, g.epsilon.inner,
+                                             g.epsilon.outer, now, width)
+            elif kind == HOMING:
+                started = self.gripper.homing(now, width)
+            else:
+                started = self.gripper.stop(width)
+            if not isinstance(started, GripperOutcome):
+                self.active.append((kind, handle, started))
+                return
+        if not started.success:
+            node.reject("franka_gripper/" + kind, started.error)
+        self._finish(kind, handle, started)
+
+    def _on_cancel(self, handle):
+        node = self.node
+        with node.lock:
+            for entry in self.active:
+                if entry[1] == handle:
+                    kind, _, task = entry
+                    self.active.remove(entry)
+                    if not task.done:
+                        self.gripper.stop(self.robot.arm.finger_width_m)
+                    break
+            else:
+                return
+        handle.set_canceled(ACTIONS[kind][1](success=False, error="canceled"),
+                            "canceled: the fingers hold where they are")
+
+    def _finish(self, kind, handle, outcome):
+        result = ACTIONS[kind][1](success=outcome.success, error=outcome.error)
+        if outcome.completed:
+            handle.set_succeeded(result, outcome.error)
+        else:
+            handle.set_aborted(result, outcome.error)
+
+    def _monitor(self, _event):
+        with self.node.lock:
+            ended = [e for e in self.active if e[2].done]
+            for e in ended:
+                self.active.remove(e)
+        for kind, handle, task in ended:
+            if not task.outcome.success:
+                rospy.logwarn("panda_sim: %sgripper %s failed: %s", self.robot.prefix, kind,
+                              task.outcome.error)
+            self._finish(kind, handle, task.outcome)
+
+    def _publish_joint_states(self, _event):
+        with self.node.lock:
+            arm = self.robot.arm
+            width, rate, force = arm.finger_width_m, arm.finger_width_rate_mps, arm.finger_force_n
+            stamp = self.node.stamp()
+        js = self.js
+        js.header.stamp = stamp
+        js.position = [0.5 * width] * 2
+        js.velocity = [0.5 * rate] * 2
+        # the motor drives finger 1 for both (twice the force per finger): half each
+        js.effort = [0.5 * force[0]] * 2
+        self.pub_js.publish(js)
