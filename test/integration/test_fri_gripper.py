@@ -99,7 +99,7 @@ class FriGripperTest(unittest.TestCase):
         """The finger width reaches ``width_m`` within ``tolerance_m`` (joint_states come at
         30 Hz: the newest may be older than a result)."""
         wait_for(lambda: abs(self.current_width() - width_m) <= tolerance_m, 1.0)
-        self.assertWidth(width_m, tolerance_m)
+        self.assertAlmostEqual(self.current_width(), width_m, delta=tolerance_m)
 
     def box_in_hand(self):
         """The box centre in the hand frame (m)."""
