@@ -26,7 +26,7 @@ hold_damping_nmsprad: [50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]
 start_paused: false                # start paused (use the step/resume services)
 diagnostics_period_s: 1.0          # /diagnostics: rate, real-time factor, latency, rejections
 robots: []                         # [] one robot at the root; or [{name: robot1, base_position: [x, y, z]}, ...]
-obstacles: []                      # static boxes the arm can hit: [{name: wall, position: [x, y, z], size: [sx, sy, sz]}, ...] (world frame, m)
+obstacles: []                      # boxes the arm can hit: [{name: wall, position: [x, y, z], size: [sx, sy, sz]}, ...] (world frame, m); optional mass_kg (default 0: static; > 0, at most 100 kg: an object the hand can grasp) and friction (lateral friction coefficient, [0, 10], default PyBullet's 0.5)
 # External force estimate (generalized-momentum observer on the measured joint torques, with
 # the estimator's own copy of the model; never read back from the applied wrench)
 force_sign: environment_on_robot   # or robot_on_environment (libfranka's documented sign)
