@@ -2,7 +2,7 @@
 """The calls franka_ros_interface's GripperInterface makes, made by a client of this test's
 own, following ../shared/reference/franka_interface_compat.md ("the sheet"), section "Gripper
 (FRI GripperInterface, fixed namespace /franka_gripper/)", lines 79-88; the arm moves with the
-trajectory action of section "Trajectory action" (lines 50-62). Real time, vendor message
+trajectory action of section "Trajectory action" (lines 51-62). Real time, vendor message
 types only (as FRI imports them).
 
 The box of fri_gripper.test (0.05 m, 0.2 kg, friction 1.0) stands between the open fingers at
@@ -28,7 +28,7 @@ from waiting import wait_for
 
 GRIPPER = "/franka_gripper/"          # the sheet, line 79: the fixed namespace
 TIP = "/panda_simulator/custom_franka_state_controller/tip_state"
-TRAJECTORY = "/position_joint_trajectory_controller/follow_joint_trajectory"  # sheet, line 51
+TRAJECTORY = "/position_joint_trajectory_controller/follow_joint_trajectory"  # sheet, line 52
 BOX_M = 0.05
 EPSILON_M = 0.005                     # /gripper_config/default_grasp_epsilon (sheet, line 17)
 GRASP_FORCE_N = 20.0
@@ -108,14 +108,14 @@ class FriGripperTest(unittest.TestCase):
         return T[:3, :3].T @ (p - T[:3, 3])
 
     def send(self, name, goal, timeout_s=15.0):
-        """Send and wait as GripperInterface does (15 s, the sheet's calls block on results)."""
+        """Send a goal and wait for its result (at most ``timeout_s``)."""
         client = self.clients[name]
         client.send_goal(goal)
         self.assertTrue(client.wait_for_result(rospy.Duration(timeout_s)), name)
         return client.get_result()
 
     def move_arm(self, q_target, duration_s):
-        """A trajectory goal as the sheet (lines 54-57) says FRI sends it: two points (the
+        """A trajectory goal as the sheet (lines 57-59) says FRI sends it: two points (the
         current q at 1e-4 s, the target at T), velocities 1e-4, goal_time_tolerance 0.1 s,
         header.stamp now."""
         with self.lock:
@@ -161,7 +161,8 @@ class FriGripperTest(unittest.TestCase):
         self.assertWidth(0.08, 2e-3)
 
         # close(): a grasp of 0.0 at 0.1 m/s; the box stops the fingers, the grasp reports
-        # failure, and the client sends stop (the sheet, lines 87-88)
+        # failure, and the client sends stop (the sheet, lines 87-88; the force is this
+        # test's choice: the sheet gives none)
         result = self.send("grasp", GraspGoal(width=0.0, speed=0.1, force=GRASP_FORCE_N,
                                               epsilon=GraspEpsilon(EPSILON_M, EPSILON_M)))
         self.assertFalse(result.success)

@@ -10,7 +10,9 @@ default ``panda_simulator``, under ``/<robot>/`` when ``~robots`` names several)
   wrench, for experiments; nothing in the simulator's estimate reads it);
 * subscribes ``<ns>/motion_controller/arm/joint_commands`` (JointCommand) and
   ``<ns>/motion_controller/arm/joint_command_timeout`` (std_msgs/Float64);
-* service ``<ns>/reset`` (ResetArm).
+* service ``<ns>/reset`` (ResetArm);
+* the hand: franka_gripper's actions and ``franka_gripper/joint_states``
+  (:mod:`panda_sim.ros.gripper_actions`).
 
 For the world: ``/clock`` when ``/use_sim_time`` is true, ``/diagnostics``, the services
 ``~pause``, ``~resume`` (std_srvs/Trigger), ``~step`` (StepSimulation, while paused) and
