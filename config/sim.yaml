@@ -11,9 +11,10 @@ plant_seed: 0                      # the realistic plant's perturbation and nois
 plant_payload_kg: 0.0              # realistic plant: a payload at the hand the model does not know (kg; >= 0)
 initial_joint_positions: [-0.017792060227770554, -0.7601235411041661, 0.019782607023391807, -2.342050140544315, 0.029840531355804868, 1.5411935298621688, 0.7534486589746342] # start pose (and reset with an empty list): panda_simulator's neutral pose (config/panda_simulator.yaml) (rad; 7 numbers)
 ee_frame: hand                     # hand (panda_hand, panda_simulator's tip) or tcp (+0.1034 m) (hand | tcp)
-finger_opening_m: 0.04             # each finger's distance from the hand centre (m; [0, 0.04])
+finger_opening_m: 0.04             # each finger's distance from the hand centre at the start (the gripper then moves them: docs/gripper.md) (m; [0, 0.04])
+gripper_publish_rate_hz: 30.0      # /franka_gripper/joint_states rate (franka_gripper's publish_rate default) (Hz; (0, 1000])
 robots: []                         # [] one robot at the root; or [{name: robot1, base_position: [x, y, z]}, ...] (launch/two_robots.launch)
-obstacles: []                      # static boxes the arm can hit: [{name: wall, position: [x, y, z], size: [sx, sy, sz], orientation_xyzw: [0, 0, 0, 1]}, ...] (world frame; panda_sim.sim.obstacles, shown on /panda_sim/obstacles) (m)
+obstacles: []                      # boxes the arm can hit: [{name: wall, position: [x, y, z], size: [sx, sy, sz], orientation_xyzw: [0, 0, 0, 1]}, ...] (world frame; panda_sim.sim.obstacles, shown on /panda_sim/obstacles); optional mass_kg (default 0: static; > 0, at most 100 kg: an object the hand can grasp) and friction (lateral friction coefficient, [0, 10], default PyBullet's 0.5) (m)
 
 # -- pacing
 physics_rate_hz: 1000.0            # physics step rate; the Panda's FCI runs at 1 kHz (Hz; > 0)

@@ -17,7 +17,8 @@
   <arg name="lockstep_timeout_s" default="0.05" doc="wall-clock wait for that command before stepping anyway (s; &gt;= 0)"/>
   <arg name="initial_joint_positions" default="[-0.017792060227770554, -0.7601235411041661, 0.019782607023391807, -2.342050140544315, 0.029840531355804868, 1.5411935298621688, 0.7534486589746342]" doc="start pose (and reset with an empty list): panda_simulator's neutral pose (config/panda_simulator.yaml) (rad; 7 numbers)"/>
   <arg name="ee_frame" default="hand" doc="hand (panda_hand, panda_simulator's tip) or tcp (+0.1034 m) (hand | tcp)"/>
-  <arg name="finger_opening_m" default="0.04" doc="each finger's distance from the hand centre (m; [0, 0.04])"/>
+  <arg name="finger_opening_m" default="0.04" doc="each finger's distance from the hand centre at the start (the gripper then moves them: docs/gripper.md) (m; [0, 0.04])"/>
+  <arg name="gripper_publish_rate_hz" default="30.0" doc="/franka_gripper/joint_states rate (franka_gripper's publish_rate default) (Hz; (0, 1000])"/>
   <arg name="command_timeout_s" default="0.2" doc="hold when no command came for this long (sim time) (s; [0, 1])"/>
   <arg name="fci_timing" default="false" doc="behave like the real FCI: the two rules below, and old stamps (older than the timeout) refused; false: any client rate, any stamp"/>
   <arg name="command_hold_periods" default="3.0" doc="without fci_timing: a TORQUE command is applied this many of its client's observed command periods after its reception (at most command_timeout_s), then the arm holds ([1, 100])"/>
@@ -33,7 +34,7 @@
   <arg name="start_paused" default="false" doc="start paused (use the step/resume services)"/>
   <arg name="diagnostics_period_s" default="1.0" doc="/diagnostics period: rate, real-time factor, latency, rejections (s; &gt;= 0)"/>
   <arg name="robots" default="[]" doc="[] one robot at the root; or [{name: robot1, base_position: [x, y, z]}, ...] (launch/two_robots.launch)"/>
-  <arg name="obstacles" default="[]" doc="static boxes the arm can hit: [{name: wall, position: [x, y, z], size: [sx, sy, sz], orientation_xyzw: [0, 0, 0, 1]}, ...] (world frame; panda_sim.sim.obstacles, shown on /panda_sim/obstacles) (m)"/>
+  <arg name="obstacles" default="[]" doc="boxes the arm can hit: [{name: wall, position: [x, y, z], size: [sx, sy, sz], orientation_xyzw: [0, 0, 0, 1]}, ...] (world frame; panda_sim.sim.obstacles, shown on /panda_sim/obstacles); optional mass_kg (default 0: static; &gt; 0, at most 100 kg: an object the hand can grasp) and friction (lateral friction coefficient, [0, 10], default PyBullet's 0.5) (m)"/>
   <arg name="force_sign" default="environment_on_robot" doc="sign of the estimated wrench: the force the environment applies to the robot (panda_simulator's, as in the thesis), or robot_on_environment (libfranka's documented sign) (environment_on_robot | robot_on_environment)"/>
   <arg name="observer_gain_per_s" default="100.0" doc="observer gain K_O: the estimate's time constant is 1/K_O (1/s; &gt; 0)"/>
   <arg name="observer_filter_s" default="0.005" doc="low-pass of tau_ext_hat_filtered and of the wrench (s; &gt;= 0)"/>
@@ -80,6 +81,7 @@
     <rosparam param="initial_joint_positions" subst_value="true">$(arg initial_joint_positions)</rosparam>
     <param name="ee_frame" type="str" value="$(arg ee_frame)"/>
     <param name="finger_opening_m" value="$(arg finger_opening_m)"/>
+    <param name="gripper_publish_rate_hz" value="$(arg gripper_publish_rate_hz)"/>
     <param name="command_timeout_s" value="$(arg command_timeout_s)"/>
     <param name="fci_timing" value="$(arg fci_timing)"/>
     <param name="command_hold_periods" value="$(arg command_hold_periods)"/>

@@ -61,8 +61,12 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
     Parameter("ee_frame", "hand", "",
               "hand (panda_hand, panda_simulator's tip) or tcp (+0.1034 m)",
               choices=("hand", "tcp"), section=_WORLD),
-    Parameter("finger_opening_m", 0.04, "m", "each finger's distance from the hand centre",
-              minimum=0.0, maximum=0.04, section=_WORLD),
+    Parameter("finger_opening_m", 0.04, "m",
+              "each finger's distance from the hand centre at the start (the gripper then "
+              "moves them: docs/gripper.md)", minimum=0.0, maximum=0.04, section=_WORLD),
+    Parameter("gripper_publish_rate_hz", 30.0, "Hz",
+              "/franka_gripper/joint_states rate (franka_gripper's publish_rate default)",
+              minimum=0.0, maximum=1000.0, minimum_exclusive=True, section=_WORLD),
     Parameter("command_timeout_s", _ROBOT.command_timeout_s, "s",
               "hold when no command came for this long (sim time)",
               minimum=0.0, maximum=1.0, section=_COMMANDS),
@@ -112,9 +116,12 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
               "[] one robot at the root; or [{name: robot1, base_position: [x, y, z]}, ...] "
               "(launch/two_robots.launch)", section=_WORLD),
     Parameter("obstacles", [], "m",
-              "static boxes the arm can hit: [{name: wall, position: [x, y, z], "
+              "boxes the arm can hit: [{name: wall, position: [x, y, z], "
               "size: [sx, sy, sz], orientation_xyzw: [0, 0, 0, 1]}, ...] (world frame; "
-              "panda_sim.sim.obstacles, shown on /panda_sim/obstacles)", section=_WORLD),
+              "panda_sim.sim.obstacles, shown on /panda_sim/obstacles); optional mass_kg "
+              "(default 0: static; > 0, at most 100 kg: an object the hand can grasp) and "
+              "friction (lateral friction coefficient, [0, 10], default PyBullet's 0.5)",
+              section=_WORLD),
     Parameter("force_sign", "environment_on_robot", "",
               "sign of the estimated wrench: the force the environment applies to the robot "
               "(panda_simulator's, as in the thesis), or robot_on_environment (libfranka's "
