@@ -27,8 +27,8 @@ IMAGE_PREFIX = "img/reproduce_"
 RESULTS_MD = os.path.join("docs", "RESULTS.md")
 #: Marked block name -> the files that hold it.
 BLOCKS = {
-    "results-summary": ("README.md", os.path.join("docs", "reproduce.md")),
-    "results-tuned": (os.path.join("docs", "tuned_profile.md"),),
+    "results-summary": (os.path.join("docs", "reproduce.md"),),
+    "results-tuned": ("README.md", os.path.join("docs", "tuned_profile.md")),
     "results-residual": (os.path.join("docs", "plants.md"),),
 }
 #: The tuned profile's targets on the realistic plant.
