@@ -46,7 +46,9 @@ class GripperActionServers:
             server.start()
             self.servers[kind] = server
         self.js = JointState(name=[robot.prefix + n for n in FINGER_JOINT_NAMES])
-        self.pub_js = rospy.Publisher(ns + "joint_states", JointState, queue_size=1)
+        # a queue of a third of a second: a recorder loses none while the writer thread waits
+        # for the GIL (bag_no_loss.test)
+        self.pub_js = rospy.Publisher(ns + "joint_states", JointState, queue_size=10)
         rospy.Timer(rospy.Duration(1.0 / MONITOR_RATE_HZ), self._monitor)
         rospy.Timer(rospy.Duration(1.0 / float(publish_rate_hz)), self._publish_joint_states)
 
