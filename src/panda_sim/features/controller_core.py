@@ -16,7 +16,8 @@ the joint torques of ``tau = J^T F`` and what to publish.
 * Laws: ``pd``, the library's :class:`~panda_sim.features.task_space_control.TaskSpaceController`;
   ``compliance``, :class:`~panda_sim.features.compliance.ComplianceController` composed with the
   library's PD wrench towards its reference, then the guard's wall, then ``J^T``.
-* Profiles: ``thesis`` is the PD above; ``tuned`` replaces it by
+* Profiles: the tracking law is one :class:`~panda_sim.features.tracking_law.TrackingLaw`,
+  chosen once from the configuration: ``thesis`` is the PD above; ``tuned`` replaces it by
   :class:`~panda_sim.features.operational_space_control.OperationalSpaceController` (inertia shaping,
   Coriolis compensation, the path's velocity and acceleration as feed-forward, step goals
   shaped, a dynamically consistent null space), for every law; ``admittance``
@@ -41,14 +42,13 @@ import numpy as np
 
 from panda_sim.features.admittance import AdmittanceController, brake_wrench
 from panda_sim.features.compliance import ComplianceController, ComplianceMode
-from panda_sim.features.operational_space_control import OperationalSpaceController
 from panda_sim.model.panda_model import PANDA_LIMITS
 from panda_sim.features.path_feasibility import (cartesian_inertia_kg,
                                                  check_path_feasibility)
 from panda_sim.model.operational_space import null_space_projector
 from panda_sim.model.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
-from panda_sim.features.task_space_control import (TaskSpaceController, joint_torques, pd_wrench,
-                                                   pose_error)
+from panda_sim.features.task_space_control import joint_torques
+from panda_sim.features.tracking_law import tracking_law_type
 from panda_sim.model.torque_shaping import scale_into_limits
 from panda_sim.features.workspace import WorkspaceGuard, region_from_params
 
@@ -201,8 +201,7 @@ def damping_period_limits_s(config, tuning, snapshot):
             cartesian_inertia_kg(snapshot.jacobian, snapshot.mass_matrix))))
     except (ValueError, np.linalg.LinAlgError):
         return {}
-    # the tuned profile's damping is per unit mass (Kd dt < 2 holds at any mass)
-    terms = {} if config.uses_osc else {"d_pos": tuning.gains.d_pos}
+    terms = dict(tracking_law_type(config).damping_terms(tuning))
     if config.workspace_enabled and config.workspace_mode == "enforce":
         terms["wall_damping_n_s_per_m"] = tuning.wall.damping_nspm
     if config.law == "compliance":
@@ -299,8 +298,7 @@ class FeatureController:
         self._held = None
         self.pacer = RatePacer(config.rate_hz)
         self.q_rest_rad = None
-        self._projector = None      # the null-space projector, refreshed every 10 ms
-        self._projector_s = -math.inf
+        self.law = tracking_law_type(config)(config, tuning, self.guard)
         self._reset_goal(start.position_m, start.orientation_quat, fixed=True)
 
     # -- goals -------------------------------------------------------------------------------
@@ -317,12 +315,7 @@ class FeatureController:
             position = self.guard.filter_goal(position)
         self.goal_orientation_quat = as_unit_quaternion(orientation)
         self._waypoints = [position]
-        if cfg.uses_osc:
-            self.pd = OperationalSpaceController(self.tuning.osc, workspace=self.guard,
-                                                 limits=cfg.reference_limits)
-        else:
-            self.pd = TaskSpaceController(self.tuning.gains, workspace=self.guard)
-        self.pd.set_goal(position, self.goal_orientation_quat)
+        self.law.restart(position, self.goal_orientation_quat)
         # holding where the arm is: the first update's position is the home reference (a goal
         # given here, a fixed one, is ramped to from there)
         moved = fixed and cfg.goal_source == "fixed" and cfg.fixed_goal_position_m is not None
@@ -376,7 +369,7 @@ class FeatureController:
             return GoalResult(False, None, f"goal refused, previous goal kept: {exc}")
         if self.runner is not None or self.admittance is not None:
             self.goal_orientation_quat = q
-            self.pd.set_goal(self.pd.goal_position_m, q)
+            self.law.set_goal(self.law.goal_position_m, q)
             who = "the path" if self.runner is not None else "the operator's force (admittance)"
             return GoalResult(True, self.target_position_m,
                               f"{who} sets the position; the marker's orientation is used")
@@ -413,9 +406,9 @@ class FeatureController:
         return GoalResult(True, goal.copy(), message, clamped)
 
     def _set_target(self, position_m):
-        self.pd.set_goal(position_m, self.goal_orientation_quat)
+        self.law.set_goal(position_m, self.goal_orientation_quat)
         if self.compliance is not None:
-            self.compliance.set_reference_position(self.pd.goal_position_m)
+            self.compliance.set_reference_position(self.law.goal_position_m)
 
     # -- tuning and commands -------------------------------------------------------------------
     def apply_tuning(self, tuning):
@@ -425,12 +418,12 @@ class FeatureController:
         if rebuild and comp.mode is not ComplianceMode.STIFFNESS:
             return (f"the force thresholds and delays can change in stiffness mode only "
                     f"(now {comp.mode.value}); nothing changed")
-        self.pd.set_gains(tuning.osc if self.config.uses_osc else tuning.gains)
+        self.law.set_tuning(tuning)
         if self.admittance is not None:
             self.admittance.set_params(tuning.admittance)
         if self.guard is not None:
             self.guard = WorkspaceGuard(self.guard.region, self.guard.mode, tuning.wall)
-            self.pd.set_workspace(self.guard)
+            self.law.set_workspace(self.guard)
         if comp is not None:
             if rebuild:
                 home = self.target_position_m if self.runner is not None else comp.home_position_m
@@ -498,26 +491,16 @@ class FeatureController:
         self._held = result
         return result
 
-    #: how long a null-space projector is reused (the Jacobian changes little meanwhile)
-    PROJECTOR_REFRESH_S = 0.01
-
     def _add_null_space(self, t, jacobian, q, dq, result):
         k, d = self.tuning.null_space_stiffness_nmprad, self.tuning.null_space_damping_nmsprad
         if self.q_rest_rad is None:
             self.q_rest_rad = np.asarray(q, dtype=float).copy()
         if k == 0.0 and d == 0.0:
             return
-        if self.config.uses_osc:  # dynamically consistent, from this cycle's J and M
-            projector = self.pd.null_space_projector()
-            if projector is not None:
-                result.tau_nm = result.tau_nm + null_space_torques(
-                    jacobian, q, dq, self.q_rest_rad, k, d, projector)
-            return
-        if not (0.0 <= t - self._projector_s < self.PROJECTOR_REFRESH_S):
-            self._projector = null_space_projector(jacobian)
-            self._projector_s = t
-        result.tau_nm = result.tau_nm + null_space_torques(jacobian, q, dq, self.q_rest_rad, k, d,
-                                                           self._projector)
+        projector = self.law.null_space_projector(t, jacobian)
+        if projector is not None:
+            result.tau_nm = result.tau_nm + null_space_torques(jacobian, q, dq, self.q_rest_rad,
+                                                               k, d, projector)
 
     def _dt(self, t):
         return 0.0 if self._t_prev_s is None else max(t - self._t_prev_s, 0.0)
@@ -535,26 +518,20 @@ class FeatureController:
         if event:
             events.append(event)
 
-    def _osc_ready(self):
-        """The tuned profile's path approach is over once its reference rests on the start."""
-        return not self.config.uses_osc or self.pd.shaper_at(self.target_position_m)
+    def _law_ready(self):
+        """A path's approach is over once the law's own reference rests on the start."""
+        return self.law.settled_on(self.target_position_m)
 
     def _step_pd(self, snapshot, t, force, events):
         T = snapshot.T_base_ee
         ff = None
         if self.runner is not None and not self.path_refused:
             self._path_event(self._dt(t), np.asarray(T, dtype=float)[:3, 3], False, events,
-                             ready=self._osc_ready())
-            self.pd.set_goal(self.runner.reference(), self.goal_orientation_quat)
+                             ready=self._law_ready())
+            self.law.set_goal(self.runner.reference(), self.goal_orientation_quat)
             ff = self.runner.feedforward()
-        if self.config.uses_osc:
-            v_ff, a_ff = (None, None) if ff is None else ff
-            tau = self.pd.torques(T, snapshot.twist, snapshot.jacobian, snapshot.mass_matrix,
-                                  _coriolis(snapshot), time_s=t, velocity_ff_3=v_ff,
-                                  acceleration_ff_3=a_ff)
-        else:
-            tau = self.pd.torques(T, snapshot.twist, snapshot.jacobian)
-        return CycleResult(tau, self.pd.last_wrench_6, self.pd.goal_position_m,
+        tau = self.law.torques(snapshot, t, ff)
+        return CycleResult(tau, self.law.last_wrench_6, self.law.goal_position_m,
                            self.goal_orientation_quat, force, np.zeros(3))
 
     def _step_compliance(self, snapshot, t, force, events):
@@ -565,7 +542,7 @@ class FeatureController:
         follow_path = self.runner is not None and not self.path_refused
         stiff = comp.mode is ComplianceMode.STIFFNESS
         if follow_path:
-            self._path_event(self._dt(t), x, not stiff, events, ready=self._osc_ready())
+            self._path_event(self._dt(t), x, not stiff, events, ready=self._law_ready())
         ff = None
         if follow_path and stiff:
             reference = self.target_position_m
@@ -575,22 +552,13 @@ class FeatureController:
             if reference is None:  # the first update: hold where the arm is
                 reference = x
         J = np.asarray(snapshot.jacobian, dtype=float)
-        if self.config.uses_osc:
-            v_ff, a_ff = (None, None) if ff is None else ff
-            pd = self.pd.wrench(t, snapshot.T_base_ee, twist, snapshot.jacobian,
-                                snapshot.mass_matrix, reference=(reference, None),
-                                velocity_ff_3=v_ff, acceleration_ff_3=a_ff)
-            coriolis = _coriolis(snapshot)
-        else:
-            error = pose_error(x, pose.orientation_quat, reference, self.goal_orientation_quat)
-            pd = pd_wrench(error, twist, self.tuning.gains)
-            coriolis = None
+        pd = self.law.wrench(snapshot, t, reference, ff)
+        bias = self.law.bias_torques(snapshot)
         if J.shape != (6, 7) or not np.isfinite(J).all():  # before the state machine moves on
             raise ValueError(f"jacobian must be a finite 6x7 array, got shape {J.shape}")
         out = comp.update(t, force, x, v, pd)
-        if self.config.uses_osc and out.mode not in (ComplianceMode.STIFFNESS,
-                                                     ComplianceMode.RETURNING):
-            self.pd.hold_arm_state(snapshot.T_base_ee, twist, t)  # a bumpless return
+        if out.mode not in (ComplianceMode.STIFFNESS, ComplianceMode.RETURNING):
+            self.law.hold_arm_state(snapshot, t)  # a bumpless return
         if out.event:
             events.append(out.event)
         if follow_path and stiff and out.mode is not ComplianceMode.STIFFNESS:
@@ -601,15 +569,15 @@ class FeatureController:
         if self.guard is not None:
             wrench = self.guard.correct_wrench(x, v, wrench)
         tau = joint_torques(J, wrench)
-        if coriolis is not None:
-            tau = tau + coriolis
+        if bias is not None:
+            tau = tau + bias
         return CycleResult(tau, wrench, np.asarray(reference, dtype=float).copy(),
                            self.goal_orientation_quat, np.asarray(out.detected_force_n),
                            np.asarray(out.filtered_force_n), out.mode.value)
 
     def _step_admittance(self, snapshot, t, force, events):
-        """The virtual mass-damper moves the reference, the tuned OSC tracks it; a stop
-        brakes as the compliance's safety stop does."""
+        """The virtual mass-damper moves the reference, the law (the operational-space one)
+        tracks it; a stop brakes as the compliance's safety stop does."""
         adm = self.admittance
         pose = pose_from_transform(snapshot.T_base_ee)
         twist = np.asarray(snapshot.twist, dtype=float).reshape(-1)
@@ -619,34 +587,23 @@ class FeatureController:
         if out.event:
             events.append(out.event)
         J = np.asarray(snapshot.jacobian, dtype=float)
-        coriolis = _coriolis(snapshot)
+        bias = self.law.bias_torques(snapshot)
         if out.stopped:
-            self.pd.wrench(t, snapshot.T_base_ee, twist, snapshot.jacobian,
-                           snapshot.mass_matrix)  # validates the state, keeps J, M current
-            self.pd.hold_arm_state(snapshot.T_base_ee, twist, t)
+            self.law.wrench(snapshot, t)  # validates the state, keeps the law's J, M current
+            self.law.hold_arm_state(snapshot, t)
             wrench = brake_wrench(v, adm.params.brake_damping_nspm)
             goal = x
         else:
-            wrench = self.pd.wrench(t, snapshot.T_base_ee, twist, snapshot.jacobian,
-                                    snapshot.mass_matrix,
-                                    reference=(out.reference_position_m, None),
-                                    velocity_ff_3=out.reference_velocity_mps,
-                                    acceleration_ff_3=out.reference_acceleration_mps2)
+            wrench = self.law.wrench(snapshot, t, out.reference_position_m,
+                                     (out.reference_velocity_mps,
+                                      out.reference_acceleration_mps2))
             goal = out.reference_position_m
         if self.guard is not None:
             wrench = self.guard.correct_wrench(x, v, wrench)
-        tau = joint_torques(J, wrench) + coriolis
+        tau = joint_torques(J, wrench)
+        if bias is not None:
+            tau = tau + bias
         detected = np.nan_to_num(out.detected_force_n)
         return CycleResult(tau, np.asarray(wrench, dtype=float), np.asarray(goal).copy(),
                            self.goal_orientation_quat, detected, out.driving_force_n, out.mode)
 
-
-def _coriolis(snapshot):
-    """The state's Coriolis/centrifugal torques (7,), zeros if it carries none."""
-    c = getattr(snapshot, "coriolis_nm", None)
-    if c is None:
-        return np.zeros(7)
-    c = np.asarray(c, dtype=float).reshape(-1)
-    if c.shape != (7,) or not np.isfinite(c).all():
-        raise ValueError(f"coriolis must be 7 finite numbers, got {c.tolist()}")
-    return c

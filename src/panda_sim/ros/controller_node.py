@@ -39,6 +39,7 @@ from panda_sim.features.controller_core import (FeatureController, check_path,
                                            resolve_region_params)
 from panda_sim.features.controller_params import (config_from_params, resolve_tuning_values,
                                              tuning_description, tuning_from_values)
+from panda_sim.features.tracking_law import tracking_law_type
 from panda_sim.ros.params import read_private
 from panda_sim.ros.robot_state_listener import RobotStateListener
 from panda_sim.model.throttle import ThrottledReporter
@@ -80,6 +81,7 @@ class ControllerNode:
         for name, value in values.items():  # what dynamic_reconfigure starts from
             rospy.set_param("~" + name, value)
         self.config = cfg
+        self.law_type = tracking_law_type(cfg)  # the tracking law's class: name, checks
         self.lock = threading.RLock()
         self.core = None
         self.reporter = ThrottledReporter(period_s=2.0)
@@ -131,7 +133,7 @@ class ControllerNode:
         rospy.loginfo(
             "panda_controller: law %s, profile %s, goal from %s%s%s, %s Hz; waiting for "
             "%s/custom_franka_state_controller/robot_state", cfg.law,
-            "tuned (OSC)" if cfg.uses_osc else "thesis (PD)", cfg.goal_source,
+            self.law_type.description, cfg.goal_source,
             f" ({cfg.path_type})" if self.path is not None else "",
             f", workspace {cfg.workspace_region.get('type')} ({cfg.workspace_mode})"
             if cfg.workspace_enabled else "",
@@ -273,10 +275,9 @@ class ControllerNode:
             warning = period_warning(self._period_limits, 1.0 / cfg.rate_hz)
             if warning:
                 rospy.logwarn("panda_controller: at ~rate_hz %g: %s", cfg.rate_hz, warning)
-        if cfg.uses_osc and 0.0 < cfg.rate_hz < 500.0:
-            rospy.logwarn("panda_controller: the tuned profile (OSC, omega_n = sqrt(Kp)) is "
-                          "designed for 1 kHz; at ~rate_hz %g the zero-order hold costs phase "
-                          "margin and stiffness", cfg.rate_hz)
+        warning = self.law_type.rate_warning(cfg.rate_hz)
+        if warning:
+            rospy.logwarn("panda_controller: %s", warning)
         start = self.core.start_position_m
         rospy.loginfo("panda_controller: started at EE [%.4f, %.4f, %.4f] m (t = %.3f s)",
                       *start, snap.time_s)
@@ -300,7 +301,7 @@ class ControllerNode:
 
     def _check_path(self, snap):
         result = check_path(self.path, snap, self.tuning, self.config.path_max_contour_error_m,
-                            tracking=not self.config.uses_osc)
+                            tracking=self.law_type.checks_path_tracking)
         text = result.summary().replace("\n", " ")
         # said again when the path starts, for a recorder that connected after start-up
         self._path_check_text = f"panda_controller: path {self.config.path_type}: {text}"
@@ -367,7 +368,7 @@ class ControllerNode:
 
     def _mode_text(self, r):
         if r.mode is None:
-            text = "OSC" if self.config.uses_osc else "PD"
+            text = self.law_type.name
         else:
             text = r.mode.upper() + ("" if self.config.law == "admittance"
                                      else f" ({self.config.compliance_profile})")
