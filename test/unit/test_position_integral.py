@@ -18,6 +18,7 @@ from panda_sim.sim.plants import plant_by_name
 from panda_sim.sim.world import SimWorld
 from panda_sim.model import robot_modes
 from panda_sim.sim.simulated_robot import RobotParams
+from pushed_arm import PushedArm
 
 DT = 1e-3
 #: starts away from the neutral pose: FRI's test pose, a long move, a short one
@@ -32,18 +33,6 @@ TOLERANCE_RAD = 1e-3
 OVERSHOOT_RAD = 0.4e-3
 
 
-class PushedArm:
-    """The plant with a known external joint torque added to what the drives apply."""
-
-    def __init__(self, arm, tau_ext_nm):
-        self._arm = arm
-        self.tau_ext_nm = np.asarray(tau_ext_nm, float)
-
-    def __getattr__(self, name):
-        return getattr(self._arm, name)
-
-    def apply_joint_torques(self, tau_nm):
-        self._arm.apply_joint_torques(np.asarray(tau_nm) + self.tau_ext_nm)
 
 
 def realistic_world(seed, **robot_params):

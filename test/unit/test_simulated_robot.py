@@ -18,6 +18,7 @@ from panda_sim.model import robot_modes
 from panda_sim.sim.simulated_robot import (ERROR_JOINT_POSITION, ERROR_JOINT_REFLEX,
                                            ERROR_JOINT_VELOCITY, REFERENCE_SPEED_MARGIN,
                                            RobotParams, SimulatedRobot)
+from pushed_arm import PushedArm
 
 DT = 1e-3
 
@@ -176,18 +177,6 @@ def drive(world, arm, robot, seconds, command=None, t0=0.0, record=False):
     return (t, {k: np.array(v) for k, v in rec.items()}) if record else t
 
 
-class PushedArm:
-    """The PyBullet arm with a known external joint torque added to whatever is applied."""
-
-    def __init__(self, arm, tau_ext_nm):
-        self._arm = arm
-        self.tau_ext_nm = np.asarray(tau_ext_nm, float)
-
-    def __getattr__(self, name):
-        return getattr(self._arm, name)
-
-    def apply_joint_torques(self, tau_nm):
-        self._arm.apply_joint_torques(np.asarray(tau_nm) + self.tau_ext_nm)
 
 
 def test_position_mode_reaches_the_joint_target(sim):
