@@ -9,8 +9,10 @@ scenario driver (:mod:`panda_sim.ros.experiment_drivers`); then it reads the bag
 are :mod:`panda_sim.ros.processes`'s.
 """
 import argparse
+import json
 import os
 import signal
+import subprocess
 import sys
 import time
 
