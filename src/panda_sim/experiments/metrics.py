@@ -3,7 +3,7 @@
 Every function takes time series as numpy arrays (times in s, positions in m, forces in N,
 velocities in m/s) and returns plain floats or arrays, so the same code serves the
 ``reproduce`` command, ``plot_bag`` on a user's own bag and the unit tests. The bag reading and
-the figures live in :mod:`panda_sim.ros.experiment_bags` and :mod:`panda_sim.experiments.report`.
+the figures live in :mod:`panda_sim.ros.experiment_bags` and :mod:`panda_sim.experiments.analysis`.
 """
 from dataclasses import dataclass
 from typing import Optional

@@ -15,14 +15,15 @@ def main(argv=None):
     ap.add_argument("--experiment", required=True, choices=NAMES)
     ap.add_argument("--out", required=True, help="output folder")
     a = ap.parse_args(argv)
-    from panda_sim.experiments import report
+    from panda_sim.experiments import analysis, plots, report
     from panda_sim.ros.experiment_bags import read_runs
     runs = read_runs(a.bag, default_label=os.path.splitext(os.path.basename(a.bag))[0])
     if not runs or all(r.tip_t.size == 0 for r in runs):
         print(f"plot_bag: {a.bag} has no {'tip_state'} messages: record "
               "/panda_simulator/custom_franka_state_controller/tip_state", file=sys.stderr)
         return 2
-    rep = report.analyze(a.experiment, runs)
+    rep = analysis.analyze(a.experiment, runs)
+    plots.write_png(rep, a.out)
     base = report.write(rep, a.out)
     print(report.markdown_table(rep))
     print(f"plot_bag: wrote {base}.png, .csv, .md, .json")

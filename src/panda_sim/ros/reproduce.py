@@ -4,9 +4,10 @@ thesis, headless, in lockstep (sim time), each recorded into a bag and computed 
 It starts its own ROS master on a free localhost port (never a user's graph), then per
 experiment: ``rosbag record`` of the experiment's topic list, and per run its launch file and
 scenario driver (:mod:`panda_sim.ros.experiment_drivers`); then it reads the bag back
-(:mod:`panda_sim.ros.experiment_bags`) and writes ``NAME.png/.csv/.md/.json`` and
-``RESULTS.md`` into DIR (:mod:`panda_sim.experiments.report`). The master and the children
-are :mod:`panda_sim.ros.processes`'s.
+(:mod:`panda_sim.ros.experiment_bags`), computes its figures
+(:mod:`panda_sim.experiments.analysis`) and writes ``NAME.png`` (:mod:`~panda_sim.experiments.plots`),
+``NAME.csv/.md/.json`` and ``RESULTS.md`` (:mod:`~panda_sim.experiments.report`) into DIR. The
+master and the children are :mod:`panda_sim.ros.processes`'s.
 """
 import argparse
 import json
@@ -110,15 +111,16 @@ def run_experiment(exp, out_dir, procs, master, progress):
 
 
 def analyze_bag(name, bag, out_dir, skipped=(), failed=(), plan_runs=()):
-    from panda_sim.experiments import report
+    from panda_sim.experiments import analysis, plots, report
     from panda_sim.ros.experiment_bags import read_runs
-    rep = report.analyze(name, read_runs(bag, default_label=name))
+    rep = analysis.analyze(name, read_runs(bag, default_label=name))
     rep.runs = [dict(label=r.label, launch=r.launch, args=r.args, scenario=r.scenario,
                      params=r.params) for r in plan_runs]
     for run, reason in skipped:
         report.not_available_row(rep, run.label, reason)
     for run, error in failed:
         rep.notes.append(f"run '{run.label}' failed: {error}")
+    plots.write_png(rep, out_dir)
     report.write(rep, out_dir)
     return rep
 
