@@ -198,7 +198,7 @@ class ControllerClient:
 def cartesian_inertia_now_kg():
     """The arm's translational Cartesian inertia (3x3, kg) now, from robot_state's J and M."""
     from panda_sim.msg import RobotState
-    from panda_sim.features.path_feasibility import cartesian_inertia_kg
+    from panda_sim.features.arm_inertia import cartesian_inertia_kg
     rs = rospy.wait_for_message(SIM + "custom_franka_state_controller/robot_state", RobotState,
                                 timeout=10)
     J = np.asarray(rs.O_Jac_EE).reshape(6, 7, order="F")
@@ -217,7 +217,7 @@ def settle_time_s(p_npm, d_nspm, mass_kg, error0_m, tol_m):
     """When the PD's closed loop ``m ddx + D dx + P x = P r`` (underdamped) settles a step of
     ``error0_m`` within ``tol_m``: ``ln(e0 / (tol sqrt(1 - zeta^2))) / (zeta omega_n)``; with
     the heaviest principal mass it bounds every mode."""
-    from panda_sim.features.path_feasibility import ClosedLoopModel
+    from panda_sim.features.tracking_prediction import ClosedLoopModel
     model = ClosedLoopModel(p_npm, d_nspm, mass_kg)
     z, wn = model.damping_ratio, model.natural_frequency_radps
     return math.log(error0_m / (tol_m * math.sqrt(1.0 - z * z))) / (z * wn)

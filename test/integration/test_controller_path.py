@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """launch/path.launch (appendix A.3) against the simulator in lockstep: one lap of the cubic
-circle, tracked as ``panda_sim.features.path_feasibility`` predicts from the gains and the arm's inertia.
+circle, tracked as ``panda_sim.features.tracking_prediction`` predicts from the gains and the arm's inertia.
 
 The prediction integrates ``Lambda ddx + D dx + P x = P r(t)`` along the path with the
 Cartesian inertia at the path's start. The measured error (EE to the goal at the same time)
@@ -25,7 +25,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from controller_client import (CTRL, ControllerClient, cartesian_inertia_now_kg,  # noqa: E402
                                node_path)
 
-from panda_sim.features.path_feasibility import check_path_feasibility, predict_tracking  # noqa: E402
+from panda_sim.features.path_feasibility import check_path_feasibility  # noqa: E402
+from panda_sim.features.tracking_prediction import predict_tracking  # noqa: E402
 from panda_sim.features.task_space_control import TaskSpaceGains  # noqa: E402
 
 

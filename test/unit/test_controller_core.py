@@ -193,7 +193,7 @@ def test_fixed_goal_source():
 # ----------------------------------------------------------------------------- paths
 
 def test_path_approaches_its_start_then_tracks_as_predicted():
-    from panda_sim.features.path_feasibility import predict_tracking
+    from panda_sim.features.tracking_prediction import predict_tracking
     ctrl, plant = controller(goal_source="path", path_loop=False)
     while ctrl.runner.phase == "approach":
         run(ctrl, plant, 0.1)

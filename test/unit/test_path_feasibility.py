@@ -1,4 +1,5 @@
-"""Unit tests of panda_sim.features.path_feasibility: limits, closed-loop tracking, the thesis's 5.2."""
+"""Unit tests of panda_sim.features.path_feasibility and the modules it composes (arm_inertia,
+path_limits, tracking_prediction): limits, closed-loop tracking, the thesis's 5.2."""
 import math
 
 import numpy as np
@@ -8,21 +9,20 @@ from scipy.integrate import solve_ivp
 from scipy.spatial import cKDTree
 
 from panda_sim.model.panda_model import NEUTRAL_Q_RAD
-from panda_sim.features.path_feasibility import (
-    ClosedLoopModel,
-    cartesian_inertia_kg,
-    check_path_feasibility,
-    dominant_frequency_radps,
-    effective_inertia_kg,
-    neutral_cartesian_inertia_kg,
-    predict_tracking,
-    predicted_tracking_error_m,
-    time_scaled,
-)
+from panda_sim.features.arm_inertia import cartesian_inertia_kg, neutral_cartesian_inertia_kg
+from panda_sim.features.path_feasibility import check_path_feasibility
 from panda_sim.features.paths import (
     CubicCircleParams,
     LinearRoundTripParams,
     TrueCircleParams,
+    time_scaled,
+)
+from panda_sim.features.tracking_prediction import (
+    ClosedLoopModel,
+    dominant_frequency_radps,
+    effective_inertia_kg,
+    predict_tracking,
+    predicted_tracking_error_m,
 )
 from panda_sim.features.task_space_control import TaskSpaceGains
 

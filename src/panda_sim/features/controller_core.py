@@ -43,8 +43,8 @@ from panda_sim.features.admittance import AdmittanceController, brake_wrench
 from panda_sim.features.compliance import ComplianceController, ComplianceMode
 from panda_sim.features.operational_space_control import OperationalSpaceController
 from panda_sim.model.panda_model import PANDA_LIMITS
-from panda_sim.features.path_feasibility import (cartesian_inertia_kg,
-                                                 check_path_feasibility)
+from panda_sim.features.arm_inertia import cartesian_inertia_kg
+from panda_sim.features.path_feasibility import check_path_feasibility
 from panda_sim.model.operational_space import null_space_projector
 from panda_sim.model.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
 from panda_sim.features.task_space_control import (TaskSpaceController, joint_torques, pd_wrench,
