@@ -77,7 +77,7 @@ def test_cartesian_inertia_is_the_inverse_and_capped_near_singularities():
     assert np.linalg.eigvalsh(L_s).max() <= 1.0 / INERTIA_REGULARISATION * (1 + 1e-9)
     with pytest.raises(ValueError, match="positive definite"):
         cartesian_inertia(J, -M)
-    with pytest.raises(ValueError, match="non-finite"):
+    with pytest.raises(ValueError, match="mass matrix must be finite"):
         cartesian_inertia(J, np.full((7, 7), np.nan))
 
 

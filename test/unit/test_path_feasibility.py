@@ -400,7 +400,7 @@ class BrokenPath(LinearRoundTripParams().build().__class__):
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    (dict(gains=TaskSpaceGains(p_pos=-50.0)), "p_pos must be >= 0"),
+    (dict(gains=TaskSpaceGains(p_pos=-50.0)), "p_pos must be a finite number >= 0"),
     (dict(gains=OldStyleGains()), "gains must be a panda_sim.features.task_space_control.TaskSpaceGains"),
     (dict(gains={"p_pos": 50.0}), "got dict"),
     (dict(gains=None), "got NoneType"),

@@ -342,7 +342,7 @@ def test_time_scaled():
     np.testing.assert_allclose(slow.position(2 * t), path.position(t), atol=1e-12)
     np.testing.assert_allclose(slow.velocity(2 * t), path.velocity(t) / 2, atol=1e-12)
     np.testing.assert_allclose(slow.acceleration(2 * t), path.acceleration(t) / 4, atol=1e-12)
-    with pytest.raises(ValueError, match="factor must be positive"):
+    with pytest.raises(ValueError, match="factor must be a finite number > 0"):
         time_scaled(path, 0.0)
     with pytest.raises(ValueError, match="finite"):
         time_scaled(path, float("nan"))
@@ -550,19 +550,19 @@ def test_path_from_params_fields_and_time_scale():
 
 
 @pytest.mark.parametrize("params, match", [
-    ({"type": "cubic_circle", "radius_m": 0.0}, "radius_m must be positive"),
+    ({"type": "cubic_circle", "radius_m": 0.0}, "radius_m must be a finite number > 0, got 0.0"),
     ({"type": "cubic_circle", "radius_m": float("nan")}, "radius_m must be a finite"),
-    ({"type": "cubic_circle", "radius_m": "big"}, "radius_m must be a number"),
-    ({"type": "cubic_circle", "lap_duration_s": 0}, "lap_duration_s must be positive"),
-    ({"type": "cubic_circle", "lap_duration_s": -10.0}, "lap_duration_s must be positive"),
+    ({"type": "cubic_circle", "radius_m": "big"}, "radius_m must be a finite number > 0, got 'big'"),
+    ({"type": "cubic_circle", "lap_duration_s": 0}, "lap_duration_s must be a finite number > 0"),
+    ({"type": "cubic_circle", "lap_duration_s": -10.0}, "lap_duration_s must be a finite number > 0"),
     ({"type": "cubic_circle", "laps": 0}, "laps must be a whole number"),
     ({"type": "cubic_circle", "laps": 1.5}, "laps must be a whole number"),
     ({"type": "cubic_circle", "clockwise": "yes"}, "clockwise must be true or false"),
-    ({"type": "cubic_circle", "center_m": [0.3, 0.0]}, "center_m must be 3 numbers"),
+    ({"type": "cubic_circle", "center_m": [0.3, 0.0]}, r"center_m must be 3 finite numbers, got \[0.3, 0.0\]"),
     ({"type": "cubic_circle", "axis_u": [0.0, 2.0, 0.0]}, "axis_u must be a unit vector"),
     ({"type": "cubic_circle", "axis_u": [0.0, 0.0, 1.0]}, "orthogonal"),
     ({"type": "cubic_circle", "radius": 0.1}, r"unknown parameter\(s\) \['radius'\]"),
-    ({"type": "cubic_circle", "time_scale": 0.0}, "time_scale must be positive"),
+    ({"type": "cubic_circle", "time_scale": 0.0}, "time_scale must be a finite number > 0"),
     ({"type": "square"}, "unknown path type 'square'"),
     ({"radius_m": 0.1}, "need a 'type'"),
     ({"type": "linear_round_trip", "end_m": [X0_M, Y0_M, 0.55]}, "non-zero length"),
@@ -570,7 +570,7 @@ def test_path_from_params_fields_and_time_scale():
     ({"type": "sinusoidal_sweep", "amplitude_m": 0.0}, "amplitude_m must be non-zero"),
     ({"type": "sinusoidal_sweep", "horizontal_law": "sine"}, "horizontal_law"),
     ({"type": "helicoidal_sweep", "pitch_m": float("nan")}, "pitch_m must be a finite"),
-    ({"type": "true_circle", "radius_m": -0.1}, "radius_m must be positive"),
+    ({"type": "true_circle", "radius_m": -0.1}, "radius_m must be a finite number > 0, got -0.1"),
     # shorter than a cubic's 1 us (the coefficients divide by the duration cubed)
     ({"type": "cubic_circle", "lap_duration_s": 1e-300}, r"lap_duration_s must be at least 4e-06 s"),
     ({"type": "helicoidal_sweep", "lap_duration_s": 3e-6}, "lap_duration_s must be at least"),

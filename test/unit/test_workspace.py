@@ -380,7 +380,7 @@ def test_waypoints_bad_input():
         u.waypoints([0.5, 0.5, 0.1], [0.1, 0.1, 0.1])
     with pytest.raises(ValueError, match="end_m"):
         u.waypoints([0.1, 0.1, 0.1], [0.5, 0.5, 0.1])
-    with pytest.raises(ValueError, match="non-finite"):
+    with pytest.raises(ValueError, match=r"start_m must be 3 finite numbers, got \[0.1, nan, 0.1\]"):
         u.waypoints([0.1, np.nan, 0.1], [0.1, 0.1, 0.1])
     apart = UnionRegion([BoxRegion([0, 0, 0], [0.1, 0.1, 0.1]), BoxRegion([1, 1, 1], [1.1, 1.1, 1.1])])
     with pytest.raises(ValueError, match="no legal path"):

@@ -35,6 +35,7 @@ import numpy as np
 
 from panda_sim.features.compliance import ComplianceMode, LATCHED_MODES
 from panda_sim.features.force_detection import ForceFilter, ForceFilterParams
+from panda_sim.model.validation import finite_vector, non_negative, positive
 
 __all__ = ["AdmittanceParams", "AdmittanceOutput", "AdmittanceController", "dead_band",
            "brake_wrench", "GUIDING"]
@@ -64,16 +65,9 @@ class AdmittanceParams:
     brake_damping_nspm: float = 400.0
 
     def __post_init__(self):
+        strict = ("virtual_mass_kg", "virtual_damping_nspm", "max_speed_mps")
         for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value):
-                raise ValueError(f"{f.name} must be a finite number, got {value!r}")
-            if value < 0.0:
-                raise ValueError(f"{f.name} must be >= 0, got {value!r}")
-        for name in ("virtual_mass_kg", "virtual_damping_nspm", "max_speed_mps"):
-            if not getattr(self, name) > 0.0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)!r}")
+            (positive if f.name in strict else non_negative)(f.name, getattr(self, f.name))
         if not self.dead_band_n < self.security_threshold_n:
             raise ValueError(f"dead_band_n ({self.dead_band_n}) must be below "
                              f"security_threshold_n ({self.security_threshold_n})")
@@ -169,9 +163,7 @@ class AdmittanceController:
 
     def set_reference_position(self, position_m):
         """Move the reference (at rest) to ``position_m`` (e.g. after a reset)."""
-        x = np.asarray(position_m, dtype=float).reshape(-1)
-        if x.shape != (3,) or not np.isfinite(x).all():
-            raise ValueError(f"reference position must be 3 finite numbers, got {x.tolist()}")
+        x = finite_vector("reference position", position_m, 3)
         self._x, self._v = x.copy(), np.zeros(3)
 
     def clear(self):

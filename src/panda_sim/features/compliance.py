@@ -154,7 +154,6 @@ appendix code's constants, its bugs fixed).
 """
 import enum
 import math
-import numbers
 from dataclasses import dataclass, field, replace
 from typing import Optional
 
@@ -163,6 +162,8 @@ import numpy as np
 from panda_sim.features.force_detection import (TIME_TOLERANCE_S, ZERO_FORCE_N, ForceFilter,
                                                 ForceFilterParams, ThresholdNorm, _dominant_floats,
                                                 _frozen, _readonly)
+from panda_sim.model.validation import (fail, finite_vector, is_finite_number, non_negative,
+                                        number, positive)
 
 #: Shared read-only "unknown" vector for outputs before a value exists.
 _NAN3 = _readonly(np.full(3, np.nan))
@@ -233,11 +234,6 @@ def force_env_on_robot_n(reported_force_n, convention):
     return f
 
 
-def _finite_number(value):
-    return (isinstance(value, numbers.Real) and not isinstance(value, bool)
-            and math.isfinite(value))
-
-
 @dataclass(frozen=True)
 class ComplianceParams:
     """All constants of the compliance controller; defaults are the damped profile.
@@ -290,22 +286,15 @@ class ComplianceParams:
             raise ValueError("force_filter must be a ForceFilterParams")
         object.__setattr__(self, "release_behaviour", ReleaseBehaviour(self.release_behaviour))
         object.__setattr__(self, "settle_rule", SettleRule(self.settle_rule))
-        if not (_finite_number(self.k_force) and self.k_force > 0.0):
-            raise ValueError(f"k_force must be finite and > 0, got {self.k_force!r}")
-        if not _finite_number(self.k_smoothen):
-            raise ValueError(f"k_smoothen must be finite, got {self.k_smoothen!r}")
+        positive("k_force", self.k_force)
+        number("k_smoothen", self.k_smoothen)
         for name in ("force_damping_nspm", "release_delay_s", "brake_damping_nspm"):
-            value = getattr(self, name)
-            if not (_finite_number(value) and value >= 0.0):
-                raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
-        if not (_finite_number(self.settle_position_tolerance_m)
-                and self.settle_position_tolerance_m > 0.0):
-            raise ValueError("settle_position_tolerance_m must be finite and > 0, got "
-                             f"{self.settle_position_tolerance_m!r}")
+            non_negative(name, getattr(self, name))
+        positive("settle_position_tolerance_m", self.settle_position_tolerance_m)
         for name in ("speed_limit_mps", "return_speed_mps"):
             value = getattr(self, name)
-            if value is not None and not (_finite_number(value) and value > 0.0):
-                raise ValueError(f"{name} must be None or finite and > 0, got {value!r}")
+            if value is not None and not (is_finite_number(value) and value > 0.0):
+                fail(name, "None or a finite number > 0", value)
         if self.speed_limit_mps is not None and self.force_damping_nspm <= 0.0:
             raise ValueError("speed_limit_mps needs force_damping_nspm > 0: an undamped force "
                              "mode has no steady speed to limit")
@@ -467,10 +456,8 @@ class ComplianceController:
         ValueError
             If it is not 3 finite numbers.
         """
-        home = _as_vector("reference_position_m", reference_position_m, 3)
-        if not all(map(math.isfinite, home.tolist())):
-            raise ValueError(f"reference_position_m must be finite, got {home.tolist()}")
-        self._home_m = _frozen(home)
+        self._home_m = _frozen(
+            finite_vector("reference_position_m", reference_position_m, 3).copy())
 
     def clear(self):
         """Leave ``SAFETY_STOP`` or ``FAULT``; the next update starts ``RETURNING``.

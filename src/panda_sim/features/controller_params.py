@@ -29,18 +29,17 @@ from panda_sim.features.controller_parameters import (COMPLIANCE_FILTER, COMPLIA
 from panda_sim.features.operational_space_control import OscGains, ReferenceLimits
 from panda_sim.features.task_space_control import TaskSpaceGains
 from panda_sim.features.workspace import WallParams
+from panda_sim.model.validation import fail, finite_vector
 
 
-def _finite_vector(name, value, size):
+def _optional_vector(name, value, size):
+    """``~name``: [] (None) or ``size`` finite numbers (an array)."""
     if len(value) == 0:
         return None
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"~{name} must be [] or {size} numbers, got {value!r}") from None
-    if arr.shape != (size,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"~{name} must be [] or {size} finite numbers, got {value!r}")
-    return arr
+        return finite_vector("~" + name, value, size)
+    except ValueError:
+        fail("~" + name, f"[] or {size} finite numbers", value)
 
 
 @dataclass(frozen=True)
@@ -125,9 +124,9 @@ def config_from_params(raw):
     :raises ValueError: the first bad parameter, named.
     """
     values = CONTROLLER_PARAMETERS.validated(raw, live=False)
-    values["fixed_goal_position_m"] = _finite_vector(
+    values["fixed_goal_position_m"] = _optional_vector(
         "fixed_goal_position_m", values["fixed_goal_position_m"], 3)
-    q = _finite_vector("fixed_goal_orientation_xyzw", values["fixed_goal_orientation_xyzw"], 4)
+    q = _optional_vector("fixed_goal_orientation_xyzw", values["fixed_goal_orientation_xyzw"], 4)
     if q is not None and np.linalg.norm(q) < 1e-6:
         raise ValueError("~fixed_goal_orientation_xyzw has zero norm; it is not a rotation")
     values["fixed_goal_orientation_xyzw"] = q

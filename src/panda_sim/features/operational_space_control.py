@@ -58,8 +58,9 @@ import quaternion  # noqa: F401  (registers np.quaternion)
 
 from panda_sim.model.pose_math import _quatdiff_wxyz, _transform_parts, as_unit_quaternion
 from panda_sim.model.operational_space import cartesian_inertia, dynamically_consistent_null_space
+from panda_sim.model.validation import finite_vector, non_negative, positive
 from panda_sim.features.task_space_control import (DEFAULT_MAX_REACH_M, PANDA_SHOULDER_M,
-                                                   TaskSpaceController, _finite_floats)
+                                                   TaskSpaceController)
 
 __all__ = [
     "OscGains",
@@ -76,22 +77,11 @@ __all__ = [
 MAX_SHAPER_STEP_S = 0.02
 
 
-def _number_fields(obj, name, *, positive=()):
-    """Float copies of a frozen dataclass's fields; ValueError names a bad one."""
-    values = {}
-    for f in fields(obj):
-        raw = getattr(obj, f.name)
-        if isinstance(raw, bool) or not isinstance(raw, (int, float, np.integer, np.floating)):
-            raise ValueError(f"{name}.{f.name} must be a number, got {raw!r}")
-        value = float(raw)
-        if not math.isfinite(value):
-            raise ValueError(f"{name}.{f.name} must be finite, got {value!r}")
-        if f.name in positive and not value > 0.0:
-            raise ValueError(f"{name}.{f.name} must be > 0, got {value!r}")
-        if value < 0.0:
-            raise ValueError(f"{name}.{f.name} must be >= 0, got {value!r}")
-        values[f.name] = value
-    return values
+def _number_fields(obj, name, *, positive_fields=()):
+    """Float copies of a frozen dataclass's fields (>= 0, or > 0 where named); ValueError
+    names a bad one."""
+    return {f.name: (positive if f.name in positive_fields else non_negative)(
+        f"{name}.{f.name}", getattr(obj, f.name)) for f in fields(obj)}
 
 
 @dataclass(frozen=True)
@@ -147,7 +137,7 @@ class ReferenceLimits:
         """A float copy, or ValueError unless every limit is finite and > 0."""
         return ReferenceLimits(**_number_fields(
             self, "ReferenceLimits",
-            positive=("max_speed_mps", "max_acceleration_mps2", "max_angular_speed_radps")))
+            positive_fields=("max_speed_mps", "max_acceleration_mps2", "max_angular_speed_radps")))
 
 
 
@@ -173,12 +163,12 @@ def osc_acceleration(error_6, twist_6, gains, velocity_ff_6=None, acceleration_f
     ``v_d``), however large the error: after a stall of the commands, or a push that moved the
     arm far, no catch-up at the joints' velocity limits.
     """
-    e = np.asarray(_finite_floats(error_6, 6, "error_6"))
-    v = np.asarray(_finite_floats(twist_6, 6, "twist_6"))
-    vd = np.zeros(6) if velocity_ff_6 is None else np.asarray(
-        _finite_floats(velocity_ff_6, 6, "velocity_ff_6"))
-    ad = np.zeros(6) if acceleration_ff_6 is None else np.asarray(
-        _finite_floats(acceleration_ff_6, 6, "acceleration_ff_6"))
+    e = finite_vector("error_6", error_6, 6).copy()
+    v = finite_vector("twist_6", twist_6, 6).copy()
+    vd = (np.zeros(6) if velocity_ff_6 is None
+          else finite_vector("velocity_ff_6", velocity_ff_6, 6).copy())
+    ad = (np.zeros(6) if acceleration_ff_6 is None
+          else finite_vector("acceleration_ff_6", acceleration_ff_6, 6).copy())
     kp, kd = gains.as_arrays()
     if limits is None or gains.kd_pos_per_s == 0.0 or gains.kd_ori_per_s == 0.0:
         return ad + kd * (vd - v) + kp * e
@@ -345,7 +335,7 @@ class OperationalSpaceController(TaskSpaceController):
         :raises ValueError: a malformed or non-finite measurement (nothing changed).
         """
         position, wxyz = _transform_parts(T_base_ee_4x4)
-        twist = _finite_floats(twist_6, 6, "twist_6")
+        twist = finite_vector("twist_6", twist_6, 6).tolist()
         Lambda, Minv_Jt = cartesian_inertia(jacobian_6x7, mass_matrix_7x7)
         t, dt = self._dt(time_s)
         if self._goal_position_m is None:  # hold the measured pose (through the limiter)
@@ -356,15 +346,15 @@ class OperationalSpaceController(TaskSpaceController):
         if reference is None:
             goal_p, goal_q = self._goal_position_m, self._goal_orientation_quat
         else:
-            goal_p = np.asarray(_finite_floats(reference[0], 3, "reference position"))
+            goal_p = finite_vector("reference position", reference[0], 3).copy()
             goal_q = self._goal_orientation_quat if reference[1] is None else reference[1]
         if not self.shaper.started:
             self.shaper.reset(position, np.quaternion(*wxyz), twist[:3])
         trajectory = velocity_ff_3 is not None
         if trajectory:
-            vd = np.asarray(_finite_floats(velocity_ff_3, 3, "velocity_ff_3"))
-            ad = np.zeros(3) if acceleration_ff_3 is None else np.asarray(
-                _finite_floats(acceleration_ff_3, 3, "acceleration_ff_3"))
+            vd = finite_vector("velocity_ff_3", velocity_ff_3, 3).copy()
+            ad = (np.zeros(3) if acceleration_ff_3 is None
+                  else finite_vector("acceleration_ff_3", acceleration_ff_3, 3).copy())
             ref_q, omega = self.shaper.step_orientation(min(dt, MAX_SHAPER_STEP_S), goal_q)
             self.shaper.follow(goal_p, vd)
             ref_p = np.asarray(goal_p, dtype=float)
@@ -393,7 +383,7 @@ class OperationalSpaceController(TaskSpaceController):
         """The shaper continues from the arm's pose and velocity (while another law, e.g. a
         compliance force mode, commands the arm), so that the return is bumpless."""
         position, wxyz = _transform_parts(T_base_ee_4x4)
-        twist = _finite_floats(twist_6, 6, "twist_6")
+        twist = finite_vector("twist_6", twist_6, 6).tolist()
         if self.shaper.orientation_quat is None:
             self.shaper.reset(position, np.quaternion(*wxyz), twist[:3])
         else:
@@ -409,7 +399,7 @@ class OperationalSpaceController(TaskSpaceController):
         if mass_matrix_7x7 is None or coriolis_nm is None or time_s is None:
             raise ValueError("OperationalSpaceController.torques needs mass_matrix_7x7, "
                              "coriolis_nm and time_s")
-        c = np.asarray(_finite_floats(coriolis_nm, 7, "coriolis_nm"))
+        c = finite_vector("coriolis_nm", coriolis_nm, 7).copy()
         F = self.wrench(time_s, T_base_ee_4x4, twist_6, jacobian_6x7, mass_matrix_7x7,
                         velocity_ff_3=velocity_ff_3, acceleration_ff_3=acceleration_ff_3)
         if self._workspace is not None:

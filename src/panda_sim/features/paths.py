@@ -33,6 +33,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from panda_sim.model.cubic import MIN_DURATION_S, ContinuityTolerance, CubicSegment, PiecewiseCubic
+from panda_sim.model.validation import fail, finite_vector, flag, number, positive, whole
 
 #: The thesis's end-effector start point (appendix A.3).
 _THESIS_X_M = 0.31091106
@@ -41,57 +42,13 @@ _THESIS_Y_M = 0.00948111
 
 # ----------------------------------------------------------------------------- validation
 
-def _finite(name, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} must be a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    return value
-
-
-def _positive(name, value):
-    value = _finite(name, value)
-    if value <= 0.0:
-        raise ValueError(f"{name} must be positive, got {value!r}")
-    return value
-
-
 def _duration(name, value, pieces=1):
     """A positive duration whose ``1/pieces`` share is at least one cubic's minimum."""
-    value = _positive(name, value)
+    value = positive(name, value)
     if value / pieces < MIN_DURATION_S:
         share = "" if pieces == 1 else f" (its 1/{pieces} pieces are cubics of their own)"
-        raise ValueError(f"{name} must be at least {pieces * MIN_DURATION_S:g} s{share}, got "
-                         f"{value!r}")
+        fail(name, f"at least {pieces * MIN_DURATION_S:g} s{share}", value)
     return value
-
-
-def _count(name, value):
-    if isinstance(value, bool):
-        raise ValueError(f"{name} must be a whole number >= 1, got {value!r}")
-    number = _finite(name, value)
-    if number != round(number) or number < 1:
-        raise ValueError(f"{name} must be a whole number >= 1, got {value!r}")
-    return int(round(number))
-
-
-def _vector3(name, value):
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be 3 numbers, got {value!r}") from None
-    if array.shape != (3,):
-        raise ValueError(f"{name} must be 3 numbers, got {value!r}")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    return array
-
-
-def _flag(name, value):
-    if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be true or false, got {value!r}")
-    return bool(value)
 
 
 # ----------------------------------------------------------------------------- geometry
@@ -113,9 +70,9 @@ class Plane:
     axis_v: tuple = (0.0, 0.0, 1.0)
 
     def __post_init__(self):
-        origin = _vector3("origin_m", self.origin_m)
-        u = _vector3("axis_u", self.axis_u)
-        v = _vector3("axis_v", self.axis_v)
+        origin = finite_vector("origin_m", self.origin_m, 3)
+        u = finite_vector("axis_u", self.axis_u, 3)
+        v = finite_vector("axis_v", self.axis_v, 3)
         unit_tol = 1e-6
         for name, axis in (("axis_u", u), ("axis_v", v)):
             if abs(np.linalg.norm(axis) - 1.0) > unit_tol:
@@ -214,7 +171,7 @@ class CubicAxesPath(CartesianPath):
     """
 
     def __init__(self, origin_m, axes, components):
-        self._origin = _vector3("origin_m", origin_m)
+        self._origin = finite_vector("origin_m", origin_m, 3)
         self._axes = np.asarray(axes, dtype=float).reshape(-1, 3)
         self._components = tuple(components)
         if len(self._components) != len(self._axes) or not self._components:
@@ -264,7 +221,7 @@ class TrueCirclePath(CartesianPath):
 
     def __init__(self, plane, radius_m, angle_rad):
         self.plane = plane
-        self.radius_m = _positive("radius_m", radius_m)
+        self.radius_m = positive("radius_m", radius_m)
         if abs(angle_rad.start_s) > 1e-9:
             raise ValueError(f"the angle law must start at 0 s, got {angle_rad.start_s} s")
         self.angle_rad = angle_rad
@@ -322,7 +279,7 @@ class TimeScaledPath(CartesianPath):
     """
 
     def __init__(self, path, factor):
-        self.factor = _positive("factor", factor)
+        self.factor = positive("factor", factor)
         self.path = path
         f = self.factor
         pieces = np.diff(np.asarray(path.breakpoints_s, dtype=float))
@@ -408,7 +365,7 @@ class ConcatenatedPath(CartesianPath):
 
 def repeated(path, times, tolerance=ContinuityTolerance()):
     """``path`` run ``times`` times in a row; it must end where and as it starts."""
-    return ConcatenatedPath([path] * _count("times", times), tolerance)
+    return ConcatenatedPath([path] * whole("times", times), tolerance)
 
 
 # ----------------------------------------------------------------------------- the thesis's paths
@@ -437,8 +394,8 @@ class LinearRoundTripParams:
     repeats: int = 1
 
     def __post_init__(self):
-        start = _vector3("start_m", self.start_m)
-        end = _vector3("end_m", self.end_m)
+        start = finite_vector("start_m", self.start_m, 3)
+        end = finite_vector("end_m", self.end_m, 3)
         if np.linalg.norm(end - start) <= 0.0:
             raise ValueError("start_m and end_m are the same point: a round trip needs a "
                              "non-zero length")
@@ -446,7 +403,7 @@ class LinearRoundTripParams:
         object.__setattr__(self, "end_m", tuple(end.tolist()))
         object.__setattr__(self, "leg_duration_s",
                            _duration("leg_duration_s", self.leg_duration_s))
-        object.__setattr__(self, "repeats", _count("repeats", self.repeats))
+        object.__setattr__(self, "repeats", whole("repeats", self.repeats))
 
     def build(self):
         """The path (:class:`CubicAxesPath` along the unit direction start -> end)."""
@@ -498,14 +455,14 @@ class SinusoidalSweepParams:
         plane = Plane(self.origin_m, self.axis_u, self.axis_v)
         for name in ("origin_m", "axis_u", "axis_v"):
             object.__setattr__(self, name, getattr(plane, name))
-        amplitude = _finite("amplitude_m", self.amplitude_m)
+        amplitude = number("amplitude_m", self.amplitude_m)
         if amplitude == 0.0:
             raise ValueError("amplitude_m must be non-zero")
         object.__setattr__(self, "amplitude_m", amplitude)
         object.__setattr__(self, "leg_duration_s",
                            _duration("leg_duration_s", self.leg_duration_s))
-        object.__setattr__(self, "step_m", _finite("step_m", self.step_m))
-        object.__setattr__(self, "legs", _count("legs", self.legs))
+        object.__setattr__(self, "step_m", number("step_m", self.step_m))
+        object.__setattr__(self, "legs", whole("legs", self.legs))
         if self.horizontal_law not in ("steady", "stepwise"):
             raise ValueError(f"horizontal_law must be 'steady' or 'stepwise', got "
                              f"{self.horizontal_law!r}")
@@ -530,13 +487,13 @@ def _validate_circle_fields(params):
     ``lap_duration_s`` (> 0 and long enough for its quarter-lap cubics), ``laps`` (whole,
     >= 1) and ``clockwise`` (bool), on a frozen dataclass in its ``__post_init__``.
     """
-    plane = Plane(_vector3("center_m", params.center_m), params.axis_u, params.axis_v)
+    plane = Plane(finite_vector("center_m", params.center_m, 3), params.axis_u, params.axis_v)
     values = {
         "center_m": plane.origin_m, "axis_u": plane.axis_u, "axis_v": plane.axis_v,
-        "radius_m": _positive("radius_m", params.radius_m),
+        "radius_m": positive("radius_m", params.radius_m),
         "lap_duration_s": _duration("lap_duration_s", params.lap_duration_s, pieces=4),
-        "laps": _count("laps", params.laps),
-        "clockwise": _flag("clockwise", params.clockwise),
+        "laps": whole("laps", params.laps),
+        "clockwise": flag("clockwise", params.clockwise),
     }
     for name, value in values.items():
         object.__setattr__(params, name, value)
@@ -620,7 +577,7 @@ class CubicCircleParams:
     def __post_init__(self):
         _validate_circle_fields(self)
         object.__setattr__(self, "thesis_first_lap_bug",
-                           _flag("thesis_first_lap_bug", self.thesis_first_lap_bug))
+                           flag("thesis_first_lap_bug", self.thesis_first_lap_bug))
 
     @property
     def plane(self):
@@ -662,7 +619,7 @@ class HelicoidalSweepParams:
 
     def __post_init__(self):
         _validate_circle_fields(self)
-        object.__setattr__(self, "pitch_m", _finite("pitch_m", self.pitch_m))
+        object.__setattr__(self, "pitch_m", number("pitch_m", self.pitch_m))
 
     def build(self):
         """The path (:class:`CubicAxesPath` in the plane)."""
@@ -707,7 +664,7 @@ class TrueCircleParams:
     def __post_init__(self):
         _validate_circle_fields(self)
         object.__setattr__(self, "start_angle_rad",
-                           _finite("start_angle_rad", self.start_angle_rad))
+                           number("start_angle_rad", self.start_angle_rad))
 
     def build(self):
         """The path (:class:`TrueCirclePath`)."""
@@ -779,7 +736,7 @@ def path_from_params(params):
                          f"{allowed + ['time_scale']}")
     path = cls(**values).build()
     if "time_scale" in params:
-        factor = _positive("time_scale", params["time_scale"])
+        factor = positive("time_scale", params["time_scale"])
         if factor != 1.0:
             path = time_scaled(path, factor)
     return path

@@ -53,6 +53,7 @@ from panda_sim.model.pose_math import (
     as_unit_quaternion,
     quatdiff_in_euler,
 )
+from panda_sim.model.validation import finite_vector, non_negative, positive
 
 __all__ = [
     "PANDA_SHOULDER_M",
@@ -107,35 +108,11 @@ class TaskSpaceGains:
             return cached
         values = {}
         for f in fields(self):
-            raw = getattr(self, f.name)
-            if isinstance(raw, bool):
-                raise ValueError(f"TaskSpaceGains.{f.name} must be a number, got bool {raw!r}")
-            try:
-                value = float(raw)
-            except (TypeError, ValueError):
-                raise ValueError(
-                    f"TaskSpaceGains.{f.name} must be a number, got {raw!r}"
-                ) from None
-            if not math.isfinite(value):
-                raise ValueError(f"TaskSpaceGains.{f.name} must be finite, got {value!r}")
-            if value < 0.0:
-                raise ValueError(f"TaskSpaceGains.{f.name} must be >= 0, got {value!r}")
-            values[f.name] = value
+            values[f.name] = non_negative(f"TaskSpaceGains.{f.name}", getattr(self, f.name))
         checked = TaskSpaceGains(**values)
         object.__setattr__(checked, "_validated", checked)
         object.__setattr__(self, "_validated", checked)
         return checked
-
-
-def _finite_floats(value, size: int, name: str) -> list:
-    """``value`` as a list of ``size`` finite floats (any shape with ``size`` elements)."""
-    arr = np.asarray(value, dtype=float)
-    if arr.size != size:
-        raise ValueError(f"{name} must have {size} elements, got shape {np.shape(value)}")
-    values = arr.ravel().tolist()
-    if not all(map(math.isfinite, values)):
-        raise ValueError(f"{name} has non-finite entries: {values}")
-    return values
 
 
 def _pd_floats(e: list, v: list, g: tuple) -> list:
@@ -144,17 +121,6 @@ def _pd_floats(e: list, v: list, g: tuple) -> list:
     return [p_pos * e[0] - d_pos * v[0], p_pos * e[1] - d_pos * v[1],
             p_pos * e[2] - d_pos * v[2], p_ori * e[3] - d_ori * v[3],
             p_ori * e[4] - d_ori * v[4], p_ori * e[5] - d_ori * v[5]]
-
-
-def _vector(value, size: int, name: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (size,):
-        arr = arr.reshape(-1) if arr.size == size else arr
-    if arr.shape != (size,):
-        raise ValueError(f"{name} must have {size} elements, got shape {np.shape(value)}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} has non-finite entries: {arr.tolist()}")
-    return arr
 
 
 def pose_error(
@@ -169,8 +135,8 @@ def pose_error(
         (``sin(theta/2)`` times the base-frame axis that rotates current onto goal).
     :raises ValueError: non-finite or mis-shaped positions, invalid quaternions.
     """
-    p = _vector(position_m, 3, "position_m")
-    p_goal = _vector(goal_position_m, 3, "goal_position_m")
+    p = finite_vector("position_m", position_m, 3)
+    p_goal = finite_vector("goal_position_m", goal_position_m, 3)
     e_ori = quatdiff_in_euler(orientation_quat, goal_orientation_quat)
     return np.concatenate([p_goal - p, e_ori])
 
@@ -184,8 +150,8 @@ def pd_wrench(error_6: Sequence[float], twist_6: Sequence[float], gains: TaskSpa
     :returns: (6,) ``[force_n; torque_nm]``.
     :raises ValueError: mis-shaped or non-finite inputs, invalid gains.
     """
-    e = _finite_floats(error_6, 6, "error_6")
-    v = _finite_floats(twist_6, 6, "twist_6")
+    e = finite_vector("error_6", error_6, 6).tolist()
+    v = finite_vector("twist_6", twist_6, 6).tolist()
     g = gains.validated()
     return np.array(_pd_floats(e, v, (g.p_pos, g.p_ori, g.d_pos, g.d_ori)))
 
@@ -203,7 +169,7 @@ def joint_torques(jacobian_6x7: np.ndarray, wrench_6: Sequence[float]) -> np.nda
         raise ValueError(f"jacobian_6x7 must have shape (6, 7), got {J.shape}")
     if not np.all(np.isfinite(J)):
         raise ValueError("jacobian_6x7 has non-finite entries")
-    F = _vector(wrench_6, 6, "wrench_6")
+    F = finite_vector("wrench_6", wrench_6, 6)
     return J.T @ F
 
 
@@ -280,12 +246,9 @@ class TaskSpaceController:
                  shoulder_m: Sequence[float] = PANDA_SHOULDER_M):
         self.set_gains(gains)
         if max_reach_m is not None:
-            reach = float(max_reach_m)
-            if not (math.isfinite(reach) and reach > 0.0):
-                raise ValueError(f"max_reach_m must be None or finite and > 0, got {max_reach_m!r}")
-            max_reach_m = reach
+            max_reach_m = positive("max_reach_m", max_reach_m)
         self._max_reach_m = max_reach_m
-        self._shoulder_m = tuple(_finite_floats(shoulder_m, 3, "shoulder_m"))
+        self._shoulder_m = tuple(finite_vector("shoulder_m", shoulder_m, 3).tolist())
         self._workspace = workspace
         self._goal_position_m: Optional[np.ndarray] = None
         self._goal_orientation_quat: Optional[np.quaternion] = None
@@ -368,7 +331,7 @@ class TaskSpaceController:
             place and the message starts with "goal refused, previous goal kept".
         """
         try:
-            p = np.array(_finite_floats(position_m, 3, "goal position_m"))
+            p = finite_vector("goal position_m", position_m, 3).copy()
             q = as_unit_quaternion(orientation_quat, "goal orientation_quat")
             if self._workspace is not None:
                 p = np.array(self._workspace.filter_goal(p), dtype=float)
@@ -404,7 +367,7 @@ class TaskSpaceController:
             fault state: a node must catch this, skip the command and report it.
         """
         position, wxyz = _transform_parts(T_base_ee_4x4)
-        twist = _finite_floats(twist_6, 6, "twist_6")
+        twist = finite_vector("twist_6", twist_6, 6).tolist()
         J = np.asarray(jacobian_6x7, dtype=float)
         if J.shape != (6, 7) or not np.isfinite(J).all():
             raise ValueError(f"jacobian_6x7 must be a finite (6, 7) array, got shape {J.shape}")

@@ -16,15 +16,15 @@ Build regions from ROS-style dicts with :func:`region_from_params` and guards wi
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
-from typing import List, Mapping, Sequence, Tuple
+from typing import List, Mapping, Sequence
 
 import numpy as np
 
 from panda_sim.features.workspace_regions import (MAX_COORDINATE_M, BoxRegion, ConvexRegion,
                                                   CylinderRegion, PolytopeRegion, Region,
                                                   SphereRegion, UnionRegion, _point)
+from panda_sim.model.validation import finite_vector, non_negative, positive
 
 __all__ = [
     "MAX_COORDINATE_M",
@@ -83,31 +83,9 @@ class WallParams:
         Stiffness, damping and approach speed must be finite and >= 0; margin, ramp and
         force cap finite and > 0.
         """
-        values = {}
-        for f in fields(self):
-            raw = getattr(self, f.name)
-            try:
-                v = float(raw)
-            except (TypeError, ValueError):
-                raise ValueError(f"WallParams.{f.name} must be a number, got {raw!r}") from None
-            strict = f.name in ("activation_margin_m", "force_ramp_m", "max_wall_force_n")
-            if not math.isfinite(v) or v < 0.0 or (strict and v == 0.0):
-                need = "> 0" if strict else ">= 0"
-                raise ValueError(f"WallParams.{f.name} must be finite and {need}, got {raw!r}")
-            values[f.name] = v
-        return WallParams(**values)
-
-
-def _floats3(value, name: str) -> Tuple[float, float, float]:
-    try:
-        if len(value) != 3:
-            raise ValueError
-        x, y, z = float(value[0]), float(value[1]), float(value[2])
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a 3-vector, got {value!r}") from None
-    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
-        raise ValueError(f"{name} has non-finite entries: {[x, y, z]}")
-    return x, y, z
+        strict = ("activation_margin_m", "force_ramp_m", "max_wall_force_n")
+        return WallParams(**{f.name: (positive if f.name in strict else non_negative)(
+            f"WallParams.{f.name}", getattr(self, f.name)) for f in fields(self)})
 
 
 class BoundaryEnforcer:
@@ -142,17 +120,11 @@ class BoundaryEnforcer:
         :param wrench_6: commanded wrench, e.g. from :func:`task_space_control.pd_wrench`.
         :raises ValueError: mis-shaped or non-finite inputs.
         """
-        x, y, z = _floats3(position_m, "position_m")
-        w = np.array(wrench_6, dtype=float)
-        if w.shape != (6,):
-            w = w.reshape(-1) if w.size == 6 else w
-            if w.shape != (6,):
-                raise ValueError(f"wrench_6 must have 6 elements, got shape {np.shape(wrench_6)}")
+        x, y, z = finite_vector("position_m", position_m, 3).tolist()
+        w = finite_vector("wrench_6", wrench_6, 6).copy()
         vals = w.tolist()
-        if not all(math.isfinite(v) for v in vals):
-            raise ValueError(f"wrench_6 has non-finite entries: {vals}")
         fx, fy, fz = vals[0], vals[1], vals[2]
-        vx, vy, vz = _floats3(velocity_mps, "velocity_mps")
+        vx, vy, vz = finite_vector("velocity_mps", velocity_mps, 3).tolist()
         d, nx, ny, nz = self.region._distance_and_normal(x, y, z)
         if d <= self._inactive_below:
             return w

@@ -31,6 +31,8 @@ from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from panda_sim.model.validation import fail, non_negative, positive
+
 __all__ = [
     "MAX_COORDINATE_M",
     "Region",
@@ -61,32 +63,15 @@ def _point(value, name: str = "point_m") -> np.ndarray:
         if arr.size == 3:
             arr = arr.reshape(3)
         else:
-            raise ValueError(f"{name} must be a 3-vector, got shape {np.shape(value)}")
+            fail(name, "3 finite numbers", value)
     x, y, z = arr.tolist()
     if not (abs(x) <= MAX_COORDINATE_M and abs(y) <= MAX_COORDINATE_M
             and abs(z) <= MAX_COORDINATE_M):  # also False for NaN
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
-            raise ValueError(f"{name} has non-finite entries: {[x, y, z]}")
+            fail(name, "3 finite numbers", [x, y, z])
         raise ValueError(f"{name} {[x, y, z]} has a coordinate beyond {MAX_COORDINATE_M:g} m: "
                          "not a physical position")
     return arr
-
-
-def _tolerance(tol) -> float:
-    t = float(tol)
-    if not math.isfinite(t) or t < 0.0:
-        raise ValueError(f"tol must be a finite number >= 0, got {tol!r}")
-    return t
-
-
-def _positive(name: str, value) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(v) or v <= 0.0:
-        raise ValueError(f"{name} must be finite and > 0, got {value!r}")
-    return v
 
 
 def _quadratic_interval(a: float, b: float, c: float) -> Optional[Tuple[float, float]]:
@@ -156,7 +141,7 @@ class Region(abc.ABC):
 
     def _check_endpoints(self, start_m, end_m, tol: float) -> Tuple[np.ndarray, np.ndarray]:
         a, b = _point(start_m, "start_m"), _point(end_m, "end_m")
-        t = _tolerance(tol)
+        t = non_negative("tol", tol)
         if not self.contains(a, tol=t):
             raise ValueError(f"start_m {a.tolist()} is outside the region; clamp it first")
         if not self.contains(b, tol=t):
@@ -195,7 +180,8 @@ class ConvexRegion(Region):
         return q
 
     def segment_inside(self, start_m, end_m, tol: float = 1e-9) -> bool:
-        iv = self.segment_interval(_point(start_m, "start_m"), _point(end_m, "end_m"), _tolerance(tol))
+        iv = self.segment_interval(_point(start_m, "start_m"), _point(end_m, "end_m"),
+                                   non_negative("tol", tol))
         return iv is not None and iv[0] <= _T_TOL and iv[1] >= 1.0 - _T_TOL
 
     def waypoints(self, start_m, end_m, tol: float = 1e-6) -> List[np.ndarray]:
@@ -212,7 +198,7 @@ class SphereRegion(ConvexRegion):
 
     def __init__(self, center_m: Sequence[float], radius_m: float = 0.5):
         self.center_m = _point(center_m, "sphere center_m")
-        self.radius_m = _positive("sphere radius_m", radius_m)
+        self.radius_m = positive("sphere radius_m", radius_m)
         self._c = tuple(self.center_m.tolist())
 
     def __repr__(self) -> str:
@@ -224,7 +210,7 @@ class SphereRegion(ConvexRegion):
 
     def contains(self, point_m, tol: float = 0.0) -> bool:
         p = _point(point_m)
-        return float(np.linalg.norm(p - self.center_m)) <= self.radius_m + _tolerance(tol)
+        return float(np.linalg.norm(p - self.center_m)) <= self.radius_m + non_negative("tol", tol)
 
     def _project(self, p: np.ndarray) -> np.ndarray:
         # Thesis A.2: shift to the centre, normalise, scale by the radius, shift back.
@@ -244,7 +230,7 @@ class SphereRegion(ConvexRegion):
         a, b = _point(start_m, "start_m"), _point(end_m, "end_m")
         d = b - a
         f = a - self.center_m
-        r = self.radius_m + _tolerance(tol)
+        r = self.radius_m + non_negative("tol", tol)
         return _quadratic_interval(float(d @ d), 2.0 * float(f @ d), float(f @ f) - r * r)
 
     def _distance_and_normal(self, x, y, z):
@@ -283,7 +269,7 @@ class BoxRegion(ConvexRegion):
 
     def contains(self, point_m, tol: float = 0.0) -> bool:
         p = _point(point_m)
-        t = _tolerance(tol)
+        t = non_negative("tol", tol)
         return bool(np.all(p >= self.min_m - t) and np.all(p <= self.max_m + t))
 
     def _project(self, p: np.ndarray) -> np.ndarray:
@@ -303,7 +289,7 @@ class BoxRegion(ConvexRegion):
 
     def segment_interval(self, start_m, end_m, tol: float = 0.0):
         a, b = _point(start_m, "start_m"), _point(end_m, "end_m")
-        t = _tolerance(tol)
+        t = non_negative("tol", tol)
         iv = (-math.inf, math.inf)
         for k in range(3):
             lo, hi = self._lo[k] - t, self._hi[k] + t
@@ -355,8 +341,8 @@ class CylinderRegion(ConvexRegion):
         axis: Sequence[float] = (0.0, 0.0, 1.0),
     ):
         self.center_m = _point(center_m, "cylinder center_m")
-        self.radius_m = _positive("cylinder radius_m", radius_m)
-        self.height_m = _positive("cylinder height_m", height_m)
+        self.radius_m = positive("cylinder radius_m", radius_m)
+        self.height_m = positive("cylinder height_m", height_m)
         ax = _point(axis, "cylinder axis")
         n = float(np.linalg.norm(ax))
         if n < 1e-9:
@@ -383,7 +369,7 @@ class CylinderRegion(ConvexRegion):
         return s, w, float(np.linalg.norm(w))
 
     def contains(self, point_m, tol: float = 0.0) -> bool:
-        t = _tolerance(tol)
+        t = non_negative("tol", tol)
         s, _, rho = self._split(_point(point_m))
         return abs(s) <= self._half + t and rho <= self.radius_m + t
 
@@ -407,7 +393,7 @@ class CylinderRegion(ConvexRegion):
 
     def segment_interval(self, start_m, end_m, tol: float = 0.0):
         a, b = _point(start_m, "start_m"), _point(end_m, "end_m")
-        t = _tolerance(tol)
+        t = non_negative("tol", tol)
         sa, wa, _ = self._split(a)
         sb, wb, _ = self._split(b)
         ds = sb - sa
@@ -541,7 +527,7 @@ class PolytopeRegion(ConvexRegion):
 
     def contains(self, point_m, tol: float = 0.0) -> bool:
         p = _point(point_m)
-        return bool(np.all(self.A @ p <= self.b + _tolerance(tol)))
+        return bool(np.all(self.A @ p <= self.b + non_negative("tol", tol)))
 
     def _project(self, p: np.ndarray) -> np.ndarray:
         r = self.A @ p - self.b  # (m,) violations (> 0 outside that half-space)
@@ -577,7 +563,7 @@ class PolytopeRegion(ConvexRegion):
 
     def segment_interval(self, start_m, end_m, tol: float = 0.0):
         a, b = _point(start_m, "start_m"), _point(end_m, "end_m")
-        t = _tolerance(tol)
+        t = non_negative("tol", tol)
         d = b - a
         num = self.b + t - self.A @ a  # need (A d) s <= num
         den = self.A @ d
@@ -684,7 +670,7 @@ class UnionRegion(Region):
 
     def contains(self, point_m, tol: float = 0.0) -> bool:
         p = _point(point_m)
-        t = _tolerance(tol)
+        t = non_negative("tol", tol)
         return any(piece.contains(p, t) for piece in self.pieces)
 
     def clamp(self, point_m) -> np.ndarray:
@@ -705,7 +691,7 @@ class UnionRegion(Region):
 
     def segment_inside(self, start_m, end_m, tol: float = 1e-9) -> bool:
         a, b = _point(start_m, "start_m"), _point(end_m, "end_m")
-        t = _tolerance(tol)
+        t = non_negative("tol", tol)
         intervals = []
         for piece in self.pieces:
             iv = _intersect(piece.segment_interval(a, b, t), (0.0, 1.0))

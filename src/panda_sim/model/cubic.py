@@ -22,13 +22,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from panda_sim.model.validation import number
+
 #: Shortest duration (s) of one cubic; shorter ones are refused with ``ValueError``.
 MIN_DURATION_S = 1e-6
-
-
-def _require_finite(name, value):
-    if not np.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
 
 
 def _require_duration(t0_s, tf_s, what):
@@ -64,7 +61,7 @@ def solve_cubic_coefficients(t0_s, tf_s, q0, qf, v0=0.0, vf=0.0):
     """
     for name, value in (("t0_s", t0_s), ("tf_s", tf_s), ("q0", q0), ("qf", qf),
                         ("v0", v0), ("vf", vf)):
-        _require_finite(name, value)
+        number(name, value)
     _require_duration(float(t0_s), float(tf_s), "the cubic")
     t0, tf = float(t0_s), float(tf_s)
     matrix = np.array([
@@ -111,7 +108,7 @@ class CubicSegment:
     def __post_init__(self):
         for name in ("t0_s", "tf_s", "q0", "qf", "v0", "vf"):
             value = getattr(self, name)
-            _require_finite(name, value)
+            number(name, value)
             object.__setattr__(self, name, float(value))
         _require_duration(self.t0_s, self.tf_s, "a cubic segment")
         h = self.tf_s - self.t0_s

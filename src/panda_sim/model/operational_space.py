@@ -13,6 +13,7 @@ Jacobians are 6xn, linear rows first; no ROS.
 import numpy as np
 
 from panda_sim.model.linear_algebra import solve_small
+from panda_sim.model.validation import fail
 
 #: ``epsilon`` added to ``J M^-1 J^T`` before inverting it (1/kg, 1/(kg m^2)).
 INERTIA_REGULARISATION = 1e-3
@@ -28,7 +29,7 @@ def _checked(jacobian, mass_matrix):
                          f"{M.shape}")
     for name, a in (("jacobian", J), ("mass matrix", M)):
         if not np.isfinite(a).all():
-            raise ValueError(f"{name} has non-finite entries")
+            fail(name, "finite", a)
     return J, M
 
 

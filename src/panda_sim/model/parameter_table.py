@@ -4,9 +4,9 @@ A :class:`ParameterTable` is the one place a node's private ``~parameters`` are 
 yaml files, the launch files' ``<arg>``/``<param>`` blocks, ``cfg/Controller.cfg`` and
 ``docs/parameters.md`` are rendered from the tables (:mod:`panda_sim.model.parameter_rendering`,
 ``tools/render_parameters.py``). :meth:`Parameter.validated` checks one value against its
-declaration with one message idiom, ``~name must be <requirement>, got <value>``; checks that
-involve several parameters (an order of thresholds, a path's fields) stay with the library
-objects the values are handed to.
+declaration with the one message idiom (:mod:`panda_sim.model.validation`), ``~name must be
+<requirement>, got <value>``; checks that involve several parameters (an order of thresholds,
+a path's fields) stay with the library objects the values are handed to.
 
 No rospy here: the node reads the parameter server (``panda_sim.ros.params``), this decides.
 """
@@ -14,6 +14,8 @@ import math
 import numbers
 from dataclasses import dataclass
 from typing import Optional
+
+from panda_sim.model.validation import fail
 
 #: The kinds of value a parameter holds (the default's type unless said otherwise).
 KINDS = ("bool", "int", "float", "str", "list", "dict")
@@ -134,7 +136,7 @@ class Parameter:
         return "in " + text if text[:1] in "[(" else text
 
     def _fail(self, requirement, value):
-        raise ValueError(f"~{self.name} must be {requirement}, got {value!r}")
+        fail("~" + self.name, requirement, value)
 
     def _in_range(self, x):
         lo, hi = self.minimum, self.maximum

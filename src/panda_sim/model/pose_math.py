@@ -51,6 +51,8 @@ from typing import Iterable, NamedTuple, Sequence
 import numpy as np
 import quaternion  # numpy-quaternion: registers np.quaternion
 
+from panda_sim.model.validation import finite_array
+
 __all__ = [
     "Pose",
     "as_unit_quaternion",
@@ -234,15 +236,6 @@ def _quatdiff_wxyz(curr, des):
     return [x, y, z]
 
 
-def _check_finite_array(value, shape, name: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != shape:
-        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} has non-finite entries: {arr.tolist()}")
-    return arr
-
-
 def _transform_parts(T_base_ee, tol: float = 1e-5):
     """Validated position and orientation of a 4x4 transform, as plain floats.
 
@@ -292,7 +285,7 @@ def pose_from_column_major(o_t_ee: Sequence[float], tol: float = 1e-5) -> Pose:
 
 def transform_from_pose(position_m: Sequence[float], orientation_quat: np.quaternion) -> np.ndarray:
     """4x4 homogeneous transform ``T_base_ee`` from a position (m) and a quaternion."""
-    p = _check_finite_array(position_m, (3,), "position_m")
+    p = finite_array("position_m", position_m, (3,))
     T = np.eye(4)
     T[:3, :3] = rotation_matrix_from_quaternion(orientation_quat)
     T[:3, 3] = p

@@ -34,6 +34,8 @@ fails ("replaced"). A command that has not finished after its travel time plus
 import math
 from dataclasses import dataclass
 
+from panda_sim.model.validation import non_negative
+
 #: command kinds (the action names)
 HOMING, MOVE, GRASP, STOP = "homing", "move", "grasp", "stop"
 
@@ -152,12 +154,9 @@ class GripperTask:
 def _number(value, what):
     """``value`` as a float; a message if it is not a finite number >= 0."""
     try:
-        v = float(value)
-    except (TypeError, ValueError):
-        return None, f"{what} must be a number, got {value!r}"
-    if not math.isfinite(v) or v < 0.0:
-        return None, f"{what} must be finite and >= 0, got {v!r}"
-    return v, None
+        return non_negative(what, value), None
+    except ValueError as error:
+        return None, str(error)
 
 
 class Gripper:

@@ -25,6 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from panda_sim.model.validation import finite_vector
+
 #: a bound on sizes and positions (m): beyond it a value is a typo, not a table
 MAX_EXTENT_M = 100.0
 #: bounds on a dynamic box's mass (kg) and friction coefficient
@@ -46,16 +48,6 @@ class Box:
         return self.mass_kg > 0.0
 
 
-def _vector(value, n, what):
-    try:
-        v = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise ValueError(f"{what} must be {n} numbers, got {value!r}") from None
-    if v.shape != (n,) or not np.all(np.isfinite(v)):
-        raise ValueError(f"{what} must be {n} finite numbers, got {value!r}")
-    return v
-
-
 def obstacles_from_param(value):
     """``~obstacles`` as a list of :class:`Box`; ValueError with the entry's index if bad."""
     if not value:
@@ -73,25 +65,25 @@ def obstacles_from_param(value):
             raise ValueError(f"{where}: unknown keys {sorted(unknown)}")
         if entry.get("type", "box") != "box":
             raise ValueError(f"{where}: only type 'box' is supported, got {entry.get('type')!r}")
-        position = _vector(entry.get("position"), 3, where + ".position")
-        size = _vector(entry.get("size"), 3, where + ".size")
+        position = finite_vector(where + ".position", entry.get("position"), 3)
+        size = finite_vector(where + ".size", entry.get("size"), 3)
         if np.any(size <= 0.0) or np.any(size > MAX_EXTENT_M) or \
                 np.any(np.abs(position) > MAX_EXTENT_M):
             raise ValueError(f"{where}: size must be in (0, {MAX_EXTENT_M}] m and position "
                              f"within {MAX_EXTENT_M} m, got size {size.tolist()}, position "
                              f"{position.tolist()}")
-        quat = _vector(entry.get("orientation_xyzw", [0.0, 0.0, 0.0, 1.0]), 4,
-                       where + ".orientation_xyzw")
+        quat = finite_vector(where + ".orientation_xyzw",
+                             entry.get("orientation_xyzw", [0.0, 0.0, 0.0, 1.0]), 4)
         norm = float(np.linalg.norm(quat))
         if abs(norm - 1.0) > 1e-3:
             raise ValueError(f"{where}.orientation_xyzw must be a unit quaternion, got "
                              f"{quat.tolist()} (norm {norm:.4f})")
-        mass = _vector(entry.get("mass_kg", 0.0), 1, where + ".mass_kg")[0]
+        mass = finite_vector(where + ".mass_kg", entry.get("mass_kg", 0.0), 1)[0]
         if not 0.0 <= mass <= MAX_MASS_KG:
             raise ValueError(f"{where}.mass_kg must be in [0, {MAX_MASS_KG}] kg, got {mass}")
         friction = entry.get("friction")
         if friction is not None:
-            friction = _vector(friction, 1, where + ".friction")[0]
+            friction = finite_vector(where + ".friction", friction, 1)[0]
             if not 0.0 <= friction <= MAX_FRICTION:
                 raise ValueError(f"{where}.friction must be in [0, {MAX_FRICTION}], got "
                                  f"{friction}")
