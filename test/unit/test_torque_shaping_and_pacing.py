@@ -1,7 +1,8 @@
 import numpy as np
+import pytest
 
 from panda_sim.sim.realtime_pacer import RealtimePacer
-from panda_sim.model.throttle import ThrottledReporter
+from panda_sim.model.throttle import PeriodGate, ThrottledReporter
 from panda_sim.model.torque_shaping import shape_torque
 
 TAU_MAX = np.array([87.0] * 4 + [12.0] * 3)
@@ -45,6 +46,27 @@ def test_pacer_real_time_factor():
     pacer = RealtimePacer(1e-3, real_time_factor=2.0)
     pacer.start(0.0)
     assert pacer.due_steps(0.1) == 200
+
+
+def test_period_gate_keeps_a_steady_grid_and_resyncs():
+    gate = PeriodGate.from_rate_hz(100.0)
+    due = [gate.due(k * 1e-3) for k in range(1000)]
+    assert sum(due) == 100 and all(due[k] == (k % 10 == 0) for k in range(1000))
+    assert gate.due(5.0)                    # after a gap: at once, then every 10 ms again
+    assert not gate.due(5.005) and gate.due(5.010)
+    assert gate.due(0.0)                    # time went back (a new run): start over
+    assert not gate.due(0.004) and gate(0.0105)
+    assert gate.due(0.02) and not gate.due(0.0295)   # the grid is 0.01, 0.02, 0.03 ...
+    gate.reset()
+    assert gate.due(0.0295)
+
+
+def test_period_gate_zero_period_is_every_instant_or_none():
+    assert all(PeriodGate(0.0).due(t) for t in (0.0, 0.0, 1e-3))
+    assert not any(PeriodGate.from_rate_hz(0.0, zero_period_due=False).due(t)
+                   for t in (0.0, 1.0, 2.0))
+    with pytest.raises(ValueError, match="period_s must be"):
+        PeriodGate(-1.0)
 
 
 def test_throttled_reporter_reports_per_kind_with_suppressed_count():

@@ -1,10 +1,65 @@
-"""Throttled reporting per kind of problem: one message per kind per period, with a count.
+"""Whether it is time again: a steady period on a given clock, and throttled reporting.
 
-A node that rejects a flood of bad messages should say so once in a while, per kind of
-problem, not once per message (and not only once for ever). Thread-safe: rospy calls each
-subscriber and service back from its own thread, and every rejection must be counted.
+:class:`PeriodGate` says which instants of a clock (robot time, a monotonic clock) start a new
+period: the controller's decimation to ``~rate_hz``, its status, marker and console outputs.
+:class:`ThrottledReporter` builds on it: one message per kind of problem per period, with a
+count. A node that rejects a flood of bad messages should say so once in a while, per kind of
+problem, not once per message (and not only once for ever). The reporter is thread-safe:
+rospy calls each subscriber and service back from its own thread, and every rejection must be
+counted.
 """
 import threading
+
+#: Tolerance (s) when comparing clock readings.
+TIME_EPS_S = 1e-9
+
+
+class PeriodGate:
+    """True at the first instant of each period of ``period_s`` on the caller's clock.
+
+    The periods keep a steady grid (``t0, t0 + T, t0 + 2T, ...``); after a gap longer than a
+    period, or when the clock goes back before the last instant that was due (a new run), the
+    grid starts again at the instant asked about.
+
+    :param period_s: the period (s), >= 0.
+    :param zero_period_due: what a period of 0 means: every instant is due (True, e.g. a
+        controller that computes every cycle) or none is (False, e.g. an output that is off).
+    """
+
+    def __init__(self, period_s, zero_period_due=True):
+        self.period_s = float(period_s)
+        if not self.period_s >= 0.0:
+            raise ValueError(f"period_s must be a finite number >= 0, got {period_s!r}")
+        self.zero_period_due = bool(zero_period_due)
+        self._next_s = None
+
+    @classmethod
+    def from_rate_hz(cls, rate_hz, zero_period_due=True):
+        """A gate for ``rate_hz`` (0: see ``zero_period_due``)."""
+        return cls(0.0 if rate_hz <= 0.0 else 1.0 / float(rate_hz), zero_period_due)
+
+    def reset(self):
+        """Forget the grid: the next instant asked about is due."""
+        self._next_s = None
+
+    def due(self, time_s):
+        """True if ``time_s`` starts a new period."""
+        if self.period_s == 0.0:
+            return self.zero_period_due
+        t = float(time_s)
+        nxt = self._next_s
+        if nxt is None or t < nxt - self.period_s - TIME_EPS_S:
+            self._next_s = t + self.period_s
+            return True
+        if t < nxt - TIME_EPS_S:
+            return False
+        nxt += self.period_s
+        if nxt <= t + TIME_EPS_S:  # more than a period behind: resync
+            nxt = t + self.period_s
+        self._next_s = nxt
+        return True
+
+    __call__ = due
 
 
 class ThrottledReporter:
@@ -15,7 +70,7 @@ class ThrottledReporter:
 
     def __init__(self, period_s=2.0):
         self.period_s = float(period_s)
-        self._last_s = {}
+        self._gates = {}
         self._suppressed = {}
         self.counts = {}
         self._lock = threading.Lock()
@@ -33,9 +88,10 @@ class ThrottledReporter:
 
     def _report(self, kind, now_s):
         self.counts[kind] = self.counts.get(kind, 0) + 1
-        last = self._last_s.get(kind)
-        if last is not None and now_s - last < self.period_s:
+        gate = self._gates.get(kind)
+        if gate is None:
+            gate = self._gates[kind] = PeriodGate(self.period_s)
+        if not gate.due(now_s):
             self._suppressed[kind] = self._suppressed.get(kind, 0) + 1
             return None
-        self._last_s[kind] = now_s
         return self._suppressed.pop(kind, 0)

@@ -41,28 +41,12 @@ from panda_sim.features.controller_params import (config_from_params, resolve_tu
                                              tuning_description, tuning_from_values)
 from panda_sim.ros.params import read_private
 from panda_sim.ros.robot_state_listener import RobotStateListener
-from panda_sim.model.throttle import ThrottledReporter
+from panda_sim.model.throttle import PeriodGate, ThrottledReporter
 from panda_sim.features.workspace import region_from_params
 
 #: Name of the interactive marker server (appendix A.1) and of its one marker.
 MARKER_SERVER = "basic_control"
 MARKER_NAME = "ee_goal"
-
-
-class _Every:
-    """True once per ``period_s`` of robot time (never if the period is 0)."""
-
-    def __init__(self, rate_hz=None, period_s=None):
-        self.period_s = (1.0 / rate_hz if rate_hz else 0.0) if period_s is None else period_s
-        self._next = None
-
-    def __call__(self, t):
-        if self.period_s <= 0.0:
-            return False
-        if self._next is None or t >= self._next or t < self._next - 2 * self.period_s:
-            self._next = t + self.period_s
-            return True
-        return False
 
 
 class ControllerNode:
@@ -89,9 +73,10 @@ class ControllerNode:
         self._last_mode = None
         self._path_check_text = ""   # the path check's log line (see _check_path)
         self._applied_wrench = np.zeros(3)
-        self._every_status = _Every(rate_hz=cfg.status_rate_hz)
-        self._every_markers = _Every(rate_hz=cfg.marker_rate_hz)
-        self._every_console = _Every(period_s=cfg.console_period_s)
+        # robot time; 0 turns an output off
+        self._every_status = PeriodGate.from_rate_hz(cfg.status_rate_hz, zero_period_due=False)
+        self._every_markers = PeriodGate.from_rate_hz(cfg.marker_rate_hz, zero_period_due=False)
+        self._every_console = PeriodGate(cfg.console_period_s, zero_period_due=False)
         self._path_points = None if self.path is None else viz.path_samples_m(self.path)
 
         ns = cfg.robot_namespace.rstrip("/")
