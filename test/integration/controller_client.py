@@ -7,18 +7,14 @@ import time
 
 import numpy as np
 import rospy
-from geometry_msgs.msg import PoseStamped, Wrench
+from geometry_msgs.msg import PoseStamped
 from rosgraph_msgs.msg import Log
 from std_msgs.msg import String
-from std_srvs.srv import Trigger
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
+from panda_sim.experiments.plan import CTRL, SIM
 from panda_sim.msg import EndPointState
-from panda_sim.srv import ApplyBodyWrench, BodyRequest, ResetArm, StepSimulation
-
-SIM = "/panda_simulator/"
-CTRL = "/panda_controller/"
-BODY = "panda::panda_link7"
+from panda_sim.ros.sim_services import BODY, ControllerServices, SimulatorServices  # noqa: F401
 
 
 class ControllerClient:
@@ -42,17 +38,14 @@ class ControllerClient:
         rospy.Subscriber("/rosout", Log, self.logs.append, queue_size=200)
         self.feedback = rospy.Publisher("/basic_control/feedback", InteractiveMarkerFeedback,
                                         queue_size=10)
-        self.pause = rospy.ServiceProxy(SIM + "pause", Trigger)
-        self.resume = rospy.ServiceProxy(SIM + "resume", Trigger)
-        self.step = rospy.ServiceProxy(SIM + "step", StepSimulation)
-        self.reset_arm = rospy.ServiceProxy(SIM + "reset", ResetArm)
-        self.apply_wrench = rospy.ServiceProxy("/gazebo/apply_body_wrench", ApplyBodyWrench)
-        self.clear_wrenches = rospy.ServiceProxy("/gazebo/clear_body_wrenches", BodyRequest)
-        self.reset_controller = rospy.ServiceProxy(CTRL + "reset", Trigger)
-        self.clear_stop = rospy.ServiceProxy(CTRL + "clear_stop", Trigger)
-        for name in (SIM + "pause", SIM + "resume", SIM + "step", SIM + "reset",
-                     "/gazebo/apply_body_wrench", CTRL + "reset", CTRL + "clear_stop"):
-            rospy.wait_for_service(name, timeout=timeout_s)
+        self.sim = SimulatorServices(SIM)
+        self.controller = ControllerServices(CTRL)
+        self.sim.wait(timeout_s)
+        self.controller.wait(timeout_s)
+        s, c = self.sim, self.controller   # the plain proxies: a test may send anything
+        self.pause, self.resume, self.step, self.reset_arm = s.pause, s.resume, s.step, s.reset_arm
+        self.apply_wrench, self.clear_wrenches = s.apply_wrench, s.clear_wrenches
+        self.reset_controller, self.clear_stop = c.reset, c.clear_stop
         self.wait_until(lambda: len(self.goals) > 0, timeout_s)  # the controller runs
 
     # -- recording ------------------------------------------------------------------------
@@ -130,14 +123,7 @@ class ControllerClient:
     # -- actions --------------------------------------------------------------------------
     def restart(self):
         """Arm back to the neutral pose, the controller holding it; records cleared."""
-        self.pause()
-        time.sleep(0.2)
-        self.clear_wrenches(BODY)
-        res = self.reset_arm([])
-        assert res.success, res.message
-        time.sleep(0.3)  # the reset state reaches the controller
-        res = self.reset_controller()
-        assert res.success, res.message
+        self.sim.paused_reset(self.controller, settle_s=0.3)
         with self._cond:
             self.states, self.goals, self.events[:] = [], [], []
             self.modes = self.modes[-1:]
@@ -159,13 +145,7 @@ class ControllerClient:
     def push(self, force_n, duration_s, start_s=0.0):
         """Gazebo-style push on the hand (link7 body, world frame) for ``duration_s`` of sim
         time, from ``start_s`` (0: now)."""
-        w = Wrench()
-        w.force.x, w.force.y, w.force.z = (float(v) for v in force_n)
-        req_start = rospy.Time.from_sec(start_s) if start_s else rospy.Time(0)
-        res = self.apply_wrench(body_name=BODY, reference_frame="world", wrench=w,
-                                start_time=req_start,
-                                duration=rospy.Duration.from_sec(duration_s))
-        assert res.success, res.status_message
+        self.sim.push(force_n, duration_s, start_s=start_s)
 
     def robot_mode(self):
         from panda_sim.msg import RobotState

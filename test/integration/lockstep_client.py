@@ -5,12 +5,11 @@ import time
 import numpy as np
 import rospy
 from rosgraph_msgs.msg import Log
-from std_srvs.srv import Trigger
 
 from panda_sim.msg import JointCommand
 from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.ros.robot_state_listener import RobotStateListener
-from panda_sim.srv import ResetArm, StepSimulation
+from panda_sim.ros.sim_services import SimulatorServices
 
 NS = "/panda_simulator/"
 
@@ -26,14 +25,12 @@ class LockstepClient:
         self.recording = False
         self._cond = threading.Condition()
         self.listener = RobotStateListener(self._on_snapshot)
-        self.pause = rospy.ServiceProxy(NS + "pause", Trigger)
-        self.resume = rospy.ServiceProxy(NS + "resume", Trigger)
-        self.step = rospy.ServiceProxy(NS + "step", StepSimulation)
-        self.reset_srv = rospy.ServiceProxy(NS + "reset", ResetArm)
+        self.sim = SimulatorServices(NS)
+        self.pause, self.resume, self.step = self.sim.pause, self.sim.resume, self.sim.step
+        self.reset_srv = self.sim.reset_arm
         self.logs = []
         rospy.Subscriber("/rosout", Log, self.logs.append)
-        for s in ("pause", "resume", "step", "reset"):
-            rospy.wait_for_service(NS + s, timeout=60)
+        self.sim.wait(60, wrenches=False)
         deadline = time.monotonic() + 30
         while self.pub.get_num_connections() == 0 and time.monotonic() < deadline:
             time.sleep(0.05)

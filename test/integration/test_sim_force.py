@@ -8,11 +8,10 @@ import numpy as np
 import rospy
 import rostest
 from geometry_msgs.msg import WrenchStamped
-from std_srvs.srv import Trigger
 
 from panda_sim.msg import EndPointState, RobotState
-from panda_sim.srv import (ApplyBodyWrench, ApplyBodyWrenchRequest, BodyRequest, ResetArm,
-                           StepSimulation)
+from panda_sim.ros.sim_services import SimulatorServices
+from panda_sim.srv import ApplyBodyWrenchRequest
 
 NS = "/panda_simulator/"
 SC = NS + "custom_franka_state_controller/"
@@ -51,14 +50,10 @@ class SimForceTest(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("test_sim_force")
         cls.sign = 1.0 if rospy.get_param("~force_sign") == "environment_on_robot" else -1.0
-        for s in ("pause", "step", "reset", "resume"):
-            rospy.wait_for_service(NS + s, timeout=60)
-        rospy.wait_for_service("/gazebo/apply_body_wrench", timeout=60)
-        cls.pause = rospy.ServiceProxy(NS + "pause", Trigger)
-        cls.step = rospy.ServiceProxy(NS + "step", StepSimulation)
-        cls.reset = rospy.ServiceProxy(NS + "reset", ResetArm)
-        cls.apply = rospy.ServiceProxy("/gazebo/apply_body_wrench", ApplyBodyWrench)
-        cls.clear = rospy.ServiceProxy("/gazebo/clear_body_wrenches", BodyRequest)
+        sim = SimulatorServices(NS)
+        sim.wait(60)
+        cls.pause, cls.step, cls.reset = sim.pause, sim.step, sim.reset_arm
+        cls.apply, cls.clear = sim.apply_wrench, sim.clear_wrenches
         cls.tip = Latest(SC + "tip_state", EndPointState)
         cls.rs = Latest(SC + "robot_state", RobotState)
         cls.truth = Latest(NS + "applied_wrench", WrenchStamped)

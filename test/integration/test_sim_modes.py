@@ -16,7 +16,7 @@ from lockstep_client import NS, LockstepClient  # noqa: E402
 
 from panda_sim.msg import ErrorRecoveryAction, ErrorRecoveryGoal, JointCommand, RobotState  # noqa: E402
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD  # noqa: E402
-from panda_sim.srv import ApplyBodyWrench, ApplyBodyWrenchRequest  # noqa: E402
+from panda_sim.srv import ApplyBodyWrenchRequest  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 
 TARGET = NEUTRAL_Q_RAD + np.array([0.3, -0.2, 0.2, 0.3, -0.3, 0.2, 0.4])
@@ -41,7 +41,7 @@ class SimModesTest(unittest.TestCase):
         cls.speed = rospy.Publisher(NS + "arm/set_speed_ratio", Float64, queue_size=1, latch=True)
         cls.recovery = actionlib.SimpleActionClient("/franka_control/error_recovery", ErrorRecoveryAction)
         assert cls.recovery.wait_for_server(rospy.Duration(30))
-        cls.apply = rospy.ServiceProxy("/gazebo/apply_body_wrench", ApplyBodyWrench)
+        cls.apply = cls.client.sim.apply_wrench
         time.sleep(1.0)
 
     def command_policy(self, mode, **fields):

@@ -11,15 +11,12 @@ import threading
 import time
 
 import rospy
-from geometry_msgs.msg import PoseStamped, Wrench
+from geometry_msgs.msg import PoseStamped
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
-from std_srvs.srv import Trigger
 
-from panda_sim.experiments.plan import CTRL, GOAL, RUN_MARKER, SIM, trapezoid_layers
-from panda_sim.srv import ApplyBodyWrench, BodyRequest, ResetArm
-
-BODY = "panda::panda_link7"
+from panda_sim.experiments.plan import CTRL, GOAL, RUN_MARKER, trapezoid_layers
+from panda_sim.ros.sim_services import ControllerServices, SimulatorServices, checked
 
 #: Set by reproduce's SIGINT/SIGTERM handler: every wait ends with :class:`Interrupted`.
 STOP = threading.Event()
@@ -43,13 +40,9 @@ class RunContext:
                       rospy.Subscriber(GOAL, PoseStamped, self._on_goal, queue_size=1),
                       rospy.Subscriber(CTRL + "events", String, self._on_event, queue_size=50)]
         self.events = []
-        self.pause = rospy.ServiceProxy(SIM + "pause", Trigger)
-        self.resume = rospy.ServiceProxy(SIM + "resume", Trigger)
-        self.reset_arm = rospy.ServiceProxy(SIM + "reset", ResetArm)
-        self.apply = rospy.ServiceProxy("/gazebo/apply_body_wrench", ApplyBodyWrench)
-        self.clear = rospy.ServiceProxy("/gazebo/clear_body_wrenches", BodyRequest)
-        self.reset_controller = rospy.ServiceProxy(CTRL + "reset", Trigger)
-        self.restart_path = rospy.ServiceProxy(CTRL + "restart_path", Trigger)
+        self.sim = SimulatorServices()
+        self.controller = ControllerServices()
+        self.pause, self.resume = self.sim.pause, self.sim.resume
 
     def close(self):
         for s in self._subs:
@@ -81,10 +74,9 @@ class RunContext:
             return self._now_s
 
     def wait_ready(self, controller, timeout_s=120.0):
-        for name in (SIM + "pause", SIM + "resume", SIM + "reset", "/gazebo/apply_body_wrench"):
-            rospy.wait_for_service(name, timeout=timeout_s)
+        self.sim.wait(timeout_s)
         if controller:
-            rospy.wait_for_service(CTRL + "reset", timeout=timeout_s)
+            self.controller.wait(timeout_s)
         self._wait(lambda: self._now_s is not None and (not controller or self._goals > 2),
                    timeout_s, "the nodes did not come up")
         self._wait(lambda: self.marker.get_num_connections() > 0, timeout_s,
@@ -125,27 +117,11 @@ class RunContext:
         self.marker.publish(String(json.dumps(fields)))
 
     def push(self, force_n, start_s, duration_s):
-        w = Wrench()
-        w.force.x, w.force.y, w.force.z = (float(v) for v in force_n)
-        res = self.apply(body_name=BODY, reference_frame="world", wrench=w,
-                         start_time=rospy.Time.from_sec(start_s),
-                         duration=rospy.Duration.from_sec(duration_s))
-        if not res.success:
-            raise RuntimeError(f"apply_body_wrench refused: {res.status_message}")
+        self.sim.push(force_n, duration_s, start_s=start_s)
 
     def paused_restart(self, controller):
         """Pause; arm back to the neutral pose; the controller holds it (if any)."""
-        self.pause()
-        time.sleep(0.1)
-        self.clear(BODY)
-        res = self.reset_arm([])
-        if not res.success:
-            raise RuntimeError(f"reset refused: {res.message}")
-        if controller:
-            time.sleep(0.2)
-            res = self.reset_controller()
-            if not res.success:
-                raise RuntimeError(f"controller reset refused: {res.message}")
+        self.sim.paused_reset(self.controller if controller else None, settle_s=0.2)
 
 
 def force_trials(ctx, p, label):
@@ -178,9 +154,7 @@ def path_lap(ctx, p, label):
     """Approach the path's start again (``~restart_path``); its clock starts there (the
     controller's "path started" event); watch ``watch_s`` from then."""
     ctx.clear_events()
-    res = ctx.restart_path()
-    if not res.success:
-        raise RuntimeError(f"restart_path refused: {res.message}")
+    checked("restart_path", ctx.controller.restart_path())
     ctx.wait_for_event("path started", timeout_s=300.0)
     t0 = ctx.now_s
     ctx.mark("window", t0=t0, **p)
