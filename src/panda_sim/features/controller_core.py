@@ -29,7 +29,7 @@ the joint torques of ``tau = J^T F`` and what to publish.
 * Conditional compliance (thesis chapter 6): compliance with the workspace guard in
   ``enforce`` mode: in force mode the operator guides the arm, the wall keeps it in the region.
 
-:class:`RatePacer` decides which cycles compute a new command (``~rate_hz``); the others repeat
+:class:`~panda_sim.model.throttle.PeriodGate` decides which cycles compute a new command (``~rate_hz``); the others repeat
 the held command, so the node answers every state (what the simulator's lockstep needs) and a
 100 Hz controller on a 1 kHz robot behaves as a 100 Hz zero-order hold.
 """
@@ -47,6 +47,7 @@ from panda_sim.features.arm_inertia import cartesian_inertia_kg
 from panda_sim.features.path_feasibility import check_path_feasibility
 from panda_sim.model.operational_space import null_space_projector
 from panda_sim.model.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
+from panda_sim.model.throttle import PeriodGate
 from panda_sim.features.task_space_control import joint_torques
 from panda_sim.features.tracking_law import tracking_law_type
 from panda_sim.model.torque_shaping import scale_into_limits
@@ -54,38 +55,6 @@ from panda_sim.features.workspace import WorkspaceGuard, region_from_params
 
 #: Tolerance (s) when comparing robot time stamps.
 _TIME_EPS_S = 1e-9
-
-
-class RatePacer:
-    """Which robot cycles compute a fresh command, on the robot's own clock.
-
-    :param rate_hz: control rate; 0 (or one at least the state rate) computes every cycle.
-    """
-
-    def __init__(self, rate_hz):
-        self.period_s = 0.0 if rate_hz <= 0.0 else 1.0 / float(rate_hz)
-        self._next_s = None
-
-    def reset(self):
-        self._next_s = None
-
-    def due(self, time_s):
-        """True if the cycle at ``time_s`` computes (keeps a steady period; resyncs after gaps
-        and when time goes back, e.g. a new run)."""
-        t = float(time_s)
-        if self.period_s == 0.0:
-            return True
-        nxt = self._next_s
-        if nxt is None or t < nxt - self.period_s - _TIME_EPS_S:
-            self._next_s = t + self.period_s
-            return True
-        if t < nxt - _TIME_EPS_S:
-            return False
-        nxt += self.period_s
-        if nxt <= t + _TIME_EPS_S:  # more than a period behind: resync
-            nxt = t + self.period_s
-        self._next_s = nxt
-        return True
 
 
 class PathRunner:
@@ -296,7 +265,7 @@ class FeatureController:
         self.path_refused = False
         self._t_prev_s = None
         self._held = None
-        self.pacer = RatePacer(config.rate_hz)
+        self.pacer = PeriodGate.from_rate_hz(config.rate_hz)
         self.q_rest_rad = None
         self.law = tracking_law_type(config)(config, tuning, self.guard)
         self._reset_goal(start.position_m, start.orientation_quat, fixed=True)
