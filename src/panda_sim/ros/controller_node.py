@@ -112,6 +112,9 @@ class ControllerNode:
             rospy.Subscriber(ns + "/applied_wrench", WrenchStamped, self._on_applied_wrench,
                              queue_size=1, tcp_nodelay=True)
         self._robot_away = None  # why no command is sent (robot stopped, restarted), or None
+        # a latched stop was cleared (~clear_stop) while the robot was stopped: its return to
+        # the reference goes on when the robot is back, instead of starting over
+        self._stop_cleared_while_away = False
         self._last_state_wall_s = None
         self.listener = RobotStateListener(self._on_state, cfg.robot_namespace, latest_only=True)
         threading.Thread(target=self._watch_states, name="state_watch", daemon=True).start()
@@ -161,7 +164,8 @@ class ControllerNode:
         state machine sees the forces) but nothing is sent. After such a stop, and when robot
         time went back (the simulator restarted), the controller starts over from the current
         pose, so no goal from before comes back; a latched safety stop or fault stays latched
-        (``~clear_stop``)."""
+        (``~clear_stop``), and one cleared while the robot was stopped returns to its reference
+        (the clear may reach the controller before the state that shows the robot back)."""
         last = self.latest
         if last is not None and snap.time_s < last.time_s - 1e-6:
             rospy.logwarn("panda_controller: robot time went back from %.3f s to %.3f s (the "
@@ -179,10 +183,14 @@ class ControllerNode:
             if self.core is not None and self.core.mode in ("safety_stop", "fault"):
                 rospy.loginfo("panda_controller: the robot takes commands again; the %s stays "
                               "latched (~clear_stop)", self.core.mode)
+            elif self._stop_cleared_while_away:
+                rospy.loginfo("panda_controller: the robot takes commands again; the stop "
+                              "cleared while it was stopped returns to the reference")
             else:
                 rospy.loginfo("panda_controller: the robot takes commands again: starting "
                               "over from the current pose")
                 self._start_over(snap)
+            self._stop_cleared_while_away = False
         return True
 
     def _start_over(self, snap):
@@ -440,6 +448,8 @@ class ControllerNode:
     def _srv_clear_stop(self, _req):
         with self.lock:
             cleared = self.core is not None and self.core.clear_stop()
+            if cleared and self._robot_away is not None:
+                self._stop_cleared_while_away = True
         return TriggerResponse(cleared, "cleared; returning to the reference" if cleared
                                else "nothing to clear (not in safety_stop or fault)")
 
