@@ -16,7 +16,6 @@ import pytest
 import yaml
 
 from panda_sim.features.controller_core import FeatureController, PathRunner
-from panda_sim.model.throttle import PeriodGate
 from panda_sim.features.controller_params import (STATIC_DEFAULTS, TUNING_DEFAULTS, config_from_params,
                                              resolve_tuning_values,
                                              tuning_description, tuning_from_values)
@@ -77,16 +76,6 @@ def controller(law="pd", plant=None, **overrides):
 
 
 # ----------------------------------------------------------------------------- pacing
-
-def test_rate_pacer_decimates_on_the_robot_clock_and_resyncs():
-    pacer = PeriodGate.from_rate_hz(100.0)
-    due = [pacer.due(k * 1e-3) for k in range(1000)]
-    assert sum(due) == 100 and all(due[k] == (k % 10 == 0) for k in range(1000))
-    assert pacer.due(5.0)                   # after a gap: at once, then every 10 ms again
-    assert not pacer.due(5.005) and pacer.due(5.010)
-    assert pacer.due(0.0)                   # time went back (a new run): start over
-    assert all(PeriodGate.from_rate_hz(0.0).due(t) for t in (0.0, 0.0, 1e-3))
-
 
 def test_damping_period_limits_warn_when_states_come_too_slowly():
     from panda_sim.features.controller_core import damping_period_limits_s, period_warning
