@@ -383,7 +383,8 @@ class HostileInputTest(unittest.TestCase):
         c.wait_until(lambda: any(m.markers for m in got), 30)
         sub.unregister()
         p = got[-1].markers[0].pose.position
-        self.assertLess(np.linalg.norm(np.array([p.x, p.y, p.z]) - self.x0), 2e-3,
+        goal_m = c.goals[-1][1]   # the controller's goal, not the pose the fuzzing began at
+        self.assertLess(np.linalg.norm(np.array([p.x, p.y, p.z]) - goal_m), 2e-3,
                         "the marker was not put back after a drag to NaN")
 
     def test_b_the_arm_stays_in_a_safe_envelope(self):
