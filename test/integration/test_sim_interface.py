@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
 """The simulator's graph matches panda_simulator's: names, types, md5sums, latching, TF."""
+import threading
 import time
 import unittest
 
@@ -76,9 +77,7 @@ class SimInterfaceTest(unittest.TestCase):
         self.assertGreater(n[0] / 3.0, 150.0)
 
     def test_robot_state_is_consistent(self):
-        rs = rospy.wait_for_message(SC + "robot_state", RobotState, timeout=10)
-        tip = rospy.wait_for_message(SC + "tip_state", EndPointState, timeout=10)
-        js = rospy.wait_for_message(SC + "joint_states", JointState, timeout=10)
+        rs, tip, js = self._one_instant()
         M = np.asarray(rs.mass_matrix).reshape(7, 7, order="F")
         np.testing.assert_allclose(M, M.T, atol=1e-9)
         self.assertGreater(np.linalg.eigvalsh(M).min(), 0.0)
@@ -93,6 +92,29 @@ class SimInterfaceTest(unittest.TestCase):
         self.assertEqual(rs.robot_mode, RobotState.ROBOT_MODE_IDLE)  # holding, no commands
         self.assertEqual(len(js.name), 9)
         self.assertAlmostEqual(rs.m_ee, 0.76)
+
+    def _one_instant(self, timeout_s=20.0):
+        """A robot_state, tip_state and joint_states of one step (equal stamps): the arm moves
+        (it sags on the realistic plant), so messages of different steps differ."""
+        got = {RobotState: {}, EndPointState: {}, JointState: {}}
+        lock = threading.Lock()
+
+        def keep(msg):
+            with lock:
+                got[type(msg)][msg.header.stamp] = msg
+
+        def common_stamps():
+            with lock:
+                return set(got[RobotState]) & set(got[EndPointState]) & set(got[JointState])
+        subs = [rospy.Subscriber(SC + topic, typ, keep, queue_size=50, tcp_nodelay=True)
+                for topic, typ in (("robot_state", RobotState), ("tip_state", EndPointState),
+                                   ("joint_states", JointState))]
+        common = wait_for(common_stamps, timeout_s=timeout_s)
+        for sub in subs:
+            sub.unregister()
+        self.assertTrue(common, "no robot_state, tip_state and joint_states of one step")
+        stamp = min(common)
+        return got[RobotState][stamp], got[EndPointState][stamp], got[JointState][stamp]
 
     def test_tf_has_every_link_and_matches_the_state(self):
         buf = tf2_ros.Buffer()

@@ -106,7 +106,14 @@ class SimModesTest(unittest.TestCase):
         self.assertEqual(rs.robot_mode, RobotState.ROBOT_MODE_REFLEX)
         self.assertTrue(rs.current_errors.cartesian_reflex)
         self.assertEqual(rs.cartesian_collision[0], 1.0)
-        time.sleep(1.0)  # the push ends (0.3 s)
+        # the push ends 0.3 s of simulated time after it began (the reflex came after it began):
+        # recovering earlier would meet it again; wall time says nothing about simulated time
+        push_over_s = rs.header.stamp.to_sec() + req.duration.to_sec() + 0.1
+        deadline = time.monotonic() + 60
+        while rs.header.stamp.to_sec() < push_over_s and time.monotonic() < deadline:
+            rs = rospy.wait_for_message(NS + "custom_franka_state_controller/robot_state",
+                                        RobotState, timeout=10)
+        self.assertGreaterEqual(rs.header.stamp.to_sec(), push_over_s, "the push did not end")
         self.recover()
         # states already on their way when the recovery answered may still read REFLEX
         deadline = time.monotonic() + 10
