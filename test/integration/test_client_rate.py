@@ -24,8 +24,6 @@ MOVE, IDLE, REFLEX = RobotState.ROBOT_MODE_MOVE, RobotState.ROBOT_MODE_IDLE, \
     RobotState.ROBOT_MODE_REFLEX
 #: wall seconds each stamp policy streams
 PHASE_S = 3.0
-#: a state received later than this after its stamp came from a catch-up (s)
-ON_TIME_S = 0.02
 
 
 class Client100Hz:
@@ -90,8 +88,7 @@ class ClientRateTest(unittest.TestCase):
     def _on_state(cls, msg):
         with cls.lock:
             cls.states.append((msg.header.stamp.to_sec(), msg.robot_mode,
-                               msg.current_errors.communication_constraints_violation,
-                               rospy.get_time() - msg.header.stamp.to_sec()))
+                               msg.current_errors.communication_constraints_violation))
 
     @classmethod
     def _on_diag(cls, msg):
@@ -135,21 +132,14 @@ class ClientRateTest(unittest.TestCase):
             print(f"\nthe client's intervals: p50 {np.median(sent):.1f} ms, p90 "
                   f"{np.percentile(sent, 90):.1f} ms, max {sent.max():.1f} ms")
             moving = float(np.mean([m == MOVE for m in modes])) if modes else 0.0
-            # states of a catch-up (the simulator behind real time on a loaded machine, taking
-            # no command while it catches up) arrive late and held; the promise is about a
-            # simulator that keeps up with its client
-            on_time = [s[1] for s in states if s[3] < ON_TIME_S]
-            moving_on_time = float(np.mean([m == MOVE for m in on_time])) if on_time else 0.0
-            print(f"\n100 Hz client, {name}: {len(states)} states received, MOVE in {moving:.1%} "
-                  f"({len(on_time)} received within {ON_TIME_S * 1e3:.0f} ms of their stamp: MOVE "
-                  f"in {moving_on_time:.1%}); "
+            print(f"\n100 Hz client, {name}: {len(states)} states received, MOVE in {moving:.1%}; "
                   f"simulator: {diag.get('state_rate_hz', 0):.0f} states/s, real-time factor "
                   f"{diag.get('real_time_factor', 0):.2f}; "
                   f"estimated command period {diag.get('command_period_s', 0) * 1e3:.1f} ms, "
                   f"torque held {diag.get('torque_hold_s', 0) * 1e3:.1f} ms; stale holds so far "
                   f"{diag.get('stale_command_holds_total', 0) - before.get('stale_command_holds_total', 0):g}")
             idle = []   # durations of the episodes not in MOVE
-            for (ta, ma, *_), (tb, mb, *_) in zip(states, states[1:]):
+            for (ta, ma, _), (tb, mb, _) in zip(states, states[1:]):
                 if ma != MOVE:
                     if idle and idle[-1][1] == ta:
                         idle[-1][1] = tb
@@ -161,9 +151,9 @@ class ClientRateTest(unittest.TestCase):
             self.assertNotIn(REFLEX, modes, name)
             self.assertFalse(any(s[2] for s in states), name)
             # the old rules held a 100 Hz client's torque half of every period (and then
-            # stopped it in a communication reflex)
-            self.assertGreater(len(on_time), 0.3 * len(states), "the simulator was behind all along")
-            self.assertGreater(moving_on_time, 0.6, name)
+            # stopped it in a communication reflex); a starved simulator, taking no command
+            # during a long catch-up, holds it for a while
+            self.assertGreater(moving, 0.6, name)
             # the window is a few of this client's periods, not a 1 kHz client's, not the timeout
             self.assertTrue(0.015 < diag["torque_hold_s"] < 0.1, diag["torque_hold_s"])
             # the old rules held every one of its commands (after 5 ms of its 10)
