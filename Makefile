@@ -1,11 +1,13 @@
 # The two commands of the README. Both install what is missing first (tools/setup.sh).
-.PHONY: run test test-long setup bench reproduce results
+.PHONY: run test test-long test-loaded setup bench reproduce results
 run:          ## the main job: the simulated Panda (RViz if a display is available)
 	bash tools/run.sh
 test:         ## the whole default test suite
 	bash tools/test.sh
 test-long:    ## also the long suites
 	PANDA_SIM_LONG=1 bash tools/test.sh
+test-loaded:  ## the default suite N times in a row (3) beside a busy core: out/test_loaded/summary.txt
+	bash tools/test_under_load.sh
 setup:        ## install and build only
 	bash tools/setup.sh
 bench:        ## the performance benchmark (prints figures)
