@@ -44,8 +44,10 @@ Other phases, this tree only, never by default: --only bag (RViz + rosbag record
 over ~publish_rate_hz, lost messages), --only soak (30 simulated minutes in lockstep: memory,
 drift, latency at the start and the end).
 
-The baseline (default: commit 5d682ee) is a `git worktree add --detach` into .bench/base,
-set up with its own tools/setup.sh, unless --baseline DIR names a tree already set up.
+The baseline (default: commit 5d682ee) is a `git worktree add --detach` into
+~/.cache/panda_sim/bench-base-<commit> ($XDG_CACHE_HOME if set), set up with its own
+tools/setup.sh, unless --baseline DIR names a tree already set up. Never inside this tree: the
+workspace links the package to this folder, so rosrun would find two copies of every script.
 Run it as ``make bench`` (``make bench BENCH_ARGS="--only step --seconds 10"``) or, with the
 workspace sourced, ``python3 tools/benchmark.py``.
 """
@@ -889,10 +891,19 @@ def git_head(tree):
     return "?"
 
 
+def default_baseline_dir(commit):
+    """Where the benchmark keeps its baseline worktree: the user's cache, outside this tree."""
+    cache = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(cache, "panda_sim", f"bench-base-{commit}")
+
+
 def prepare_baseline(a, say):
     """The baseline tree: --baseline DIR, or a detached worktree of BASELINE_COMMIT in
-    .bench/base set up with its own tools/setup.sh."""
-    tree = os.path.abspath(a.baseline or os.path.join(ROOT, ".bench", "base"))
+    :func:`default_baseline_dir` set up with its own tools/setup.sh."""
+    tree = os.path.abspath(a.baseline or default_baseline_dir(a.baseline_commit))
+    if os.path.commonpath([tree, ROOT]) == ROOT:
+        raise SystemExit(f"benchmark: the baseline {tree} is inside this tree ({ROOT}): "
+                         "rosrun would find two copies of every script; put it elsewhere")
     if not a.baseline and not os.path.exists(os.path.join(tree, "tools", "env.sh")):
         say(f"baseline: git worktree add --detach {tree} {a.baseline_commit}")
         os.makedirs(os.path.dirname(tree), exist_ok=True)
@@ -1223,7 +1234,7 @@ def main():
                              f"(default {','.join(DEFAULT_PHASES)})")
     parser.add_argument("--baseline", default=None,
                         help="a baseline tree already set up (default: a worktree of "
-                             f"{BASELINE_COMMIT} in .bench/base, made and set up here)")
+                             f"{BASELINE_COMMIT} in ~/.cache/panda_sim, made and set up here)")
     parser.add_argument("--baseline-commit", default=BASELINE_COMMIT)
     parser.add_argument("--no-baseline", action="store_true", help="this tree only")
     parser.add_argument("--out", default=os.path.join(ROOT, "out", "bench"),
