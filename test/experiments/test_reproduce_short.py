@@ -22,7 +22,10 @@ from panda_sim.sim.plants import REAL_PANDA_AT_REST_RESIDUAL_N
 from panda_sim.ros.experiment_bags import wait_for_closed_bag
 from panda_sim.ros import processes
 
-OUT = os.environ.get("PANDA_SIM_REPRODUCE_TEST_OUT", "/tmp/panda_sim_reproduce_short")
+#: in this checkout's out/ (ignored by git), so that runs in two checkouts never share it
+OUT = os.environ.get("PANDA_SIM_REPRODUCE_TEST_OUT") or os.path.join(
+    os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "out",
+    "test_reproduce_short")
 
 
 def _tool(name):
