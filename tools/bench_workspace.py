@@ -19,13 +19,13 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "src"))
 
-from panda_sim.features.workspace import (  # noqa: E402
+from panda_sim.features.workspace import WorkspaceGuard  # noqa: E402
+from panda_sim.features.workspace_regions import (  # noqa: E402
     BoxRegion,
     CylinderRegion,
     PolytopeRegion,
     SphereRegion,
     UnionRegion,
-    WorkspaceGuard,
 )
 
 

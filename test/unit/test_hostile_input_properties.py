@@ -21,8 +21,9 @@ from panda_sim.model.pose_math import (as_unit_quaternion, quatdiff_in_euler,
 from panda_sim.features.controller_params import (SANE_MAXIMA, TUNING_DEFAULTS, config_from_params,
                                                   resolve_tuning_values, tuning_from_values)
 from panda_sim.model.torque_shaping import shape_torque
-from panda_sim.features.workspace import (MAX_COORDINATE_M, BoxRegion, CylinderRegion, SphereRegion,
-                                          WallParams, WorkspaceGuard)
+from panda_sim.features.workspace import WallParams, WorkspaceGuard
+from panda_sim.features.workspace_regions import (MAX_COORDINATE_M, BoxRegion, CylinderRegion,
+                                                  SphereRegion)
 
 PROPS = settings(max_examples=60, deadline=None)
 any_float = st.floats(allow_nan=True, allow_infinity=True)

@@ -20,7 +20,8 @@ from panda_sim.features.task_space_control import (
     pd_wrench,
     pose_error,
 )
-from panda_sim.features.workspace import CylinderRegion, SphereRegion, WallParams, WorkspaceGuard
+from panda_sim.features.workspace import WallParams, WorkspaceGuard
+from panda_sim.features.workspace_regions import CylinderRegion, SphereRegion
 
 S45 = math.sqrt(0.5)
 IDENTITY_Q = np.quaternion(1, 0, 0, 0)

@@ -1,4 +1,5 @@
-"""Unit tests for panda_sim.features.workspace (hand-computed values + properties)."""
+"""Unit tests for panda_sim.features.workspace and the regions of features.workspace_regions
+(hand-computed values + properties)."""
 import math
 
 import numpy as np
@@ -7,15 +8,17 @@ from hypothesis import given, settings, strategies as st
 
 from panda_sim.features.workspace import (
     BoundaryEnforcer,
+    WallParams,
+    WorkspaceGuard,
+    guard_from_params,
+    region_from_params,
+)
+from panda_sim.features.workspace_regions import (
     BoxRegion,
     CylinderRegion,
     PolytopeRegion,
     SphereRegion,
     UnionRegion,
-    WallParams,
-    WorkspaceGuard,
-    guard_from_params,
-    region_from_params,
 )
 
 PROPS = settings(max_examples=60, deadline=None)

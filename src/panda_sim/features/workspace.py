@@ -21,20 +21,11 @@ from typing import List, Mapping, Sequence
 
 import numpy as np
 
-from panda_sim.features.workspace_regions import (MAX_COORDINATE_M, BoxRegion, ConvexRegion,
-                                                  CylinderRegion, PolytopeRegion, Region,
-                                                  SphereRegion, UnionRegion, _point)
+from panda_sim.features.workspace_regions import (BoxRegion, CylinderRegion, PolytopeRegion,
+                                                  Region, SphereRegion, UnionRegion, _point)
 from panda_sim.model.validation import finite_vector, non_negative, positive
 
 __all__ = [
-    "MAX_COORDINATE_M",
-    "Region",
-    "ConvexRegion",
-    "SphereRegion",
-    "BoxRegion",
-    "CylinderRegion",
-    "PolytopeRegion",
-    "UnionRegion",
     "WallParams",
     "BoundaryEnforcer",
     "WorkspaceGuard",

@@ -18,8 +18,8 @@ from nav_msgs.msg import Path
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import InteractiveMarker, InteractiveMarkerControl, Marker
 
-from panda_sim.features.workspace import (BoxRegion, CylinderRegion, PolytopeRegion, SphereRegion,
-                                          UnionRegion)
+from panda_sim.features.workspace_regions import (BoxRegion, CylinderRegion, PolytopeRegion,
+                                                  SphereRegion, UnionRegion)
 
 COLORS = {
     "region": ColorRGBA(0.2, 0.6, 1.0, 0.15),
