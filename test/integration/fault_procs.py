@@ -12,13 +12,11 @@ import rospkg
 import rospy
 from rosgraph_msgs.msg import Log
 
+from panda_sim.experiments.plan import SIM
 from panda_sim.msg import JointCommand, RobotState
 from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.ros import processes
 from panda_sim.ros.robot_state_listener import RobotStateListener
-
-SIM = "/panda_simulator/"
-CTRL = "/panda_controller/"
 
 
 def start_node(executable, name, params):

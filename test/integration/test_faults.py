@@ -20,11 +20,11 @@ import rostest
 from diagnostic_msgs.msg import DiagnosticArray
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from fault_procs import (CTRL, SIM, ArmWatch, RawClient, ee_path_length_m, kill,  # noqa: E402
-                         start_node)
+from fault_procs import ArmWatch, RawClient, ee_path_length_m, kill, start_node  # noqa: E402
 
+from panda_sim.experiments.plan import CTRL, SIM  # noqa: E402
 from panda_sim.msg import ErrorRecoveryAction, ErrorRecoveryGoal, RobotState  # noqa: E402
-from panda_sim.srv import ResetArm  # noqa: E402
+from panda_sim.ros.sim_services import SimulatorServices, checked  # noqa: E402
 
 LONG = os.environ.get("PANDA_SIM_LONG") == "1"
 #: simulated seconds each scenario watches
@@ -61,6 +61,7 @@ class FaultsTest(unittest.TestCase):
         cls.watch.wait_for(lambda s: True, 120.0, "the simulator's first state")
         cls.recovery = actionlib.SimpleActionClient("/franka_control/error_recovery",
                                                     ErrorRecoveryAction)
+        cls.services = SimulatorServices(SIM)   # plain proxies: they outlive a restart
 
     @classmethod
     def tearDownClass(cls):
@@ -116,8 +117,8 @@ class FaultsTest(unittest.TestCase):
             self.watch.wait_for(lambda s: s[-1][0] > t, 120.0, "the restarted simulator")
         self.recovery.wait_for_server(rospy.Duration(30))
         self.recovery.send_goal_and_wait(ErrorRecoveryGoal(), rospy.Duration(10))
-        rospy.wait_for_service(SIM + "reset", 30)
-        self.assertTrue(rospy.ServiceProxy(SIM + "reset", ResetArm)([]).success)
+        self.services.wait(30)
+        checked("reset", self.services.reset_arm([]))
         self.watch.wait_sim_seconds(0.3)
 
     # -- the controller dies mid-motion -----------------------------------------------------

@@ -11,7 +11,7 @@ import tf2_ros
 from panda_sim.msg import JointCommand
 from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.ros.robot_state_listener import RobotStateListener
-from panda_sim.srv import ApplyBodyWrench, ApplyBodyWrenchRequest
+from panda_sim.ros.sim_services import APPLY_BODY_WRENCH, ServiceRefused, SimulatorServices
 
 
 class Robot:
@@ -65,13 +65,12 @@ class TwoRobotsTest(unittest.TestCase):
         buf.lookup_transform("robot1/panda_link0", "robot1/panda_hand", rospy.Time(0), rospy.Duration(20))
 
     def test_wrench_service_names_each_robots_bodies(self):
-        rospy.wait_for_service("/gazebo/apply_body_wrench", timeout=20)
-        srv = rospy.ServiceProxy("/gazebo/apply_body_wrench", ApplyBodyWrench)
-        req = ApplyBodyWrenchRequest(body_name="robot2::panda_link7")
-        req.wrench.force.z = -30.0
-        req.duration = rospy.Duration(0.5)
-        self.assertTrue(srv(req).success)
-        self.assertFalse(srv(ApplyBodyWrenchRequest(body_name="panda::panda_link7")).success)
+        # not sim.wait(): in this world each robot's reset is /robotN/panda_simulator/reset
+        sim = SimulatorServices()
+        rospy.wait_for_service(APPLY_BODY_WRENCH, timeout=20)
+        self.assertTrue(sim.push((0.0, 0.0, -30.0), 0.5, body="robot2::panda_link7").success)
+        with self.assertRaises(ServiceRefused):
+            sim.push((0.0, 0.0, 0.0), 0.0, body="panda::panda_link7")
 
 
 if __name__ == "__main__":

@@ -66,6 +66,7 @@ class VendorMsgsTest(unittest.TestCase):
         self.assertNotIn(RobotState.ROBOT_MODE_REFLEX, modes)
 
     def test_c_gazebo_wrench_services(self):
+        # its own proxies, not panda_sim.ros.sim_services: test_d asserts no panda_sim import
         rospy.wait_for_service("/gazebo/apply_body_wrench", timeout=30)
         rospy.wait_for_service("/gazebo/clear_body_wrenches", timeout=30)
         apply = rospy.ServiceProxy("/gazebo/apply_body_wrench", ApplyBodyWrench)
