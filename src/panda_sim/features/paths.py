@@ -480,23 +480,34 @@ class SinusoidalSweepParams:
         return CubicAxesPath(self.origin_m, [self.axis_u, self.axis_v], [u, v])
 
 
-def _validate_circle_fields(params):
-    """Validate and normalise the fields every circle-like parameter set shares, in place.
-
-    ``center_m``, ``axis_u``, ``axis_v`` (a :class:`Plane`), ``radius_m`` (> 0),
-    ``lap_duration_s`` (> 0 and long enough for its quarter-lap cubics), ``laps`` (whole,
-    >= 1) and ``clockwise`` (bool), on a frozen dataclass in its ``__post_init__``.
+@dataclass(frozen=True)
+class _CircleFields:
+    """The fields every circle-like parameter set shares (documented at
+    :class:`CubicCircleParams`), validated and normalised in ``__post_init__``: ``center_m``,
+    ``axis_u``, ``axis_v`` (a :class:`Plane`), ``radius_m`` (> 0), ``lap_duration_s`` (> 0 and
+    long enough for its quarter-lap cubics), ``laps`` (whole, >= 1) and ``clockwise`` (bool).
+    A subclass adds its own fields after these and validates them after ``super()``'s.
     """
-    plane = Plane(finite_vector("center_m", params.center_m, 3), params.axis_u, params.axis_v)
-    values = {
-        "center_m": plane.origin_m, "axis_u": plane.axis_u, "axis_v": plane.axis_v,
-        "radius_m": positive("radius_m", params.radius_m),
-        "lap_duration_s": _duration("lap_duration_s", params.lap_duration_s, pieces=4),
-        "laps": whole("laps", params.laps),
-        "clockwise": flag("clockwise", params.clockwise),
-    }
-    for name, value in values.items():
-        object.__setattr__(params, name, value)
+
+    center_m: tuple = (_THESIS_X_M, _THESIS_Y_M, 0.70)
+    axis_u: tuple = (0.0, 1.0, 0.0)
+    axis_v: tuple = (0.0, 0.0, 1.0)
+    radius_m: float = 0.15
+    lap_duration_s: float = 10.0
+    laps: int = 1
+    clockwise: bool = True
+
+    def __post_init__(self):
+        plane = Plane(finite_vector("center_m", self.center_m, 3), self.axis_u, self.axis_v)
+        values = {
+            "center_m": plane.origin_m, "axis_u": plane.axis_u, "axis_v": plane.axis_v,
+            "radius_m": positive("radius_m", self.radius_m),
+            "lap_duration_s": _duration("lap_duration_s", self.lap_duration_s, pieces=4),
+            "laps": whole("laps", self.laps),
+            "clockwise": flag("clockwise", self.clockwise),
+        }
+        for name, value in values.items():
+            object.__setattr__(self, name, value)
 
 
 def _circle_u_pieces(radius_m, lap_duration_s, laps, clockwise, thesis_first_lap_bug=False):
@@ -533,7 +544,7 @@ def _circle_v_pieces(radius_m, lap_duration_s, laps):
 
 
 @dataclass(frozen=True)
-class CubicCircleParams:
+class CubicCircleParams(_CircleFields):
     """The circle of appendix A.3 / fig. 4.4: per-axis rest-to-rest cubics, a quarter apart.
 
     The vertical coordinate goes bottom -> top -> bottom in two half-lap cubics; the horizontal
@@ -565,17 +576,10 @@ class CubicCircleParams:
         radii (30 cm) at a quarter lap (2.5 s). The path then has ``joint_jumps``; do not run it.
     """
 
-    center_m: tuple = (_THESIS_X_M, _THESIS_Y_M, 0.70)
-    axis_u: tuple = (0.0, 1.0, 0.0)
-    axis_v: tuple = (0.0, 0.0, 1.0)
-    radius_m: float = 0.15
-    lap_duration_s: float = 10.0
-    laps: int = 1
-    clockwise: bool = True
     thesis_first_lap_bug: bool = False
 
     def __post_init__(self):
-        _validate_circle_fields(self)
+        super().__post_init__()
         object.__setattr__(self, "thesis_first_lap_bug",
                            flag("thesis_first_lap_bug", self.thesis_first_lap_bug))
 
@@ -593,7 +597,7 @@ class CubicCircleParams:
 
 
 @dataclass(frozen=True)
-class HelicoidalSweepParams:
+class HelicoidalSweepParams(_CircleFields):
     """The cubic circle shifted by ``pitch_m`` along ``axis_u`` in the last quarter of each lap.
 
     Thesis fig. 4.6 ("setting in the last quarter to execute a slightly shifted coordinate"):
@@ -608,17 +612,11 @@ class HelicoidalSweepParams:
         Shift per lap along ``axis_u`` (m, any sign; the thesis gives no value).
     """
 
-    center_m: tuple = (_THESIS_X_M, _THESIS_Y_M, 0.70)
-    axis_u: tuple = (0.0, 1.0, 0.0)
-    axis_v: tuple = (0.0, 0.0, 1.0)
-    radius_m: float = 0.15
-    lap_duration_s: float = 10.0
     laps: int = 3
-    clockwise: bool = True
     pitch_m: float = 0.05
 
     def __post_init__(self):
-        _validate_circle_fields(self)
+        super().__post_init__()
         object.__setattr__(self, "pitch_m", number("pitch_m", self.pitch_m))
 
     def build(self):
@@ -636,7 +634,7 @@ class HelicoidalSweepParams:
 
 
 @dataclass(frozen=True)
-class TrueCircleParams:
+class TrueCircleParams(_CircleFields):
     """A circle of constant radius; its angle follows cubic laws knotted at each lap.
 
     The angle starts and ends at rest; at the joints between laps its rate is the mean rate
@@ -652,17 +650,10 @@ class TrueCircleParams:
         where the thesis's circle starts.
     """
 
-    center_m: tuple = (_THESIS_X_M, _THESIS_Y_M, 0.70)
-    axis_u: tuple = (0.0, 1.0, 0.0)
-    axis_v: tuple = (0.0, 0.0, 1.0)
-    radius_m: float = 0.15
-    lap_duration_s: float = 10.0
-    laps: int = 1
-    clockwise: bool = True
     start_angle_rad: float = -math.pi / 2.0
 
     def __post_init__(self):
-        _validate_circle_fields(self)
+        super().__post_init__()
         object.__setattr__(self, "start_angle_rad",
                            number("start_angle_rad", self.start_angle_rad))
 
