@@ -99,6 +99,18 @@ class ProfilesPlot:
     curves: dict                        # profile name -> [Curve]
 
 
+def number_text(v):
+    """A figure as the docs' tables print it: 3 significant digits, whole from 1000 on."""
+    return f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
+
+
+def table_markdown(head, rows):
+    """A Markdown table: the ``head`` cells, then a line per row; cells are text, as given."""
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
 def _fmt(v):
     if v is None:
         return "-"
@@ -107,20 +119,17 @@ def _fmt(v):
     if isinstance(v, (float, np.floating)):
         if not math.isfinite(v):
             return "-"
-        return f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
+        return number_text(v)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_fmt(x) for x in v) + "]"
     return str(v)
 
 
 def markdown_table(report):
-    head = "| " + " | ".join(h for _, h in report.columns) + " |"
-    sep = "|" + "---|" * len(report.columns)
-    lines = [head, sep]
-    for r in report.rows:
-        lines.append("| " + " | ".join(_fmt(r.get(k)).replace("|", "\\|")
-                                       for k, _ in report.columns) + " |")
-    return "\n".join(lines)
+    """The report's table in Markdown (a ``|`` in a cell escaped)."""
+    return table_markdown([h for _, h in report.columns],
+                          [[_fmt(r.get(k)).replace("|", "\\|") for k, _ in report.columns]
+                           for r in report.rows])
 
 
 def write(report, out_dir):

@@ -17,6 +17,8 @@ import re
 
 from panda_sim.experiments import plan
 from panda_sim.experiments import thesis_results as thesis
+from panda_sim.experiments.report import (number_text, report_from_dict, results_markdown,
+                                          table_markdown)
 from panda_sim.sim.plants import REAL_PANDA_AT_REST_RESIDUAL_N
 
 #: Where the committed run lives (relative to the repository root).
@@ -59,8 +61,7 @@ def _g(v, unit=""):
         return "-"
     if isinstance(v, str):
         return v
-    text = f"{v:.3g}" if abs(v) < 1000 else f"{v:.0f}"
-    return text + (f" {unit}" if unit else "")
+    return number_text(v) + (f" {unit}" if unit else "")
 
 
 def _row(reports, name, label, plant, **match):
@@ -78,6 +79,21 @@ def _row(reports, name, label, plant, **match):
 
 def _cell(row, text):
     return MISSING if row is None else text(row)
+
+
+def _per_plant(reports, name, label, **match):
+    """``label``'s row of experiment ``name`` on each plant: (identified, realistic)."""
+    return tuple(_row(reports, name, label, plant, **match) for plant in (I, R))
+
+
+def _cells(reports, name, label, text, **match):
+    """Those two rows as table cells: ``text(row)``, or MISSING."""
+    return tuple(_cell(row, text) for row in _per_plant(reports, name, label, **match))
+
+
+def _at_rest(reports):
+    """The at-rest rows (no force, the Panda's limits) of force detection on each plant."""
+    return _per_plant(reports, "force_detection", "Panda limits", applied=[0.0, 0.0, 0.0])
 
 
 def _z_rows(reports, config, plant):
@@ -147,29 +163,24 @@ def summary_rows(reports):
     lifted = plan.LIFTED_LABEL
     fig49 = [100 * thesis.FIG_4_9_DETECTED_N[(0.0, 0.0, -f)][2] / -f
              for f in (100.0, 200.0, 300.0, 400.0)]
-    zi, zr = _z_rows(reports, lifted, I), _z_rows(reports, lifted, R)
+    z_rows = [_z_rows(reports, lifted, plant) for plant in (I, R)]
     out.append((f"1 force detection, -100/-200/-300/-400 N on z, detected along F ({lifted})",
                 "text (4.3.1): " + " / ".join(f"{100 * thesis.TEXT_RATIOS[-f]:.0f}"
                                               for f in (100.0, 200.0, 300.0, 400.0))
                 + " %; Fig. 4.9 table: " + " / ".join(f"{v:.1f}" for v in fig49) + " %",
-                MISSING if zi is None else _along(zi) + _spread(zi),
-                MISSING if zr is None else _along(zr) + _spread(zr)))
+                *(_cell(rows, lambda z: _along(z) + _spread(z)) for rows in z_rows)))
     th_leak = [100 * v for v in (thesis_leak(200.0), thesis_leak(400.0))]
     out.append((f"1 cross-axis leakage on z ({lifted})",
                 f"text (4.3.1): {100 * thesis.TEXT_LEAKAGE[200.0]:.0f} % at 200 N, "
                 f"{100 * thesis.TEXT_LEAKAGE[400.0]:.0f} % at 400 N; Fig. 4.9 table: "
                 f"{th_leak[0]:.1f} %, {th_leak[1]:.1f} %",
-                MISSING if zi is None else _leak(zi), MISSING if zr is None else _leak(zr)))
+                *(_cell(rows, _leak) for rows in z_rows)))
     out.append(("1 force detection with the Panda's limits (Fig. 4.9's forces)", "-",
                 _held(reports, I), _held(reports, R)))
     lo, hi = REAL_PANDA_AT_REST_RESIDUAL_N
-    rest = [0.0, 0.0, 0.0]
     out.append((f"1 at-rest residual, Panda limits (real Panda: {lo}-{hi} N)",
                 f"text (4.3.1): {list(thesis.AT_REST_RESIDUAL_N)} N",
-                _cell(_row(reports, "force_detection", "Panda limits", I, applied=rest),
-                      _residual),
-                _cell(_row(reports, "force_detection", "Panda limits", R, applied=rest),
-                      _residual)))
+                *(_cell(row, _residual) for row in _at_rest(reports))))
 
     def ws(r):
         text = (f"rests {_g(r['steady_mm'], 'mm')} (negative: inside), max excursion "
@@ -179,8 +190,7 @@ def summary_rows(reports):
                   "thesis gains, virtual wall, Panda limits", "tuned, virtual wall, Panda limits"):
         out.append((f"2 workspace, sphere r = {plan.REACHABLE_SPHERE_RADIUS_M} m: {label}",
                     "Fig. 5.2 (no numbers): 'stays below the border'",
-                    _cell(_row(reports, "workspace", label, I), ws),
-                    _cell(_row(reports, "workspace", label, R), ws)))
+                    *_cells(reports, "workspace", label, ws)))
 
     def path(r):
         return (f"RMS {_g(r['rms_mm'], 'mm')} (max {_g(r['max_mm'])}), contour "
@@ -190,8 +200,7 @@ def summary_rows(reports):
                           ("tuned, 2 s lap", "")):
         out.append((f"3 circle of A.3, {label}, whole lap{target}",
                     "Fig. 5.3 (no numbers): followed; too short a lap: 'rhomboidal'",
-                    _cell(_row(reports, "path", label, I), path),
-                    _cell(_row(reports, "path", label, R), path)))
+                    *_cells(reports, "path", label, path)))
 
     def stiff(r):
         return (f"max {_g(r['max_dev_mm'], 'mm')}, at the end of the push "
@@ -201,8 +210,7 @@ def summary_rows(reports):
                            f" (target < {STIFFNESS_TARGET_MM:g} mm)")):
         out.append((f"4 stiffness, 5 N down for 2 s: {label}{target}",
                     "Fig. 5.4 (no numbers): 'the error is really low'",
-                    _cell(_row(reports, "stiffness", label, I), stiff),
-                    _cell(_row(reports, "stiffness", label, R), stiff)))
+                    *_cells(reports, "stiffness", label, stiff)))
 
     def fc(r):
         text = (f"peak {_g(r['peak_speed_mps'], 'm/s')}, moved {_g(r['max_disp_mm'], 'mm')}, "
@@ -212,8 +220,7 @@ def summary_rows(reports):
                   "tuned, without compliance", "tuned, damped compliance"):
         out.append((f"5 force control, 25 N on z for 0.5 s: {label}",
                     "Fig. 5.5 (no numbers): faster along the force with the feature",
-                    _cell(_row(reports, "force_control", label, I), fc),
-                    _cell(_row(reports, "force_control", label, R), fc)))
+                    *_cells(reports, "force_control", label, fc)))
 
     def hg(r):
         text = (f"{_g(r['work_j'], 'J')}, moved {_g(r['max_disp_mm'], 'mm')}, overshoot "
@@ -222,10 +229,7 @@ def summary_rows(reports):
     for label in ("damped compliance (our default)", "admittance hand guiding"):
         out.append((f"6 hand guiding, short push 50 N: {label} (operator work, ...)",
                     "not run (proposed, chapter 6)",
-                    _cell(_row(reports, "hand_guiding", label, I, profile="short push 50 N"),
-                          hg),
-                    _cell(_row(reports, "hand_guiding", label, R, profile="short push 50 N"),
-                          hg)))
+                    *_cells(reports, "hand_guiding", label, hg, profile="short push 50 N")))
     return out
 
 
@@ -234,12 +238,6 @@ def thesis_leak(force_n):
     key = (0.0, 0.0, -float(force_n))
     d = thesis.FIG_4_9_DETECTED_N[key]
     return max(abs(d[0]), abs(d[1])) / float(force_n)
-
-
-def _table(head, rows):
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(lines)
 
 
 def results_header(meta):
@@ -265,7 +263,7 @@ def run_line(meta):
 def summary_block(meta, reports):
     head = ("experiment", "thesis (its source)", "ours, " + plan.PLANT_LABEL[I],
             "ours, " + plan.PLANT_LABEL[R])
-    return (run_line(meta) + "\n\n" + _table(head, summary_rows(reports)) + "\n\n"
+    return (run_line(meta) + "\n\n" + table_markdown(head, summary_rows(reports)) + "\n\n"
             + targets_block(meta, reports, with_run_line=False) + "\n\n"
             + "`test/experiments/test_reproduce_short.py` (part of `make test`) runs a "
               "few-seconds version of each experiment on the realistic plant and asserts these "
@@ -278,30 +276,24 @@ def target_rows(reports):
 
     def met(row, ok):
         return "-" if row is None else ("met" if ok(row) else "**missed**")
-    ci = _row(reports, "path", "tuned, 10 s lap", I)
-    cr = _row(reports, "path", "tuned, 10 s lap", R)
+    ci, cr = _per_plant(reports, "path", "tuned, 10 s lap")
     ok = lambda r: r["rms_mm"] < CIRCLE_RMS_TARGET_MM  # noqa: E731
     out.append((f"tuned circle, whole 10 s lap: RMS tracking < {CIRCLE_RMS_TARGET_MM:g} mm",
                 _cell(ci, lambda r: _g(r["rms_mm"], "mm")),
                 _cell(cr, lambda r: _g(r["rms_mm"], "mm")), met(cr, ok)))
-    si = _row(reports, "stiffness", "tuned, thesis compliance", I)
-    sr = _row(reports, "stiffness", "tuned, thesis compliance", R)
+    si, sr = _per_plant(reports, "stiffness", "tuned, thesis compliance")
     ok = lambda r: r["max_dev_mm"] < STIFFNESS_TARGET_MM  # noqa: E731
     out.append((f"tuned, 5 N down for 2 s: max deviation < {STIFFNESS_TARGET_MM:g} mm",
                 _cell(si, lambda r: _g(r["max_dev_mm"], "mm")),
                 _cell(sr, lambda r: _g(r["max_dev_mm"], "mm")), met(sr, ok)))
-    f100 = [0.0, 0.0, -100.0]
-    fi = _row(reports, "force_detection", "Panda limits", I, applied=f100)
-    fr = _row(reports, "force_detection", "Panda limits", R, applied=f100)
+    fi, fr = _per_plant(reports, "force_detection", "Panda limits", applied=[0.0, 0.0, -100.0])
     ok = lambda r: abs(r["ratio_pct"] - 100.0) < FORCE_ESTIMATE_TARGET_PCT  # noqa: E731
     out.append((f"force estimate of -100 N (Panda limits) within {FORCE_ESTIMATE_TARGET_PCT:g} %",
                 _cell(fi, lambda r: _g(r["ratio_pct"], "%")),
                 _cell(fr, lambda r: _g(r["ratio_pct"], "%") + f" ({_trials(r)})"),
                 met(fr, ok)))
     lo, hi = REAL_PANDA_AT_REST_RESIDUAL_N
-    rest = [0.0, 0.0, 0.0]
-    ri = _row(reports, "force_detection", "Panda limits", I, applied=rest)
-    rr = _row(reports, "force_detection", "Panda limits", R, applied=rest)
+    ri, rr = _at_rest(reports)
     out.append((f"at-rest residual, against the real Panda's {lo}-{hi} N (reported)",
                 _cell(ri, _residual), _cell(rr, _residual),
                 "-" if rr is None else ("within" if lo <= rr["residual_norm_n"] <= hi
@@ -313,7 +305,7 @@ def targets_block(meta, reports, with_run_line=True):
     head = ("target (tuned profile, realistic plant)", plan.PLANT_LABEL[I], plan.PLANT_LABEL[R],
             "on the realistic plant")
     rows = target_rows(reports)
-    text = _table(head, rows)
+    text = table_markdown(head, rows)
     if any(r[3] == "**missed**" for r in rows):
         text += ("\n\nA missed target is shown as measured: the plant is not tuned to meet it.")
     if rows[3][3] == "mean outside":
@@ -328,18 +320,15 @@ def targets_block(meta, reports, with_run_line=True):
 
 def residual_block(meta, reports):
     lo, hi = REAL_PANDA_AT_REST_RESIDUAL_N
-    rows = []
-    for plant in (I, R):
-        r = _row(reports, "force_detection", "Panda limits", plant, applied=[0.0, 0.0, 0.0])
-        rows.append((plan.PLANT_LABEL[plant], _cell(r, _residual)))
+    rows = [(plan.PLANT_LABEL[plant], _cell(row, _residual))
+            for plant, row in zip((I, R), _at_rest(reports))]
     return (run_line(meta) + f" The observer's at-rest estimate in the force-detection "
             f"experiment (the real Panda: {lo}-{hi} N):\n\n"
-            + _table(("plant", "at-rest residual"), rows))
+            + table_markdown(("plant", "at-rest residual"), rows))
 
 
 def results_md(meta, reports):
     """docs/RESULTS.md: the run's header, the targets, then every experiment's section."""
-    from panda_sim.experiments.report import report_from_dict, results_markdown
     header = (results_header(meta) + "\n\n## Targets of the tuned profile\n\n"
               + targets_block(meta, reports, with_run_line=False)
               + "\n\nIdentified plant: the robot's model is the simulated arm (an upper bound)."
