@@ -1158,11 +1158,11 @@ def table_rows(R, labels):
         rows += [
             (f"1 kHz client, {title}: states/s received", lambda l, p=phase: client(l, p, "states_per_s", ".0f"),
              target),
-            (f"  real-time factor over the window", lambda l, p=phase: f1(get(l, p, "rtf"), ".4f"),
+            ("  real-time factor over the window", lambda l, p=phase: f1(get(l, p, "rtf"), ".4f"),
              ">= 0.99"),
-            (f"  lag p99, stamp to client (ms)", lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"),
+            ("  lag p99, stamp to client (ms)", lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"),
              "<= 2 (quiet machine)"),
-            (f"  stall probe, max / total (ms)", lambda l, p=phase: stall_cell(get(l, p, "stall")), "-")]
+            ("  stall probe, max / total (ms)", lambda l, p=phase: stall_cell(get(l, p, "stall")), "-")]
     for n in (1, 2, 4):
         rows.append((f"{n} robot(s), 1 kHz: lowest states/s per client (RTF)",
                      lambda l, n=n: robots(l, n), "-"))

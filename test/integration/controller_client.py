@@ -14,7 +14,7 @@ from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerI
 
 from panda_sim.experiments.plan import CTRL, SIM
 from panda_sim.msg import EndPointState
-from panda_sim.ros.sim_services import BODY, ControllerServices, SimulatorServices  # noqa: F401
+from panda_sim.ros.sim_services import ControllerServices, SimulatorServices
 
 
 class ControllerClient:

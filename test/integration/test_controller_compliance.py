@@ -19,7 +19,6 @@ estimator is not there.
 import os
 import re
 import sys
-import time
 import unittest
 
 import numpy as np

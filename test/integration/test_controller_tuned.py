@@ -21,10 +21,11 @@ import rospy
 import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from controller_client import BODY, CTRL, ControllerClient  # noqa: E402
+from controller_client import CTRL, ControllerClient  # noqa: E402
 from geometry_msgs.msg import Wrench  # noqa: E402
 
 from panda_sim.features.paths import path_from_params  # noqa: E402
+from panda_sim.ros.sim_services import BODY  # noqa: E402
 
 LONG = os.environ.get("PANDA_SIM_LONG") == "1"
 #: simulated seconds of the lap whose tracking error is measured

@@ -40,11 +40,12 @@ from std_msgs.msg import Float64, String
 from visualization_msgs.msg import InteractiveMarkerFeedback, InteractiveMarkerInit
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from controller_client import BODY, CTRL, SIM, ControllerClient, start_pose  # noqa: E402
+from controller_client import CTRL, SIM, ControllerClient, start_pose  # noqa: E402
 
 from panda_sim.msg import JointCommand, RobotState  # noqa: E402
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, PANDA_LIMITS  # noqa: E402
 from panda_sim.features.controller_params import SANE_MAXIMA  # noqa: E402
+from panda_sim.ros.sim_services import BODY  # noqa: E402
 
 NAMES = list(ARM_JOINT_NAMES)
 NAN, INF = float("nan"), float("inf")

@@ -15,7 +15,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from lockstep_client import NS, LockstepClient  # noqa: E402
 
 from panda_sim.msg import ErrorRecoveryAction, ErrorRecoveryGoal, JointCommand, RobotState  # noqa: E402
-from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD  # noqa: E402
+from panda_sim.model.panda_model import ARM_JOINT_NAMES  # noqa: E402
 from panda_sim.model.pose_math import quaternion_from_rotation_matrix  # noqa: E402
 from panda_sim.features.task_space_control import TaskSpaceController, TaskSpaceGains  # noqa: E402
 

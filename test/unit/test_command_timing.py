@@ -163,7 +163,6 @@ def test_a_client_is_applied_at_its_rate_and_held_three_periods_after_it_stops(s
 def test_a_torque_answering_a_state_older_than_its_window_is_not_applied(sim):
     """An echoed stamp names the state a torque was computed from: 1 kHz commands answering
     states 10 ms old (beyond their 3 ms window) are held, not applied; 1 ms old ones apply."""
-    robot = sim[2]
     log, last = _stream_then_stop(sim, 0.001, n_commands=300, stamp_lag_s=0.010)
     streaming = [m for t, m, _ in log if 0.05 < t <= last]
     assert all(m == robot_modes.IDLE for m in streaming)

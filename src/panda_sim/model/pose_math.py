@@ -49,7 +49,7 @@ import math
 from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
-import quaternion  # numpy-quaternion: registers np.quaternion
+import quaternion  # noqa: F401 (numpy-quaternion: registers np.quaternion)
 
 from panda_sim.model.validation import finite_array
 
