@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
 """The simulator's graph matches panda_simulator's: names, types, md5sums, latching, TF."""
+import threading
 import time
 import unittest
 
@@ -30,6 +31,48 @@ EXPECTED_PUBLISHED = {SC + "robot_state": "panda_sim/RobotState",
                       "/tf": "tf2_msgs/TFMessage"}
 EXPECTED_SUBSCRIBED = {NS + "motion_controller/arm/joint_commands": "panda_sim/JointCommand",
                        NS + "motion_controller/arm/joint_command_timeout": "std_msgs/Float64"}
+
+
+class StateRecorder:
+    """RobotState, tip_state and joint_states by stamp: the three messages of one instant.
+    Queues long enough for every state: a loaded machine delivers them late but in full (a
+    shorter queue drops different states on each topic)."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.seen = {"rs": {}, "tip": {}, "js": {}}
+        self.subs = [rospy.Subscriber(SC + topic, cls, self._keep(kind), queue_size=20000,
+                                      tcp_nodelay=True)
+                     for topic, cls, kind in (("robot_state", RobotState, "rs"),
+                                              ("tip_state", EndPointState, "tip"),
+                                              ("joint_states", JointState, "js"))]
+
+    def _keep(self, kind):
+        def callback(msg):
+            with self.lock:
+                self.seen[kind][msg.header.stamp.to_nsec()] = msg
+        return callback
+
+    def clear(self):
+        with self.lock:
+            for states in self.seen.values():
+                states.clear()
+
+    def instants(self, robot_mode=None):
+        """(RobotState, EndPointState, JointState) of each stamp seen on all three topics, in
+        order; only those of ``robot_mode`` if given."""
+        with self.lock:
+            rs, tip, js = (self.seen[k] for k in ("rs", "tip", "js"))
+            return [(rs[k], tip[k], js[k]) for k in sorted(set(rs) & set(tip) & set(js))
+                    if robot_mode is None or rs[k].robot_mode == robot_mode]
+
+    def counts(self):
+        with self.lock:
+            return {kind: len(states) for kind, states in self.seen.items()}
+
+    def close(self):
+        for sub in self.subs:
+            sub.unregister()
 
 
 class SimInterfaceTest(unittest.TestCase):
@@ -76,9 +119,11 @@ class SimInterfaceTest(unittest.TestCase):
         self.assertGreater(n[0] / 3.0, 150.0)
 
     def test_robot_state_is_consistent(self):
-        rs = rospy.wait_for_message(SC + "robot_state", RobotState, timeout=10)
-        tip = rospy.wait_for_message(SC + "tip_state", EndPointState, timeout=10)
-        js = rospy.wait_for_message(SC + "joint_states", JointState, timeout=10)
+        recorder = StateRecorder()
+        instants = wait_for(recorder.instants, 10.0)
+        recorder.close()
+        self.assertTrue(instants, f"no instant on all three topics; seen {recorder.counts()}")
+        rs, tip, js = instants[-1]   # the three messages of one instant
         M = np.asarray(rs.mass_matrix).reshape(7, 7, order="F")
         np.testing.assert_allclose(M, M.T, atol=1e-9)
         self.assertGreater(np.linalg.eigvalsh(M).min(), 0.0)
@@ -91,6 +136,9 @@ class SimInterfaceTest(unittest.TestCase):
                                                      [np.sin(-np.pi / 4), np.cos(-np.pi / 4)]],
                                    atol=1e-9)
         self.assertEqual(rs.robot_mode, RobotState.ROBOT_MODE_IDLE)  # holding, no commands
+        # holding: the desired pose is the held one, where the arm is
+        np.testing.assert_allclose(np.asarray(rs.O_T_EE_d).reshape(4, 4, order="F"), T,
+                                   atol=5e-3)
         self.assertEqual(len(js.name), 9)
         self.assertAlmostEqual(rs.m_ee, 0.76)
 
@@ -108,6 +156,44 @@ class SimInterfaceTest(unittest.TestCase):
     def test_services_exist(self):
         for name in ("pause", "resume", "step", "reset"):
             rospy.wait_for_service(NS + name, timeout=10)
+
+    def test_z_position_command_reports_its_desired_pose(self):
+        """O_T_EE_d is the EE pose of the commanded joint positions, O_T_EE (tip_state) the
+        measured pose, both of the instant the state's stamp names. Runs last: it moves the
+        arm."""
+        recorder = StateRecorder()
+        pub = rospy.Publisher(NS + "motion_controller/arm/joint_commands", JointCommand,
+                              queue_size=1, tcp_nodelay=True)
+        self.assertTrue(wait_for(lambda: pub.get_num_connections() > 0, 10.0))
+        js = rospy.wait_for_message(SC + "joint_states", JointState, timeout=10)
+        q_cmd = np.asarray(js.position[:7]) + [0.0, 0.0, 0.0, 0.4, 0.0, -0.3, 0.0]
+        msg = JointCommand(mode=JointCommand.POSITION_MODE,
+                           names=[f"panda_joint{i}" for i in range(1, 8)],
+                           position=q_cmd.tolist())
+        recorder.clear()
+        end = time.monotonic() + 0.5   # 100 Hz for 0.5 s: the arm is on its way, not there
+        while time.monotonic() < end:
+            msg.header.stamp = rospy.Time.now()
+            pub.publish(msg)
+            time.sleep(0.01)
+
+        move = RobotState.ROBOT_MODE_MOVE
+        wait_for(lambda: len(recorder.instants(move)) > 100, 30.0)
+        recorder.close()
+        moving = recorder.instants(move)
+        self.assertGreater(len(moving), 100, f"states of the move on all three topics; states "
+                           f"seen: {recorder.counts()}")
+        T_cmd = T_base_ee(q_cmd)
+        for rs, tip, js in moving:
+            T_d = np.asarray(rs.O_T_EE_d).reshape(4, 4, order="F")
+            T = np.asarray(tip.O_T_EE).reshape(4, 4, order="F")
+            np.testing.assert_allclose(T_d, T_cmd, atol=1e-4)
+            np.testing.assert_allclose(T, T_base_ee(np.asarray(js.position[:7])), atol=1e-4)
+        # the arm moved towards the command but was not there yet
+        first = np.asarray(moving[0][1].O_T_EE).reshape(4, 4, order="F")
+        self.assertLess(np.linalg.norm(T[:3, 3] - T_d[:3, 3]),
+                        np.linalg.norm(first[:3, 3] - T_d[:3, 3]) - 0.01)
+        self.assertGreater(np.linalg.norm(T[:3, 3] - T_d[:3, 3]), 0.01)
 
 
 if __name__ == "__main__":

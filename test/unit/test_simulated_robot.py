@@ -18,6 +18,10 @@ from panda_sim.model import robot_modes
 from panda_sim.sim.simulated_robot import (ERROR_JOINT_POSITION, ERROR_JOINT_REFLEX,
                                            ERROR_JOINT_VELOCITY, REFERENCE_SPEED_MARGIN,
                                            RobotParams, SimulatedRobot)
+from panda_sim.sim.contact_monitor import ContactThresholds
+from panda_sim.sim.external_force_estimator import EstimatorParams
+from panda_sim.sim.joint_trajectory import start_execution, validate_goal
+from panda_sim.sim.world import SimWorld
 from pushed_arm import PushedArm
 
 DT = 1e-3
@@ -563,3 +567,115 @@ def test_torque_sensor_noise_has_the_set_std_and_does_not_touch_the_motion():
     np.testing.assert_array_equal(again, measured)        # reproducible from its seed
     other, _ = hold_with_noise(0.3, seed=1)
     assert np.abs(other - measured).max() > 0.1
+
+
+# -- the desired end-effector pose (RobotState's O_T_EE_d) -------------------------------------
+@pytest.fixture
+def sim_arm():
+    """A SimWorld with one arm (plant, model, controller box) at the neutral pose, 1 kHz."""
+    world = SimWorld(DT)
+    arm = world.add_arm(RobotParams(), EstimatorParams(), ContactThresholds().validated())
+    arm.reset(NEUTRAL_Q_RAD)
+    calls = []
+    fk = arm.model.T_base_ee
+    arm.model.T_base_ee = lambda q: calls.append(1) or fk(q)   # counts the extra kinematics
+    arm.fk_uncounted = fk
+    yield world, arm, calls
+    world.close()
+
+
+def step_world(world, arm, n, command=None):
+    """``n`` steps, ``command`` (a ParsedCommand or a function of time) sent before each;
+    the desired pose is asked for after each step, as every published state asks for it.
+    Returns the last one."""
+    for _ in range(n):
+        if command is not None:
+            now = world.sim_time_s
+            arm.robot.set_command(command(now) if callable(command) else command, now)
+        world.step()
+        T_d = arm.T_base_ee_d
+    return T_d
+
+
+def fk(arm, q):
+    """The model's kinematics of ``q``, not counted."""
+    return arm.fk_uncounted(q)
+
+
+@pytest.mark.parametrize("make", [position, impedance], ids=["POSITION", "IMPEDANCE"])
+def test_desired_ee_pose_is_the_kinematics_of_the_commanded_position(sim_arm, make):
+    world, arm, calls = sim_arm
+    target = NEUTRAL_Q_RAD + 0.3 * DELTA
+    T_d = step_world(world, arm, 100, make(target))
+    np.testing.assert_allclose(T_d, fk(arm, target), atol=1e-9)
+    # the measured pose is the state's own, still far from the target
+    T = arm.terms.T_base_ee
+    np.testing.assert_allclose(T, fk(arm, arm.terms.q_rad), atol=1e-9)
+    assert np.linalg.norm(T[:3, 3] - T_d[:3, 3]) > 0.02
+    # the kinematics ran once for the command, not once per state
+    assert len(calls) == 1
+    # a new target (close by: a jump of an impedance command is a jump of its spring)
+    target2 = target + [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.02]
+    T_d = step_world(world, arm, 10, make(target2))
+    assert arm.robot.status.robot_mode == robot_modes.MOVE
+    np.testing.assert_allclose(T_d, fk(arm, target2), atol=1e-9)
+    assert len(calls) == 2                             # once more
+
+
+def test_desired_ee_pose_is_the_measured_one_under_torque_commands(sim_arm):
+    world, arm, calls = sim_arm
+    T_d = step_world(world, arm, 50, ParsedCommand(TORQUE_MODE, effort=np.r_[np.zeros(6), 0.05]))
+    assert arm.robot.status.robot_mode == robot_modes.MOVE
+    assert T_d is arm.terms.T_base_ee    # the state's measured pose, no kinematics of its own
+    assert calls == []
+
+
+def test_desired_ee_pose_of_the_hold_is_where_the_hold_began(sim_arm):
+    world, arm, calls = sim_arm
+    # before any command: the pose the arm was reset to, held
+    T_d = step_world(world, arm, 20)
+    np.testing.assert_allclose(T_d, fk(arm, NEUTRAL_Q_RAD), atol=1e-9)
+    assert np.linalg.norm(T_d[:3, 3] - arm.terms.T_base_ee[:3, 3]) < 1e-3
+    # a torque stream that stops: the hold begins where the arm is then
+    step_world(world, arm, 200, ParsedCommand(TORQUE_MODE, effort=np.r_[np.zeros(6), 0.02]))
+    q_left = arm.terms.q_rad.copy()
+    T_d = step_world(world, arm, 400)
+    assert arm.robot.status.robot_mode == robot_modes.IDLE
+    q_hold = arm.robot.status.q_d_rad
+    assert np.abs(q_hold - q_left).max() < 0.02       # the hold began about there
+    np.testing.assert_allclose(T_d, fk(arm, q_hold), atol=1e-9)
+    assert len(calls) == 2                             # once per hold
+
+
+def test_desired_ee_pose_follows_a_velocity_reference(sim_arm):
+    world, arm, calls = sim_arm
+    T_d = step_world(world, arm, 100, velocity(np.r_[0.0, 0.0, 0.0, 0.3, 0.0, 0.0, 0.0]))
+    st = arm.robot.status
+    assert st.control_mode == VELOCITY_MODE and st.dq_d_radps[3] > 0.1
+    np.testing.assert_allclose(T_d, fk(arm, st.q_d_rad), atol=1e-9)
+    assert len(calls) > 50                             # the reference moves every step
+
+
+def test_desired_ee_pose_of_a_trajectory_is_its_reference(sim_arm):
+    world, arm, calls = sim_arm
+    q0 = arm.terms.q_rad
+    target = q0 + 0.2 * DELTA
+    goal = validate_goal(list(ARM_JOINT_NAMES), [1e-4, 1.0], [q0.tolist(), target.tolist()],
+                         [[1e-4] * 7] * 2)
+    now = world.sim_time_s
+    assert arm.robot.set_trajectory(start_execution(goal, None, now, q0, np.zeros(7)), now)
+    T_d = step_world(world, arm, 300)
+    st = arm.robot.status
+    assert st.control_mode == POSITION_MODE
+    assert np.abs(st.q_d_rad - q0).max() > 0.01 and np.abs(st.q_d_rad - target).max() > 0.01
+    np.testing.assert_allclose(T_d, fk(arm, st.q_d_rad), atol=1e-9)
+
+
+def test_the_extra_kinematics_leaves_the_states_model_terms_alone(sim_arm):
+    world, arm, _ = sim_arm
+    step_world(world, arm, 20, position(NEUTRAL_Q_RAD + 0.3 * DELTA))
+    t = arm.terms
+    before = [a.copy() for a in (t.T_base_ee, t.jacobian_ee, t.mass_matrix, t.gravity_nm)]
+    arm.model.T_base_ee(NEUTRAL_Q_RAD - 0.3 * DELTA)
+    for a, b in zip(before, (t.T_base_ee, t.jacobian_ee, t.mass_matrix, t.gravity_nm)):
+        np.testing.assert_array_equal(a, b)

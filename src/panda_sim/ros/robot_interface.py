@@ -259,7 +259,8 @@ class RobotInterface:
         est = sim.estimate
         rs, tip, js = self.builder.fill(stamp, now, sim.terms, robot.status,
                                         est.tau_ext_filtered_nm, est.wrench_o, est.wrench_k,
-                                        sim.contact, self.arm.finger_q_m, self.arm.finger_dq_mps)
+                                        sim.contact, self.arm.finger_q_m, self.arm.finger_dq_mps,
+                                        sim.T_base_ee_d)
         self.pub_robot.publish(rs)
         self.pub_tip.publish(tip)
         self.pub_js.publish(js)

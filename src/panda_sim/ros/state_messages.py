@@ -74,11 +74,14 @@ class StateMessageBuilder:
         self._errors_cache = {}
 
     def fill(self, stamp, sim_time_s, terms, status, tau_ext_nm=None, wrench_o=None,
-             wrench_k=None, contact=None, finger_q_m=None, finger_dq_mps=None):
+             wrench_k=None, contact=None, finger_q_m=None, finger_dq_mps=None,
+             T_base_ee_d=None):
         """Refill all three messages and return them (RobotState, EndPointState, JointState).
 
         :param terms: the robot's model at the published state (``DynamicsTerms``): q, dq, M,
             C dq, g, J and the EE pose all of that one instant.
+        :param T_base_ee_d: the desired EE pose of that instant (``O_T_EE_d``; the simulated
+            arm's ``T_base_ee_d``); None or ``terms.T_base_ee`` itself: the measured pose.
         :param finger_q_m, finger_dq_mps: the finger joints' positions and velocities (two
             each) for the JointState.
         """
@@ -96,7 +99,8 @@ class StateMessageBuilder:
         rs.mass_matrix = terms.mass_matrix.ravel(order="F").tolist()
         rs.O_Jac_EE = jacobian.ravel(order="F").tolist()
         o_t_ee = terms.T_base_ee.ravel(order="F").tolist()
-        rs.O_T_EE_d = o_t_ee
+        rs.O_T_EE_d = o_t_ee if T_base_ee_d is None or T_base_ee_d is terms.T_base_ee else \
+            T_base_ee_d.ravel(order="F").tolist()
         rs.tau_ext_hat_filtered = self._zeros7 if tau_ext_nm is None else tau_ext_nm.tolist()
         if contact is not None:
             rs.joint_contact = contact.joint_contact.tolist()

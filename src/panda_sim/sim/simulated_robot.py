@@ -129,6 +129,7 @@ No ROS here; the physics backend is any object with the :class:`~panda_sim.sim.p
 methods used below (``reset``, ``joint_state``, ``apply_joint_torques``).
 """
 from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 
@@ -341,6 +342,14 @@ class RobotStatus:
     (the measured state in TORQUE_MODE). ``control_mode`` is the JointCommand mode being
     executed, 0 while holding. ``command_stale`` is True while a stale TORQUE_MODE command is
     held instead of replayed; ``stale_holds`` counts those episodes, ``stale_steps`` their steps.
+
+    ``q_ee_d_rad`` are the joint positions whose end-effector pose is the desired one
+    (RobotState's ``O_T_EE_d``, the last desired pose of the motion generation): the commanded
+    position in POSITION_MODE and IMPEDANCE_MODE (where the command takes the arm, clipped into
+    the limits as the target is), the reference being tracked otherwise (``q_d_rad`` of a
+    trajectory, of VELOCITY_MODE's integrated velocity, of the hold and of a brake), and None
+    in TORQUE_MODE, where no motion is generated and the desired pose is the measured one (as
+    ``q_d_rad`` is the measured position there).
     """
 
     robot_mode: int = robot_modes.IDLE
@@ -354,6 +363,7 @@ class RobotStatus:
     gravity_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     q_d_rad: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     dq_d_radps: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
+    q_ee_d_rad: Optional[np.ndarray] = None
     torque_saturated: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS, bool))
     commanding: bool = False
     control_mode: int = 0
@@ -440,7 +450,7 @@ class SimulatedRobot:
         old = getattr(self, "status", None)
         self.status = RobotStatus(robot_mode=mode, tau_applied_nm=g.copy(),
                                   tau_measured_nm=g.copy(), tau_motor_nm=g.copy(),
-                                  gravity_nm=g, q_d_rad=q.copy())
+                                  gravity_nm=g, q_d_rad=q.copy(), q_ee_d_rad=q.copy())
         if old is not None:  # the stale-hold counters are totals of the run
             self.status.stale_holds, self.status.stale_steps = old.stale_holds, old.stale_steps
 
@@ -682,6 +692,7 @@ class SimulatedRobot:
         st.control_mode = 0
         st.tau_commanded_nm = self._zeros.copy()
         st.q_d_rad, st.dq_d_radps = self._hold_q.copy(), self._zeros.copy()
+        st.q_ee_d_rad = st.q_d_rad
         p = self.params
         request = g + spring_damper_torque_nm(q, dq, self._hold_q, self._zeros,
                                               p.hold_stiffness_nmprad, p.hold_damping_nmsprad,
@@ -717,6 +728,7 @@ class SimulatedRobot:
             q, dq, q_d, dq_d, p.hold_stiffness_nmprad, p.hold_damping_nmsprad, M, self.dt_s)
         request += self._position_integral(q_d - q, dq_d, dq)
         st.q_d_rad, st.dq_d_radps = q_d, dq_d
+        st.q_ee_d_rad = q_d
         st.tau_commanded_nm = request - g
         return request
 
@@ -733,6 +745,7 @@ class SimulatedRobot:
         if mode == TORQUE_MODE:
             st.tau_commanded_nm = cmd.effort
             st.q_d_rad, st.dq_d_radps = q, dq
+            st.q_ee_d_rad = None   # no motion generated: the desired pose is the measured one
             return g + cmd.effort
         lim = self.limits
         terms = self._terms
@@ -747,6 +760,7 @@ class SimulatedRobot:
             q_cmd = np.minimum(np.maximum(cmd.position, self._target_lo), self._target_hi)
             if entered:
                 offset.start(q - q_cmd, dq - dq_cmd)
+            q_ee_d = q_cmd
             q_d, dq_d = q_cmd + offset.q_rad, dq_cmd + offset.dq_radps
             x = offset.profile
             offset.advance(acceleration_towards_position(
@@ -768,9 +782,11 @@ class SimulatedRobot:
                 ddx = acceleration_towards_position(x.q_rad, x.dq_radps, target, self._zeros,
                                                     p.speed_ratio * self._dq_ref_max,
                                                     lim.ddq_max_radps2, self.dt_s)
+                q_ee_d = target
             elif mode == VELOCITY_MODE:
                 ddx = acceleration_towards_velocity(x.dq_radps, cmd.velocity, self._dq_ref_max,
                                                     lim.ddq_max_radps2, self.dt_s)
+                q_ee_d = q_d
             else:  # set_command lets only known modes in
                 raise AssertionError(f"unhandled mode {MODE_NAMES.get(mode, mode)}")
             ref.advance(ddx)  # ref.ddq_radps2: the reference's acceleration over this step
@@ -778,6 +794,7 @@ class SimulatedRobot:
                 q, dq, q_d, dq_d, p.hold_stiffness_nmprad, p.hold_damping_nmsprad, M, self.dt_s)
             request += self._position_integral(q_d - q, dq_d, dq)
         st.q_d_rad, st.dq_d_radps = q_d, dq_d
+        st.q_ee_d_rad = q_ee_d
         st.tau_commanded_nm = request - g
         return request
 

@@ -10,6 +10,13 @@ decides its torques and updates its estimate from the state observed after the p
 Gazebo-style body wrenches are applied, PyBullet steps, and each arm observes its new state and
 checks its limits.
 
+The desired end-effector pose of the published state (RobotState's ``O_T_EE_d``,
+:attr:`SimulatedArm.T_base_ee_d`) is the robot's model's forward kinematics of the joint
+positions the step's command asks for (``RobotStatus.q_ee_d_rad``), evaluated when a state
+asks for it and only when those positions changed: once per POSITION or IMPEDANCE command,
+once per hold, once per published state while a trajectory or a velocity is followed; in
+TORQUE_MODE it is the measured pose, with no kinematics of its own.
+
 The simulator node (:mod:`panda_sim.ros.simulator_node`) wires this to ROS; benchmarks and
 tests run it in-process.
 """
@@ -74,6 +81,8 @@ class SimulatedArm:
         self.body_links = {b: [arm.link_ids[n] for n, bb in lumped.items() if bb == b]
                            for b in set(lumped.values())}
         self.terms = None
+        self._ee_d_key = None   # the joint positions (bytes) the desired EE pose is of
+        self._ee_d = None
         self.observe()
         #: the hand: its command, advanced every step from the fingers' measured width
         self.gripper = Gripper(gripper_params, width_m=arm.finger_width_m)
@@ -96,6 +105,21 @@ class SimulatedArm:
         q, dq = self.sensors.measure(*self.arm.joint_state())
         self.terms = self.model.evaluate(q, dq)
         return self.robot.check_limits(q, dq)
+
+    @property
+    def T_base_ee_d(self):
+        """The desired EE pose in O (4x4) of the state :meth:`observe` left: the model's
+        forward kinematics of ``robot.status.q_ee_d_rad`` (recomputed only when those change),
+        or the measured pose (``terms.T_base_ee``) when the command is a torque. Not to be
+        modified."""
+        q = self.robot.status.q_ee_d_rad
+        if q is None:
+            return self.terms.T_base_ee
+        key = q.tobytes()
+        if key != self._ee_d_key:
+            self._ee_d = self.model.T_base_ee(q)
+            self._ee_d_key = key
+        return self._ee_d
 
     @property
     def contact(self):
