@@ -32,6 +32,7 @@ add_service_files(FILES
   UnloadController.srv
   ListControllerTypes.srv
   ReloadControllerLibraries.srv
+  SetForceTorqueCollisionBehavior.srv
 )
 add_action_files(FILES ErrorRecovery.action FollowJointTrajectory.action Grasp.action Move.action
   Homing.action Stop.action)

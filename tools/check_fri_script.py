@@ -16,8 +16,11 @@ found, and prints ``STUB <module>: <why>``:
   (ArmInterface turns the error flags into a dict with it);
 * ``tf``: its ``TransformListener`` raises (only FRI's frame-changing calls use it, and those
   cannot work in this layout);
-* ``franka_msgs.srv`` and ``franka_control.srv``: service types panda_sim does not serve
-  (frame and collision-behaviour services); each type raises when instantiated.
+* ``franka_msgs.srv`` and ``franka_control.srv``: the service types panda_sim does not serve
+  (the frame services, the full collision behaviour); each raises when instantiated (a
+  ``rospy.ServiceProxy`` of it can be built, as FRI builds them). The one panda_sim serves,
+  ``SetForceTorqueCollisionBehavior``, is the vendored ``franka_msgs`` type under both names;
+  a vendored ``franka_msgs.srv`` is kept and only given the missing names.
 """
 import importlib.util
 import sys
@@ -30,7 +33,7 @@ STUB_REASONS = {
                      "trajectory action",
     "rospy_message_converter": "not installed; a stand-in converts the error flags",
     "tf": "ROS tf (Python) is not installed; only FRI's frame-changing calls need it",
-    "franka_msgs.srv": "panda_sim does not serve FRI's frame and collision services",
+    "franka_msgs.srv": "panda_sim does not serve FRI's frame and full collision services",
     "franka_control.srv": "panda_sim does not serve FRI's frame services",
 }
 
@@ -48,27 +51,54 @@ def _unavailable(what):
     return fail
 
 
-class _UnavailableType:
-    """A placeholder message or service type: importable, never usable."""
+try:   # a placeholder is a message class to rospy, so that a ServiceProxy of it can be built
+    from genpy import Message as _MessageBase
+except ImportError:
+    _MessageBase = object
+
+
+class _UnavailableType(_MessageBase):
+    """A placeholder message or service type: importable, a ``rospy.ServiceProxy`` of it can
+    be built (it has the class attributes one reads), never instantiated."""
 
     def __init__(self, *args, **kwargs):
         raise RuntimeError(f"{type(self).__name__} is not served by panda_sim "
                            "(tools/check_fri stub)")
 
 
-def _type_module(name):
-    """A module whose every attribute is a placeholder type (PEP 562 ``__getattr__``)."""
-    module = types.ModuleType(name)
+def _placeholder(module_name, attr):
+    cls = type(attr, (_UnavailableType,), {"_type": f"{module_name}/{attr}",
+                                           "_md5sum": "tools-check-fri-stub"})
+    cls._request_class = cls._response_class = cls
+    return cls
 
+
+def _served_type(attr):
+    """The vendored franka_msgs service type of that name, if there is one."""
+    try:
+        return getattr(importlib.import_module("franka_msgs.srv"), attr)
+    except (ImportError, AttributeError):
+        return None
+
+
+def _add_placeholders(module):
+    """Give ``module`` a PEP 562 ``__getattr__``: a name it lacks is the vendored franka_msgs
+    type of that name where there is one, else a placeholder type."""
     def __getattr__(attr):
         if attr.startswith("__"):
             raise AttributeError(attr)
-        cls = type(attr, (_UnavailableType,), {})
+        cls = _served_type(attr) if module.__name__ != "franka_msgs.srv" else None
+        cls = cls or _placeholder(module.__name__.split(".")[0], attr)
         setattr(module, attr, cls)
         return cls
 
     module.__getattr__ = __getattr__
     return module
+
+
+def _type_module(name):
+    """A module whose every attribute is a served or a placeholder type."""
+    return _add_placeholders(types.ModuleType(name))
 
 
 def message_to_dict(msg):
@@ -86,6 +116,12 @@ def install_stubs(modules=None, report=print):
     stubbed = []
     for name in STUB_REASONS:
         if modules is not None and name not in modules:
+            continue
+        if name == "franka_msgs.srv" and name not in sys.modules and not _missing(name):
+            # the vendored module: its types stay, the ones panda_sim does not define are added
+            _add_placeholders(importlib.import_module(name))
+            stubbed.append(name)
+            report(f"STUB {name}: {STUB_REASONS[name]} (its vendored types kept)")
             continue
         if name in sys.modules or not _missing(name):
             continue

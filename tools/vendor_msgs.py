@@ -22,7 +22,8 @@ ROOT = Path(__file__).resolve().parent.parent
 #: ``matches`` names the upstream release whose definitions (and md5sums) these equal.
 VENDOR_PACKAGES = {
     "franka_msgs": dict(matches="franka_ros 0.7.1",
-                        msg=["Errors"], action=["ErrorRecovery"]),
+                        msg=["Errors"], srv=["SetForceTorqueCollisionBehavior"],
+                        action=["ErrorRecovery"]),
     "franka_core_msgs": dict(matches="franka_ros_interface v0.7.1-dev",
                              msg=["RobotState", "EndPointState", "JointCommand", "JointLimits"],
                              rewrites={"Errors": "franka_msgs/Errors"}),

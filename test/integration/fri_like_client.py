@@ -12,6 +12,7 @@ from control_msgs.msg import FollowJointTrajectoryAction, FollowJointTrajectoryG
 from controller_manager_msgs.srv import ListControllers, LoadController, SwitchController
 from franka_core_msgs.msg import EndPointState, JointCommand, RobotState
 from franka_msgs.msg import ErrorRecoveryActionGoal
+from franka_msgs.srv import SetForceTorqueCollisionBehavior
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectoryPoint
 
@@ -21,11 +22,14 @@ from waiting import wait_for
 STRICT = 2
 #: the sheet, l. 59: the trajectory is done once every joint is this close (rad)
 THRESHOLD_RAD = 0.00085
+#: the sheet, l. 91-93: looked up by this absolute name, also in simulation
+COLLISION_BEHAVIOUR = "/franka_ros_interface/franka_control/set_force_torque_collision_behavior"
 
 
 class FriLikeArm:
     """ArmInterface's calls: construction, move_to_neutral, move_to_joint_positions,
-    set_joint_torques, endpoint_pose; :meth:`enable` is RobotEnable().enable()."""
+    set_joint_torques, endpoint_pose, the collision behaviour; :meth:`enable` is
+    RobotEnable().enable()."""
 
     def __init__(self):
         # the sheet, l. 8: /SIMULATOR_ true -> the namespace /panda_simulator
@@ -73,6 +77,14 @@ class FriLikeArm:
         self.list = rospy.ServiceProxy(cm + "list_controllers", ListControllers)
         self.switch = rospy.ServiceProxy(cm + "switch_controller", SwitchController)
         self.load = rospy.ServiceProxy(cm + "load_controller", LoadController)
+        # l. 91-93: the collision behaviour service, waited for 1 s at construction; without
+        # it the thresholds cannot be changed (None)
+        try:
+            rospy.wait_for_service(COLLISION_BEHAVIOUR, timeout=1.0)
+            self.collision_behaviour = rospy.ServiceProxy(COLLISION_BEHAVIOUR,
+                                                          SetForceTorqueCollisionBehavior)
+        except rospy.ROSException:
+            self.collision_behaviour = None
         if not wait_for(lambda: self.state is not None and self.q and self.tip is not None, 30.0):
             raise RuntimeError("no state on " + sc)
         if not wait_for(lambda: self.pub.get_num_connections() > 0, 30.0):
@@ -193,6 +205,14 @@ class FriLikeArm:
         self.command.mode = JointCommand.TORQUE_MODE
         self.command.header.stamp = rospy.Time.now()
         self.pub.publish(self.command)
+
+    def set_collision_behaviour(self, torque_lower, torque_upper, force_lower, force_upper):
+        """l. 94: the lower (contact) and upper (collision) thresholds of the 7 joint torques
+        and the 6 Cartesian components. Returns the response (``success``, ``error``)."""
+        return self.collision_behaviour(lower_torque_thresholds_nominal=list(torque_lower),
+                                        upper_torque_thresholds_nominal=list(torque_upper),
+                                        lower_force_thresholds_nominal=list(force_lower),
+                                        upper_force_thresholds_nominal=list(force_upper))
 
     # -- RobotEnable -----------------------------------------------------------------------
     def enable(self, max_s=5.0):

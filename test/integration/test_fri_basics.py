@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The calls franka_ros_interface (FRI) makes before and around motion, made by a client of
 this test's own, following ../shared/reference/franka_interface_compat.md ("the sheet"):
-the robot parameters ArmInterface reads, the neutral pose, and RobotEnable().enable()'s raw
-error-recovery goals. Real time, vendor message types only (as FRI imports them)."""
+the robot parameters ArmInterface reads, the neutral pose, RobotEnable().enable()'s raw
+error-recovery goals, and the collision behaviour service (through fri_like_client's
+FriLikeArm). Real time, vendor message types only (as FRI imports them)."""
 import sys
 import threading
 import time
@@ -14,7 +15,10 @@ import rostest
 from actionlib_msgs.msg import GoalStatus
 from franka_core_msgs.msg import JointCommand, RobotState
 from franka_msgs.msg import ErrorRecoveryActionGoal, ErrorRecoveryActionResult
+from gazebo_msgs.srv import ApplyBodyWrench, ApplyBodyWrenchRequest, BodyRequest
 from sensor_msgs.msg import JointState
+
+from fri_like_client import FriLikeArm
 
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
 from panda_sim.srv import ResetArm
@@ -23,6 +27,8 @@ from waiting import wait_for
 NS = "/panda_simulator/"   # the sheet: /SIMULATOR_ true -> FRI's namespace /panda_simulator
 SC = NS + "custom_franka_state_controller/"
 RECOVERY = NS + "franka_control/error_recovery/"   # the sheet, "Error recovery"
+#: the simulator's default thresholds (config/sim.yaml): contact 20 Nm / 20 N, collision 300
+DEFAULT_THRESHOLDS = ([20.0] * 7, [300.0] * 7, [20.0] * 6, [300.0] * 6)
 
 
 class FriBasicsTest(unittest.TestCase):
@@ -180,6 +186,59 @@ class FriBasicsTest(unittest.TestCase):
             time.sleep(0.01)
         self.assertEqual(self.mode(), RobotState.ROBOT_MODE_MOVE)
         self.assertLess(np.abs(self.joints() - q_cmd).max(), 2e-3)
+
+    def flags_over(self, seconds):
+        """The Cartesian contact and collision flags of every state seen in ``seconds``, each
+        as the set of components flagged in some state."""
+        contact, collision = set(), set()
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            with self.lock:
+                st = self.state
+            contact |= {i for i, f in enumerate(st.cartesian_contact) if f}
+            collision |= {i for i, f in enumerate(st.cartesian_collision) if f}
+            time.sleep(0.01)
+        return contact, collision
+
+    def test_e_collision_thresholds_change_the_contact_flags(self):
+        arm = FriLikeArm()      # the sheet, l. 91-93: found within its 1 s wait
+        self.assertIsNotNone(arm.collision_behaviour)
+        apply = rospy.ServiceProxy("/gazebo/apply_body_wrench", ApplyBodyWrench)
+        clear = rospy.ServiceProxy("/gazebo/clear_body_wrenches", BodyRequest)
+        push = ApplyBodyWrenchRequest(body_name="panda::panda_link7")
+        push.wrench.force.z = -40.0      # 40 N down on the hand, held by the arm
+        push.duration = rospy.Duration(-1.0)
+        self.assertTrue(apply(push).success)
+        try:
+            time.sleep(1.0)              # the estimate settles within 0.1 s
+            contact, collision = self.flags_over(0.3)
+            self.assertTrue(contact)     # 40 N: above the 20 N contact threshold
+            self.assertEqual(collision, set())
+            # collision from 30 N, contact from 10 N: the same push is a collision now
+            res = arm.set_collision_behaviour([20.0] * 7, [300.0] * 7, [10.0] * 6, [30.0] * 6)
+            self.assertTrue(res.success, res.error)
+            time.sleep(0.1)
+            contact, collision = self.flags_over(0.3)
+            self.assertTrue(collision)
+            self.assertLessEqual(collision, contact)
+            # contact from 60 N: no flag at all
+            res = arm.set_collision_behaviour([20.0] * 7, [300.0] * 7, [60.0] * 6, [300.0] * 6)
+            self.assertTrue(res.success, res.error)
+            time.sleep(0.1)
+            self.assertEqual(self.flags_over(0.3), (set(), set()))
+            # refused, changing nothing: lower above upper, a negative threshold
+            res = arm.set_collision_behaviour([20.0] * 7, [300.0] * 7, [10.0] * 6, [5.0] * 6)
+            self.assertFalse(res.success)
+            self.assertIn("upper_force_thresholds_nominal", res.error)
+            res = arm.set_collision_behaviour([-1.0] * 7, [300.0] * 7, [10.0] * 6, [30.0] * 6)
+            self.assertFalse(res.success)
+            self.assertIn("lower_torque_thresholds_nominal", res.error)
+            time.sleep(0.1)
+            self.assertEqual(self.flags_over(0.3), (set(), set()))
+        finally:
+            res = arm.set_collision_behaviour(*DEFAULT_THRESHOLDS)
+            clear(body_name="panda::panda_link7")
+        self.assertTrue(res.success, res.error)
 
 
 if __name__ == "__main__":

@@ -54,6 +54,7 @@ class FriClientTest(unittest.TestCase):
         self.assertEqual(len(arm.names), 7)
         self.assertEqual(arm.arm_id, "panda")
         self.assertFalse(arm.moveit)
+        self.assertIsNotNone(arm.collision_behaviour)   # found within FRI's 1 s wait
         self.assertEqual(arm.running_motion_controllers(),
                          [arm.controllers["default_controller"]])
 

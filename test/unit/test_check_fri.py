@@ -86,6 +86,13 @@ except RuntimeError:
     print("SRV raises")
 import franka_msgs.msg
 print("REAL MSG", Errors._md5sum)
+print("REAL SRV", SetForceTorqueCollisionBehavior._md5sum)
+from franka_control.srv import SetForceTorqueCollisionBehavior as Old, SetFullCollisionBehavior
+print("OLD NAME", Old is SetForceTorqueCollisionBehavior)
+import rospy
+rospy.ServiceProxy("/franka_ros_interface/franka_control/set_full_collision_behavior",
+                   SetFullCollisionBehavior)
+print("PROXY builds")
 """
 
 
@@ -102,3 +109,6 @@ def test_the_stubs_stand_in_for_what_fri_imports_and_leave_the_vendored_messages
     assert int(errors[1]) > 10 and errors[2] == "False"   # every flag, none set
     from franka_msgs.msg import Errors
     assert f"REAL MSG {Errors._md5sum}" in lines
+    # the one service panda_sim serves is the vendored type, under FRI's old import too
+    assert "REAL SRV b1e592d1b6960bc05e6e3cba1eb02349" in lines
+    assert "OLD NAME True" in lines and "PROXY builds" in lines

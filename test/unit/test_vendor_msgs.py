@@ -16,6 +16,8 @@ REFERENCE_MD5 = {
     "franka_core_msgs/JointLimits": "c4c445eb2c9324525a704c84ca1e7598",
     "franka_msgs/Errors": "420c43ed3349b66b110f24531e7b53e5",
     "franka_msgs/ErrorRecoveryActionGoal": "4b30be6cd12b9e72826df56b481f40e0",
+    # franka_interface_compat.md, "Optional, beyond PS": franka_msgs 0.7.1
+    "franka_msgs/SetForceTorqueCollisionBehavior": "b1e592d1b6960bc05e6e3cba1eb02349",
     "gazebo_msgs/ApplyBodyWrench": "585b9f9618aa0581b207e2f2d90866bc",
     "gazebo_msgs/BodyRequest": "5eade9afe7f232d78005bd0cafeab755",
     "controller_manager_msgs/ListControllers": "1341feb2e63fa791f855565d0da950d8",
@@ -43,7 +45,7 @@ REFERENCE_MD5 = {
 }
 SERVICES = {"ApplyBodyWrench", "BodyRequest", "ListControllers", "SwitchController",
             "LoadController", "UnloadController", "ListControllerTypes",
-            "ReloadControllerLibraries"}
+            "ReloadControllerLibraries", "SetForceTorqueCollisionBehavior"}
 
 
 def load(full_name, package_override=None):

@@ -15,6 +15,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 
 from panda_sim.sim.command_watchdog import ERROR_COMMUNICATION, CommandWatchdog
+from panda_sim.sim.contact_monitor import ContactThresholds
 from panda_sim.sim.joint_command import CommandRejection, parse_joint_command
 from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResult, JointCommand,
                            JointLimits, RobotState)
@@ -23,7 +24,15 @@ from panda_sim.ros.controller_manager_services import ControllerManagerServices
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
 from panda_sim.ros.trajectory_action import TrajectoryActionServer
 from panda_sim.model import robot_modes
-from panda_sim.srv import ResetArm, ResetArmResponse
+from panda_sim.srv import (ResetArm, ResetArmResponse, SetForceTorqueCollisionBehavior,
+                           SetForceTorqueCollisionBehaviorResponse)
+
+#: franka_control's service that sets the contact and collision thresholds, under the names
+#: franka_ros_interface (which looks it up by this absolute name, also in simulation) and
+#: franka_ros serve it; relative to the robot's root namespace
+COLLISION_BEHAVIOR_SERVICES = tuple(
+    prefix + "franka_control/set_force_torque_collision_behavior"
+    for prefix in ("franka_ros_interface/", ""))
 
 
 def validate_joint_positions(q):
@@ -119,6 +128,9 @@ class RobotInterface:
                                             auto_start=False)
             server.start()
             self.recovery_servers.append(server)
+        for service in COLLISION_BEHAVIOR_SERVICES:
+            rospy.Service(root + service, SetForceTorqueCollisionBehavior,
+                          self._srv_collision_behavior)
         self.controller_manager = ControllerManagerServices(self, root)
         self.trajectory_server = TrajectoryActionServer(self, root)
 
@@ -207,6 +219,31 @@ class RobotInterface:
             self.sim.reset(q)
             self.publish_state(self.node.stamp())
         return ResetArmResponse(True, f"reset to {np.round(q, 4).tolist()}")
+
+    def _srv_collision_behavior(self, req):
+        """franka_control's set_force_torque_collision_behavior: lower thresholds are the
+        contact flags', upper the collision flags' (and the collision reflex's, where it is
+        on). A request that is not 7 and 6 finite values >= 0 with lower <= upper is refused
+        and changes nothing."""
+        with self.node.lock:
+            try:
+                thresholds = ContactThresholds.from_collision_behavior(
+                    req, collision_reflex=self.sim.contact_thresholds.collision_reflex)
+            except ValueError as e:
+                error = str(e)
+            else:
+                self.sim.set_contact_thresholds(thresholds)
+                error = ""
+        if error:
+            self.node.reject("set_force_torque_collision_behavior",
+                             f"{self.prefix}set_force_torque_collision_behavior: {error}; the "
+                             "thresholds are unchanged")
+            return SetForceTorqueCollisionBehaviorResponse(False, error)
+        rospy.loginfo("panda_sim: %scontact thresholds %s Nm / %s, collision thresholds %s Nm / "
+                      "%s (N, Nm)", self.prefix, thresholds.joint_contact_nm.tolist(),
+                      thresholds.cartesian_contact.tolist(), thresholds.joint_collision_nm.tolist(),
+                      thresholds.cartesian_collision.tolist())
+        return SetForceTorqueCollisionBehaviorResponse(True, "")
 
     def _on_recovery(self, goal_handle):
         goal_handle.set_accepted()

@@ -7,19 +7,34 @@ reflex is enabled, the robot stops in a reflex). franka_control's defaults (20 N
 both) would turn every intended push into a reflex, so here contacts report from 20 N / 20 Nm
 but collisions only from 300 N / 300 Nm (above the compliance feature's 200 N security
 threshold) and the collision reflex is off by default.
+
+franka_control's ``set_force_torque_collision_behavior`` service sets the thresholds at run
+time (:meth:`ContactThresholds.from_collision_behavior`): its *lower* thresholds are the
+contact ones, its *upper* the collision ones. It carries the *nominal* thresholds only; the
+real robot has a second set for acceleration phases, which this simulator does not separate.
 """
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from panda_sim.model.validation import fail
 
 
 def _full(value, n):
     return lambda: np.full(n, float(value))
 
 
+#: the attribute each of ``set_force_torque_collision_behavior``'s request fields sets
+COLLISION_BEHAVIOR_FIELDS = {"lower_torque_thresholds_nominal": "joint_contact_nm",
+                             "upper_torque_thresholds_nominal": "joint_collision_nm",
+                             "lower_force_thresholds_nominal": "cartesian_contact",
+                             "upper_force_thresholds_nominal": "cartesian_collision"}
+
+
 @dataclass
 class ContactThresholds:
-    """Thresholds on |tau_ext| (Nm, 7 joints) and |F_ext| (N and Nm, 6 components)."""
+    """Thresholds on |tau_ext| (Nm, 7 joints) and |F_ext| (N and Nm, 6 components): finite,
+    >= 0 (0: any non-zero estimate is flagged), collision not below contact."""
 
     joint_contact_nm: np.ndarray = field(default_factory=_full(20.0, 7))
     joint_collision_nm: np.ndarray = field(default_factory=_full(300.0, 7))
@@ -27,18 +42,40 @@ class ContactThresholds:
     cartesian_collision: np.ndarray = field(default_factory=_full(300.0, 6))
     collision_reflex: bool = False
 
-    def validated(self):
+    def validated(self, names=None):
+        """Self, its thresholds as float arrays; ValueError (naming each value by ``names``,
+        ``{attribute: shown name}``, else by its attribute) if one is not valid."""
+        names = names or {}
         for name in ("joint_contact_nm", "joint_collision_nm", "cartesian_contact",
                      "cartesian_collision"):
-            v = np.asarray(getattr(self, name), dtype=float)
             n = 7 if name.startswith("joint") else 6
-            if v.shape != (n,) or not np.all(np.isfinite(v)) or np.any(v <= 0):
-                raise ValueError(f"{name} must be {n} finite positive thresholds, got {v.tolist()}")
+            value = getattr(self, name)
+            try:
+                v = np.array(value, dtype=float)
+            except (TypeError, ValueError):
+                v = None
+            if v is None or v.shape != (n,) or not np.all(np.isfinite(v)) or np.any(v < 0):
+                fail(names.get(name, name), f"{n} finite thresholds >= 0", value)
             setattr(self, name, v)
-        if np.any(self.joint_collision_nm < self.joint_contact_nm) or \
-                np.any(self.cartesian_collision < self.cartesian_contact):
-            raise ValueError("collision thresholds must not be below the contact thresholds")
+        for contact, collision in (("joint_contact_nm", "joint_collision_nm"),
+                                   ("cartesian_contact", "cartesian_collision")):
+            low, high = getattr(self, contact), getattr(self, collision)
+            if np.any(high < low):
+                i = int(np.argmax(high < low))
+                raise ValueError(f"{names.get(collision, collision)} must not be below "
+                                 f"{names.get(contact, contact)}, got {high[i]:g} < {low[i]:g} "
+                                 f"at component {i + 1}")
         return self
+
+    @classmethod
+    def from_collision_behavior(cls, request, collision_reflex=False):
+        """The thresholds a ``set_force_torque_collision_behavior`` request (any object with
+        its four fields, :data:`COLLISION_BEHAVIOR_FIELDS`) asks for, validated; ValueError
+        naming the request's field otherwise."""
+        fields = COLLISION_BEHAVIOR_FIELDS
+        values = {attr: getattr(request, name) for name, attr in fields.items()}
+        return cls(**values, collision_reflex=collision_reflex).validated(
+            {attr: name for name, attr in fields.items()})
 
 
 @dataclass(frozen=True)

@@ -121,6 +121,12 @@ class SimulatedArm:
             self._ee_d_key = key
         return self._ee_d
 
+    def set_contact_thresholds(self, thresholds):
+        """Use these (validated) :class:`~panda_sim.sim.contact_monitor.ContactThresholds`
+        from now on: the flags of the current estimate are judged against them at once."""
+        self.contact_thresholds = thresholds
+        self._contact = None
+
     @property
     def contact(self):
         """Contact and collision flags of the current estimate (computed when asked for,
