@@ -51,6 +51,7 @@ class FriLikeArm:
             "custom_franka_state_controller", "panda_gripper_controller",
             "effort_joint_gravity_controller", "joint_state_controller")}
         self.speed_ratio = 0.15
+        self.trajectory = None   # the action client of the last move_to_joint_positions
         self.lock = threading.Lock()
         self.state = None
         self.q = {}
@@ -154,9 +155,10 @@ class FriLikeArm:
 
     def move_to_joint_positions(self, positions, timeout_s=10.0):
         """l. 46-48 and 56-59: position controller, two-point goal, poll at 100 Hz, 0.5 s
-        sleep. Returns the action's result (None if none came) and why the poll ended."""
+        sleep. Returns the action's result (None if none came yet: :attr:`trajectory` is its
+        action client) and why the poll ended."""
         self.set_motion_controller(self.controllers["position_controller"])
-        client = actionlib.SimpleActionClient(
+        client = self.trajectory = actionlib.SimpleActionClient(
             "/position_joint_trajectory_controller/follow_joint_trajectory",
             FollowJointTrajectoryAction)
         if not client.wait_for_server(rospy.Duration(3.0)):   # l. 56: 3 s, else FRI exits

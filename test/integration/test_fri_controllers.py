@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """franka_ros_interface's (FRI's) controller-manager calls and the trajectory goal of its
-move_to_joint_positions, made by a client of this test's own that follows
+move_to_joint_positions, made by this test and by fri_like_client's FriLikeArm, both following
 ../shared/reference/franka_interface_compat.md ("the sheet"). Real time, vendor types only."""
 import sys
 import threading
@@ -19,6 +19,7 @@ from franka_core_msgs.msg import JointCommand, RobotState
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectoryPoint
 
+from fri_like_client import FriLikeArm
 from panda_sim.srv import ResetArm
 from waiting import wait_for
 
@@ -142,49 +143,6 @@ class FriControllersTest(unittest.TestCase):
         self.assertEqual(self.running()[1], [position])
         self.assertFalse(self.load("no_such_controller").ok)
 
-    def move_to_joint_positions(self, target, speed=0.3, timeout_s=30.0):
-        """What the sheet says FRI's move_to_joint_positions does ("Controller manager
-        services" and "Trajectory action"); returns the action's result or None."""
-        for name in self.running()[1]:   # stop the running motion controller: STRICT, one by one
-            self.assertTrue(self.switch([], [name], SwitchControllerRequest.STRICT, False, 0.0).ok)
-            time.sleep(0.5)
-        self.assertEqual(self.running()[1], [])             # asserts none is running
-        position = self.config["position_controller"]
-        self.assertTrue(self.load(position).ok)             # loads if needed
-        self.assertTrue(self.switch([position], [], SwitchControllerRequest.STRICT, False,
-                                    0.0).ok)
-        client = actionlib.SimpleActionClient(   # waits 3 s for the server
-            "/position_joint_trajectory_controller/follow_joint_trajectory",
-            FollowJointTrajectoryAction)
-        self.assertTrue(client.wait_for_server(rospy.Duration(3.0)))
-        names = rospy.get_param("/robot_config/joint_names")
-        vmax = rospy.get_param("/robot_config/joint_config/joint_velocity_limit")
-        q_now, _ = self.joints()
-        dq = np.abs(np.asarray([target[n] for n in names]) - q_now)
-        # two points: the current q at 1e-4 s, the target at T; velocities 1e-4
-        T = max(max(d / vmax[n] for d, n in zip(dq, names)), 0.5) / speed
-        goal = FollowJointTrajectoryGoal()
-        goal.goal_time_tolerance = rospy.Duration(0.1)
-        goal.trajectory.joint_names = names
-        goal.trajectory.points = [
-            JointTrajectoryPoint(positions=q_now.tolist(), velocities=[1e-4] * 7,
-                                 time_from_start=rospy.Duration(1e-4)),
-            JointTrajectoryPoint(positions=[target[n] for n in names], velocities=[1e-4] * 7,
-                                 time_from_start=rospy.Duration(T))]
-        goal.trajectory.header.stamp = rospy.Time.now()
-        client.send_goal(goal)
-        deadline = time.monotonic() + T + timeout_s
-        rate = rospy.Rate(100)    # polls at 100 Hz until a result or all |dq| < 0.00085 rad
-        while time.monotonic() < deadline and not rospy.is_shutdown():
-            if client.get_result() is not None:
-                break
-            q, _ = self.joints()
-            if np.all(np.abs(np.asarray([target[n] for n in names]) - q) < 0.00085):
-                break
-            rate.sleep()
-        client.wait_for_result(rospy.Duration(10.0))
-        return client.get_result()
-
     def test_e_move_to_neutral_like_fri(self):
         # start away from the neutral pose (the sheet: /robot_config/neutral_pose)
         neutral = rospy.get_param("/robot_config/neutral_pose")
@@ -192,7 +150,12 @@ class FriControllersTest(unittest.TestCase):
         q_away = [neutral[n] + d for n, d in zip(names, (0.3, -0.2, 0.25, 0.3, -0.3, 0.2, 0.4))]
         self.assertTrue(rospy.ServiceProxy(NS + "reset", ResetArm)(q_away).success)
         time.sleep(0.5)
-        result = self.move_to_joint_positions(neutral)
+        arm = FriLikeArm()           # FRI's move_to_joint_positions, at speed 0.3
+        arm.speed_ratio = 0.3
+        _, why = arm.move_to_joint_positions(neutral, timeout_s=30.0)
+        self.assertIn(why, ("result", "within the threshold"))
+        self.assertTrue(arm.trajectory.wait_for_result(rospy.Duration(10.0)))
+        result = arm.trajectory.get_result()
         self.assertIsNotNone(result)
         self.assertEqual(result.error_code, 0, result.error_string)
         q, _ = self.joints()
