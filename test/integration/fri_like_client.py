@@ -12,6 +12,7 @@ from control_msgs.msg import FollowJointTrajectoryAction, FollowJointTrajectoryG
 from controller_manager_msgs.srv import ListControllers, LoadController, SwitchController
 from franka_core_msgs.msg import EndPointState, JointCommand, RobotState
 from franka_msgs.msg import ErrorRecoveryActionGoal
+from franka_msgs.srv import SetForceTorqueCollisionBehavior
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectoryPoint
 
@@ -21,11 +22,14 @@ from waiting import wait_for
 STRICT = 2
 #: the sheet, l. 59: the trajectory is done once every joint is this close (rad)
 THRESHOLD_RAD = 0.00085
+#: the sheet, l. 91-93: looked up by this absolute name, also in simulation
+COLLISION_BEHAVIOUR = "/franka_ros_interface/franka_control/set_force_torque_collision_behavior"
 
 
 class FriLikeArm:
     """ArmInterface's calls: construction, move_to_neutral, move_to_joint_positions,
-    set_joint_torques, endpoint_pose; :meth:`enable` is RobotEnable().enable()."""
+    set_joint_torques, endpoint_pose, the collision behaviour; :meth:`enable` is
+    RobotEnable().enable()."""
 
     def __init__(self):
         # the sheet, l. 8: /SIMULATOR_ true -> the namespace /panda_simulator
@@ -47,6 +51,7 @@ class FriLikeArm:
             "custom_franka_state_controller", "panda_gripper_controller",
             "effort_joint_gravity_controller", "joint_state_controller")}
         self.speed_ratio = 0.15
+        self.trajectory = None   # the action client of the last move_to_joint_positions
         self.lock = threading.Lock()
         self.state = None
         self.q = {}
@@ -73,6 +78,14 @@ class FriLikeArm:
         self.list = rospy.ServiceProxy(cm + "list_controllers", ListControllers)
         self.switch = rospy.ServiceProxy(cm + "switch_controller", SwitchController)
         self.load = rospy.ServiceProxy(cm + "load_controller", LoadController)
+        # l. 91-93: the collision behaviour service, waited for 1 s at construction; without
+        # it the thresholds cannot be changed (None)
+        try:
+            rospy.wait_for_service(COLLISION_BEHAVIOUR, timeout=1.0)
+            self.collision_behaviour = rospy.ServiceProxy(COLLISION_BEHAVIOUR,
+                                                          SetForceTorqueCollisionBehavior)
+        except rospy.ROSException:
+            self.collision_behaviour = None
         if not wait_for(lambda: self.state is not None and self.q and self.tip is not None, 30.0):
             raise RuntimeError("no state on " + sc)
         if not wait_for(lambda: self.pub.get_num_connections() > 0, 30.0):
@@ -142,9 +155,10 @@ class FriLikeArm:
 
     def move_to_joint_positions(self, positions, timeout_s=10.0):
         """l. 46-48 and 56-59: position controller, two-point goal, poll at 100 Hz, 0.5 s
-        sleep. Returns the action's result (None if none came) and why the poll ended."""
+        sleep. Returns the action's result (None if none came yet: :attr:`trajectory` is its
+        action client) and why the poll ended."""
         self.set_motion_controller(self.controllers["position_controller"])
-        client = actionlib.SimpleActionClient(
+        client = self.trajectory = actionlib.SimpleActionClient(
             "/position_joint_trajectory_controller/follow_joint_trajectory",
             FollowJointTrajectoryAction)
         if not client.wait_for_server(rospy.Duration(3.0)):   # l. 56: 3 s, else FRI exits
@@ -193,6 +207,14 @@ class FriLikeArm:
         self.command.mode = JointCommand.TORQUE_MODE
         self.command.header.stamp = rospy.Time.now()
         self.pub.publish(self.command)
+
+    def set_collision_behaviour(self, torque_lower, torque_upper, force_lower, force_upper):
+        """l. 94: the lower (contact) and upper (collision) thresholds of the 7 joint torques
+        and the 6 Cartesian components. Returns the response (``success``, ``error``)."""
+        return self.collision_behaviour(lower_torque_thresholds_nominal=list(torque_lower),
+                                        upper_torque_thresholds_nominal=list(torque_upper),
+                                        lower_force_thresholds_nominal=list(force_lower),
+                                        upper_force_thresholds_nominal=list(force_upper))
 
     # -- RobotEnable -----------------------------------------------------------------------
     def enable(self, max_s=5.0):
