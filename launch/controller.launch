@@ -63,10 +63,10 @@
   <arg name="speed_limit_mps" default="profile" doc="force-mode steady speed limit (damped 0.25); 0 = none (needs D &gt; 0); the Panda's Cartesian limit is 1.7 (m/s; [0, 1.7] or 'profile')"/>
   <arg name="release_delay_s" default="profile" doc="force must stay below the minimum this long to release (damped 0.1, thesis 0) (s; [0, 10] or 'profile')"/>
   <arg name="return_speed_mps" default="profile" doc="speed of the return to the reference (damped 0.1); 0 = jump (m/s; [0, 1.7] or 'profile')"/>
-  <arg name="brake_damping_nspm" default="profile" doc="safety-stop brake damping (400) (N s/m; [0, 10000] or 'profile')"/>
+  <arg name="brake_damping_nspm" default="profile" doc="brake damping of a FAULT (non-finite input; a safety stop holds its pose instead) (400) (N s/m; [0, 10000] or 'profile')"/>
   <arg name="drift_threshold_n" default="profile" doc="signal drift: forces at or below are noise (2); drift &lt; minimum &lt; security (N; &gt;= 0 or 'profile')"/>
   <arg name="minimum_force_n" default="profile" doc="a force above this, held for the delay, starts force mode (20) (N; &gt;= 0 or 'profile')"/>
-  <arg name="security_threshold_n" default="profile" doc="a force at or above this is a safety stop (thesis 200), above the minimum (N; [0, 1000] or 'profile')"/>
+  <arg name="security_threshold_n" default="profile" doc="a force at or above this is a safety stop (damped 80, within what the 12 Nm wrist holds; thesis 200), above the minimum (N; [0, 1000] or 'profile')"/>
   <arg name="detection_delay_s" default="profile" doc="how long a force must persist above the minimum (0.3; appendix code 0); force thresholds and delays change in stiffness mode only (s; [0, 10] or 'profile')"/>
   <arg name="keep_fraction" default="profile" doc="dominant-axis filter: keep components at least this share of the largest (damped 0.3, thesis 0.2) ([0, 1] or 'profile')"/>
   <arg name="osc_kp_pos_per_s2" default="1600.0" doc="position stiffness per unit mass Kp (omega_n 40 rad/s; beyond the maximum unstable at 1 kHz) (1/s^2; [0, 100000])"/>

@@ -51,7 +51,7 @@ def test_dead_band_speed_cap_and_lowpass():
     np.testing.assert_array_equal(outs[-1].reference_position_m, X0)
     np.testing.assert_allclose(dead_band([0.0, 0.0, -10.0], 3.0), [0.0, 0.0, -7.0])
     assert np.linalg.norm(dead_band([3.0001, 0.0, 0.0], 3.0)) < 1e-3   # continuous at the band
-    ctrl = AdmittanceController(AdmittanceParams(max_speed_mps=0.5))
+    ctrl = AdmittanceController(AdmittanceParams(max_speed_mps=0.5, security_threshold_n=200.0))
     outs = drive(ctrl, 2.0, [150.0, 0.0, 0.0])
     speeds = [np.linalg.norm(o.reference_velocity_mps) for o in outs]
     assert max(speeds) <= 0.5 + 1e-12 and speeds[-1] == pytest.approx(0.5)

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 import panda_sim.features.compliance as compliance
 from panda_sim.features.compliance import (LATCHED_MODES, ComplianceController, ComplianceMode,
                                            ComplianceParams, ForceSignConvention, ReleaseBehaviour,
-                                           SettleRule, force_env_on_robot_n)
+                                           SettleRule, StopLaw, force_env_on_robot_n)
 from panda_sim.features.force_detection import ThresholdNorm, force_magnitude_n
 
 HOME = np.array([0.3, 0.0, 0.5])
@@ -59,10 +59,22 @@ def modes_in_order(outs):
     return seq
 
 
-def step(controller, t, force, position=HOME, velocity=ZERO3, pd=None):
+def step(controller, t, force, position=HOME, velocity=ZERO3, pd=None, hold=None):
     if pd is None:
         pd = np.concatenate([ZERO3, PD_ANGULAR])
-    return controller.update(t, force, position, velocity, pd)
+    return controller.update(t, force, position, velocity, pd, hold_wrench=hold)
+
+
+class CountedHold:
+    """A stand-in for the node's pose hold: a fixed wrench, and how often it was asked."""
+
+    def __init__(self, wrench=(1.0, 2.0, 3.0, 0.4, 0.5, 0.6)):
+        self.wrench = np.array(wrench, dtype=float)
+        self.calls = 0
+
+    def __call__(self):
+        self.calls += 1
+        return self.wrench
 
 
 # -- profiles and parameters --------------------------------------------------------------
@@ -73,7 +85,11 @@ def test_profiles_hold_the_thesis_constants():
     for p in (d, t, c):
         assert p.k_force == 1.2
         ff = p.force_filter
-        assert (ff.drift_threshold_n, ff.minimum_force_n, ff.security_threshold_n) == (2, 20, 200)
+        assert (ff.drift_threshold_n, ff.minimum_force_n) == (2, 20)
+    assert (d.force_filter.security_threshold_n, t.force_filter.security_threshold_n,
+            c.force_filter.security_threshold_n) == (80, 200, 200)
+    assert (d.stop_law, t.stop_law, c.stop_law) == (StopLaw.HOLD_POSE, StopLaw.STIFFNESS,
+                                                     StopLaw.STIFFNESS)
     assert (d.force_filter.keep_fraction, t.force_filter.keep_fraction,
             c.force_filter.keep_fraction) == (0.3, 0.2, 0.3)
     assert (d.k_smoothen, t.k_smoothen, c.k_smoothen) == (0.1, 0.1, -0.1)
@@ -311,28 +327,101 @@ def test_without_a_reference_the_first_position_is_held():
 
 # -- safety stop ---------------------------------------------------------------------------
 
-def test_ramp_past_200n_enters_safety_stop_and_stays_until_clear():
+def wrist_torques_nm(force_n, gravity=True):
+    """What joints 5-7 must give (Nm, with the gravity compensation's share) to hold a force
+    ``force_n`` (3,) acting on the flange at franka_ros_interface's neutral pose."""
+    from panda_sim.model.dynamics import PandaDynamics
+    from panda_sim.model.panda_model import NEUTRAL_Q_RAD
+    terms = PandaDynamics().evaluate(NEUTRAL_Q_RAD, np.zeros(7))
+    tau = terms.jacobian_ee.T @ np.concatenate([-np.asarray(force_n, dtype=float), ZERO3])
+    if gravity:
+        tau = tau + terms.gravity_nm
+    return tau[4:]
+
+
+def test_the_default_threshold_is_one_the_wrist_can_still_hold():
+    # the stop fires on the estimate, which lags a push ramping to 100 N in 0.2 s (500 N/s)
+    # by its 1/K_O = 10 ms and 5 ms filter: 7.5 N; at the damped profile's threshold plus
+    # that lag the 12 Nm wrist still holds along +-x and +-y, gravity load included
+    lag_n = 500.0 * 0.015
+    pushes = [sign * np.eye(3)[axis] for axis in (0, 1) for sign in (1.0, -1.0)]
+    for push in pushes:
+        held = wrist_torques_nm((compliance.SECURITY_THRESHOLD_N + lag_n) * push)
+        assert np.abs(held).max() < 12.0, (push, held)
+    # the thesis's 200 N is far beyond: the wrist gives way before such a stop
+    assert all(np.abs(wrist_torques_nm(compliance.THESIS_SECURITY_THRESHOLD_N * p)).max() > 12.0
+               for p in pushes)
+    # docs/safety.md: "the 12 Nm wrist gives way near 110 N" at the flange along x or y
+    assert [12.0 / np.abs(wrist_torques_nm(100.0 * p, gravity=False)).max() * 100.0
+            for p in pushes] == pytest.approx([108.6] * 2 + [109.6] * 2, abs=0.5)
+
+
+def test_ramp_past_80n_enters_safety_stop_holds_the_pose_and_stays_until_clear():
     ctrl = ComplianceController(ComplianceParams.damped(), HOME)
+    hold = CountedHold()
     v = np.array([0.05, 0.0, -0.1])
+    pd = np.array([7.0, 8.0, 9.0, 0.1, 0.2, 0.3])
     outs = []
     for k in range(0, 401):  # 100 Hz; -100 N/s on z for 3 s, then nothing
         t = k * 0.01
         f = [0.0, 0.0, -100.0 * t] if t <= 3.0 else ZERO3
-        outs.append((t, step(ctrl, t, f, velocity=v)))
+        outs.append((t, step(ctrl, t, f, velocity=v, pd=pd, hold=hold)))
     first_stop = next(t for t, o in outs if o.mode is ComplianceMode.SAFETY_STOP)
-    assert first_stop == pytest.approx(2.0)  # |f| reaches 200 N at t = 2.0 s
-    assert any(o.mode is ComplianceMode.FORCE for t, o in outs if t < 2.0)
-    for t, o in outs:
-        if t >= 2.0 - 1e-9:
-            assert o.mode is ComplianceMode.SAFETY_STOP
-            # Damping only: -400 * (0.05, 0, -0.1)
-            np.testing.assert_allclose(o.wrench_6, [-20.0, 0.0, 40.0, 0.0, 0.0, 0.0])
+    assert first_stop == pytest.approx(0.8)  # |f| reaches 80 N at t = 0.8 s
+    assert any(o.mode is ComplianceMode.FORCE for t, o in outs if t < 0.8)
+    stopped = [o for t, o in outs if t >= 0.8 - 1e-9]
+    for o in stopped:
+        assert o.mode is ComplianceMode.SAFETY_STOP
+        # the pose hold's wrench, nothing else: no brake, no force share, no PD
+        np.testing.assert_array_equal(o.wrench_6, hold.wrench)
+        np.testing.assert_array_equal(o.reference_position_m, HOME)
+    assert hold.calls == len(stopped)            # asked from the stop's first cycle on, only
     stop_event = next(o.event for t, o in outs if o.event and "SAFETY_STOP" in o.event)
-    assert "200" in stop_event and "clear()" in stop_event
+    assert "80.0 N" in stop_event and "holding the pose" in stop_event
+    assert "clear()" in stop_event
     assert ctrl.clear() is True
-    out = step(ctrl, 4.01, ZERO3, position=HOME + [0.0, 0.0, -0.05])
+    out = step(ctrl, 4.01, ZERO3, position=HOME + [0.0, 0.0, -0.05], hold=hold)
     assert out.mode is ComplianceMode.RETURNING and "SAFETY_STOP -> RETURNING: cleared" in out.event
+    assert hold.calls == len(stopped)            # not after the clear
     assert ctrl.clear() is False  # nothing latched any more
+
+
+def test_the_thesis_stop_resists_with_the_stiffness_law_and_no_share():
+    # thesis 4.3.2 / A.4: a force above the threshold is not followed, the stiffness control
+    # goes on; here toward the stop position, without the k_smoothen share
+    ctrl = ComplianceController(ComplianceParams.thesis(), HOME)
+    hold = CountedHold()
+    pd = np.array([7.0, 8.0, 9.0, 0.1, 0.2, 0.3])
+    assert step(ctrl, 0.0, [0.0, 150.0, 0.0], pd=pd, hold=hold).mode is ComplianceMode.STIFFNESS
+    out = step(ctrl, 0.01, [0.0, 210.0, 0.0], position=HOME + 0.01, pd=pd, hold=hold)
+    assert out.mode is ComplianceMode.SAFETY_STOP and "200.0 N" in out.event
+    np.testing.assert_array_equal(out.wrench_6, pd)
+    np.testing.assert_allclose(out.reference_position_m, HOME + 0.01)   # the stop position
+    assert hold.calls == 0
+
+
+def test_without_a_hold_the_stop_tracks_the_stop_position():
+    ctrl = ComplianceController(ComplianceParams.damped(), HOME)
+    pd = np.array([7.0, 8.0, 9.0, 0.1, 0.2, 0.3])
+    out = step(ctrl, 0.0, [0.0, 90.0, 0.0], position=HOME + 0.02, pd=pd)
+    assert out.mode is ComplianceMode.SAFETY_STOP
+    np.testing.assert_array_equal(out.wrench_6, pd)
+    np.testing.assert_allclose(out.reference_position_m, HOME + 0.02)
+
+
+@pytest.mark.parametrize("bad", [ValueError("mass matrix not positive definite"),
+                                 [math.nan] * 6, [1.0] * 5, "hold"])
+def test_a_failing_hold_is_a_fault_that_brakes(bad):
+    def hold():
+        if isinstance(bad, Exception):
+            raise bad
+        return bad
+    ctrl = ComplianceController(ComplianceParams.damped(), HOME)
+    out = step(ctrl, 0.0, [0.0, 90.0, 0.0], velocity=[0.0, 0.1, 0.0], hold=hold)
+    assert out.mode is ComplianceMode.FAULT
+    assert "SAFETY_STOP -> FAULT: the pose hold failed" in out.event
+    np.testing.assert_allclose(out.wrench_6, [0.0, -400.0 * 0.1, 0.0, 0.0, 0.0, 0.0])
+    assert ctrl.clear() and step(ctrl, 1.0, ZERO3).mode is not ComplianceMode.FAULT
 
 
 def test_clear_with_the_force_still_too_high_stops_again():
@@ -347,13 +436,16 @@ def test_one_axis_above_the_threshold_stops():
     for params in (ComplianceParams.thesis(), ComplianceParams.appendix_code()):
         ctrl = ComplianceController(params, HOME)
         assert step(ctrl, 0.0, [0.0, -200.0, 0.0]).mode is ComplianceMode.SAFETY_STOP
+    ctrl = ComplianceController(ComplianceParams.damped(), HOME)
+    assert step(ctrl, 0.0, [0.0, -80.0, 0.0]).mode is ComplianceMode.SAFETY_STOP
 
 
 def test_security_norm_euclidean_vs_per_component():
-    # (150, 150, 0): |f| = 212 N stops with the text's norm, 150 N per component does not.
-    damped = ComplianceController(ComplianceParams.damped(), HOME)
+    # (150, 150, 0): |f| = 212 N stops with the text's norm, 150 N per component does not
+    # (both at the thesis's 200 N).
+    text = ComplianceController(ComplianceParams.thesis(), HOME)
     code = ComplianceController(ComplianceParams.appendix_code(), HOME)
-    assert step(damped, 0.0, [150.0, 150.0, 0.0]).mode is ComplianceMode.SAFETY_STOP
+    assert step(text, 0.0, [150.0, 150.0, 0.0]).mode is ComplianceMode.SAFETY_STOP
     assert step(code, 0.0, [150.0, 150.0, 0.0]).mode is ComplianceMode.FORCE
 
 
@@ -508,7 +600,7 @@ def test_a_small_push_yields_with_the_push_in_either_convention(convention):
 
 
 def test_security_stop_is_not_delayed_by_the_lowpass():
-    """With a 0.5 s low-pass the smoothed force needs a long time to reach 200 N; the
+    """With a 0.5 s low-pass the smoothed force needs a long time to reach 80 N; the
     security check looks at the measured force and stops on the first sample."""
     params = dataclasses.replace(
         ComplianceParams.damped(),
@@ -516,11 +608,12 @@ def test_security_stop_is_not_delayed_by_the_lowpass():
                                          lowpass_time_constant_s=0.5))
     ctrl = ComplianceController(params, HOME)
     step(ctrl, 0.0, ZERO3)
-    out = step(ctrl, 0.001, [250.0, 0.0, 0.0], velocity=[0.1, 0.0, 0.0])
+    hold = CountedHold()
+    out = step(ctrl, 0.001, [250.0, 0.0, 0.0], velocity=[0.1, 0.0, 0.0], hold=hold)
     assert out.mode is ComplianceMode.SAFETY_STOP
     assert out.force_magnitude_n < 1.0  # the smoothed force has hardly moved
-    assert "force 250.0 N at or above the security threshold 200.0 N" in out.event
-    np.testing.assert_allclose(out.wrench_6, [-400.0 * 0.1, 0, 0, 0, 0, 0])
+    assert "force 250.0 N at or above the security threshold 80.0 N" in out.event
+    np.testing.assert_array_equal(out.wrench_6, hold.wrench)
 
 
 # -- properties of the state machine ------------------------------------------------------
@@ -602,9 +695,10 @@ def test_damped_steady_speed_on_a_point_mass(direction):
 
 
 def test_speed_limit_on_a_point_mass():
-    # 80 N would give 2.2 * 80 / 400 = 0.44 m/s; the limit is 0.25 m/s.
+    # 70 N (below the 80 N security threshold) would give 2.2 * 70 / 400 = 0.385 m/s; the
+    # limit is 0.25 m/s.
     ctrl = ComplianceController(ComplianceParams.damped(), HOME)
-    times, _, vs, _ = simulate(ctrl, lambda t: np.array([0.0, 80.0, 0.0]), 1.0)
+    times, _, vs, _ = simulate(ctrl, lambda t: np.array([0.0, 70.0, 0.0]), 1.0)
     np.testing.assert_allclose(vs[times >= 0.7, 1], 0.25, rtol=1e-2)
 
 

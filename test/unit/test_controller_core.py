@@ -248,19 +248,51 @@ def test_a_40_n_push_switches_to_force_mode_and_the_arm_returns_after_release():
     assert np.linalg.norm(plant.x - START) < 5e-3
 
 
-def test_a_force_ramp_past_the_security_threshold_is_a_latched_safe_stop():
+def test_a_force_ramp_past_the_security_threshold_is_a_latched_stop_that_holds():
     ctrl, plant = controller("compliance")
+    threshold_n = ctrl.tuning.compliance.force_filter.security_threshold_n
+    assert threshold_n == 80.0                                  # the damped profile's
     record = []
-    ramp = lambda t: np.array([0.0, 0.0, -1000.0 * t if t < 0.25 else 0.0])  # noqa: E731
-    run(ctrl, plant, 0.5, force=ramp, record=record)
+    # -1000 N/s on z up to 120 N (0.12 s), held until 0.5 s, then released
+    ramp = lambda t: np.array([0.0, 0.0, -min(1000.0 * t, 120.0) if t < 0.5 else 0.0])  # noqa
+    run(ctrl, plant, 1.0, force=ramp, record=record)
     assert modes_of(record) == ["stiffness", "safety_stop"]     # before the 0.3 s detection
-    t_stop = next(t for t, _, r in record if r.mode == "safety_stop")
-    assert 1000.0 * t_stop == pytest.approx(200.0, abs=1.0)
-    run(ctrl, plant, 2.0, record=record)
+    t_stop, x_stop = next((t, x) for t, x, r in record if r.mode == "safety_stop")
+    assert 1000.0 * t_stop == pytest.approx(threshold_n, abs=1.0)
+    # the thesis's 50 N/m PD let the arm sag before the stop: it arrives at the stop at
+    # 80 N * 0.08 s / 2 / 3 kg = 1.07 m/s, and the hold catches it within a centimetre; then
+    # it is back on the pose of the stop while 120 N still push (a brake would let 120 N carry
+    # 3 kg away at f / D = 0.3 m/s)
+    travel = [np.linalg.norm(x - x_stop) for t, x, r in record if t >= t_stop]
+    assert max(travel) < 0.015
+    held = [np.linalg.norm(x - x_stop) for t, x, r in record if t_stop + 0.25 <= t < 0.5]
+    assert max(held) < 5e-4
+    assert np.linalg.norm(plant.x - x_stop) < 1e-4               # released: back on the pose
+    run(ctrl, plant, 1.0, record=record)
     assert modes_of(record)[-1] == "safety_stop"                # latched after the release
+    assert np.linalg.norm(plant.x - x_stop) < 1e-4
     assert ctrl.clear_stop()
     run(ctrl, plant, 8.0, record=record)
     assert modes_of(record)[-2:] == ["returning", "stiffness"]
+    assert not ctrl.stop_hold.latched
+
+
+def test_a_stop_holds_where_the_arm_is_after_the_robot_was_away():
+    # a reflex moved the stopped arm (here: teleported 5 cm); the node calls hold_here() when
+    # the robot takes commands again: the stop stays latched and holds the new pose
+    ctrl, plant = controller("compliance")
+    run(ctrl, plant, 0.05, force=lambda t: np.array([0.0, 100.0, 0.0]))
+    assert ctrl.mode == "safety_stop"
+    run(ctrl, plant, 0.5)
+    plant.x = plant.x + np.array([0.0, 0.05, 0.0])
+    plant.v = np.zeros(3)
+    moved = plant.x.copy()
+    ctrl.hold_here()
+    record = []
+    run(ctrl, plant, 0.5, record=record)
+    assert ctrl.mode == "safety_stop"
+    np.testing.assert_allclose(ctrl.stop_hold.position_m, moved)
+    assert max(np.linalg.norm(x - moved) for _, x, _ in record) < 1e-4   # no pull back
 
 
 def test_path_with_compliance_pauses_under_a_push_and_resumes_after_release():

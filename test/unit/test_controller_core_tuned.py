@@ -88,12 +88,14 @@ def test_admittance_follows_the_force_and_stops_at_the_security_threshold():
     run(ctrl, plant, 0.01, force=lambda t: np.array([0.0, 250.0, 0.0]), record=stop)
     assert stop[-1][2].mode == "safety_stop" and ctrl.mode == "safety_stop"
     assert any("SAFETY_STOP" in e for _, _, r in stop for e in r.events)
-    # braking: the command is -D_brake v on the linear axes
-    r = stop[-1][2]
-    assert r.wrench_6[1] == pytest.approx(-ctrl.tuning.admittance.brake_damping_nspm
-                                          * plant.v[1], rel=0.1)
+    t_stop, x_stop = next((t, x) for t, x, r in stop if r.mode == "safety_stop")
+    # the pose of the stop is held: its goal; 250 N for 10 ms (a step, f t^2 / 2 m = 4.2 mm
+    # on the free 3 kg) moves it by millimetres
+    np.testing.assert_allclose(stop[-1][2].goal_position_m, ctrl.stop_hold.position_m)
+    assert np.linalg.norm(plant.x - x_stop) < 5e-3
     run(ctrl, plant, 1.0)
     assert ctrl.mode == "safety_stop" and np.linalg.norm(plant.v) < 1e-3
+    assert np.linalg.norm(plant.x - ctrl.stop_hold.position_m) < 1e-4   # back on it
     assert ctrl.clear_stop() and ctrl.mode == "guiding"
 
 

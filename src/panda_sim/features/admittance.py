@@ -21,11 +21,13 @@ Dead band: ``F_h = f (1 - d/|f|)`` for ``|f| > d``, else 0: continuous, so a for
 through the band does not jolt the reference. The low-pass and the security check are the
 compliance module's :class:`~panda_sim.features.force_detection.ForceFilter` (first-order low-pass on the
 force; the *measured* force against ``security_threshold_n``, never delayed by the low-pass),
-and the stop is the compliance module's: at or above the threshold the reference stops
-(velocity zero, position where the arm is), the arm is braked with ``-D_brake v`` (the
-command :func:`brake_wrench`) and the stop is latched until :meth:`AdmittanceController.clear`,
-as in :class:`~panda_sim.features.compliance.ComplianceController`'s ``SAFETY_STOP``. A non-finite
-input latches ``FAULT`` the same way (:data:`panda_sim.features.compliance.LATCHED_MODES`).
+and the stop is the compliance module's: at or above the threshold (80 N, the damped
+profile's) the reference stops (velocity zero, position where the arm is), the node holds the
+pose of the stop (:class:`~panda_sim.features.stop_hold.PoseHold`) and the stop is latched
+until :meth:`AdmittanceController.clear`, as in
+:class:`~panda_sim.features.compliance.ComplianceController`'s ``SAFETY_STOP``. A non-finite
+input latches ``FAULT`` the same way (:data:`panda_sim.features.compliance.LATCHED_MODES`),
+where the arm is braked with ``-D_brake v`` (the command :func:`brake_wrench`).
 """
 import math
 from dataclasses import dataclass, fields
@@ -33,7 +35,7 @@ from typing import Optional
 
 import numpy as np
 
-from panda_sim.features.compliance import ComplianceMode, LATCHED_MODES
+from panda_sim.features.compliance import LATCHED_MODES, SECURITY_THRESHOLD_N, ComplianceMode
 from panda_sim.features.force_detection import ForceFilter, ForceFilterParams
 from panda_sim.model.validation import finite_vector, non_negative, positive
 
@@ -61,8 +63,8 @@ class AdmittanceParams:
     dead_band_n: float = 3.0
     force_time_constant_s: float = 0.02      # 0 = no low-pass
     max_speed_mps: float = 0.25              # ISO 10218-1 reduced speed for hand guiding
-    security_threshold_n: float = 200.0
-    brake_damping_nspm: float = 400.0
+    security_threshold_n: float = SECURITY_THRESHOLD_N
+    brake_damping_nspm: float = 400.0                # the FAULT brake
 
     def __post_init__(self):
         strict = ("virtual_mass_kg", "virtual_damping_nspm", "max_speed_mps")
@@ -97,7 +99,7 @@ def dead_band(force_n, band_n):
 
 
 def brake_wrench(velocity_mps, damping_nspm):
-    """``[-D v, 0, 0, 0]``: the compliance module's safety-stop brake (zeros for a non-finite
+    """``[-D v, 0, 0, 0]``: the compliance module's ``FAULT`` brake (zeros for a non-finite
     velocity)."""
     v = np.asarray(velocity_mps, dtype=float)
     out = np.zeros(6)
@@ -215,7 +217,8 @@ class AdmittanceController:
         if reading.above_security:
             events.append(f"GUIDING -> SAFETY_STOP: force {reading.measured_magnitude_n:.1f} N "
                           f"at or above the security threshold "
-                          f"{self._params.security_threshold_n:.1f} N; braking, call clear()")
+                          f"{self._params.security_threshold_n:.1f} N; holding the pose, "
+                          "call clear()")
             self._stop(ComplianceMode.SAFETY_STOP.value, x_arm)
             return self._out(t, detected, np.zeros(3), events)
         p = self._params

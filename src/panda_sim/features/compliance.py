@@ -6,13 +6,15 @@ minimum force (20 N) for the detection delay (0.3 s) switches to force control: 
 the operator with ``wrench = k_force * f`` (``k_force`` = 1.2), damped in our default profile.
 When the operator lets go the arm returns to the reference (thesis) or stays where it was
 released (the release pose becomes the reference). A force at or above the security threshold
-(200 N) stops following, brakes (damping only) and stays stopped until :meth:`clear` is called.
+(80 N; thesis 200 N) stops following and holds the pose where the arm stopped
+(:mod:`panda_sim.features.stop_hold`) until :meth:`clear` is called.
 
 This module is pure numpy: no rospy, no wall clock, no PD law. The node composes it::
 
     ctrl = ComplianceController(ComplianceParams.damped(), reference_position_m=x0)
     # each cycle: the PD wrench toward ctrl.reference_position_m, then
-    out = ctrl.update(time_s, force_env_on_robot_n, ee_position_m, ee_velocity_mps, pd_wrench_6)
+    out = ctrl.update(time_s, force_env_on_robot_n, ee_position_m, ee_velocity_mps, pd_wrench_6,
+                      hold_wrench=lambda: pose_hold.wrench(...))   # called in SAFETY_STOP only
     tau = J.T @ out.wrench_6
 
 The thesis's Fig. 4.11 (the diagram) and the body of Algorithm 3 (force control) are missing
@@ -29,9 +31,9 @@ stateDiagram-v2
     FORCE --> RETURNING: force at or below minimum for the release delay
     STIFFNESS --> RETURNING: reference moved
     RETURNING --> STIFFNESS: at the reference (5 mm) and force at or below drift (2 N)
-    STIFFNESS --> SAFETY_STOP: force at or above security threshold (200 N)
-    RETURNING --> SAFETY_STOP: force at or above security threshold (200 N)
-    FORCE --> SAFETY_STOP: force at or above security threshold (200 N)
+    STIFFNESS --> SAFETY_STOP: force at or above security threshold (80 N)
+    RETURNING --> SAFETY_STOP: force at or above security threshold (80 N)
+    FORCE --> SAFETY_STOP: force at or above security threshold (80 N)
     SAFETY_STOP --> RETURNING: clear()
     STIFFNESS --> FAULT: non-finite input or time going back
     RETURNING --> FAULT: non-finite input or time going back
@@ -48,6 +50,9 @@ stateDiagram-v2
         as STIFFNESS, the reference ramps back at return_speed_mps
     end note
     note left of SAFETY_STOP
+        hold the pose of the stop (thesis: the stiffness law, no share), latched until clear()
+    end note
+    note left of FAULT
         wrench = -D_brake v, latched until clear()
     end note
 ```
@@ -73,14 +78,23 @@ Modes and laws (``f`` is the force the environment applies to the robot, base fr
 ``SAFETY_STOP``
     Entered from any following mode as soon as ``|f|`` reaches the security threshold (no
     detection delay, and on the measured force: the optional low-pass of the force filter
-    never delays it). Stop following, brake with ``wrench = [-D_brake * v, 0, 0, 0]``, report
-    (the event string), keep the reference at the stop position, and stay until
-    :meth:`clear`.
+    never delays it). Stop following, report (the event string), keep the reference at the
+    stop position, stay until :meth:`clear`, and hold there (:class:`StopLaw`):
+    ``HOLD_POSE`` (damped profile) commands ``hold_wrench()``, the node's
+    :class:`~panda_sim.features.stop_hold.PoseHold` of the position *and* orientation at the
+    stop (stiff, with an integral: a push the drives can resist moves the arm by millimetres);
+    ``STIFFNESS`` (thesis and appendix-code profiles) commands ``pd`` toward the stop position,
+    the stiffness law without the ``k_smoothen`` share: what the thesis does with a force above
+    its threshold (not followed, "a control that aims to contrast any external interaction",
+    4.3.2; appendix A.4 only prints a warning and stays in the stiffness branch). No force
+    share in either.
 ``FAULT``
     A non-finite force, position, velocity, PD wrench or time, or a time stamp earlier than the
-    previous one: brake as in ``SAFETY_STOP`` (zero wrench if the velocity is not finite) and
-    stay until :meth:`clear`. Wrong array shapes are programming errors and raise
-    ``ValueError`` from :meth:`ComplianceController.update` before any state changes.
+    previous one: brake with ``wrench = [-D_brake * v, 0, 0, 0]`` (zero wrench if the velocity
+    is not finite: nothing measured can be trusted to hold a pose) and stay until :meth:`clear`.
+    A ``hold_wrench`` that raises ``ValueError`` or gives a non-finite wrench is a ``FAULT``
+    too. Wrong array shapes are programming errors and raise ``ValueError`` from
+    :meth:`ComplianceController.update` before any state changes.
 
 Errors: FAULT here, ValueError in the PD
 ----------------------------------------
@@ -128,6 +142,20 @@ Text/code choices (each a parameter of :class:`ComplianceParams`; defaults in br
     adds ``-0.1 * f`` (with the simulator's environment-on-robot sign it opposes the push,
     a stiffer reaction). The default takes the text's sign and the code's magnitude;
     -0.1 reproduces the code.
+``force_filter.security_threshold_n`` [80 N; thesis and appendix code 200 N]
+    The thesis sets 200 N "arbitrarily" (4.3.1: "a human arm can exert a force between the 50
+    and the 150-200N"). On a Panda a stop at 200 N comes too late: the 12 Nm wrist resists
+    about 110 N at the flange along x or y (``J^T`` at the neutral pose: 100 N along x asks
+    joint 6 for 11.05 Nm, along y joint 5 for 10.95 Nm), and with the gravity compensation's
+    share (joint 6 carries 2.2 Nm, joint 5 0.7 Nm) between 89 N (a push along -x) and 129 N
+    (+x); a push reaching 200 N has saturated the wrist long before and the arm gives way
+    whatever is commanded. 80 N: the stop fires on the estimate, which lags a push by its time
+    constants (1/K_O = 10 ms plus a 5 ms filter), 7.5 N for a push ramping to 100 N in 0.2 s;
+    80 N plus that lag is within what the wrist holds in every direction along x and y. It
+    stays well above hand guiding's 20-45 N (the force mode's speed limit is reached at
+    45.5 N).
+``stop_law`` [``HOLD_POSE``; thesis and appendix code ``STIFFNESS``]
+    What ``SAFETY_STOP`` commands; see the modes above.
 ``force_filter.keep_fraction`` [0.3], ``force_filter.threshold_norm`` [Euclidean],
 ``force_filter.detection_delay_s`` [0.3 s]
     See :mod:`panda_sim.features.force_detection`: 30 % (code) because the thesis's own cross-talk data
@@ -164,6 +192,12 @@ from panda_sim.features.force_detection import (TIME_TOLERANCE_S, ZERO_FORCE_N, 
                                                 _frozen, _readonly)
 from panda_sim.model.validation import (fail, finite_vector, is_finite_number, non_negative,
                                         number, positive)
+
+#: The damped profile's security threshold (N): one the Panda's 12 Nm wrist can still hold
+#: (see the module docstring).
+SECURITY_THRESHOLD_N = 80.0
+#: The thesis's security threshold (N), 4.3.1 and appendix A.4.
+THESIS_SECURITY_THRESHOLD_N = 200.0
 
 #: Shared read-only "unknown" vector for outputs before a value exists.
 _NAN3 = _readonly(np.full(3, np.nan))
@@ -204,6 +238,15 @@ class SettleRule(str, enum.Enum):
     EITHER_SMALL = "either_small"
 
 
+class StopLaw(str, enum.Enum):
+    """What ``SAFETY_STOP`` commands (see the module docstring)."""
+
+    #: The node's stiff hold of the pose at the stop (``hold_wrench``; damped profile).
+    HOLD_POSE = "hold_pose"
+    #: The stiffness law toward the stop position without the force share (thesis).
+    STIFFNESS = "stiffness"
+
+
 class ForceSignConvention(str, enum.Enum):
     """Which way round a reported external force is signed."""
 
@@ -242,7 +285,7 @@ class ComplianceParams:
     ----------
     force_filter : ForceFilterParams
         Detection delay, dominant-axis fraction, thresholds (drift 2 N, minimum 20 N,
-        security 200 N), norm, low-pass.
+        security 80 N; thesis 200 N), norm, low-pass.
     k_force : float
         Force-mode gain (thesis 1.2), > 0.
     k_smoothen : float
@@ -264,11 +307,15 @@ class ComplianceParams:
         ``BOTH_SMALL`` (code, default) or ``EITHER_SMALL`` (text read literally).
     settle_position_tolerance_m : float
         Position error that counts as "at the reference" (code 0.005 m; text 0.5).
+    stop_law : StopLaw
+        What ``SAFETY_STOP`` commands: hold the stop pose (default) or the thesis's stiffness
+        law toward the stop position.
     brake_damping_nspm : float
-        Damping of ``SAFETY_STOP`` and ``FAULT``, N s/m.
+        Damping of the ``FAULT`` brake, N s/m.
     """
 
-    force_filter: ForceFilterParams = field(default_factory=ForceFilterParams)
+    force_filter: ForceFilterParams = field(default_factory=lambda: ForceFilterParams(
+        security_threshold_n=SECURITY_THRESHOLD_N))
     k_force: float = 1.2
     k_smoothen: float = 0.1
     force_damping_nspm: float = 400.0
@@ -280,10 +327,12 @@ class ComplianceParams:
     settle_rule: SettleRule = SettleRule.BOTH_SMALL
     settle_position_tolerance_m: float = 0.005
     brake_damping_nspm: float = 400.0
+    stop_law: StopLaw = StopLaw.HOLD_POSE
 
     def __post_init__(self):
         if not isinstance(self.force_filter, ForceFilterParams):
             raise ValueError("force_filter must be a ForceFilterParams")
+        object.__setattr__(self, "stop_law", StopLaw(self.stop_law))
         object.__setattr__(self, "release_behaviour", ReleaseBehaviour(self.release_behaviour))
         object.__setattr__(self, "settle_rule", SettleRule(self.settle_rule))
         positive("k_force", self.k_force)
@@ -304,7 +353,8 @@ class ComplianceParams:
         """Our default: damped force mode (D = 400 N s/m, 0.25 m/s), 30 %, |f|, 0.3 s.
 
         Also: orientation held in force mode, 0.1 s release delay, return ramp 0.1 m/s,
-        brake 400 N s/m, k_smoothen +0.1.
+        security threshold 80 N, the stop holds its pose, fault brake 400 N s/m,
+        k_smoothen +0.1.
         """
         return cls()
 
@@ -313,12 +363,14 @@ class ComplianceParams:
         """The thesis's prose: 20 %, |f|, 0.3 s, +k_smoothen, undamped force mode, no limit.
 
         Returns to the reference with a jump of the reference (no ramp), ends force mode as
-        soon as the force drops, keeps no orientation in force mode, applies ``k_force``.
+        soon as the force drops, keeps no orientation in force mode, applies ``k_force``;
+        security threshold 200 N, above which the stiffness law (without its share) resists.
         """
         return cls(
             force_filter=ForceFilterParams(keep_fraction=0.2,
                                            threshold_norm=ThresholdNorm.EUCLIDEAN,
-                                           detection_delay_s=0.3),
+                                           detection_delay_s=0.3,
+                                           security_threshold_n=THESIS_SECURITY_THRESHOLD_N),
             k_smoothen=0.1,
             force_damping_nspm=0.0,
             speed_limit_mps=None,
@@ -326,6 +378,7 @@ class ComplianceParams:
             release_behaviour=ReleaseBehaviour.RETURN_TO_REFERENCE,
             release_delay_s=0.0,
             return_speed_mps=None,
+            stop_law=StopLaw.STIFFNESS,
         )
 
     @classmethod
@@ -481,7 +534,7 @@ class ComplianceController:
     # -- the update -------------------------------------------------------------------
 
     def update(self, time_s, force_env_on_robot_n, ee_position_m, ee_velocity_mps,
-               pd_wrench_6):
+               pd_wrench_6, hold_wrench=None):
         """Advance the state machine by one sample and compute the wrench to command.
 
         Parameters
@@ -498,6 +551,13 @@ class ComplianceController:
         pd_wrench_6 : array_like, shape (6,)
             The node's PD wrench toward :attr:`reference_position_m` (as it was before this
             call), e.g. from ``panda_sim.features.task_space_control.pd_wrench``.
+        hold_wrench : callable, optional
+            ``() -> (6,)``: the wrench holding the pose of the stop
+            (:meth:`panda_sim.features.stop_hold.PoseHold.wrench`, which latches the pose on
+            its first call after a stop). Called only in ``SAFETY_STOP`` with
+            ``StopLaw.HOLD_POSE``, from the cycle that enters it on; ``None``: ``pd_wrench_6``
+            (the tracking law toward the stop position) instead. A ``ValueError`` from it or a
+            non-finite wrench is a ``FAULT``.
 
         Returns
         -------
@@ -561,10 +621,11 @@ class ComplianceController:
             events.append(
                 f"{self._mode.name} -> SAFETY_STOP: force {reading.measured_magnitude_n:.1f} N "
                 f"at or above the security threshold {ff.security_threshold_n:.1f} N; "
-                "braking, call clear()")
+                + ("holding the pose" if p.stop_law is StopLaw.HOLD_POSE
+                   else "the stiffness law holds the stop position") + ", call clear()")
             self._enter_stop(ComplianceMode.SAFETY_STOP, position, xl)
         if self._mode is ComplianceMode.SAFETY_STOP:
-            return self._brake_output(t, vl, xl, reading, events)
+            return self._stop_output(t, vl, xl, pdl, hold_wrench, reading, events)
 
         if self._mode in (ComplianceMode.STIFFNESS, ComplianceMode.RETURNING):
             if reading.persisted:
@@ -679,6 +740,23 @@ class ComplianceController:
         if p.hold_orientation_in_force_mode:
             wrench[3:] = pdl[3:]
         return wrench
+
+    def _stop_output(self, t, vl, xl, pdl, hold_wrench, reading, events):
+        if self.params.stop_law is not StopLaw.HOLD_POSE or hold_wrench is None:
+            return self._output(t, xl, pdl, reading, ZERO_FORCE_N, events)
+        try:
+            wrench = np.array(hold_wrench(), dtype=float).reshape(-1)
+            if wrench.shape != (6,):
+                raise ValueError(f"the hold wrench must have 6 entries, got {wrench.shape}")
+            wl = wrench.tolist()
+            if not all(abs(w) <= _MAX_INPUT for w in wl):   # False for NaN
+                raise ValueError(f"non-finite hold wrench {wl}")
+        except (ValueError, TypeError) as exc:
+            events.append(f"SAFETY_STOP -> FAULT: the pose hold failed ({exc}); braking, "
+                          "call clear()")
+            self._mode = ComplianceMode.FAULT
+            return self._brake_output(t, vl, xl, reading, events)
+        return self._output(t, xl, wl, reading, ZERO_FORCE_N, events)
 
     def _brake_output(self, t, vl, xl, reading, events):
         wrench = [0.0] * 6

@@ -28,6 +28,11 @@ the joint torques of ``tau = J^T F`` and what to publish.
   release the arm returns there (``RETURNING``) and the path resumes from it.
 * Conditional compliance (thesis chapter 6): compliance with the workspace guard in
   ``enforce`` mode: in force mode the operator guides the arm, the wall keeps it in the region.
+* Safety stop: the compliance's ``SAFETY_STOP`` (stop law ``HOLD_POSE``) and the admittance's
+  stop hold the pose where the arm stopped, position and orientation, with one
+  :class:`~panda_sim.features.stop_hold.PoseHold` (latched on the stop's first cycle, released
+  when the stop is cleared or the run starts over), whatever the profile's tracking law; a
+  ``FAULT`` brakes.
 
 :class:`~panda_sim.model.throttle.PeriodGate` decides which cycles compute a new command (``~rate_hz``); the others repeat
 the held command, so the node answers every state (what the simulator's lockstep needs) and a
@@ -45,6 +50,7 @@ from panda_sim.features.compliance import ComplianceController, ComplianceMode
 from panda_sim.model.panda_model import PANDA_LIMITS
 from panda_sim.features.arm_inertia import cartesian_inertia_kg
 from panda_sim.features.path_feasibility import check_path_feasibility
+from panda_sim.features.stop_hold import PoseHold
 from panda_sim.model.operational_space import null_space_projector
 from panda_sim.model.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
 from panda_sim.model.throttle import PeriodGate
@@ -293,6 +299,7 @@ class FeatureController:
             if cfg.law == "compliance" else None
         self.admittance = AdmittanceController(self.tuning.admittance) \
             if cfg.law == "admittance" else None
+        self.stop_hold = PoseHold()
         if self.runner is not None:
             self.runner.restart()
         self.pacer.reset()
@@ -402,6 +409,11 @@ class FeatureController:
                 comp.params = tuning.compliance
         self.tuning = tuning
         return None
+
+    def hold_here(self):
+        """A latched safety stop holds the pose of the next cycle from now on (the robot was
+        stopped meanwhile, e.g. a reflex moved the arm: it is not pulled back)."""
+        self.stop_hold.release()
 
     def clear_stop(self):
         """Leave a latched SAFETY_STOP / FAULT; True if there was one."""
@@ -525,7 +537,9 @@ class FeatureController:
         bias = self.law.bias_torques(snapshot)
         if J.shape != (6, 7) or not np.isfinite(J).all():  # before the state machine moves on
             raise ValueError(f"jacobian must be a finite 6x7 array, got shape {J.shape}")
-        out = comp.update(t, force, x, v, pd)
+        out = comp.update(t, force, x, v, pd, hold_wrench=lambda: self._hold_wrench(snapshot, t))
+        if out.mode is not ComplianceMode.SAFETY_STOP:
+            self.stop_hold.release()
         if out.mode not in (ComplianceMode.STIFFNESS, ComplianceMode.RETURNING):
             self.law.hold_arm_state(snapshot, t)  # a bumpless return
         if out.event:
@@ -544,9 +558,15 @@ class FeatureController:
                            self.goal_orientation_quat, np.asarray(out.detected_force_n),
                            np.asarray(out.filtered_force_n), out.mode.value)
 
+    def _hold_wrench(self, snapshot, t):
+        """The stop hold's wrench (it latches the pose on its first call after a stop)."""
+        return self.stop_hold.wrench(t, snapshot.T_base_ee, snapshot.twist, snapshot.jacobian,
+                                     getattr(snapshot, "mass_matrix", None))
+
     def _step_admittance(self, snapshot, t, force, events):
         """The virtual mass-damper moves the reference, the law (the operational-space one)
-        tracks it; a stop brakes as the compliance's safety stop does."""
+        tracks it; a safety stop holds the pose of the stop as the compliance's does, a fault
+        brakes."""
         adm = self.admittance
         pose = pose_from_transform(snapshot.T_base_ee)
         twist = np.asarray(snapshot.twist, dtype=float).reshape(-1)
@@ -560,9 +580,15 @@ class FeatureController:
         if out.stopped:
             self.law.wrench(snapshot, t)  # validates the state, keeps the law's J, M current
             self.law.hold_arm_state(snapshot, t)
-            wrench = brake_wrench(v, adm.params.brake_damping_nspm)
-            goal = x
+            if out.mode == ComplianceMode.SAFETY_STOP.value:
+                wrench = self._hold_wrench(snapshot, t)
+                goal = self.stop_hold.position_m
+            else:
+                self.stop_hold.release()
+                wrench = brake_wrench(v, adm.params.brake_damping_nspm)
+                goal = x
         else:
+            self.stop_hold.release()
             wrench = self.law.wrench(snapshot, t, out.reference_position_m,
                                      (out.reference_velocity_mps,
                                       out.reference_acceleration_mps2))

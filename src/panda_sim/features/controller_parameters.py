@@ -244,14 +244,16 @@ CONTROLLER_PARAMETERS = ParameterTable("panda_controller", summary=(
                 "release (damped 0.1, thesis 0)", minimum=0.0, maximum=10.0),
     _compliance("return_speed_mps", "m/s", "speed of the return to the reference (damped "
                 "0.1); 0 = jump", minimum=0.0, maximum=1.7),
-    _compliance("brake_damping_nspm", "N s/m", "safety-stop brake damping (400)",
+    _compliance("brake_damping_nspm", "N s/m", "brake damping of a FAULT (non-finite input; "
+                "a safety stop holds its pose instead) (400)",
                 minimum=0.0, maximum=1e4),
     _compliance("drift_threshold_n", "N", "signal drift: forces at or below are noise (2); "
                 "drift < minimum < security", minimum=0.0),
     _compliance("minimum_force_n", "N", "a force above this, held for the delay, starts "
                 "force mode (20)", minimum=0.0),
     _compliance("security_threshold_n", "N", "a force at or above this is a safety stop "
-                "(thesis 200), above the minimum", minimum=0.0, maximum=1e3),
+                "(damped 80, within what the 12 Nm wrist holds; thesis 200), above the minimum",
+                minimum=0.0, maximum=1e3),
     _compliance("detection_delay_s", "s", "how long a force must persist above the minimum "
                 "(0.3; appendix code 0); force thresholds and delays change in stiffness mode "
                 "only", minimum=0.0, maximum=10.0),

@@ -164,7 +164,8 @@ class ControllerNode:
         state machine sees the forces) but nothing is sent. After such a stop, and when robot
         time went back (the simulator restarted), the controller starts over from the current
         pose, so no goal from before comes back; a latched safety stop or fault stays latched
-        (``~clear_stop``), and one cleared while the robot was stopped returns to its reference
+        (``~clear_stop``; a safety stop then holds the pose the arm is in, not the one it was
+        pushed away from), and one cleared while the robot was stopped returns to its reference
         (the clear may reach the controller before the state that shows the robot back)."""
         last = self.latest
         if last is not None and snap.time_s < last.time_s - 1e-6:
@@ -181,8 +182,9 @@ class ControllerNode:
         if self._robot_away is not None:
             self._robot_away = None
             if self.core is not None and self.core.mode in ("safety_stop", "fault"):
+                self.core.hold_here()  # a reflex moved the arm: no pull back to the old pose
                 rospy.loginfo("panda_controller: the robot takes commands again; the %s stays "
-                              "latched (~clear_stop)", self.core.mode)
+                              "latched (~clear_stop), holding the current pose", self.core.mode)
             elif self._stop_cleared_while_away:
                 rospy.loginfo("panda_controller: the robot takes commands again; the stop "
                               "cleared while it was stopped returns to the reference")
