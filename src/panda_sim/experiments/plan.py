@@ -228,6 +228,10 @@ PUSH_PROFILES = (
 )
 PUSH_DIRECTION = (0.0, 1.0, 0.0)
 PUSH_RAMP_S = 0.1
+#: The hand-guiding comparison pushes with up to 150 N on purpose (what it takes to move the
+#: tool, not a stop): the thesis's 200 N security threshold, above every profile, for every
+#: controller (the damped profile's default, 80 N, would stop the 100 N and 150 N pushes).
+PUSH_PROFILE_THRESHOLD = dict(security_threshold_n="200.0")
 
 
 def _hand_guiding(short):
@@ -236,9 +240,10 @@ def _hand_guiding(short):
         profiles = [dict(name="short push 50 N", force_n=50.0, hold_s=0.3, rest_s=0.8)]
     params = dict(profiles=profiles, direction=list(PUSH_DIRECTION), ramp_s=PUSH_RAMP_S,
                   settle_s=0.2)
-    comp = dict(CONTROLLER_ARGS, law="compliance")
+    comp = dict(CONTROLLER_ARGS, law="compliance", **PUSH_PROFILE_THRESHOLD)
     admittance = _on((REALISTIC,) if short else BOTH, "admittance hand guiding",
-                     "compliance.launch", dict(CONTROLLER_ARGS, law="admittance", **TUNED),
+                     "compliance.launch", dict(CONTROLLER_ARGS, law="admittance", **TUNED,
+                                               **PUSH_PROFILE_THRESHOLD),
                      "push_profiles", params)
     runs = admittance
     if not short:
