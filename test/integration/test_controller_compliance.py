@@ -9,9 +9,14 @@ Expected figures from the gains and thresholds (docs/compliance_state_machine.md
 * 40 N for 0.7 s: FORCE after the 0.3 s detection delay, the damped force mode's steady speed
   ``(1 + k_force) f / D`` (0.22 m/s, under the 0.25 m/s limit); RETURNING after the release
   delay; STIFFNESS again within 5 mm of the start;
-* a staircase past 200 N within 0.15 s: SAFETY_STOP as the estimate reaches the security
-  threshold (before the detection delay could start force mode), latched until ~clear_stop;
-* 40 N towards the box's +y face: the wall stops the arm ``f / k_wall`` beyond it (4 mm).
+* a staircase to 220 N within 18 ms: SAFETY_STOP as the estimate reaches the security
+  threshold (80 N; before the detection delay could start force mode), latched until
+  ~clear_stop;
+* 40 N towards the box's +y face: the wall stops the arm ``f / k_wall`` beyond it (4 mm);
+* after a safety stop the arm holds the pose of the stop: a push ramped to 100 N over 0.2 s
+  (a human push ramps; the drives resist it) moves it by millimetres, and it is back on the
+  pose after the release; a push ramped to 300 N (beyond what the 12 Nm wrist holds) ends in
+  the simulator's joint reflex, with the arm at rest, not in a runaway.
 
 Skipped, with the reason, if the estimate reads (almost) zero under a push: the simulator's
 estimator is not there.
@@ -22,12 +27,17 @@ import sys
 import time
 import unittest
 
+import dynamic_reconfigure.client
 import numpy as np
 import rospy
 import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from controller_client import CTRL, ControllerClient, estimator_skip_reason  # noqa: E402
+from panda_sim.experiments.plan import trapezoid_layers  # noqa: E402
+
+#: robot_mode of a reflex (franka_msgs' ROBOT_MODE_REFLEX)
+REFLEX = 4
 
 
 
@@ -107,7 +117,7 @@ class ComplianceTest(unittest.TestCase):
         self.assertEqual(c.mode_sequence()[-4:], ["stiffness", "force", "returning", "stiffness"])
         self.assertLess(back, 5e-3)
 
-    def test_c_a_force_ramp_past_200_n_is_a_latched_safe_stop(self):
+    def test_c_a_force_staircase_to_220_n_is_a_latched_safe_stop(self):
         c, p = self.client, self.p
         # along -x, the arm's heaviest direction (about 11 kg), fast: a free arm pushed with
         # 200 N for long reaches its joint velocity limits (a reflex) before any brake acts
@@ -148,6 +158,78 @@ class ComplianceTest(unittest.TestCase):
         self.assertAlmostEqual(final_beyond, expected, delta=2e-3)
         c.run_for(2.0)
         self.assertLess(np.linalg.norm(c.position_m - self.x0), 5e-3)
+
+    def _ramped_push(self, force_n, ramp_s, hold_s, start_s):
+        """A trapezoid push (a hand's): ``ramp_s`` up, ``hold_s`` at ``force_n`` (3,), down."""
+        f = np.asarray(force_n, dtype=float)
+        for start, duration, share in trapezoid_layers(1.0, start_s, hold_s, ramp_s):
+            self.client.push(f * share, duration, start_s=start)
+        return start_s + 2.0 * ramp_s + hold_s
+
+    def test_e_after_a_safety_stop_the_arm_holds_its_pose(self):
+        c, p = self.client, self.p
+        # the stop, with the arm nearly at rest: the stiffness law here (PD 400 N/m, the
+        # thesis's soft orientation gains) lets a push of 80 N carry the arm off at ~1 m/s or
+        # spin the wrist before the estimate reaches 80 N, so the stop is set off by a light
+        # 30 N tap (40 ms, up) against a threshold lowered to 25 N for it
+        dr = dynamic_reconfigure.client.Client("/panda_controller", timeout=30)
+        dr.update_configuration({"security_threshold_n": 25.0})
+        try:
+            t0 = c.now_s + 0.05
+            c.push([0.0, 0.0, 30.0], 0.04, start_s=t0)
+            c.run_for(0.8)
+            t_stop = event_time(c.events, "SAFETY_STOP", t0)
+            self.assertIsNotNone(t_stop, c.events)
+            self.assertEqual(c.mode, "safety_stop")
+            self.assertNotEqual(c.robot_mode(), REFLEX)
+            self._hold_then_reflex(c, p, t0, t_stop)
+        finally:
+            if c.robot_mode() == REFLEX:
+                c.recover()
+            c.clear_stop()
+            c.wait_until(lambda: c.mode == "stiffness", 120.0)   # thresholds change there only
+            dr.update_configuration({"security_threshold_n": p["security_threshold_n"]})
+
+    def _hold_then_reflex(self, c, p, t0, t_stop):
+        held = c.position_m
+        # a push ramped to 100 N along +y over 0.2 s, held 0.3 s: the drives resist it
+        t1 = c.now_s + 0.05
+        end = self._ramped_push([0.0, 100.0, 0.0], 0.2, 0.3, t1)
+        states = c.run_for(end - t1 + 0.6)
+        pushed = [np.linalg.norm(x - held) for t, x, _ in states if t1 <= t <= end]
+        back = np.linalg.norm(c.position_m - held)
+        f_peak = max(np.linalg.norm(f) for t, _, f in states if t1 <= t <= end)
+        print(f"\nsafety stop {t_stop - t0:.3f} s into a 30 N tap (threshold lowered to 25 N);"
+              f" then 100 N ramped in 0.2 s (estimate peak "
+              f"{f_peak:.1f} N): the held arm moved at most {max(pushed) * 1e3:.2f} mm, "
+              f"{back * 1e3:.3f} mm from the stop pose after the release")
+        self.assertGreater(f_peak, 90.0)                 # the push was there
+        self.assertLess(max(pushed), 5e-3)                # millimetres, not centimetres
+        self.assertLess(back, 1e-3)
+        self.assertEqual(c.mode, "safety_stop")
+        self.assertNotEqual(c.robot_mode(), REFLEX)
+        # beyond what the wrist holds: 300 N ramped in 0.2 s, the joint reflex is the stop
+        t2 = c.now_s + 0.05
+        end = self._ramped_push([0.0, 300.0, 0.0], 0.2, 0.3, t2)
+        states = c.run_for(end - t2 + 0.5)
+        moved = np.linalg.norm(c.position_m - held)
+        speed = np.linalg.norm(states[-1][1] - states[-21][1]) / (states[-1][0] - states[-21][0])
+        reflex = c.robot_mode() == REFLEX
+        print(f"300 N ramped in 0.2 s: reflex {reflex}, the arm ended {moved * 1e3:.1f} mm "
+              f"from the stop pose, at {speed * 1e3:.2f} mm/s")
+        self.assertTrue(reflex)
+        self.assertLess(moved, 0.15)                      # stopped, not carried away
+        self.assertLess(speed, 0.01)
+        # recovered from the reflex, the stop stays latched and holds where the arm is now:
+        # no pull back to the pose it was pushed away from
+        c.recover()
+        here = c.position_m
+        states = c.run_for(0.5)
+        drift = max(np.linalg.norm(x - here) for _, x, _ in states)
+        print(f"after the reflex's recovery: mode {c.mode}, moved at most {drift * 1e3:.2f} mm")
+        self.assertEqual(c.mode, "safety_stop")
+        self.assertLess(drift, 3e-3)
+        self.assertNotEqual(c.robot_mode(), REFLEX)
 
 
 if __name__ == "__main__":

@@ -260,17 +260,17 @@ def test_a_force_ramp_past_the_security_threshold_is_a_latched_stop_that_holds()
     t_stop, x_stop = next((t, x) for t, x, r in record if r.mode == "safety_stop")
     assert 1000.0 * t_stop == pytest.approx(threshold_n, abs=1.0)
     # the thesis's 50 N/m PD let the arm sag before the stop: it arrives at the stop at
-    # 80 N * 0.08 s / 2 / 3 kg = 1.07 m/s, and the hold catches it within a centimetre; then
-    # it is back on the pose of the stop while 120 N still push (a brake would let 120 N carry
-    # 3 kg away at f / D = 0.3 m/s)
-    travel = [np.linalg.norm(x - x_stop) for t, x, r in record if t >= t_stop]
-    assert max(travel) < 0.015
-    held = [np.linalg.norm(x - x_stop) for t, x, r in record if t_stop + 0.25 <= t < 0.5]
-    assert max(held) < 5e-4
-    assert np.linalg.norm(plant.x - x_stop) < 1e-4               # released: back on the pose
+    # 80 N * 0.08 s / 2 / 3 kg = 1.07 m/s and brakes at 10 m/s^2 to rest v^2 / 20 = 5.7 cm
+    # further on; there it is held while 120 N still push (a brake would let 120 N carry 3 kg
+    # away at f / D = 0.3 m/s for as long as they push)
+    rest = ctrl.stop_hold.position_m
+    assert np.linalg.norm(rest - x_stop) == pytest.approx(1.07 ** 2 / 20.0, rel=0.1)
+    held = [np.linalg.norm(x - rest) for t, x, r in record if t_stop + 0.3 <= t < 0.5]
+    assert max(held) < 1e-3
+    assert np.linalg.norm(plant.x - rest) < 1e-4                 # released: back on the pose
     run(ctrl, plant, 1.0, record=record)
     assert modes_of(record)[-1] == "safety_stop"                # latched after the release
-    assert np.linalg.norm(plant.x - x_stop) < 1e-4
+    assert np.linalg.norm(plant.x - rest) < 1e-4
     assert ctrl.clear_stop()
     run(ctrl, plant, 8.0, record=record)
     assert modes_of(record)[-2:] == ["returning", "stiffness"]

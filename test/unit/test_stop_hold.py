@@ -84,6 +84,22 @@ def test_a_push_ramped_to_100_n_moves_the_held_pose_by_millimetres_and_not_for_g
     np.testing.assert_allclose(hold.position_m, START)
 
 
+def test_an_arm_caught_at_speed_brakes_along_the_curve_with_a_bounded_force():
+    # latched at 0.5 m/s: it comes to rest v0^2 / (2 a_stop) = 0.25 / 20 = 12.5 mm further
+    # on, pulled with about m a_stop = 43 N, not with the damping kick m Kd v0 = 215 N
+    body, hold = Body(4.3), PoseHold()
+    body.v = np.array([0.0, 0.5, 0.0])
+    forces = []
+    for _ in range(1500):
+        w = hold.wrench(body.t, body.T(), body.twist(), J, body.m * np.eye(7))
+        forces.append(np.linalg.norm(w[:3]))
+        body.step(w, np.zeros(3))
+    rest = START + [0.0, 0.0125, 0.0]
+    np.testing.assert_allclose(hold.position_m, rest, atol=1e-12)
+    assert np.linalg.norm(body.x - rest) < 1e-4 and np.linalg.norm(body.v) < 1e-3
+    assert max(forces) < 60.0
+
+
 def test_the_spring_alone_would_yield_centimetres():
     # without the integral the same push leaves f / (m Kp) = 100 / (4.3 * 3200) = 7.3 mm
     body = Body(4.3)

@@ -82,7 +82,8 @@ Modes and laws (``f`` is the force the environment applies to the robot, base fr
     stop position, stay until :meth:`clear`, and hold there (:class:`StopLaw`):
     ``HOLD_POSE`` (damped profile) commands ``hold_wrench()``, the node's
     :class:`~panda_sim.features.stop_hold.PoseHold` of the position *and* orientation at the
-    stop (stiff, with an integral: a push the drives can resist moves the arm by millimetres);
+    stop (an arm caught at speed brakes to rest first; stiff, with an integral: a push the
+    drives can resist moves the arm by millimetres);
     ``STIFFNESS`` (thesis and appendix-code profiles) commands ``pd`` toward the stop position,
     the stiffness law without the ``k_smoothen`` share: what the thesis does with a force above
     its threshold (not followed, "a control that aims to contrast any external interaction",

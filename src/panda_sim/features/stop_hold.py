@@ -7,9 +7,16 @@ the documented recovery (``~clear_stop``, ``~reset``). The pose at the stop is l
 (:mod:`panda_sim.features.operational_space_control`) plus an integral term, on every axis a
 unit mass::
 
-    e       = [x_stop - x; 2 vec(q_stop q^-1)]          (m; rad for small angles)
-    a_cmd   = Kp e + Ki integral(e) - Kd v              (per axis, 1/s^2, 1/s^3, 1/s)
+    e       = [x_r - x; 2 vec(q_stop q^-1)]             (m; rad for small angles)
+    a_cmd   = a_r + Kp e + Ki integral(e) + Kd (v_r - v)   (per axis, 1/s^2, 1/s^3, 1/s)
     F       = Lambda a_cmd,   Lambda = (J M^-1 J^T)^-1   (N, Nm)
+
+``x_r`` is the stop's braking curve: from the position and linear velocity ``v0`` at the stop
+it decelerates at ``a_stop`` (:attr:`PoseHoldGains.stop_deceleration_mps2`, 10 m/s^2) to rest
+``|v0|^2 / (2 a_stop)`` further on, and stays there (``v_r``, ``a_r`` its velocity and
+acceleration; zero once at rest). An arm caught at speed is so stopped with a bounded force
+(``Lambda a_stop``, 50 N on 5 kg) rather than a damping kick (``Lambda Kd v0``: 180 N at
+0.36 m/s), which the whole-command torque scaling would pay for with the wrist's share.
 
 Why not the brake ``-D_brake v``: a brake only slows a push down; a sustained push at the
 security threshold carries a braked arm away at ``f / D_brake`` (0.5 m/s at 200 N and
@@ -60,11 +67,12 @@ class PoseHoldGains:
     kd_per_s: float = 100.0
     max_integral_mps2: float = 50.0
     max_integral_radps2: float = 1000.0
+    stop_deceleration_mps2: float = 10.0
 
     def __post_init__(self):
+        strict = ("max_integral_mps2", "max_integral_radps2", "stop_deceleration_mps2")
         for f in fields(self):
-            (positive if f.name.startswith("max_") else non_negative)(f.name,
-                                                                      getattr(self, f.name))
+            (positive if f.name in strict else non_negative)(f.name, getattr(self, f.name))
         if self.ki_per_s3 > 0.0 and not self.kd_per_s * self.kp_per_s2 > self.ki_per_s3:
             raise ValueError(f"unstable hold: Kd Kp ({self.kd_per_s * self.kp_per_s2:g}) must "
                              f"exceed Ki ({self.ki_per_s3:g})")
@@ -94,34 +102,56 @@ class PoseHold:
 
     @property
     def position_m(self):
-        """The held position (copy), None when nothing is latched."""
-        return None if self._position_m is None else self._position_m.copy()
+        """The held position, where the stop's braking curve ends (copy); None when nothing
+        is latched."""
+        if self._position_m is None:
+            return None
+        return self._position_m + self._v0 * (self._brake_s / 2.0)
 
     @property
     def orientation_wxyz(self):
         """The held orientation (w, x, y, z), None when nothing is latched."""
         return self._wxyz
 
-    def latch(self, T_base_ee_4x4):
-        """Hold this pose from now on (the integral starts at zero).
+    def latch(self, T_base_ee_4x4, twist_6=None):
+        """Hold this pose from now on, braking from the twist's linear velocity (None: at rest)
+        along the braking curve; the integral starts at zero.
 
-        :raises ValueError: not a finite 4x4 transform (nothing changed).
+        :raises ValueError: not a finite 4x4 transform or twist (nothing changed).
         """
         position, wxyz = _transform_parts(T_base_ee_4x4)
+        v0 = np.zeros(3) if twist_6 is None else finite_vector("twist_6", twist_6, 6)[:3].copy()
         self._position_m = np.array(position, dtype=float)
         self._wxyz = tuple(wxyz)
+        self._v0 = v0
+        self._brake_s = math.sqrt(float(v0 @ v0)) / self.gains.stop_deceleration_mps2
         self._integral = np.zeros(6)
         self._t_prev_s = None
+        self._t0_s = None
 
     def release(self):
         """Forget the latched pose (the next stop latches a new one)."""
         self._position_m = None
         self._wxyz = None
+        self._v0 = np.zeros(3)
+        self._brake_s = 0.0
         self._integral = np.zeros(6)
         self._t_prev_s = None
+        self._t0_s = None
+
+    def reference(self, time_s):
+        """``(x_r, v_r, a_r)`` of the braking curve at ``time_s`` (its first call is t = 0)."""
+        tau = 0.0 if self._t0_s is None else max(time_s - self._t0_s, 0.0)
+        if tau >= self._brake_s:
+            return self.position_m, np.zeros(3), np.zeros(3)
+        speed = self._brake_s * self.gains.stop_deceleration_mps2
+        decel = self._v0 * (self.gains.stop_deceleration_mps2 / speed)
+        return (self._position_m + self._v0 * tau - 0.5 * decel * tau * tau,
+                self._v0 - decel * tau, -decel)
 
     def wrench(self, time_s, T_base_ee_4x4, twist_6, jacobian_6x7, mass_matrix_7x7):
-        """The wrench (6,) holding the latched pose; latches the measured pose if none is.
+        """The wrench (6,) holding the latched pose; latches the measured pose (and brakes
+        from the measured velocity) if none is.
 
         :raises ValueError: a malformed or non-finite measurement or time (nothing changed).
         """
@@ -132,9 +162,12 @@ class PoseHold:
         twist = finite_vector("twist_6", twist_6, 6)
         Lambda, _ = cartesian_inertia(jacobian_6x7, mass_matrix_7x7)
         if not self.latched:
-            self.latch(T_base_ee_4x4)
+            self.latch(T_base_ee_4x4, twist)
+        if self._t0_s is None:
+            self._t0_s = t
         g = self.gains
-        error = np.array([self._position_m[i] - position[i] for i in range(3)]
+        x_r, v_r, a_r = self.reference(t)
+        error = np.array([x_r[i] - position[i] for i in range(3)]
                          + orientation_error_rad(wxyz, self._wxyz))
         dt = 0.0 if self._t_prev_s is None else min(max(t - self._t_prev_s, 0.0),
                                                      MAX_HOLD_STEP_S)
@@ -143,6 +176,8 @@ class PoseHold:
             integral = np.concatenate([
                 _bounded(integral[:3], g.max_integral_mps2 / g.ki_per_s3),
                 _bounded(integral[3:], g.max_integral_radps2 / g.ki_per_s3)])
-        accel = g.kp_per_s2 * error + g.ki_per_s3 * integral - g.kd_per_s * twist
+        accel = (g.kp_per_s2 * error + g.ki_per_s3 * integral
+                 + g.kd_per_s * (np.concatenate([v_r, np.zeros(3)]) - twist))
+        accel[:3] += a_r
         self._integral, self._t_prev_s = integral, t
         return Lambda @ accel
