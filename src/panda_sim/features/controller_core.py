@@ -554,6 +554,8 @@ class FeatureController:
         tau = joint_torques(J, wrench)
         if bias is not None:
             tau = tau + bias
+        if out.mode is ComplianceMode.SAFETY_STOP and self.stop_hold.latched:
+            reference = self.stop_hold.position_m   # where the hold holds (~goal)
         return CycleResult(tau, wrench, np.asarray(reference, dtype=float).copy(),
                            self.goal_orientation_quat, np.asarray(out.detected_force_n),
                            np.asarray(out.filtered_force_n), out.mode.value)
