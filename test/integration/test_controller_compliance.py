@@ -172,29 +172,17 @@ class ComplianceTest(unittest.TestCase):
         # thesis's soft orientation gains) lets a push of 80 N carry the arm off at ~1 m/s or
         # spin the wrist before the estimate reaches 80 N, so the stop is set off by a light
         # 30 N tap (40 ms, up) against a threshold lowered to 25 N for it
+        # (the last test: it leaves the threshold lowered and the arm in the simulator's
+        # reflex, whose own hold lets the arm swing after a push that big)
         dr = dynamic_reconfigure.client.Client("/panda_controller", timeout=30)
         dr.update_configuration({"security_threshold_n": 25.0})
-        try:
-            t0 = c.now_s + 0.05
-            c.push([0.0, 0.0, 30.0], 0.04, start_s=t0)
-            c.run_for(0.8)
-            t_stop = event_time(c.events, "SAFETY_STOP", t0)
-            self.assertIsNotNone(t_stop, c.events)
-            self.assertEqual(c.mode, "safety_stop")
-            self.assertNotEqual(c.robot_mode(), REFLEX)
-            self._hold_then_reflex(c, p, t0, t_stop)
-        finally:  # best effort: leave the controller as the other tests expect it
-            c.run_for(1.0)
-            if c.robot_mode() == REFLEX:
-                c.recover()
-            c.clear_stop()
-            try:
-                c.wait_until(lambda: c.mode == "stiffness", 120.0)   # thresholds change there
-                dr.update_configuration({"security_threshold_n": p["security_threshold_n"]})
-            except AssertionError as exc:
-                print(f"cleanup: {exc}")
-
-    def _hold_then_reflex(self, c, p, t0, t_stop):
+        t0 = c.now_s + 0.05
+        c.push([0.0, 0.0, 30.0], 0.04, start_s=t0)
+        c.run_for(0.8)
+        t_stop = event_time(c.events, "SAFETY_STOP", t0)
+        self.assertIsNotNone(t_stop, c.events)
+        self.assertEqual(c.mode, "safety_stop")
+        self.assertNotEqual(c.robot_mode(), REFLEX)
         held = c.position_m
         # a push ramped to 100 N along +y over 0.2 s, held 0.3 s: the drives resist it
         t1 = c.now_s + 0.05
