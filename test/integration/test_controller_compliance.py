@@ -18,8 +18,8 @@ Expected figures from the gains and thresholds (docs/compliance_state_machine.md
   pose after the release; a push ramped to 250 N (beyond what the 12 Nm wrist holds) ends in
   the simulator's joint reflex.
 
-Skipped, with the reason, if the estimate reads (almost) zero under a push: the simulator's
-estimator is not there.
+Fails at once, with the reading, if the simulator's external wrench estimate does not read a
+push.
 """
 import os
 import re
@@ -32,11 +32,12 @@ import rospy
 import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from controller_client import BODY, CTRL, ControllerClient, estimator_skip_reason  # noqa: E402
+from controller_client import CTRL, ControllerClient, check_estimator  # noqa: E402
+from panda_sim.msg import RobotState  # noqa: E402
 from panda_sim.experiments.plan import trapezoid_layers  # noqa: E402
+from panda_sim.ros.sim_services import BODY  # noqa: E402
 
-#: robot_mode of a reflex (franka_msgs' ROBOT_MODE_REFLEX)
-REFLEX = 4
+REFLEX = RobotState.ROBOT_MODE_REFLEX
 
 
 
@@ -50,8 +51,6 @@ def event_time(events, needle, after_s=-1.0):
 
 
 class ComplianceTest(unittest.TestCase):
-    skip_reason = None
-
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_controller_compliance")
@@ -61,11 +60,9 @@ class ComplianceTest(unittest.TestCase):
             "detection_delay_s", "release_delay_s", "security_threshold_n",
             "wall_stiffness_n_per_m", "return_speed_mps")}
         cls.region = rospy.get_param(CTRL + "workspace_region")
-        cls.skip_reason = estimator_skip_reason(cls.client)
+        check_estimator(cls.client)
 
     def setUp(self):
-        if self.skip_reason:
-            self.skipTest(self.skip_reason)
         self.client.restart()
         self.x0 = self.client.position_m
 
@@ -166,7 +163,7 @@ class ComplianceTest(unittest.TestCase):
         return start_s + 2.0 * ramp_s + hold_s
 
     def test_e_after_a_safety_stop_the_arm_holds_its_pose(self):
-        c, p = self.client, self.p
+        c = self.client
         # the stop, with the arm nearly at rest: the stiffness law here (PD 400 N/m, the
         # thesis's soft orientation gains) lets a push of 80 N carry the arm off at ~1 m/s or
         # spin the wrist before the estimate reaches 80 N, so the stop is set off by a light
