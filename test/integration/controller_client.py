@@ -230,18 +230,14 @@ def estimator_reading_n(client, force_n=(0.0, 30.0, 0.0), steps=60):
 MIN_READING_N = 5.0
 
 
-def estimator_skip_reason(client):
-    """None when the simulator's force estimate reads a 30 N push; else why the force tests
-    skip (printed either way)."""
+def check_estimator(client):
+    """Fails (AssertionError) unless the simulator's force estimate reads a 30 N push: the
+    force tests mean nothing without it. Prints the reading."""
     reading = estimator_reading_n(client)
-    if reading < MIN_READING_N:
-        reason = (f"the simulator's external wrench estimate tip_state.O_F_ext_hat_K reads "
-                  f"{reading:.2f} N under a 30 N push: no estimator yet; these tests pass once "
-                  f"it lands")
-        print("\nSKIPPED: " + reason)
-        return reason
     print(f"\nestimator: {reading:.1f} N read 60 ms into a 30 N push")
-    return None
+    assert reading >= MIN_READING_N, (
+        f"the simulator's external wrench estimate tip_state.O_F_ext_hat_K reads "
+        f"{reading:.2f} N under a 30 N push (at least {MIN_READING_N:g} N expected)")
 
 
 def node_path():

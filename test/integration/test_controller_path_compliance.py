@@ -4,8 +4,8 @@
 The arm runs the circle; a 40 N push switches to force mode after the 0.3 s detection delay:
 the path's clock stops, the tool leaves the path (the operator moves it), and after the release
 the arm returns at ``return_speed_mps`` to the point where the path stopped and the path resumes
-from there (the goal continues along the path from the paused point). Skipped, with the reason,
-without the simulator's external wrench estimate.
+from there (the goal continues along the path from the paused point). Fails at once, with
+the reading, if the simulator's external wrench estimate does not read a push.
 """
 import os
 import re
@@ -17,26 +17,20 @@ import rospy
 import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from controller_client import (CTRL, ControllerClient, estimator_skip_reason,  # noqa: E402
+from controller_client import (CTRL, ControllerClient, check_estimator,  # noqa: E402
                                node_path)
 from test_controller_compliance import event_time  # noqa: E402
 
 
 
 class PathComplianceTest(unittest.TestCase):
-    skip_reason = None
-
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_controller_path_compliance")
         cls.client = ControllerClient()
         cls.path = node_path()
         cls.return_speed = rospy.get_param(CTRL + "return_speed_mps")
-        cls.skip_reason = estimator_skip_reason(cls.client)
-
-    def setUp(self):
-        if self.skip_reason:
-            self.skipTest(self.skip_reason)
+        check_estimator(cls.client)
 
     def test_a_a_push_moves_the_tool_off_the_path_and_the_path_resumes(self):
         c = self.client
