@@ -472,8 +472,8 @@ class HostileInputTest(unittest.TestCase):
         self.assertEqual(self.modes[-1], "stiffness")
 
     def test_f_a_burst_of_one_bad_goal_or_update_is_one_line(self):
-        """Timing-independent: a burst shorter than the 2 s period logs at most two lines
-        (one, or two if a period boundary falls inside it), whatever the burst's size."""
+        """A burst logs one line per 2 s throttle period it touches, whatever its size: one or
+        two for a burst shorter than the period."""
         c = self.client
         time.sleep(THROTTLE_PERIOD_S + 0.1)   # a fresh period for both kinds
         x0, q0 = start_pose()
@@ -490,13 +490,11 @@ class HostileInputTest(unittest.TestCase):
         dr_lines = self.rec.lines("/panda_controller", t0, "~p_pos must be finite")
         print(f"\nbursts: 40 NaN goals in {t1 - t0:.2f} s -> {len(goal_lines)} lines, 4 NaN "
               f"p_pos updates in {t2 - t1:.2f} s -> {len(dr_lines)} lines")
-        checked = 0
         for took, lines in ((t1 - t0, goal_lines), (t2 - t1, dr_lines)):
-            if took < THROTTLE_PERIOD_S:
-                self.assertIn(len(lines), (1, 2))
-                checked += 1
-        if not checked:
-            self.skipTest("both bursts took longer than the throttle period")
+            # one line per throttle period the burst touched: 1 or 2 for a burst shorter
+            # than the period (a slow machine's longer burst touches more periods)
+            self.assertGreaterEqual(len(lines), 1)
+            self.assertLessEqual(len(lines), int(took // THROTTLE_PERIOD_S) + 2, took)
 
 
 if __name__ == "__main__":
