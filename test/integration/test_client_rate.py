@@ -105,8 +105,10 @@ class ClientRateTest(unittest.TestCase):
         while time.monotonic() < deadline:
             with self.lock:
                 if self.diag_count > n:
-                    return {k: float(v) for k, v in self.diag.items()
-                            if k.endswith(("_total", "_s", "_hz", "_factor", "_ms"))}
+                    figures = {k: float(v) for k, v in self.diag.items()
+                               if k.endswith(("_total", "_s", "_hz", "_factor", "_ms"))}
+                    figures["received_wall_s"] = time.monotonic()
+                    return figures
             time.sleep(0.01)
         self.fail("no /diagnostics for 20 s")
 
@@ -121,12 +123,18 @@ class ClientRateTest(unittest.TestCase):
                     "stamp rospy.Time.now()": rospy.Time.now,
                     "stamp 0.5 s old": lambda: rospy.Time.now() - rospy.Duration(0.5)}
         held_before = 0.0
+        start = before
         for name, stamp in policies.items():
             self.client.stamp = stamp
             t0 = rospy.get_time()
             time.sleep(PHASE_S)
             states = self._states_between(t0 + 0.3, rospy.get_time())
             diag = self._fresh_diag()
+            # simulated s per wall s over the phase: the simulator measures the client's
+            # period in simulated time, so a simulator behind real time sees a shorter one
+            sim_per_wall = (diag["sim_time_s"] - start["sim_time_s"]) / (
+                diag["received_wall_s"] - start["received_wall_s"])
+            start = diag
             modes = [s[1] for s in states]
             sent = np.diff([t for t in self.client.sent_at if t >= t0]) * 1e3
             print(f"\nthe client's intervals: p50 {np.median(sent):.1f} ms, p90 "
@@ -154,8 +162,13 @@ class ClientRateTest(unittest.TestCase):
             # stopped it in a communication reflex); a starved simulator, taking no command
             # during a long catch-up, holds it for a while
             self.assertGreater(moving, 0.6, name)
-            # the window is a few of this client's periods, not a 1 kHz client's, not the timeout
-            self.assertTrue(0.015 < diag["torque_hold_s"] < 0.1, diag["torque_hold_s"])
+            # the window is a few of this client's periods (in simulated time), not a 1 kHz
+            # client's, not the timeout
+            period_sim_s = np.median(sent) * 1e-3 * min(sim_per_wall, 1.0)
+            print(f"simulated s per wall s {sim_per_wall:.2f}: the client's period is "
+                  f"{period_sim_s * 1e3:.1f} ms of simulated time")
+            self.assertTrue(1.5 * period_sim_s < diag["torque_hold_s"] < 0.1,
+                            (diag["torque_hold_s"], period_sim_s))
             # the old rules held every one of its commands (after 5 ms of its 10)
             held = diag["stale_command_holds_total"] - before["stale_command_holds_total"]
             self.assertLess(held - held_before, 0.3 * sum(1 for t in self.client.sent_at
