@@ -7,12 +7,17 @@ import time
 import numpy as np
 import rospy
 
-from panda_sim.msg import RobotState
+from panda_sim.model import robot_modes
+from panda_sim.msg import EndPointState, RobotState
 from panda_sim.ros.params import read_private
 from panda_sim.sim.state_monitor_parameters import STATE_MONITOR_PARAMETERS
 
-MODE_NAMES = {0: "OTHER", 1: "IDLE", 2: "MOVE", 3: "GUIDING", 4: "REFLEX", 5: "USER_STOPPED",
-              6: "AUTOMATIC_ERROR_RECOVERY"}
+MODE_NAMES = {number: name for name, number in robot_modes.BY_NAME.items()}
+
+
+def _position_m(O_T_EE_16):
+    """The translation of a column-major 4x4 pose (franka_core_msgs' O_T_EE layout)."""
+    return np.asarray(O_T_EE_16, dtype=float).reshape(4, 4, order="F")[:3, 3]
 
 
 class StateMonitor:
@@ -22,14 +27,20 @@ class StateMonitor:
         ns = p["robot_namespace"].rstrip("/")
         self.count = 0
         self.last = None
+        self.last_tip = None
         self.t0 = time.monotonic()
         rospy.Subscriber(ns + "/custom_franka_state_controller/robot_state", RobotState,
                          self._on_state, queue_size=1, tcp_nodelay=True)
+        rospy.Subscriber(ns + "/custom_franka_state_controller/tip_state", EndPointState,
+                         self._on_tip, queue_size=1, tcp_nodelay=True)
         rospy.loginfo("state_monitor: waiting for %s/custom_franka_state_controller/robot_state", ns)
 
     def _on_state(self, msg):
         self.count += 1
         self.last = msg
+
+    def _on_tip(self, msg):
+        self.last_tip = msg
 
     def spin(self):
         if not (np.isfinite(self.period_s) and self.period_s > 0.0):
@@ -45,10 +56,14 @@ class StateMonitor:
             if msg is None:
                 rospy.loginfo("state_monitor: no robot state yet")
                 continue
-            T = np.asarray(msg.O_T_EE_d).reshape(4, 4, order="F")
+            # measured pose from tip_state; RobotState's O_T_EE_d is the command's desired one
+            tip = self.last_tip
+            x = _position_m(tip.O_T_EE) if tip is not None else np.full(3, np.nan)
+            x_d = _position_m(msg.O_T_EE_d)
             errors = [s for s in msg.current_errors.__slots__ if getattr(msg.current_errors, s)]
-            rospy.loginfo("t=%8.3f s  state %6.1f Hz  EE [%.4f %.4f %.4f] m  mode %s%s",
-                          msg.time, rate, T[0, 3], T[1, 3], T[2, 3],
+            rospy.loginfo("t=%8.3f s  state %6.1f Hz  EE [%.4f %.4f %.4f] m (desired "
+                          "[%.4f %.4f %.4f])  mode %s%s",
+                          msg.time, rate, x[0], x[1], x[2], x_d[0], x_d[1], x_d[2],
                           MODE_NAMES.get(msg.robot_mode, msg.robot_mode),
                           ("  errors: " + ", ".join(errors)) if errors else "")
 
