@@ -67,6 +67,22 @@ def test_commands_taken_together_in_one_step_count_once():
     assert _hold(est) == pytest.approx(0.03)
 
 
+@pytest.mark.parametrize("bunch", [2, 3])
+def test_commands_reaching_a_busy_simulator_in_bunches_keep_their_period(bunch):
+    """A 100 Hz client's commands delivered in bunches in consecutive steps (1 ms apart, then
+    a long gap: a simulator starved of the GIL) are still a 10 ms stream; the median of single
+    intervals would say 1 ms (a 3 ms hold in every 10 * bunch ms)."""
+    t = [k * 0.01 * bunch + j * DT for k in range(30) for j in range(bunch)]
+    est = _estimator()
+    _feed(est, t)
+    assert _hold(est) == pytest.approx(0.03, rel=0.05)
+    # the gaps between the bunches (up to 28 ms) are shorter than the hold
+    assert np.max(np.diff(t)) < _hold(est)
+    single = CommandPeriodEstimator(min_period_s=DT, span=1)
+    _feed(single, t)
+    assert _hold(single) < 0.01
+
+
 def test_a_jittered_stream_gets_its_typical_period():
     rng = np.random.default_rng(3)
     intervals = rng.uniform(0.004, 0.016, 400)    # 100 Hz +- 6 ms

@@ -11,17 +11,21 @@ never longer than the command timeout.
 :class:`CommandPeriodEstimator` estimates the period in simulated time from the reception times
 of the commands:
 
-* the period is the median of the last :data:`PERIOD_WINDOW` inter-arrival intervals, so a
-  jittered stream gets its typical period and one long gap (a stall of the machine) is outvoted;
-* while fewer than :data:`PERIOD_WINDOW` intervals are known (early in a stream, when the
-  median has few intervals to outvote a gap with), an interval is clipped to
-  :data:`INTERVAL_GROWTH_MAX` times the current estimate before it is recorded, so that a gap
-  there cannot make the next window huge either. A client that slows down is followed once
-  most of the window has its new period; one that speeds up, as soon as that is the median;
+* the period is the median, over the last :data:`PERIOD_WINDOW` commands, of the mean
+  interval across each :data:`SPAN_INTERVALS` consecutive intervals. The mean over a span is
+  blind to bunching: a 100 Hz client whose commands reach a busy simulator in pairs (1 ms,
+  then 19 ms) still has 10 ms in every 6-interval span, where the median of single intervals
+  would say 1 ms and hold its torque for 3 ms of every 20. The median over the spans outvotes
+  one long gap (a stall of the machine), which touches at most :data:`SPAN_INTERVALS` of them;
+* while fewer intervals are known (early in a stream), the period is the mean of those known,
+  and an interval is clipped to :data:`INTERVAL_GROWTH_MAX` times the current estimate before
+  it is recorded, so that a gap there cannot make the next window huge either. A client that
+  slows down is followed once most of the window has its new period; one that speeds up, as
+  soon as that is the median;
 * commands received in the same physics step (``min_period_s``) are one answer, as far as the
   arm can tell: the interval between them is not recorded, and the period is never taken below
   one step. (A simulator busy with a batch of steps takes the commands that arrived meanwhile
-  together; recorded, those near-zero intervals would outvote the client's true period.)
+  together; recorded, those near-zero intervals would pull the client's period down.)
 * a stream ends when its command times out or is dropped (reflex, reset, user stop, error
   recovery): :meth:`~CommandPeriodEstimator.new_stream` forgets the intervals (the gap between
   two streams is not a period) but keeps the estimate as the new stream's first guess until the
@@ -34,8 +38,10 @@ from collections import deque
 
 import numpy as np
 
-#: Inter-arrival intervals the period is the median of.
+#: Spans the period is the median of (one per command, once the window is full).
 PERIOD_WINDOW = 15
+#: Intervals each span averages: pairs and triples of bunched commands average out exactly.
+SPAN_INTERVALS = 6
 #: Until the window is full, an interval is recorded as at most this many times the current
 #: period estimate.
 INTERVAL_GROWTH_MAX = 2.0
@@ -45,17 +51,24 @@ class CommandPeriodEstimator:
     """The command period of one robot's command stream, in simulated time; see the module.
 
     :param min_period_s: the estimate's floor (s, >= 0), the physics step.
+    :param window: spans the median is taken of (>= 1).
+    :param span: intervals each span averages (>= 1; 1 is the median of single intervals).
+    :param growth_max: the early clip of an interval, in current estimates (>= 1).
     """
 
-    def __init__(self, min_period_s=0.0, window=PERIOD_WINDOW, growth_max=INTERVAL_GROWTH_MAX):
+    def __init__(self, min_period_s=0.0, window=PERIOD_WINDOW, growth_max=INTERVAL_GROWTH_MAX,
+                 span=SPAN_INTERVALS):
         if not (np.isfinite(min_period_s) and min_period_s >= 0.0):
             raise ValueError(f"min_period_s must be finite and >= 0, got {min_period_s!r}")
-        if int(window) < 1 or not growth_max >= 1.0:
-            raise ValueError(f"window must be >= 1 and growth_max >= 1, got {window!r}, "
-                             f"{growth_max!r}")
+        if int(window) < 1 or int(span) < 1 or not growth_max >= 1.0:
+            raise ValueError(f"window and span must be >= 1 and growth_max >= 1, got "
+                             f"{window!r}, {span!r}, {growth_max!r}")
         self.min_period_s = float(min_period_s)
         self.growth_max = float(growth_max)
-        self._intervals = deque(maxlen=int(window))
+        self.span = int(span)
+        # the stream's reception times from its first command (s), as recorded: the real
+        # intervals, but for the early clip
+        self._times = deque(maxlen=int(window) + self.span)
         self._last_s = None
         #: the estimate (s); None while no period is known
         self.period_s = None
@@ -63,22 +76,32 @@ class CommandPeriodEstimator:
     def command_received(self, t_s):
         """A command of the running stream arrived at simulated time ``t_s``."""
         t = float(t_s)
-        if self._last_s is not None:
-            interval = max(t - self._last_s, 0.0)
-            if interval < 0.5 * self.min_period_s:    # the same step: one answer
-                self._last_s = t
-                return
-            if self.period_s is not None and len(self._intervals) < self._intervals.maxlen:
-                interval = min(interval, self.growth_max * self.period_s)
-            self._intervals.append(interval)
-            # statistics.median of a few floats: ~1 us, numpy's ~15 us (once per command)
-            self.period_s = max(statistics.median(self._intervals), self.min_period_s)
+        times = self._times
+        if self._last_s is None:                      # a stream's first command
+            times.clear()
+            times.append(0.0)
+            self._last_s = t
+            return
+        interval = max(t - self._last_s, 0.0)
         self._last_s = t
+        if interval < 0.5 * self.min_period_s:        # the same step: one answer
+            return
+        if self.period_s is not None and len(times) < times.maxlen:
+            interval = min(interval, self.growth_max * self.period_s)
+        times.append(times[-1] + interval)
+        k = self.span
+        if len(times) <= k:
+            period = (times[-1] - times[0]) / (len(times) - 1)
+        else:
+            # statistics.median of a few floats: ~2 us, numpy's ~15 us (once per command)
+            period = statistics.median([(times[i] - times[i - k]) / k
+                                        for i in range(k, len(times))])
+        self.period_s = max(period, self.min_period_s)
 
     def new_stream(self):
         """The stream ended (timeout, reflex, reset, user stop, recovery); the next command
         starts a new one, with the last estimate as its first guess."""
-        self._intervals.clear()
+        self._times.clear()
         self._last_s = None
 
 
