@@ -79,7 +79,7 @@ Stale torques
       computed from an old state is not applied as if fresh), else from its reception (stamp
       0, ``rospy.Time.now()``, any other stamp: no stamp is refused), a command is applied for
       ``command_hold_periods`` of its stream's own command periods
-      (:mod:`panda_sim.sim.command_timing`: the median of recent inter-arrival intervals), at most
+      (:mod:`panda_sim.sim.command_timing`: a median of recent mean inter-arrival intervals), at most
       ``command_timeout_s``; while no period is known yet, until the timeout. A 100 Hz client's
       torque holds about 30 ms, a 1 kHz client's about 3 ms.
     * on (behave like the real FCI, which expects an answer to every 1 ms state): once the state
