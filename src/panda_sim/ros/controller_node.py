@@ -29,9 +29,10 @@ from panda_sim.cfg import ControllerConfig as ReconfigureType
 from panda_sim.features.compliance import force_env_on_robot_n
 from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS, TUNING_DEFAULTS
 from panda_sim.msg import JointCommand
-from panda_sim.model import robot_modes
 from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.features.paths import path_from_params
+from panda_sim.features.robot_availability import (HOLD_HERE, RETURN, START_OVER,
+                                                   RobotAvailability)
 from panda_sim.model.pose_math import pose_from_transform
 from panda_sim.ros import controller_markers as viz
 from panda_sim.features.controller_core import (FeatureController, check_path,
@@ -111,10 +112,7 @@ class ControllerNode:
         if cfg.force_source == "applied_wrench":
             rospy.Subscriber(ns + "/applied_wrench", WrenchStamped, self._on_applied_wrench,
                              queue_size=1, tcp_nodelay=True)
-        self._robot_away = None  # why no command is sent (robot stopped, restarted), or None
-        # a latched stop was cleared (~clear_stop) while the robot was stopped: its return to
-        # the reference goes on when the robot is back, instead of starting over
-        self._stop_cleared_while_away = False
+        self.availability = RobotAvailability()
         self._last_state_wall_s = None
         self.listener = RobotStateListener(self._on_state, cfg.robot_namespace, latest_only=True)
         threading.Thread(target=self._watch_states, name="state_watch", daemon=True).start()
@@ -160,40 +158,29 @@ class ControllerNode:
             silent = quiet
 
     def _robot_takes_commands(self, snap):
-        """False while the robot takes no command (reflex, user stop): the law still runs (its
-        state machine sees the forces) but nothing is sent. After such a stop, and when robot
-        time went back (the simulator restarted), the controller starts over from the current
-        pose, so no goal from before comes back; a latched safety stop or fault stays latched
-        (``~clear_stop``; a safety stop then holds the pose the arm is in, not the one it was
-        pushed away from), and one cleared while the robot was stopped returns to its reference
-        (the clear may reach the controller before the state that shows the robot back)."""
-        last = self.latest
-        if last is not None and snap.time_s < last.time_s - 1e-6:
-            rospy.logwarn("panda_controller: robot time went back from %.3f s to %.3f s (the "
-                          "simulator restarted): starting over from the current pose",
-                          last.time_s, snap.time_s)
+        """False while the robot takes no command (reflex, user stop); when it is back, or
+        robot time went back, what :mod:`panda_sim.features.robot_availability` says."""
+        latched = self.core is not None and self.core.mode in ("safety_stop", "fault")
+        a = self.availability.observe(snap.time_s, snap.robot_mode, latched)
+        if a.restarted:
+            rospy.logwarn("panda_controller: robot time went back to %.3f s (the simulator "
+                          "restarted): starting over from the current pose", snap.time_s)
             self._start_over(snap)
-        if snap.robot_mode in robot_modes.STOPPED:
-            if self._robot_away is None:
-                self._robot_away = "stopped"
-                rospy.logwarn("panda_controller: the robot stopped (robot_mode %d): not "
-                              "commanding until it is back", snap.robot_mode)
-            return False
-        if self._robot_away is not None:
-            self._robot_away = None
-            if self.core is not None and self.core.mode in ("safety_stop", "fault"):
-                self.core.hold_here()  # a reflex moved the arm: no pull back to the old pose
-                rospy.loginfo("panda_controller: the robot takes commands again; the %s stays "
-                              "latched (~clear_stop), holding the current pose", self.core.mode)
-            elif self._stop_cleared_while_away:
-                rospy.loginfo("panda_controller: the robot takes commands again; the stop "
-                              "cleared while it was stopped returns to the reference")
-            else:
-                rospy.loginfo("panda_controller: the robot takes commands again: starting "
-                              "over from the current pose")
-                self._start_over(snap)
-            self._stop_cleared_while_away = False
-        return True
+        if a.just_stopped:
+            rospy.logwarn("panda_controller: the robot stopped (robot_mode %d): not "
+                          "commanding until it is back", snap.robot_mode)
+        if a.back == HOLD_HERE:
+            self.core.hold_here()  # a reflex moved the arm: no pull back to the old pose
+            rospy.loginfo("panda_controller: the robot takes commands again; the %s stays "
+                          "latched (~clear_stop), holding the current pose", self.core.mode)
+        elif a.back == RETURN:
+            rospy.loginfo("panda_controller: the robot takes commands again; the stop "
+                          "cleared while it was stopped returns to the reference")
+        elif a.back == START_OVER:
+            rospy.loginfo("panda_controller: the robot takes commands again: starting "
+                          "over from the current pose")
+            self._start_over(snap)
+        return a.takes_commands
 
     def _start_over(self, snap):
         if self.core is not None:  # the posture spring's rest: the next state's joints
@@ -450,8 +437,8 @@ class ControllerNode:
     def _srv_clear_stop(self, _req):
         with self.lock:
             cleared = self.core is not None and self.core.clear_stop()
-            if cleared and self._robot_away is not None:
-                self._stop_cleared_while_away = True
+            if cleared:
+                self.availability.stop_cleared()
         return TriggerResponse(cleared, "cleared; returning to the reference" if cleared
                                else "nothing to clear (not in safety_stop or fault)")
 
