@@ -14,6 +14,8 @@ found, and prints ``STUB <module>: <why>``:
   ArmInterface catches, so moves go through the trajectory action instead of MoveIt;
 * ``rospy_message_converter.message_converter``: ``convert_ros_message_to_dictionary`` only
   (ArmInterface turns the error flags into a dict with it);
+* ``future`` (the Python 2/3 compatibility package, PyPI ``future``): ``future.utils.iteritems``
+  only (``iter(d.items())``), what ArmInterface uses of it;
 * ``tf``: its ``TransformListener`` raises (only FRI's frame-changing calls use it, and those
   cannot work in this layout);
 * ``franka_msgs.srv`` and ``franka_control.srv``: the service types panda_sim does not serve
@@ -32,6 +34,7 @@ STUB_REASONS = {
     "franka_moveit": "MoveIt (moveit_commander) is not installed; ArmInterface uses the "
                      "trajectory action",
     "rospy_message_converter": "not installed; a stand-in converts the error flags",
+    "future": "not installed (PyPI future); a stand-in gives future.utils.iteritems",
     "tf": "ROS tf (Python) is not installed; only FRI's frame-changing calls need it",
     "franka_msgs.srv": "panda_sim does not serve FRI's frame and full collision services",
     "franka_control.srv": "panda_sim does not serve FRI's frame services",
@@ -136,6 +139,12 @@ def install_stubs(modules=None, report=print):
             conv.convert_ros_message_to_dictionary = message_to_dict
             pkg.message_converter = conv
             sys.modules[name], sys.modules[conv.__name__] = pkg, conv
+        elif name == "future":
+            pkg = types.ModuleType(name)
+            utils = types.ModuleType(name + ".utils")
+            utils.iteritems = lambda d, **kw: iter(d.items(**kw))
+            pkg.utils = utils
+            sys.modules[name], sys.modules[utils.__name__] = pkg, utils
         elif name == "tf":
             m = types.ModuleType(name)
             m.TransformListener = _unavailable("tf.TransformListener")

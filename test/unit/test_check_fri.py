@@ -79,6 +79,8 @@ from rospy_message_converter import message_converter
 from franka_msgs.msg import Errors
 d = message_converter.convert_ros_message_to_dictionary(Errors())
 print("ERRORS", len(d), any(d.values()))
+from future.utils import iteritems
+print("ITERITEMS", sorted(iteritems({{"b": 2, "a": 1}})))
 from franka_msgs.srv import SetEEFrame, SetForceTorqueCollisionBehavior
 try:
     SetEEFrame()
@@ -105,6 +107,7 @@ def test_the_stubs_stand_in_for_what_fri_imports_and_leave_the_vendored_messages
     stubbed = eval(next(line for line in lines if line.startswith("STUBBED"))[8:])
     assert {"franka_moveit", "franka_msgs.srv"} <= set(stubbed)
     assert "MOVEIT raises" in lines and "SRV raises" in lines
+    assert "ITERITEMS [('a', 1), ('b', 2)]" in lines
     errors = next(line for line in lines if line.startswith("ERRORS")).split()
     assert int(errors[1]) > 10 and errors[2] == "False"   # every flag, none set
     from franka_msgs.msg import Errors
