@@ -11,7 +11,8 @@ imports and panda_sim's layout does not provide, each only when the real module 
 found, and prints ``STUB <module>: <why>``:
 
 * ``franka_moveit`` (imports moveit_commander): its ``PandaMoveGroupInterface`` raises, which
-  ArmInterface catches, so moves go through the trajectory action instead of MoveIt;
+  ArmInterface catches, so moves go through the trajectory action instead of MoveIt; its
+  ``utils`` pose helpers (used only on MoveIt's paths) raise;
 * ``rospy_message_converter.message_converter``: ``convert_ros_message_to_dictionary`` only
   (ArmInterface turns the error flags into a dict with it);
 * ``future`` (the Python 2/3 compatibility package, PyPI ``future``): ``future.utils.iteritems``
@@ -130,9 +131,14 @@ def install_stubs(modules=None, report=print):
             continue
         if name == "franka_moveit":
             m = types.ModuleType(name)
+            m.__path__ = []   # a package: ArmInterface also imports franka_moveit.utils
             m.PandaMoveGroupInterface = type("PandaMoveGroupInterface", (), {
                 "__init__": _unavailable("MoveIt's PandaMoveGroupInterface")})
-            sys.modules[name] = m
+            utils = types.ModuleType(name + ".utils")
+            for helper in ("create_pose_msg", "create_pose_stamped_msg"):
+                setattr(utils, helper, _unavailable(f"franka_moveit.utils.{helper} (MoveIt)"))
+            m.utils = utils
+            sys.modules[name], sys.modules[utils.__name__] = m, utils
         elif name == "rospy_message_converter":
             pkg = types.ModuleType(name)
             conv = types.ModuleType(name + ".message_converter")

@@ -75,6 +75,11 @@ try:
     PandaMoveGroupInterface()
 except RuntimeError:
     print("MOVEIT raises")
+from franka_moveit.utils import create_pose_msg
+try:
+    create_pose_msg([0, 0, 0], [1, 0, 0, 0])
+except RuntimeError:
+    print("MOVEIT UTILS raise")
 from rospy_message_converter import message_converter
 from franka_msgs.msg import Errors
 d = message_converter.convert_ros_message_to_dictionary(Errors())
@@ -108,6 +113,7 @@ def test_the_stubs_stand_in_for_what_fri_imports_and_leave_the_vendored_messages
     assert {"franka_moveit", "franka_msgs.srv"} <= set(stubbed)
     assert "MOVEIT raises" in lines and "SRV raises" in lines
     assert "ITERITEMS [('a', 1), ('b', 2)]" in lines
+    assert "MOVEIT UTILS raise" in lines
     errors = next(line for line in lines if line.startswith("ERRORS")).split()
     assert int(errors[1]) > 10 and errors[2] == "False"   # every flag, none set
     from franka_msgs.msg import Errors
