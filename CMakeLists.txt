@@ -20,6 +20,8 @@ add_message_files(FILES
   HardwareInterfaceResources.msg
   JointTolerance.msg
   GraspEpsilon.msg
+  JointControllerState.msg
+  JointControllerStates.msg
 )
 add_service_files(FILES
   ApplyBodyWrench.srv

@@ -14,6 +14,9 @@ REFERENCE_MD5 = {
     "franka_core_msgs/EndPointState": "157e46b2d97e94a67549f0fd8090f80c",
     "franka_core_msgs/JointCommand": "766f72e801d6180a86db23dbf2c2a56f",
     "franka_core_msgs/JointLimits": "c4c445eb2c9324525a704c84ca1e7598",
+    # franka_ros_interface's generated franka_core_msgs (its controller_manager_interface imports
+    # it): the md5 of its definition with control_msgs 1.5's JointControllerState
+    "franka_core_msgs/JointControllerStates": "edf5e0c6d3f96d827825a101e071c998",
     "franka_msgs/Errors": "420c43ed3349b66b110f24531e7b53e5",
     "franka_msgs/ErrorRecoveryActionGoal": "4b30be6cd12b9e72826df56b481f40e0",
     # franka_interface_compat.md, "Optional, beyond PS": franka_msgs 0.7.1
@@ -28,6 +31,8 @@ REFERENCE_MD5 = {
     "controller_manager_msgs/ReloadControllerLibraries": "40e8c411fd1797d2e2c486018f846040",
     "controller_manager_msgs/ControllerState": "aeb6b261d97793ab74099a3740245272",
     "controller_manager_msgs/HardwareInterfaceResources": "f25b55cbf1d1f76e82e5ec9e83f76258",
+    # control_msgs 1.5; franka_core_msgs/JointControllerStates' md5 above hashes it in
+    "control_msgs/JointControllerState": "987ad85e4756f3aef7f1e5e7fe0595d1",
     "control_msgs/FollowJointTrajectoryAction": "bc4f9b743838566551c0390c65f1a248",
     "control_msgs/FollowJointTrajectoryActionGoal": "cff5c1d533bf2f82dd0138d57f4304bb",
     "control_msgs/FollowJointTrajectoryActionResult": "c4fb3b000dc9da4fd99699380efcc5d9",
@@ -119,3 +124,11 @@ def test_generator_writes_only_what_changed(tmp_path):
     (tmp_path / "srv" / "Stale.srv").write_text("---\n")
     assert gen.sync(tmp_path, files) == 1
     assert not (tmp_path / "srv" / "Stale.srv").exists()
+
+
+def test_controller_manager_msgs_has_the_python_utils_franka_ros_interface_imports():
+    utils = importlib.import_module("controller_manager_msgs.utils")
+    assert callable(utils.get_rosparam_controller_names) and callable(utils.ControllerLister)
+    # the vendored copy is panda_sim's file, not another implementation
+    assert (ROOT / "src/panda_sim/ros/controller_manager_lister.py").read_text() in \
+        Path(utils.__file__).read_text()
