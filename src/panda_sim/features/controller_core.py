@@ -563,7 +563,7 @@ class FeatureController:
     def _hold_wrench(self, snapshot, t):
         """The stop hold's wrench (it latches the pose on its first call after a stop)."""
         return self.stop_hold.wrench(t, snapshot.T_base_ee, snapshot.twist, snapshot.jacobian,
-                                     getattr(snapshot, "mass_matrix", None))
+                                     snapshot.mass_matrix)
 
     def _step_admittance(self, snapshot, t, force, events):
         """The virtual mass-damper moves the reference, the law (the operational-space one)

@@ -93,7 +93,7 @@ class PoseHold:
         self.gains = PoseHoldGains() if gains is None else gains
         if not isinstance(self.gains, PoseHoldGains):
             raise ValueError(f"gains must be PoseHoldGains, got {type(self.gains).__name__}")
-        self.release()
+        self._forget()
 
     @property
     def latched(self):
@@ -130,7 +130,12 @@ class PoseHold:
         self._t0_s = None
 
     def release(self):
-        """Forget the latched pose (the next stop latches a new one)."""
+        """Forget the latched pose (the next stop latches a new one). Called every cycle
+        outside a stop: nothing is done (nor allocated) when nothing is latched."""
+        if self._position_m is not None:
+            self._forget()
+
+    def _forget(self):
         self._position_m = None
         self._wxyz = None
         self._v0 = np.zeros(3)
