@@ -23,7 +23,7 @@ from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
 from panda_sim.sim.plants import PLANT_NAMES, plant_by_name
 from panda_sim.features.paths import path_from_params
 from panda_sim.features.controller_core import FeatureController
-from panda_sim.features.controller_params import (config_from_params, resolve_tuning_values,
+from panda_sim.features.controller_config import (config_from_params, resolve_tuning_values,
                                                   tuning_from_values)
 from panda_sim.sim.world import SimWorld
 from panda_sim.sim.simulated_robot import RobotParams

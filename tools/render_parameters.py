@@ -32,7 +32,7 @@ RECONFIGURE_DOC = """Live-tunable gains and thresholds of panda_controller (dyna
 No ranges on purpose: dynamic_reconfigure would only clamp to them (a negative stiffness would
 silently become the minimum) and lets NaN through, so every value reaches the node's callback,
 which validates the whole set against the declared ranges and the library's own checks
-(panda_sim.features.controller_params.tuning_from_values) and refuses a bad update with a message,
+(panda_sim.features.controller_config.tuning_from_values) and refuses a bad update with a message,
 keeping the previous values. Defaults: the table's, the damped compliance profile's for the
 compliance entries (the node starts from ~compliance_profile instead)."""
 

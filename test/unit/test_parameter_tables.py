@@ -14,7 +14,7 @@ import yaml
 
 from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS, profile_values
 from panda_sim.model.parameter_table import Parameter, ParameterTable
-from panda_sim.features import controller_params
+from panda_sim.features import controller_config
 from panda_sim.sim.parameters import SIMULATOR_PARAMETERS
 from panda_sim.sim.state_monitor_parameters import STATE_MONITOR_PARAMETERS
 
@@ -141,18 +141,18 @@ def test_adding_a_controller_parameter_reaches_every_generated_file(monkeypatch)
     assert re.search(r"\| `example_gain_per_s` \*live\* \| `2.5` \| 1/s \| \[0, 10\] \| "
                      r"an example gain \|", after["docs/parameters.md"])
     # the node's start-up values and every live update go through the table
-    monkeypatch.setattr(controller_params, "CONTROLLER_PARAMETERS", tables["panda_controller"])
-    values = controller_params.resolve_tuning_values({}, "damped")
+    monkeypatch.setattr(controller_config, "CONTROLLER_PARAMETERS", tables["panda_controller"])
+    values = controller_config.resolve_tuning_values({}, "damped")
     assert values["example_gain_per_s"] == 2.5
-    cfg = controller_params.config_from_params({})
-    assert controller_params.tuning_from_values(values, cfg).values["example_gain_per_s"] == 2.5
+    cfg = controller_config.config_from_params({})
+    assert controller_config.tuning_from_values(values, cfg).values["example_gain_per_s"] == 2.5
     with pytest.raises(ValueError, match=r"~example_gain_per_s must be in \[0, 10\], got 11.0"):
-        controller_params.tuning_from_values({**values, "example_gain_per_s": 11.0}, cfg)
+        controller_config.tuning_from_values({**values, "example_gain_per_s": 11.0}, cfg)
 
 
 def test_controller_config_holds_every_static_parameter():
     """A new static parameter needs its ControllerConfig field (the third edit)."""
-    fields = [f.name for f in dataclasses.fields(controller_params.ControllerConfig)]
+    fields = [f.name for f in dataclasses.fields(controller_config.ControllerConfig)]
     assert fields == CONTROLLER_PARAMETERS.names[:len(fields)]
     assert set(fields) == set(CONTROLLER_PARAMETERS.defaults(live=False))
 

@@ -6,7 +6,8 @@ with that cycle's state and the external force (environment on robot, base frame
 the joint torques of ``tau = J^T F`` and what to publish.
 
 * Goal sources: the interactive marker (:meth:`FeatureController.request_goal`), a path
-  (:class:`PathRunner`: approach its start, then run it on the robot's clock), or a fixed pose.
+  (:class:`~panda_sim.features.path_runner.PathRunner`: approach its start, then run it on
+  the robot's clock), or a fixed pose.
   With a path the marker sets the goal orientation (as in appendix A.3, whose marker still
   changes ``goal_ori`` while the thread overwrites the position).
 * Workspace: :class:`panda_sim.features.workspace.WorkspaceGuard` from params (a sphere centred on the
@@ -38,7 +39,6 @@ the joint torques of ``tau = J^T F`` and what to publish.
 the held command, so the node answers every state (what the simulator's lockstep needs) and a
 100 Hz controller on a 1 kHz robot behaves as a 100 Hz zero-order hold.
 """
-import copy
 import math
 from dataclasses import dataclass, field
 from typing import List, Optional
@@ -47,173 +47,16 @@ import numpy as np
 
 from panda_sim.features.admittance import AdmittanceController, brake_wrench
 from panda_sim.features.compliance import ComplianceController, ComplianceMode
-from panda_sim.model.panda_model import PANDA_LIMITS
-from panda_sim.features.arm_inertia import cartesian_inertia_kg
-from panda_sim.features.path_feasibility import check_path_feasibility
+from panda_sim.features.null_space_posture import null_space_torques
+from panda_sim.features.path_runner import PathRunner
 from panda_sim.features.stop_hold import PoseHold
-from panda_sim.model.operational_space import null_space_projector
-from panda_sim.model.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
-from panda_sim.model.throttle import PeriodGate
 from panda_sim.features.task_space_control import joint_torques
 from panda_sim.features.tracking_law import tracking_law_type
+from panda_sim.features.workspace import WorkspaceGuard, region_from_params, resolve_region_params
+from panda_sim.model.panda_model import PANDA_LIMITS
+from panda_sim.model.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
+from panda_sim.model.throttle import PeriodGate
 from panda_sim.model.torque_shaping import scale_into_limits
-from panda_sim.features.workspace import WorkspaceGuard, region_from_params
-
-#: Tolerance (s) when comparing robot time stamps.
-_TIME_EPS_S = 1e-9
-
-
-class PathRunner:
-    """Runs a path on the robot's clock: approach its start, run, then hold or loop.
-
-    Phases: ``approach`` (the goal is the start point until the EE is within
-    ``approach_tolerance_m``), ``running`` (the goal is ``path.position(t)``; the clock stops
-    while :meth:`advance` is told to hold), ``done`` (the end point; with ``loop`` a new
-    approach starts instead, so a path that does not end where it starts is re-entered
-    continuously).
-    """
-
-    def __init__(self, path, approach_tolerance_m=0.005, loop=True):
-        self.path = path
-        self.approach_tolerance_m = float(approach_tolerance_m)
-        self.loop = bool(loop)
-        self.start_m = np.asarray(path.position(0.0), dtype=float)
-        self.end_m = np.asarray(path.position(path.duration_s), dtype=float)
-        self.restart()
-
-    def restart(self):
-        self.phase = "approach"
-        self.t_s = 0.0
-        self.laps = 0
-
-    def reference(self):
-        """The goal position (m, base frame) now."""
-        if self.phase == "approach":
-            return self.start_m.copy()
-        if self.phase == "done":
-            return self.end_m.copy()
-        return np.asarray(self.path.position(self.t_s), dtype=float)
-
-    def feedforward(self, hold=False):
-        """``(velocity (3,), acceleration (3,))`` of the path now (m/s, m/s^2), or None when
-        the goal is not moving along it (approach, done, or the clock held)."""
-        if self.phase != "running" or hold:
-            return None
-        return (np.asarray(self.path.velocity(self.t_s), dtype=float),
-                np.asarray(self.path.acceleration(self.t_s), dtype=float))
-
-    def advance(self, dt_s, position_m, hold=False, ready=True):
-        """Move the clock on by ``dt_s`` unless ``hold``; returns an event string or None.
-
-        ``ready`` False keeps an approach going even within the tolerance (the tuned profile:
-        until its shaped reference has come to rest on the start)."""
-        if self.phase == "approach":
-            if ready and np.linalg.norm(np.asarray(position_m) - self.start_m) <= \
-                    self.approach_tolerance_m:
-                self.phase, self.t_s = "running", 0.0
-                return f"path started (lap {self.laps + 1}, {self.path.duration_s:g} s)"
-            return None
-        if self.phase != "running" or hold:
-            return None
-        self.t_s = min(self.t_s + max(dt_s, 0.0), self.path.duration_s)
-        if self.t_s >= self.path.duration_s - _TIME_EPS_S:
-            self.laps += 1
-            if self.loop:
-                self.phase = "approach"
-                return f"path lap {self.laps} done; approaching its start again"
-            self.phase = "done"
-            return f"path done ({self.laps} lap(s)); holding its end point"
-        return None
-
-
-
-
-def null_space_torques(jacobian_6x7, q_rad, dq_radps, q_rest_rad, stiffness_nmprad,
-                       damping_nmsprad, projector=None):
-    """Posture torques that do not act on the end effector (to first order): a joint spring
-    to ``q_rest_rad`` and a damper, projected into the Jacobian's null space,
-    ``tau = (I - J^T (J J^T)^-1 J) (K (q_rest - q) - D dq)``.
-
-    Not in the thesis: ``tau = J^T F`` alone leaves the Panda's seventh degree of freedom (the
-    elbow's self-motion) undamped and unsprung, so after a few goal changes it drifts into a
-    joint limit (a reflex on the real arm and in the simulator).
-
-    :param projector: a recent :func:`null_space_projector` to reuse (it changes slowly).
-    """
-    q, dq, q_rest = (np.asarray(v, dtype=float).reshape(-1) for v in (q_rad, dq_radps, q_rest_rad))
-    if q.shape != (7,) or dq.shape != (7,) or q_rest.shape != (7,):
-        raise ValueError(f"q, dq and q_rest must have 7 entries, got {q.shape}, {dq.shape}, "
-                         f"{q_rest.shape}")
-    if not (np.isfinite(q).all() and np.isfinite(dq).all()):
-        raise ValueError("q and dq must be finite")
-    if projector is None:
-        projector = null_space_projector(jacobian_6x7)
-    return projector @ (stiffness_nmprad * (q_rest - q) - damping_nmsprad * dq)
-
-
-
-
-def check_path(path, snapshot, tuning, max_contour_error_m, tracking=True):
-    """``check_path_feasibility`` with the arm's inertia and Jacobian at ``snapshot``.
-
-    ``tracking`` False checks the limits only: the tuned profile tracks the path with its
-    velocity and acceleration fed forward, which the PD prediction does not model."""
-    return check_path_feasibility(
-        path, inertia_kg=cartesian_inertia_kg(snapshot.jacobian, snapshot.mass_matrix),
-        gains=tuning.gains, jacobian=snapshot.jacobian, max_contour_error_m=max_contour_error_m,
-        check_tracking=tracking)
-
-
-def damping_period_limits_s(config, tuning, snapshot):
-    """Largest stable control period for each damping term in use, ``2 m_min / D`` (s).
-
-    A damper ``D`` acting on the velocity through a zero-order hold of period ``dt`` is
-    unstable on a mass ``m`` once ``D dt / m >= 2``; ``m_min`` is the lightest principal
-    Cartesian mass at ``snapshot`` (its J and M). Empty if the inertia cannot be computed.
-    """
-    try:
-        m_min = float(np.min(np.linalg.eigvalsh(
-            cartesian_inertia_kg(snapshot.jacobian, snapshot.mass_matrix))))
-    except (ValueError, np.linalg.LinAlgError):
-        return {}
-    terms = dict(tracking_law_type(config).damping_terms(tuning))
-    if config.workspace_enabled and config.workspace_mode == "enforce":
-        terms["wall_damping_n_s_per_m"] = tuning.wall.damping_nspm
-    if config.law == "compliance":
-        terms["force_damping_nspm"] = tuning.compliance.force_damping_nspm
-        terms["brake_damping_nspm"] = tuning.compliance.brake_damping_nspm
-    if config.law == "admittance":
-        terms["brake_damping_nspm"] = tuning.admittance.brake_damping_nspm
-    return {name: (2.0 * m_min / d if d > 0.0 else math.inf, d, m_min)
-            for name, d in terms.items()}
-
-
-def period_warning(limits, period_s):
-    """A message if ``period_s`` reaches the smallest limit of :func:`damping_period_limits_s`
-    (None otherwise)."""
-    if not limits:
-        return None
-    name, (limit_s, d, m_min) = min(limits.items(), key=lambda kv: kv[1][0])
-    if period_s < limit_s:
-        return None
-    return (f"control period {period_s * 1e3:.1f} ms is at or above {name} = {d:g} N s/m's "
-            f"stability limit 2 m / D = {limit_s * 1e3:.1f} ms ({m_min:.2f} kg, the lightest "
-            f"Cartesian direction): the damping drives the arm unstable; states must arrive "
-            f"faster (~rate_hz, the simulator's rate, the machine's load) or {name} be lower")
-
-
-def resolve_region_params(region, start_m):
-    """A copy of a region dict with every ``center: start`` replaced by the start position."""
-    region = copy.deepcopy(region)
-
-    def fix(d):
-        if isinstance(d, dict):
-            if d.get("center") == "start":
-                d["center"] = [float(v) for v in start_m]
-            for piece in d.get("pieces", []) or []:
-                fix(piece)
-    fix(region)
-    return region
 
 
 @dataclass(frozen=True)
@@ -245,8 +88,8 @@ class CycleResult:
 class FeatureController:
     """Goal source, workspace guard and law, composed; see the module docstring.
 
-    :param config: :class:`~panda_sim.features.controller_params.ControllerConfig`.
-    :param tuning: :class:`~panda_sim.features.controller_params.Tuning`.
+    :param config: :class:`~panda_sim.features.controller_config.ControllerConfig`.
+    :param tuning: :class:`~panda_sim.features.controller_config.Tuning`.
     :param start_T_base_ee: the EE pose of the first robot state (4x4).
     :param path: the path (``goal_source`` path), or None.
     :raises ValueError: a bad region or path (at construction, never during a step).

@@ -16,6 +16,7 @@ Build regions from ROS-style dicts with :func:`region_from_params` and guards wi
 """
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, fields
 from typing import List, Mapping, Sequence
 
@@ -286,3 +287,17 @@ def guard_from_params(params: Mapping) -> WorkspaceGuard:
         mode=params.get("mode", "enforce"),
         wall=WallParams(**wall_params),
     )
+
+
+def resolve_region_params(region, start_m):
+    """A copy of a region dict with every ``center: start`` replaced by the start position."""
+    region = copy.deepcopy(region)
+
+    def fix(d):
+        if isinstance(d, dict):
+            if d.get("center") == "start":
+                d["center"] = [float(v) for v in start_m]
+            for piece in d.get("pieces", []) or []:
+                fix(piece)
+    fix(region)
+    return region

@@ -7,7 +7,7 @@ state (:class:`~panda_sim.ros.robot_state_listener.RobotStateListener`), fresh e
 the same in real time and in the simulator's lockstep. The composition is
 :mod:`panda_sim.features.controller_core`; parameters are declared in
 :mod:`panda_sim.features.controller_parameters` and turned into library objects by
-:mod:`panda_sim.features.controller_params`;
+:mod:`panda_sim.features.controller_config`;
 topics, services and parameters are listed in ``docs/nodes.md``.
 """
 import copy
@@ -35,16 +35,16 @@ from panda_sim.features.robot_availability import (HOLD_HERE, RETURN, START_OVER
                                                    RobotAvailability)
 from panda_sim.model.pose_math import pose_from_transform
 from panda_sim.ros import controller_markers as viz
-from panda_sim.features.controller_core import (FeatureController, check_path,
-                                           damping_period_limits_s, period_warning,
-                                           resolve_region_params)
-from panda_sim.features.controller_params import (config_from_params, resolve_tuning_values,
+from panda_sim.features.control_period_checks import (check_path, damping_period_limits_s,
+                                                     period_warning)
+from panda_sim.features.controller_core import FeatureController
+from panda_sim.features.controller_config import (config_from_params, resolve_tuning_values,
                                              tuning_description, tuning_from_values)
 from panda_sim.features.tracking_law import tracking_law_type
 from panda_sim.ros.params import read_private
 from panda_sim.ros.robot_state_listener import RobotStateListener
 from panda_sim.model.throttle import PeriodGate, ThrottledReporter
-from panda_sim.features.workspace import region_from_params
+from panda_sim.features.workspace import resolve_region_params, region_from_params
 
 #: Name of the interactive marker server (appendix A.1) and of its one marker.
 MARKER_SERVER = "basic_control"
