@@ -40,7 +40,7 @@ path_check: warn                   # feasibility check against the Panda's limit
 path_max_contour_error_m: 0.01     # the check's tolerance on the predicted shape error (m; > 0)
 
 # -- compliance (A.4); its gains and thresholds are live, below
-compliance_profile: damped         # damped (default), thesis (the prose), appendix_code (A.4's constants) (damped | thesis | appendix_code)
+compliance_profile: damped         # damped (default), thesis_text (the prose), appendix_code (A.4's constants) (damped | thesis_text | appendix_code)
 compliance_release: return_to_reference # after a release: return to the reference, or stay where released (return_to_reference | stay_where_released)
 force_source: estimate             # estimate: tip_state.O_F_ext_hat_K; applied_wrench: the simulator's ground truth <ns>/applied_wrench (experiments) (estimate | applied_wrench)
 force_sign: environment_on_robot   # how the estimate is signed (the simulator's ~force_sign; libfranka: robot_on_environment) (environment_on_robot | robot_on_environment)
@@ -51,7 +51,7 @@ torque_limit_scaling: true         # scale the whole command so that, with the s
 status_rate_hz: 50.0               # ~goal, ~force/detected, ~force/filtered (robot time) (Hz; >= 0)
 marker_rate_hz: 10.0               # the MarkerArray (Hz; >= 0)
 markers_topic: /panda_sim/markers  # the MarkerArray topic (rviz/panda.rviz and rviz/features.rviz show it)
-force_arrow_m_per_n: 0.005         # force arrows: length per newton (m/N; >= 0)
+force_arrow_mpn: 0.005             # force arrows: length per newton (m/N; >= 0)
 console_period_s: 2.0              # a one-line summary on the console every so often (robot time); 0 = off (s; >= 0)
 
 # -- tuned profile (OSC): how a step goal's reference moves (a path's points are tracked directly)
@@ -64,8 +64,8 @@ p_pos: 50.0                        # position stiffness P_pos (thesis) (N/m; [0,
 p_ori: 25.0                        # orientation stiffness P_ori, per unit of sin(theta/2) (thesis) (Nm; [0, 1000])
 d_pos: 10.0                        # position damping D_pos (thesis; D dt / m < 2 at 1 kHz on about 1 kg) (N s/m; [0, 2000])
 d_ori: 1.0                         # orientation damping D_ori (thesis) (Nm s/rad; [0, 200])
-wall_stiffness_n_per_m: 3000.0     # virtual wall spring beyond the boundary (N/m; [0, 1e+06])
-wall_damping_n_s_per_m: 150.0      # virtual wall braking damper (N s/m; [0, 10000])
+wall_stiffness_npm: 3000.0         # virtual wall spring beyond the boundary (N/m; [0, 1e+06])
+wall_damping_nspm: 150.0           # virtual wall braking damper (N s/m; [0, 10000])
 
 # -- live: the null-space posture term
 null_space_stiffness_nmprad: 10.0  # posture spring to the start joint positions, in the Jacobian's null space (not in the thesis: keeps the elbow from drifting into a limit) (Nm/rad; [0, 1000])

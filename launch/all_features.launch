@@ -6,7 +6,7 @@
        point where the path stopped and the path resumes from there;
      * hand guiding confined to a region (chapter 6, "conditional compliance"): in force mode the
        virtual wall keeps the EE inside the workspace (the thesis's sphere, 0.5 m around the start),
-       so the operator cannot take it out; wall_stiffness_n_per_m 10000 (a 40 N push stops within
+       so the operator cannot take it out; wall_stiffness_npm 10000 (a 40 N push stops within
        4 mm of the boundary).
      The marker sets the goal orientation. Change the composition with the args below (for
      example goal_source:=marker for hand guiding without a path).
@@ -42,7 +42,7 @@
   <arg name="workspace_enabled" default="true"/>
   <arg name="workspace_mode" default="enforce"/>
   <arg name="workspace_region" default="{type: sphere, center: start, radius: 0.5}"/>
-  <arg name="wall_stiffness_n_per_m" default="10000.0" doc="stiff enough for an operator's push"/>
+  <arg name="wall_stiffness_npm" default="10000.0" doc="stiff enough for an operator's push"/>
 
   <include file="$(find panda_sim)/launch/sim.launch" pass_all_args="true"/>
   <include file="$(find panda_sim)/launch/controller.launch" pass_all_args="true"/>

@@ -4,10 +4,10 @@
      of the external force); a force above 20 N for 0.3 s switches to force mode (the arm follows
      the operator, k_force 1.2, damped and speed limited in the default profile); on release it
      returns to the goal; 200 N is a latched safety stop (clear it with ~clear_stop).
-     compliance_profile: damped (default) | thesis | appendix_code.
+     compliance_profile: damped (default) | thesis_text | appendix_code.
      Hand guiding confined to a region (thesis chapter 6, "conditional compliance"):
      workspace_enabled:=true (the virtual wall keeps the EE in workspace_region while the
-     operator guides it; wall_stiffness_n_per_m 10000 here, so a 40 N push stops within 4 mm of
+     operator guides it; wall_stiffness_npm 10000 here, so a 40 N push stops within 4 mm of
      the boundary).
 
      1 kHz control by default: the damped force mode (D = 400 N s/m) needs D dt / m < 2 on the
@@ -44,7 +44,7 @@
   <arg name="force_sign" default="environment_on_robot" doc="the estimate's sign: the simulator's and the controller's"/>
   <arg name="workspace_enabled" default="false" doc="true: hand guiding confined to the region"/>
   <arg name="workspace_region" default="{type: sphere, center: start, radius: 0.5}"/>
-  <arg name="wall_stiffness_n_per_m" default="10000.0" doc="stiff enough for an operator's push"/>
+  <arg name="wall_stiffness_npm" default="10000.0" doc="stiff enough for an operator's push"/>
 
   <include file="$(find panda_sim)/launch/sim.launch" pass_all_args="true"/>
   <include file="$(find panda_sim)/launch/controller.launch" pass_all_args="true"/>

@@ -35,7 +35,7 @@
   <arg name="path_approach_tolerance_m" default="0.005" doc="the path's clock starts once the EE is this close to its start (m; &gt; 0)"/>
   <arg name="path_check" default="warn" doc="feasibility check against the Panda's limits and the PD's tracking: warn, or refuse (hold instead) (warn | refuse)"/>
   <arg name="path_max_contour_error_m" default="0.01" doc="the check's tolerance on the predicted shape error (m; &gt; 0)"/>
-  <arg name="compliance_profile" default="damped" doc="damped (default), thesis (the prose), appendix_code (A.4's constants) (damped | thesis | appendix_code)"/>
+  <arg name="compliance_profile" default="damped" doc="damped (default), thesis_text (the prose), appendix_code (A.4's constants) (damped | thesis_text | appendix_code)"/>
   <arg name="compliance_release" default="return_to_reference" doc="after a release: return to the reference, or stay where released (return_to_reference | stay_where_released)"/>
   <arg name="force_source" default="estimate" doc="estimate: tip_state.O_F_ext_hat_K; applied_wrench: the simulator's ground truth &lt;ns&gt;/applied_wrench (experiments) (estimate | applied_wrench)"/>
   <arg name="force_sign" default="environment_on_robot" doc="how the estimate is signed (the simulator's ~force_sign; libfranka: robot_on_environment) (environment_on_robot | robot_on_environment)"/>
@@ -44,7 +44,7 @@
   <arg name="status_rate_hz" default="50.0" doc="~goal, ~force/detected, ~force/filtered (robot time) (Hz; &gt;= 0)"/>
   <arg name="marker_rate_hz" default="10.0" doc="the MarkerArray (Hz; &gt;= 0)"/>
   <arg name="markers_topic" default="/panda_sim/markers" doc="the MarkerArray topic (rviz/panda.rviz and rviz/features.rviz show it)"/>
-  <arg name="force_arrow_m_per_n" default="0.005" doc="force arrows: length per newton (m/N; &gt;= 0)"/>
+  <arg name="force_arrow_mpn" default="0.005" doc="force arrows: length per newton (m/N; &gt;= 0)"/>
   <arg name="console_period_s" default="2.0" doc="a one-line summary on the console every so often (robot time); 0 = off (s; &gt;= 0)"/>
   <arg name="osc_max_speed_mps" default="0.15" doc="at most this fast (also the cap of the position correction: no fast catch-up after a stall) (m/s; &gt; 0)"/>
   <arg name="osc_max_acceleration_mps2" default="1.0" doc="accelerating / braking at most this much (m/s^2; &gt; 0)"/>
@@ -53,8 +53,8 @@
   <arg name="p_ori" default="25.0" doc="orientation stiffness P_ori, per unit of sin(theta/2) (thesis) (Nm; [0, 1000])"/>
   <arg name="d_pos" default="10.0" doc="position damping D_pos (thesis; D dt / m &lt; 2 at 1 kHz on about 1 kg) (N s/m; [0, 2000])"/>
   <arg name="d_ori" default="1.0" doc="orientation damping D_ori (thesis) (Nm s/rad; [0, 200])"/>
-  <arg name="wall_stiffness_n_per_m" default="3000.0" doc="virtual wall spring beyond the boundary (N/m; [0, 1e+06])"/>
-  <arg name="wall_damping_n_s_per_m" default="150.0" doc="virtual wall braking damper (N s/m; [0, 10000])"/>
+  <arg name="wall_stiffness_npm" default="3000.0" doc="virtual wall spring beyond the boundary (N/m; [0, 1e+06])"/>
+  <arg name="wall_damping_nspm" default="150.0" doc="virtual wall braking damper (N s/m; [0, 10000])"/>
   <arg name="null_space_stiffness_nmprad" default="10.0" doc="posture spring to the start joint positions, in the Jacobian's null space (not in the thesis: keeps the elbow from drifting into a limit) (Nm/rad; [0, 1000])"/>
   <arg name="null_space_damping_nmsprad" default="2.0" doc="joint damping in the Jacobian's null space (Nm s/rad; [0, 100])"/>
   <arg name="k_force" default="profile" doc="force-mode gain on the operator's force (1.2) ((0, 10] or 'profile')"/>
@@ -121,7 +121,7 @@
     <param name="status_rate_hz" value="$(arg status_rate_hz)"/>
     <param name="marker_rate_hz" value="$(arg marker_rate_hz)"/>
     <param name="markers_topic" type="str" value="$(arg markers_topic)"/>
-    <param name="force_arrow_m_per_n" value="$(arg force_arrow_m_per_n)"/>
+    <param name="force_arrow_mpn" value="$(arg force_arrow_mpn)"/>
     <param name="console_period_s" value="$(arg console_period_s)"/>
     <param name="osc_max_speed_mps" value="$(arg osc_max_speed_mps)"/>
     <param name="osc_max_acceleration_mps2" value="$(arg osc_max_acceleration_mps2)"/>
@@ -130,8 +130,8 @@
     <param name="p_ori" value="$(arg p_ori)"/>
     <param name="d_pos" value="$(arg d_pos)"/>
     <param name="d_ori" value="$(arg d_ori)"/>
-    <param name="wall_stiffness_n_per_m" value="$(arg wall_stiffness_n_per_m)"/>
-    <param name="wall_damping_n_s_per_m" value="$(arg wall_damping_n_s_per_m)"/>
+    <param name="wall_stiffness_npm" value="$(arg wall_stiffness_npm)"/>
+    <param name="wall_damping_nspm" value="$(arg wall_damping_nspm)"/>
     <param name="null_space_stiffness_nmprad" value="$(arg null_space_stiffness_nmprad)"/>
     <param name="null_space_damping_nmsprad" value="$(arg null_space_damping_nmsprad)"/>
     <param name="k_force" value="$(arg k_force)"/>

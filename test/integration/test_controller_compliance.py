@@ -58,7 +58,7 @@ class ComplianceTest(unittest.TestCase):
         cls.p = {n: rospy.get_param(CTRL + n) for n in (
             "p_pos", "k_smoothen", "k_force", "force_damping_nspm", "speed_limit_mps",
             "detection_delay_s", "release_delay_s", "security_threshold_n",
-            "wall_stiffness_n_per_m", "return_speed_mps")}
+            "wall_stiffness_npm", "return_speed_mps")}
         cls.region = rospy.get_param(CTRL + "workspace_region")
         check_estimator(cls.client)
 
@@ -145,7 +145,7 @@ class ComplianceTest(unittest.TestCase):
         t0, states = self._push_and_watch([0.0, 40.0, 0.0], 1.5, 1.5)
         ys = np.array([x[1] for t, x, _ in states])
         final_beyond = float(np.mean([x[1] for t, x, _ in states if t > t0 + 1.0])) - face_y
-        expected = 40.0 / p["wall_stiffness_n_per_m"]
+        expected = 40.0 / p["wall_stiffness_npm"]
         print(f"\n40 N towards the +y face: modes {c.mode_sequence()}, held "
               f"{final_beyond * 1e3:+.2f} mm from the face (expected f / k_wall = "
               f"{expected * 1e3:.2f} mm), at most {(ys.max() - face_y) * 1e3:+.2f} mm")

@@ -97,7 +97,7 @@ class TaskSpaceTest(unittest.TestCase):
         dr = dynamic_reconfigure.client.Client("/panda_controller", timeout=30)
         before = dr.get_configuration(timeout=10)
         for change in ({"p_pos": -10.0}, {"d_pos": float("nan")},
-                       {"wall_stiffness_n_per_m": -1.0},
+                       {"wall_stiffness_npm": -1.0},
                        {"security_threshold_n": 10.0},     # below the minimum force (20 N)
                        {"p_ori": float("inf")}):
             after = dr.update_configuration(change)

@@ -89,8 +89,8 @@ class WorkspaceTest(unittest.TestCase):
         final = d[-1]
         crossings = np.nonzero((d[1:] > 0.0) & (d[:-1] <= 0.0))[0]
         v_cross = max([(d[i + 1] - d[i]) / (t[i + 1] - t[i]) for i in crossings], default=0.0)
-        allowed = wall_excursion_m(v_cross, rospy.get_param(CTRL + "wall_stiffness_n_per_m"),
-                                   rospy.get_param(CTRL + "wall_damping_n_s_per_m"), mass_u,
+        allowed = wall_excursion_m(v_cross, rospy.get_param(CTRL + "wall_stiffness_npm"),
+                                   rospy.get_param(CTRL + "wall_damping_nspm"), mass_u,
                                    1.0 / rospy.get_param(CTRL + "rate_hz"))
         print(f"\nfrom 0.3 m, goal 0.8 m out along {np.round(u, 3)}: clamped onto the surface; "
               f"farthest "

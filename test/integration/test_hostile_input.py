@@ -220,8 +220,8 @@ class Fuzzer:
             return {"security_threshold_n": r.uniform(0.0, current["minimum_force_n"] - 0.1)}
         if case == 3:
             return {"minimum_force_n": r.uniform(0.0, current["drift_threshold_n"])}
-        negative_refused = ("p_pos", "p_ori", "d_pos", "d_ori", "wall_stiffness_n_per_m",
-                            "wall_damping_n_s_per_m", "null_space_stiffness_nmprad",
+        negative_refused = ("p_pos", "p_ori", "d_pos", "d_ori", "wall_stiffness_npm",
+                            "wall_damping_nspm", "null_space_stiffness_nmprad",
                             "null_space_damping_nmsprad", "k_force", "force_damping_nspm",
                             "speed_limit_mps", "release_delay_s", "return_speed_mps",
                             "brake_damping_nspm", "drift_threshold_n", "detection_delay_s",

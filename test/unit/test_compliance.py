@@ -80,7 +80,7 @@ class CountedHold:
 # -- profiles and parameters --------------------------------------------------------------
 
 def test_profiles_hold_the_thesis_constants():
-    d, t, c = ComplianceParams.damped(), ComplianceParams.thesis(), ComplianceParams.appendix_code()
+    d, t, c = ComplianceParams.damped(), ComplianceParams.thesis_text(), ComplianceParams.appendix_code()
     assert d == ComplianceParams()
     for p in (d, t, c):
         assert p.k_force == 1.2
@@ -152,7 +152,7 @@ def test_5n_push_on_a_point_mass_sags_by_the_hand_computed_amount(k_smoothen, ex
 # -- force mode: entry after the delay, the commanded wrench --------------------------------
 
 def test_40n_push_enters_force_after_the_delay_and_commands_k_force_f():
-    ctrl = ComplianceController(ComplianceParams.thesis(), HOME)
+    ctrl = ComplianceController(ComplianceParams.thesis_text(), HOME)
     for k in range(0, 141):  # 100 Hz, 40 N on x from t = 1.00 s
         t = k * 0.01
         out = step(ctrl, t, [40.0, 0.0, 0.0] if k >= 100 else ZERO3)
@@ -181,7 +181,7 @@ def test_damped_force_mode_adds_damping_and_holds_orientation():
 
 def test_filter_fraction_differs_between_profiles():
     # (40, 10, 0): the thesis's 20 % (8 N) keeps y, the default 30 % (12 N) drops it.
-    thesis = ComplianceController(ComplianceParams.thesis(), HOME)
+    thesis = ComplianceController(ComplianceParams.thesis_text(), HOME)
     damped = ComplianceController(ComplianceParams.damped(), HOME)
     for ctrl in (thesis, damped):
         step(ctrl, 0.0, [40.0, 10.0, 0.0])
@@ -198,7 +198,7 @@ def test_filter_fraction_differs_between_profiles():
 ])
 def test_negative_x_and_y_forces_are_followed(force, expected):
     # The thesis's np.abs(f[0] > 2) hid these; here they are followed like positive ones.
-    ctrl = ComplianceController(ComplianceParams.thesis(), HOME)
+    ctrl = ComplianceController(ComplianceParams.thesis_text(), HOME)
     step(ctrl, 0.0, force)
     out = step(ctrl, 0.3, force)
     assert out.mode is ComplianceMode.FORCE
@@ -263,7 +263,7 @@ def test_release_delay_bridges_a_one_sample_dip():
     released = step(ctrl, 0.43, ZERO3)  # 0.10 s below; the arm is at home: settles at once
     assert "FORCE -> RETURNING" in released.event
     assert released.mode is ComplianceMode.STIFFNESS
-    thesis = ComplianceController(ComplianceParams.thesis(), HOME)  # no release delay
+    thesis = ComplianceController(ComplianceParams.thesis_text(), HOME)  # no release delay
     step(thesis, 0.0, [40.0, 0.0, 0.0])
     step(thesis, 0.3, [40.0, 0.0, 0.0])
     assert step(thesis, 0.31, [5.0, 0.0, 0.0]).mode is ComplianceMode.RETURNING
@@ -272,7 +272,7 @@ def test_release_delay_bridges_a_one_sample_dip():
 # -- settling: the stiffness loop's exit condition ------------------------------------------
 
 def test_returning_does_not_settle_while_a_negative_force_is_above_drift():
-    ctrl = ComplianceController(ComplianceParams.thesis(), HOME)
+    ctrl = ComplianceController(ComplianceParams.thesis_text(), HOME)
     step(ctrl, 0.0, ZERO3)
     target = HOME + [0.1, 0.0, 0.0]
     ctrl.set_reference_position(target)
@@ -286,7 +286,7 @@ def test_returning_does_not_settle_while_a_negative_force_is_above_drift():
 
 
 def test_returning_does_not_settle_away_from_the_reference():
-    ctrl = ComplianceController(ComplianceParams.thesis(), HOME)
+    ctrl = ComplianceController(ComplianceParams.thesis_text(), HOME)
     step(ctrl, 0.0, ZERO3)
     ctrl.set_reference_position(HOME + [0.1, 0.0, 0.0])
     # 6 mm away, no force: not settled (tolerance 5 mm); 4 mm away: settled.
@@ -295,7 +295,7 @@ def test_returning_does_not_settle_away_from_the_reference():
 
 
 def test_text_literal_settle_rule_ends_at_once():
-    params = dataclasses.replace(ComplianceParams.thesis(), settle_rule=SettleRule.EITHER_SMALL,
+    params = dataclasses.replace(ComplianceParams.thesis_text(), settle_rule=SettleRule.EITHER_SMALL,
                                  settle_position_tolerance_m=0.5)
     ctrl = ComplianceController(params, HOME)
     step(ctrl, 0.0, ZERO3)
@@ -389,7 +389,7 @@ def test_ramp_past_80n_enters_safety_stop_holds_the_pose_and_stays_until_clear()
 def test_the_thesis_stop_resists_with_the_stiffness_law_and_no_share():
     # thesis 4.3.2 / A.4: a force above the threshold is not followed, the stiffness control
     # goes on; here toward the stop position, without the k_smoothen share
-    ctrl = ComplianceController(ComplianceParams.thesis(), HOME)
+    ctrl = ComplianceController(ComplianceParams.thesis_text(), HOME)
     hold = CountedHold()
     pd = np.array([7.0, 8.0, 9.0, 0.1, 0.2, 0.3])
     assert step(ctrl, 0.0, [0.0, 150.0, 0.0], pd=pd, hold=hold).mode is ComplianceMode.STIFFNESS
@@ -433,7 +433,7 @@ def test_clear_with_the_force_still_too_high_stops_again():
 
 def test_one_axis_above_the_threshold_stops():
     # The appendix's check needed all three components above 200 N (dead code).
-    for params in (ComplianceParams.thesis(), ComplianceParams.appendix_code()):
+    for params in (ComplianceParams.thesis_text(), ComplianceParams.appendix_code()):
         ctrl = ComplianceController(params, HOME)
         assert step(ctrl, 0.0, [0.0, -200.0, 0.0]).mode is ComplianceMode.SAFETY_STOP
     ctrl = ComplianceController(ComplianceParams.damped(), HOME)
@@ -443,7 +443,7 @@ def test_one_axis_above_the_threshold_stops():
 def test_security_norm_euclidean_vs_per_component():
     # (150, 150, 0): |f| = 212 N stops with the text's norm, 150 N per component does not
     # (both at the thesis's 200 N).
-    text = ComplianceController(ComplianceParams.thesis(), HOME)
+    text = ComplianceController(ComplianceParams.thesis_text(), HOME)
     code = ComplianceController(ComplianceParams.appendix_code(), HOME)
     assert step(text, 0.0, [150.0, 150.0, 0.0]).mode is ComplianceMode.SAFETY_STOP
     assert step(code, 0.0, [150.0, 150.0, 0.0]).mode is ComplianceMode.FORCE
@@ -629,7 +629,7 @@ inputs = st.lists(
 
 
 @settings(max_examples=60, deadline=None)
-@given(inputs, st.sampled_from(["damped", "thesis", "appendix_code"]))
+@given(inputs, st.sampled_from(["damped", "thesis_text", "appendix_code"]))
 def test_latched_modes_are_left_only_through_clear(samples, profile):
     params = getattr(ComplianceParams, profile)()
     norm = params.force_filter.threshold_norm
@@ -650,7 +650,7 @@ def test_latched_modes_are_left_only_through_clear(samples, profile):
 
 
 @settings(max_examples=60, deadline=None)
-@given(inputs, st.sampled_from(["damped", "thesis"]))
+@given(inputs, st.sampled_from(["damped", "thesis_text"]))
 def test_followed_force_never_has_components_the_filter_drops(samples, profile):
     params = getattr(ComplianceParams, profile)()
     fraction = params.force_filter.keep_fraction
@@ -711,7 +711,7 @@ def test_speed_limit_parameter_on_a_point_mass():
 
 def test_thesis_profile_accelerates_a_free_point_mass():
     # Undamped: m dv/dt = f + 1.2 f = 2.2 * 25 N -> 11 m/s^2 while pushed.
-    ctrl = ComplianceController(ComplianceParams.thesis(), HOME)
+    ctrl = ComplianceController(ComplianceParams.thesis_text(), HOME)
     times, _, vs, outs = simulate(ctrl, lambda t: np.array([25.0, 0.0, 0.0]), 0.6)
     i, j = np.searchsorted(times, [0.4, 0.55])
     assert outs[i].mode is ComplianceMode.FORCE and outs[j].mode is ComplianceMode.FORCE

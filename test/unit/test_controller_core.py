@@ -316,7 +316,7 @@ def test_path_with_compliance_pauses_under_a_push_and_resumes_after_release():
 def test_conditional_compliance_stops_a_push_at_the_boundary():
     region = {"type": "box", "min": [0.1, -0.3, 0.3], "max": [0.5, 0.1, 0.9]}
     ctrl, plant = controller("compliance", workspace_enabled=True, workspace_region=region,
-                             wall_stiffness_n_per_m=10000.0)
+                             wall_stiffness_npm=10000.0)
     record = []
     run(ctrl, plant, 4.0, force=push([0.0, 40.0, 0.0], 0.1, 1e9), record=record)
     assert "force" in modes_of(record)
@@ -347,7 +347,7 @@ def test_tuning_refuses_nan_negative_and_disordered_thresholds():
     cfg, tuning, _ = make("compliance")
     good = dict(tuning.values)
     for change, needle in (({"p_pos": -1.0}, "p_pos"), ({"d_pos": math.nan}, "d_pos"),
-                           ({"wall_stiffness_n_per_m": -5.0}, "stiffness"),
+                           ({"wall_stiffness_npm": -5.0}, "stiffness"),
                            ({"security_threshold_n": 10.0}, "security_threshold_n"),
                            ({"k_force": 0.0}, "k_force"), ({"speed_limit_mps": -0.1}, "speed")):
         with pytest.raises(ValueError, match=needle):
@@ -355,12 +355,12 @@ def test_tuning_refuses_nan_negative_and_disordered_thresholds():
 
 
 def test_profiles_resolve_and_zero_means_none():
-    cfg, tuning, _ = make("compliance", compliance_profile="thesis")
+    cfg, tuning, _ = make("compliance", compliance_profile="thesis_text")
     assert tuning.compliance.speed_limit_mps is None and tuning.compliance.return_speed_mps is None
     assert tuning.compliance.force_damping_nspm == 0.0
-    assert tuning_description(tuning, "thesis") == "thesis"
+    assert tuning_description(tuning, "thesis_text") == "thesis_text"
     tuned = tuning_from_values({**tuning.values, "k_force": 1.5}, cfg)
-    assert tuning_description(tuned, "thesis") == "thesis (tuned: k_force=1.5)"
+    assert tuning_description(tuned, "thesis_text") == "thesis_text (tuned: k_force=1.5)"
     with pytest.raises(ValueError, match="p_pos"):
         resolve_tuning_values({"p_pos": "profile"}, "damped")
 

@@ -140,7 +140,7 @@ samples = st.lists(st.tuples(st.floats(-0.01, 0.2), st.lists(wild_float, min_siz
 
 
 @settings(max_examples=30, deadline=None)
-@given(samples, st.sampled_from(["damped", "thesis", "appendix_code"]))
+@given(samples, st.sampled_from(["damped", "thesis_text", "appendix_code"]))
 def test_compliance_never_outputs_non_finite_whatever_it_is_fed(seq, profile):
     home = np.array([0.3, 0.0, 0.5])
     ctrl = ComplianceController(getattr(ComplianceParams, profile)(), home)

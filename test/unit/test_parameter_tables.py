@@ -170,6 +170,36 @@ def test_every_parameter_has_a_description_and_its_range_is_stated(table):
             assert p.group and p.unit is not None, p.name
 
 
+#: The one name suffix of each unit.
+SUFFIX_OF_UNIT = {
+    "m": "_m", "s": "_s", "Hz": "_hz", "kg": "_kg", "N": "_n", "Nm": "_nm",
+    "m/s": "_mps", "m/s^2": "_mps2", "rad/s": "_radps", "m/N": "_mpn",
+    "N/m": "_npm", "N s/m": "_nspm", "Nm/rad": "_nmprad", "Nm s/rad": "_nmsprad",
+    "Nm/(rad s)": "_nmpradps", "1/s": "_per_s", "1/s^2": "_per_s2",
+}
+#: Names without their unit's suffix: the thesis's gains (A.1's P and D), structured values
+#: whose unit is their fields'.
+UNSUFFIXED = {"p_pos", "d_pos", "p_ori", "d_ori", "obstacles", "workspace_region",
+              "initial_joint_positions"}
+
+
+@pytest.mark.parametrize("table", [SIMULATOR_PARAMETERS, CONTROLLER_PARAMETERS,
+                                   STATE_MONITOR_PARAMETERS])
+def test_each_unit_is_spelled_one_way_in_the_names(table):
+    for p in table:
+        if not p.unit or p.name in UNSUFFIXED:
+            continue
+        assert p.unit in SUFFIX_OF_UNIT, f"{p.name}: unit {p.unit!r} has no declared suffix"
+        assert p.name.endswith(SUFFIX_OF_UNIT[p.unit]), \
+            f"{p.name} ({p.unit}) should end in {SUFFIX_OF_UNIT[p.unit]}"
+    for p in table:
+        for unit, suffix in SUFFIX_OF_UNIT.items():
+            if p.name.endswith(suffix) and p.unit != unit and not any(
+                    p.name.endswith(longer) and len(longer) > len(suffix)
+                    for longer in SUFFIX_OF_UNIT.values()):
+                pytest.fail(f"{p.name} ends in {suffix} ({unit}) but its unit is {p.unit!r}")
+
+
 def test_validation_names_the_parameter_in_one_idiom():
     rate = Parameter("rate_hz", 100.0, "Hz", "a rate", minimum=0.0, minimum_exclusive=True)
     assert rate.validated(50) == 50.0 and isinstance(rate.validated(50), float)

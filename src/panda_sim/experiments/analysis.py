@@ -231,8 +231,8 @@ def analyze_workspace(runs):
     rep.thesis = thesis.CHAPTER5_CLAIMS["workspace"]
     curves = []
     wall = WallParams()
-    wall_k = [float(_run_arg([r], "wall_stiffness_n_per_m", wall.stiffness_npm)) for r in runs]
-    wall_d = [float(_run_arg([r], "wall_damping_n_s_per_m", wall.damping_nspm)) for r in runs]
+    wall_k = [float(_run_arg([r], "wall_stiffness_npm", wall.stiffness_npm)) for r in runs]
+    wall_d = [float(_run_arg([r], "wall_damping_nspm", wall.damping_nspm)) for r in runs]
     run_s = []
     for run in runs:
         center, radius = _sphere_from_logs(run)

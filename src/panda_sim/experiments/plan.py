@@ -175,7 +175,7 @@ def _path(short):
 
 
 def _stiffness(short):
-    base = dict(CONTROLLER_ARGS, law="compliance", compliance_profile="thesis")
+    base = dict(CONTROLLER_ARGS, law="compliance", compliance_profile="thesis_text")
     params = dict(force_n=[0.0, 0.0, -5.0], settle_s=0.3 if short else 0.5,
                   duration_s=2.0, tail_s=0.1 if short else 1.5)
     tuned = _on((REALISTIC,) if short else BOTH, "tuned, thesis compliance",
@@ -202,7 +202,7 @@ def _force_control(short):
                 "compliance.launch", dict(CONTROLLER_ARGS, law="pd", **LIFTED), "push", params,
                 note=relaxed)
             + _on((IDENTIFIED,), f"thesis gains, thesis compliance, {LIFTED_LABEL}",
-                  "compliance.launch", dict(comp, compliance_profile="thesis", **LIFTED),
+                  "compliance.launch", dict(comp, compliance_profile="thesis_text", **LIFTED),
                   "push", params, note=relaxed)
             + _on(BOTH, "thesis gains, damped compliance (our default), Panda limits",
                   "compliance.launch", dict(comp, compliance_profile="damped"), "push", params)
@@ -248,7 +248,7 @@ def _hand_guiding(short):
     runs = admittance
     if not short:
         runs = (_on((IDENTIFIED,), f"thesis compliance (threshold-based), {LIFTED_LABEL}",
-                    "compliance.launch", dict(comp, compliance_profile="thesis", **LIFTED),
+                    "compliance.launch", dict(comp, compliance_profile="thesis_text", **LIFTED),
                     "push_profiles", params,
                     note="UNPHYSICAL: its undamped force mode trips the joint-velocity "
                          "reflex on a real Panda")

@@ -177,7 +177,7 @@ hide negative x and y forces (here every comparison uses ``|f|`` or ``|f_i|``); 
 check, which sits in the branch where every component is below 20 N and requires *all three*
 components above 200 N, so it can never fire (here one force at the threshold stops).
 
-Profiles: :meth:`ComplianceParams.damped` (the default), :meth:`ComplianceParams.thesis` (the
+Profiles: :meth:`ComplianceParams.damped` (the default), :meth:`ComplianceParams.thesis_text` (the
 prose's values and its undamped force mode), :meth:`ComplianceParams.appendix_code` (the
 appendix code's constants, its bugs fixed).
 """
@@ -360,7 +360,7 @@ class ComplianceParams:
         return cls()
 
     @classmethod
-    def thesis(cls):
+    def thesis_text(cls):
         """The thesis's prose: 20 %, |f|, 0.3 s, +k_smoothen, undamped force mode, no limit.
 
         Returns to the reference with a jump of the reference (no ramp), ends force mode as
@@ -389,7 +389,7 @@ class ComplianceParams:
         Its plain bugs stay fixed (``k_force`` applied, negative forces seen, security
         check live); otherwise like :meth:`thesis`.
         """
-        base = cls.thesis()
+        base = cls.thesis_text()
         return replace(
             base,
             force_filter=replace(base.force_filter, keep_fraction=0.3,

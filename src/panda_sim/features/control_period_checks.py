@@ -38,7 +38,7 @@ def damping_period_limits_s(config, tuning, snapshot):
         return {}
     terms = dict(tracking_law_type(config).damping_terms(tuning))
     if config.workspace_enabled and config.workspace_mode == "enforce":
-        terms["wall_damping_n_s_per_m"] = tuning.wall.damping_nspm
+        terms["wall_damping_nspm"] = tuning.wall.damping_nspm
     if config.law == "compliance":
         terms["force_damping_nspm"] = tuning.compliance.force_damping_nspm
         terms["brake_damping_nspm"] = tuning.compliance.brake_damping_nspm

@@ -82,7 +82,7 @@ class ControllerConfig:
     status_rate_hz: float
     marker_rate_hz: float
     markers_topic: str
-    force_arrow_m_per_n: float
+    force_arrow_mpn: float
     console_period_s: float
     osc_max_speed_mps: float
     osc_max_acceleration_mps2: float
@@ -197,8 +197,8 @@ def tuning_from_values(values, config):
             clean[p.name] = p.validated(values[p.name], special=False)
     gains = TaskSpaceGains(p_pos=clean["p_pos"], p_ori=clean["p_ori"], d_pos=clean["d_pos"],
                            d_ori=clean["d_ori"]).validated()
-    wall = WallParams(stiffness_npm=clean["wall_stiffness_n_per_m"],
-                      damping_nspm=clean["wall_damping_n_s_per_m"],
+    wall = WallParams(stiffness_npm=clean["wall_stiffness_npm"],
+                      damping_nspm=clean["wall_damping_nspm"],
                       activation_margin_m=config.wall_activation_margin_m,
                       approach_speed_mps=config.wall_approach_speed_mps,
                       force_ramp_m=config.wall_force_ramp_m,

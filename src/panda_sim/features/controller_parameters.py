@@ -27,7 +27,7 @@ from panda_sim.features.workspace import WallParams
 #: The compliance profiles (``~compliance_profile``).
 PROFILES = {
     "damped": ComplianceParams.damped,
-    "thesis": ComplianceParams.thesis,
+    "thesis_text": ComplianceParams.thesis_text,
     "appendix_code": ComplianceParams.appendix_code,
 }
 
@@ -168,7 +168,7 @@ CONTROLLER_PARAMETERS = ParameterTable("panda_controller", summary=(
     Parameter("path_max_contour_error_m", 0.01, "m",
               "the check's tolerance on the predicted shape error", **_POSITIVE, section=_PATH),
     Parameter("compliance_profile", "damped", "",
-              "damped (default), thesis (the prose), appendix_code (A.4's constants)",
+              "damped (default), thesis_text (the prose), appendix_code (A.4's constants)",
               choices=tuple(PROFILES), section=_COMPLIANCE),
     Parameter("compliance_release", "return_to_reference", "",
               "after a release: return to the reference, or stay where released",
@@ -196,7 +196,7 @@ CONTROLLER_PARAMETERS = ParameterTable("panda_controller", summary=(
     Parameter("markers_topic", "/panda_sim/markers", "",
               "the MarkerArray topic (rviz/panda.rviz and rviz/features.rviz show it)",
               section=_SHOWS),
-    Parameter("force_arrow_m_per_n", 0.005, "m/N", "force arrows: length per newton",
+    Parameter("force_arrow_mpn", 0.005, "m/N", "force arrows: length per newton",
               **_NON_NEGATIVE, section=_SHOWS),
     Parameter("console_period_s", 2.0, "s",
               "a one-line summary on the console every so often (robot time); 0 = off",
@@ -218,10 +218,10 @@ CONTROLLER_PARAMETERS = ParameterTable("panda_controller", summary=(
           "1 kHz on about 1 kg)", _PD_LIVE, "pd_gains", minimum=0.0, maximum=2e3),
     _live("d_ori", _GAINS.d_ori, "Nm s/rad", "orientation damping D_ori (thesis)",
           _PD_LIVE, "pd_gains", minimum=0.0, maximum=2e2),
-    _live("wall_stiffness_n_per_m", _WALL.stiffness_npm, "N/m",
+    _live("wall_stiffness_npm", _WALL.stiffness_npm, "N/m",
           "virtual wall spring beyond the boundary", _PD_LIVE, "workspace_wall",
           minimum=0.0, maximum=1e6),
-    _live("wall_damping_n_s_per_m", _WALL.damping_nspm, "N s/m",
+    _live("wall_damping_nspm", _WALL.damping_nspm, "N s/m",
           "virtual wall braking damper", _PD_LIVE, "workspace_wall", minimum=0.0,
           maximum=1e4),
     _live("null_space_stiffness_nmprad", 10.0, "Nm/rad",

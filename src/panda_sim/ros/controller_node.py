@@ -339,7 +339,7 @@ class ControllerNode:
             out.markers.append(viz.path_line_marker(self._path_points, frame, stamp))
         out.markers.append(viz.point_marker(r.goal_position_m, frame, stamp, "goal", 0,
                                             viz.COLORS["goal"]))
-        k = self.config.force_arrow_m_per_n
+        k = self.config.force_arrow_mpn
         out.markers.append(viz.arrow_marker(x, k * r.detected_force_n, frame, stamp,
                                             "force_detected", 0, viz.COLORS["detected"]))
         out.markers.append(viz.arrow_marker(x, k * r.filtered_force_n, frame, stamp,
