@@ -65,7 +65,8 @@ def dynamically_consistent_null_space(jacobian_6xn, Lambda, Minv_Jt):
 
 def null_space_projector(jacobian_6xn):
     """``I - J^T (J J^T)^-1 J`` (nxn): joint torques through it do not act on the end effector
-    (``(J^+)^T tau = 0``); :func:`dynamically_consistent_null_space` with ``M = I``."""
+    (``(J^+)^T tau = 0``); :func:`dynamically_consistent_null_space` with ``M = I``, so
+    ``Lambda = (J J^T)^-1`` and ``M^-1 J^T = J^T``."""
     J = np.asarray(jacobian_6xn, dtype=float)
     JJt = J @ J.T + KINEMATIC_REGULARISATION * np.eye(6)
-    return np.eye(J.shape[1]) - J.T @ solve_small(JJt, J)
+    return dynamically_consistent_null_space(J, solve_small(JJt, np.eye(6)), J.T)
