@@ -410,7 +410,7 @@ def phase_bag(a):
             while not os.path.exists(bag + ".active") and time.monotonic() < deadline:
                 time.sleep(0.1)
             t0, t1, cpu, windows = measure(g, diag, a.seconds, settle_s=2.0)
-            os.killpg(rec.pid, signal.SIGINT)
+            processes.signal_group(rec, signal.SIGINT)
             rec.wait(timeout=60)
         size = os.path.getsize(bag)
         t_read = time.monotonic()
@@ -632,8 +632,7 @@ class StallProbe:
         self.proc = subprocess.Popen(argv, start_new_session=True)
 
     def stop(self):
-        with contextlib.suppress(ProcessLookupError):
-            os.killpg(self.proc.pid, signal.SIGTERM)
+        processes.signal_group(self.proc, signal.SIGTERM)
         self.proc.wait(timeout=30)
         try:
             with open(self.path) as f:

@@ -9,7 +9,6 @@ machine sustains is measured by `tools/benchmark.py --bag`; this test runs below
 import os
 import shutil
 import signal
-import subprocess
 import tempfile
 import time
 import unittest
@@ -19,6 +18,7 @@ import rostest
 
 from panda_sim.msg import EndPointState
 from panda_sim.ros.bag_sequences import bag_sequences
+from panda_sim.ros import processes
 from panda_sim.ros.experiment_bags import wait_for_closed_bag
 
 STATE_TOPICS = [f"/panda_simulator/custom_franka_state_controller/{t}"
@@ -35,14 +35,13 @@ class BagNoLossTest(unittest.TestCase):
         cls.bag = os.path.join(cls.tmp, "all.bag")
         rospy.wait_for_message(STATE_TOPICS[1], EndPointState, timeout=120)
         rospy.wait_for_message(COMMANDS, rospy.AnyMsg, timeout=120)  # the controller answers
-        rec = subprocess.Popen(["rosbag", "record", "-a", "-O", cls.bag, "--quiet"],
-                               start_new_session=True)
+        rec = processes.start(["rosbag", "record", "-a", "-O", cls.bag, "--quiet"])
         deadline = time.monotonic() + 60
         while not os.path.exists(cls.bag + ".active") and time.monotonic() < deadline:
             time.sleep(0.1)
         time.sleep(1.0)   # rosbag subscribes to what -a finds once it runs
         time.sleep(cls.record_s)
-        os.killpg(rec.pid, signal.SIGINT)
+        processes.signal_group(rec, signal.SIGINT)
         rec.wait(timeout=60)
         wait_for_closed_bag(cls.bag)
         cls.topics = bag_sequences(cls.bag)
