@@ -77,6 +77,10 @@ BASELINE_COMMIT = "5d682ee"
 #: as the rostests: on a loaded machine a client can take longer than the default 50 ms to
 #: answer, and the simulator would step on without it; 0.5 s keeps the loop a true lockstep
 LOCKSTEP_TIMEOUT = "lockstep_timeout_s:=0.5"
+#: The arm both trees simulate: the identified Panda, the baseline's only arm. (On this tree's
+#: default realistic plant, whose model is not the arm, a zero-torque client's arm sags into a
+#: joint-limit reflex within seconds, and the windows would time a stopped robot.)
+PLANT = "identified"
 SIM_NODE = "/panda_simulator"
 STATE_NS = "/panda_simulator/custom_franka_state_controller/"
 CMD_TOPIC = "/panda_simulator/motion_controller/arm/joint_commands"
@@ -355,7 +359,27 @@ def measure(graph, diag, seconds, settle_s):
 
 
 # -- phases (each runs in its own process) --------------------------------------------------
-def robots_launch(n, rate_hz):
+def with_plant(a, launch_args):
+    """``launch_args`` (``panda_sim FILE.launch ...``) with ``plant:=PLANT`` when the tree's
+    launch file takes a ``plant`` arg, declared or passed on to sim.launch with pass_all_args
+    (a tree without one has only that arm)."""
+    with open(os.path.join(a.tree, "launch", launch_args[1])) as f:
+        text = f.read()
+    with open(os.path.join(a.tree, "launch", "sim.launch")) as f:
+        sim_declares = 'arg name="plant"' in f.read()
+    declared = 'arg name="plant"' in text or (
+        sim_declares and 'sim.launch" pass_all_args="true"' in text)
+    return list(launch_args) + ([f"plant:={PLANT}"] if declared else [])
+
+
+def plant_param(a):
+    """The ``<param>`` line of :data:`PLANT` for a generated launch file, if the tree has it."""
+    with open(os.path.join(a.tree, "config", "sim.yaml")) as f:
+        declared = any(line.startswith("plant:") for line in f)
+    return f'\n    <param name="plant" value="{PLANT}"/>' if declared else ""
+
+
+def robots_launch(n, rate_hz, extra_params=""):
     """A launch file of n robots in one world (as launch/two_robots.launch), 1 m apart."""
     robots = ", ".join(f"{{name: robot{i + 1}, base_position: [{float(i % 2)}, {float(i // 2)}, 0.0]}}"
                        for i in range(n))
@@ -372,7 +396,7 @@ def robots_launch(n, rate_hz):
   <node name="panda_simulator" pkg="panda_sim" type="panda_simulator" required="true">
     <rosparam command="load" file="$(find panda_sim)/config/sim.yaml"/>
     <rosparam param="robots">[{robots}]</rosparam>
-    <param name="publish_rate_hz" value="{rate_hz}"/>
+    <param name="publish_rate_hz" value="{rate_hz}"/>{extra_params}
   </node>{groups}
 </launch>
 """
@@ -398,8 +422,9 @@ def phase_bag(a):
     tmp = tempfile.mkdtemp(prefix="panda_sim_bag_", dir=a.bag_dir)
     bag = os.path.join(tmp, "all.bag")
     try:
-        with Graph(a.port, ["panda_sim", "task_space.launch", "rviz:=true", "lockstep:=false",
-                            f"rate:={a.rate}", "rate_hz:=1000", "console_period_s:=0"],
+        with Graph(a.port, with_plant(a, ["panda_sim", "task_space.launch", "rviz:=true",
+                                          "lockstep:=false", f"rate:={a.rate}", "rate_hz:=1000",
+                                          "console_period_s:=0"]),
                    env_extra={"DISPLAY": display}) as g:
             g.procs.append(xvfb)   # counted in CPU, stopped with the graph
             diag = Diagnostics()
@@ -482,8 +507,8 @@ class PoseLatencyProbe:
 def phase_soak(a):
     target_s = 60.0 * a.soak_minutes
     samples = []
-    with Graph(a.port, ["panda_sim", "sim.launch", "lockstep:=true", LOCKSTEP_TIMEOUT,
-                        f"rate:={a.rate}"]) as g:
+    with Graph(a.port, with_plant(a, ["panda_sim", "sim.launch", "lockstep:=true",
+                                      LOCKSTEP_TIMEOUT, f"rate:={a.rate}"])) as g:
         diag = Diagnostics()
         diag.wait_first()
         g.spawn(client_argv())
@@ -715,7 +740,8 @@ def phase_step(a):
     import rospy
     import rosservice
     from std_srvs.srv import Trigger
-    with Graph(a.port, ["panda_sim", "sim.launch", "lockstep:=false", "start_paused:=true"]) as g:
+    with Graph(a.port, with_plant(a, ["panda_sim", "sim.launch", "lockstep:=false",
+                                      "start_paused:=true"])) as g:
         rospy.wait_for_service(SIM_NODE + "/step", timeout=120)
         step_cls = rosservice.get_service_class_by_name(SIM_NODE + "/step")
         clock = ProcessClock(sim_pid(g))
@@ -798,7 +824,7 @@ def phase_realtime(a):
         env_extra = {"DISPLAY": display, "LIBGL_ALWAYS_SOFTWARE": "1"}
         args.append("rviz:=true")
     try:
-        with Graph(a.port, args, env_extra=env_extra) as g:
+        with Graph(a.port, with_plant(a, args), env_extra=env_extra) as g:
             if xvfb is not None:
                 g.procs.append(xvfb)   # stopped with the graph
             diag = Diagnostics()
@@ -818,7 +844,7 @@ def phase_robots(a):
     tmp = tempfile.mkdtemp(prefix="panda_sim_bench_")
     launch = os.path.join(tmp, f"robots_{n}.launch")
     with open(launch, "w") as f:
-        f.write(robots_launch(n, 1000.0))
+        f.write(robots_launch(n, 1000.0, plant_param(a)))
     stats = [os.path.join(tmp, f"robot{i + 1}.json") for i in range(n)]
     try:
         with Graph(a.port, [launch]) as g:
@@ -834,7 +860,7 @@ def phase_robots(a):
 def phase_circle(a):
     args = ["panda_sim", "path.launch", "lockstep:=true", LOCKSTEP_TIMEOUT, "rviz:=false",
             "rate:=1000", "rate_hz:=1000", "console_period_s:=0"]
-    with Graph(a.port, args) as g:
+    with Graph(a.port, with_plant(a, args)) as g:
         diag = Diagnostics()
         diag.wait_first()
         time.sleep(5.0)
@@ -1210,6 +1236,8 @@ def print_table(R, trees, chosen, info, baseline_head):
 
 METHOD = """\
 Method (every figure through interfaces both trees share; each phase has its own ROS master):
+- the arm: both trees simulate the identified Panda (plant:=identified here; the baseline has
+  no other); on the default realistic plant a zero-torque client's arm sags into a reflex.
 - physics step: the simulator paused, CPU time of its process (clock_getcpuclockid, ns) over
   ~step(10) minus the median over ~step(1), divided by 9 (service overhead and the state
   cancel); p50/p99 over 500 calls, each a mean of 9 steps. CPU read before a call and 3 ms
