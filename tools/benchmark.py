@@ -92,17 +92,18 @@ DEFAULT_PHASES = ("step", "realtime", "rviz", "robots", "circle", "inprocess")
 ALL_PHASES = DEFAULT_PHASES + ("bag", "soak")
 
 
-def _load_processes():
-    """panda_sim.ros.processes of this tree, by path: a phase runs with the baseline tree's
-    panda_sim on sys.path, which need not have it."""
-    path = os.path.join(ROOT, "src", "panda_sim", "ros", "processes.py")
-    spec = importlib.util.spec_from_file_location("panda_sim_bench_processes", path)
+def _load_tree_module(room, name):
+    """panda_sim.ROOM.NAME of this tree, by path: a phase runs with the baseline tree's
+    panda_sim on sys.path, which need not have it (the module imports no other of the package)."""
+    path = os.path.join(ROOT, "src", "panda_sim", room, name + ".py")
+    spec = importlib.util.spec_from_file_location(f"panda_sim_bench_{name}", path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
-processes = _load_processes()
+processes = _load_tree_module("ros", "processes")
+table = _load_tree_module("experiments", "benchmark_table")
 free_port = processes.free_port
 #: a graph's children: SIGINT, 30 s for all, then SIGKILL
 GRAPH_STOP = ((signal.SIGINT, 30.0), (signal.SIGKILL, 30.0))
@@ -996,8 +997,7 @@ class Say:
 say = Say()
 
 
-def f1(v, spec=".0f", unit=""):
-    return "n/a" if v is None else f"{v:{spec}}{unit}"
+f1 = table.fmt
 
 
 def stall_txt(s):
@@ -1006,10 +1006,6 @@ def stall_txt(s):
     return (f"stall probe: max {s['max_ms']:.1f} ms, total {s['total_ms']:.0f} ms stalled in "
             f"{s['window_s']:.0f} s ({s['stalls']} overshoots > 1 ms, {s['over_10ms']} > 10 ms), "
             f"steal {s['steal_ms']:.0f} ms")
-
-
-def stall_cell(s):
-    return "n/a" if not s else f"{s['max_ms']:.0f} / {s['total_ms']:.0f}"
 
 
 def modes_txt(modes):
@@ -1161,71 +1157,15 @@ REPORTS = {"step": report_step,
 
 
 # -- the closing table ------------------------------------------------------------------------
-def table_rows(R, labels):
-    def get(label, *path):
-        x = R.get(label)
-        for p in path:
-            if x is None:
-                return None
-            x = x[p] if isinstance(x, dict) and p in x else (x[p] if isinstance(x, list) and
-                                                                isinstance(p, int) and p < len(x) else None)
-        return x
-
-    def us(label, what):
-        p50, p99 = get(label, "step", what, "p50_us"), get(label, "step", what, "p99_us")
-        return "n/a" if p50 is None else f"{p50:.0f} / {p99:.0f}"
-
-    def client(label, phase, key, spec):
-        return f1(get(label, phase, "clients", 0, key), spec)
-
-    def robots(label, n):
-        r = get(label, f"robots{n}")
-        if r is None:
-            return "n/a"
-        low = min(c["states_per_s"] for c in r["clients"])
-        return f"{low:.0f} ({f1(r['rtf'], '.3f')})"
-
-    rows = [
-        ("physics step, CPU p50 / p99 (us)", lambda l: us(l, "step"), "<= 250 (stretch 150)"),
-        ("one full state, CPU p50 / p99 (us)", lambda l: us(l, "state"), "<= 300"),
-        ("stall probe in the step phase, max / total (ms)",
-         lambda l: stall_cell(get(l, "step", "stall")), "-")]
-    for phase, title, target in (("realtime", "no RViz", ">= 900"), ("rviz", "RViz open", ">= 800")):
-        rows += [
-            (f"1 kHz client, {title}: states/s received", lambda l, p=phase: client(l, p, "states_per_s", ".0f"),
-             target),
-            ("  real-time factor over the window", lambda l, p=phase: f1(get(l, p, "rtf"), ".4f"),
-             ">= 0.99"),
-            ("  lag p99, stamp to client (ms)", lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"),
-             "<= 2 (quiet machine)"),
-            ("  stall probe, max / total (ms)", lambda l, p=phase: stall_cell(get(l, p, "stall")), "-")]
-    for n in (1, 2, 4):
-        rows.append((f"{n} robot(s), 1 kHz: lowest states/s per client (RTF)",
-                     lambda l, n=n: robots(l, n), "-"))
-    rows += [
-        ("circle, lockstep at 1 kHz (simulated s / wall s)",
-         lambda l: f1(get(l, "circle", "sim_s_per_wall_s"), ".3f"), ">= 1"),
-        ("circle, in-process without ROS (simulated s / wall s)",
-         lambda l: "n/a" if get(l, "inprocess", "available") is False else
-         f1(get(l, "inprocess", "sim_s_per_wall_s"), ".2f"), ">= 3")]
-    return [(name, [fn(l) for l in labels], target) for name, fn, target in rows]
-
-
 def print_table(R, trees, chosen, info, baseline_head):
     labels = [l for l, _ in trees]
     heads = ["this tree"] + ([f"baseline {baseline_head.split()[0]}"] if len(labels) > 1 else [])
-    rows = table_rows(R, labels)
-    keep = {"step": (0, 3), "realtime": (3, 7), "rviz": (7, 11), "robots": (11, 14),
-            "circle": (14, 15), "inprocess": (15, 16)}
-    idx = sorted(i for p in chosen if p in keep for i in range(*keep[p]))
-    if not idx:
+    lines = table.table_lines(R, labels, heads, chosen)
+    if not lines:
         return
     say("")
-    say("| figure | " + " | ".join(heads) + " | target |")
-    say("|---|" + "---|" * len(heads) + "---|")
-    for i in idx:
-        name, cells, target = rows[i]
-        say(f"| {name} | " + " | ".join(cells) + f" | {target} |")
+    for line in lines:
+        say(line)
     say("")
     load = info["load"]
     say(f"{info['date']}, {info['host']}: nproc {info['nproc']}, {info['cpu']}, Linux "
@@ -1312,6 +1252,7 @@ def main():
     if not a.no_baseline and any(p in chosen for p in DEFAULT_PHASES):
         trees.append(("base", prepare_baseline(a, say)))
         base_head = git_head(trees[1][1])
+    commits = {label: git_head(tree) for label, tree in trees}
     say(f"# panda_sim benchmark, {info['date']}")
     say("")
     say("```")
@@ -1328,7 +1269,8 @@ def main():
         REPORTS[name](a, trees if name not in ("bag", "soak") else trees[:1], R)
         say(f"  ({name}: {time.monotonic() - t0:.0f} s)")
         with open(os.path.join(a.out, "result.json"), "w") as f:
-            json.dump({"machine": info, "trees": dict(trees), "results": R}, f, indent=1)
+            json.dump({"machine": info, "trees": dict(trees), "commits": commits, "results": R},
+                      f, indent=1)
         if INTERRUPTED.is_set():
             break
     say(f"(all: {time.monotonic() - t_start:.0f} s)")

@@ -6,6 +6,7 @@ import shutil
 
 import pytest
 
+from panda_sim.experiments import benchmark_table
 from panda_sim.experiments import results_docs as rd
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -67,3 +68,32 @@ def test_thesis_numbers_name_their_source():
     leak = next(r for r in rows if "leakage" in r[0])
     assert "27 % at 200 N" in leak[1] and "50 % at 400 N" in leak[1]        # the text
     assert "25.6 %" in leak[1] and "42.1 %" in leak[1]                      # Fig. 4.9's table
+
+
+# ----------------------------------------------------------------------------- the benchmark
+BENCH_JSON = os.path.join(ROOT, benchmark_table.BENCHMARK_JSON)
+
+
+def test_the_benchmark_block_is_the_committed_run(tmp_path):
+    """The README's figures are the committed benchmark run's: a changed figure in a copy of
+    its JSON changes the block, and the block names the run's commit and date."""
+    with open(BENCH_JSON) as f:
+        run = json.load(f)
+    readme = rd.rendered(ROOT)["README.md"]
+    assert run["machine"]["date"] in readme
+    assert run["commits"]["this"].split()[0] in readme
+    step = run["results"]["this"]["step"]["step"]
+    assert f"{step['p50_us']:.0f} / {step['p99_us']:.0f}" in readme
+    step["p50_us"] = step["p50_us"] * 3.0 + 1.0
+    changed = tmp_path / "benchmark.json"
+    changed.write_text(json.dumps(run))
+    assert rd.rendered(ROOT, benchmark_json=str(changed))["README.md"] != readme
+
+
+def test_the_benchmark_printout_is_of_the_same_run():
+    with open(BENCH_JSON) as f:
+        run = json.load(f)
+    with open(os.path.join(ROOT, benchmark_table.BENCHMARK_MD)) as f:
+        printout = f.read()
+    assert run["machine"]["date"] in printout
+    assert run["commits"]["this"] in printout

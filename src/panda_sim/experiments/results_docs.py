@@ -7,7 +7,9 @@ alone: ``docs/RESULTS.md`` (whole), and every marked block of the docs::
     <!-- results-summary:begin -->   ...   <!-- results-summary:end -->
 
 (README.md, docs/reproduce.md: the summary table; docs/tuned_profile.md: ``results-tuned``, the
-tuned profile's targets; docs/plants.md: ``results-residual``, the at-rest residual).
+tuned profile's targets; docs/plants.md: ``results-residual``, the at-rest residual). The
+README's ``benchmark`` block comes from the committed ``make bench`` run
+(:mod:`panda_sim.experiments.benchmark_table`).
 :func:`stale_docs` says which files differ from what the JSON gives: a unit test fails on it.
 """
 import json
@@ -15,7 +17,7 @@ import math
 import os
 import re
 
-from panda_sim.experiments import plan
+from panda_sim.experiments import benchmark_table, plan
 from panda_sim.experiments import thesis_results as thesis
 from panda_sim.experiments.report import (number_text, report_from_dict, results_markdown,
                                           table_markdown)
@@ -33,6 +35,8 @@ BLOCKS = {
     "results-tuned": ("README.md", os.path.join("docs", "tuned_profile.md")),
     "results-residual": (os.path.join("docs", "plants.md"),),
 }
+#: The files that hold the benchmark's block (from the committed ``make bench`` run).
+BENCHMARK_BLOCK_FILES = ("README.md",)
 #: The tuned profile's targets on the realistic plant.
 CIRCLE_RMS_TARGET_MM = 2.0
 STIFFNESS_TARGET_MM = 2.0
@@ -353,16 +357,19 @@ def replace_block(text, name, body):
                        count=1)
 
 
-def rendered(root, results_dir=None):
-    """{path relative to root: the text it must have} from the committed JSON."""
+def rendered(root, results_dir=None, benchmark_json=None):
+    """{path relative to root: the text it must have} from the committed JSON (the reproduce
+    run's, and the benchmark's for the README's ``benchmark`` block)."""
     meta, reports = load_run(results_dir or os.path.join(root, RESULTS_DIR))
     out = {RESULTS_MD: results_md(meta, reports)}
-    for name, files in BLOCKS.items():
-        body = BLOCK_RENDERERS[name](meta, reports)
+    bodies = {name: BLOCK_RENDERERS[name](meta, reports) for name in BLOCKS}
+    with open(benchmark_json or os.path.join(root, benchmark_table.BENCHMARK_JSON)) as f:
+        bodies["benchmark"] = benchmark_table.summary_block(json.load(f))
+    for name, files in {**BLOCKS, "benchmark": BENCHMARK_BLOCK_FILES}.items():
         for rel in files:
             with open(os.path.join(root, rel)) as f:
                 text = out.get(rel, f.read())
-            out[rel] = replace_block(text, name, body)
+            out[rel] = replace_block(text, name, bodies[name])
     return out
 
 

@@ -1,0 +1,123 @@
+"""The benchmark's closing table from its ``result.json`` (``tools/benchmark.py``; no ROS).
+
+One row per figure: the figure, one cell per tree (this tree, then the baseline), the target.
+``tools/benchmark.py`` prints it at the end of a run; ``tools/render_results.py`` writes it,
+with the run's date, machine and commits, into the README's ``benchmark`` block from the
+committed ``docs/benchmark_result.json``.
+"""
+import os
+
+#: The committed run (``make bench``'s ``out/bench/result.json``) and its printout.
+BENCHMARK_JSON = os.path.join("docs", "benchmark_result.json")
+BENCHMARK_MD = os.path.join("docs", "benchmark_result.md")
+#: Rows of each phase in :func:`table_rows` (start, end).
+PHASE_ROWS = {"step": (0, 3), "realtime": (3, 7), "rviz": (7, 11), "robots": (11, 14),
+              "circle": (14, 15), "inprocess": (15, 17)}
+
+
+def fmt(value, spec=".0f", unit=""):
+    """``value`` formatted, ``n/a`` when missing."""
+    return "n/a" if value is None else f"{value:{spec}}{unit}"
+
+
+def stall_cell(stall):
+    """``max / total`` ms of a stall probe's window."""
+    return "n/a" if not stall else f"{stall['max_ms']:.0f} / {stall['total_ms']:.0f}"
+
+
+def table_rows(results, labels):
+    """``[(figure, [cell per label], target)]`` of every figure, in :data:`PHASE_ROWS` order."""
+    def get(label, *path):
+        x = results.get(label)
+        for p in path:
+            if isinstance(x, dict):
+                x = x.get(p)
+            elif isinstance(x, list) and isinstance(p, int) and p < len(x):
+                x = x[p]
+            else:
+                return None
+        return x
+
+    def us(label, what):
+        p50, p99 = get(label, "step", what, "p50_us"), get(label, "step", what, "p99_us")
+        return "n/a" if p50 is None else f"{p50:.0f} / {p99:.0f}"
+
+    def client(label, phase, key, spec):
+        return fmt(get(label, phase, "clients", 0, key), spec)
+
+    def robots(label, n):
+        r = get(label, f"robots{n}")
+        if r is None:
+            return "n/a"
+        low = min(c["states_per_s"] for c in r["clients"])
+        return f"{low:.0f} ({fmt(r['rtf'], '.3f')})"
+
+    rows = [
+        ("physics step, CPU p50 / p99 (us)", lambda l: us(l, "step"), "<= 250 (stretch 150)"),
+        ("one full state, CPU p50 / p99 (us)", lambda l: us(l, "state"), "<= 300"),
+        ("stall probe in the step phase, max / total (ms)",
+         lambda l: stall_cell(get(l, "step", "stall")), "-")]
+    for phase, title, target in (("realtime", "no RViz", ">= 900"), ("rviz", "RViz open", ">= 800")):
+        rows += [
+            (f"1 kHz client, {title}: states/s received",
+             lambda l, p=phase: client(l, p, "states_per_s", ".0f"), target),
+            ("  real-time factor over the window", lambda l, p=phase: fmt(get(l, p, "rtf"), ".4f"),
+             ">= 0.99"),
+            ("  lag p99, stamp to client (ms)", lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"),
+             "<= 2 (quiet machine)"),
+            ("  stall probe, max / total (ms)", lambda l, p=phase: stall_cell(get(l, p, "stall")),
+             "-")]
+    for n in (1, 2, 4):
+        rows.append((f"{n} robot(s), 1 kHz: lowest states/s per client (RTF)",
+                     lambda l, n=n: robots(l, n), "-"))
+    rows += [
+        ("circle, lockstep at 1 kHz (simulated s / wall s)",
+         lambda l: fmt(get(l, "circle", "sim_s_per_wall_s"), ".3f"), ">= 1"),
+        ("circle, in-process without ROS (simulated s / wall s)",
+         lambda l: "n/a" if get(l, "inprocess", "available") is False else
+         fmt(get(l, "inprocess", "sim_s_per_wall_s"), ".2f"), ">= 3"),
+        # the step phase holds an idle arm (the joint hold loop runs); this is the step a
+        # torque client's arm takes
+        ("  its world step under torque commands, CPU mean (us)",
+         lambda l: fmt(get(l, "inprocess", "raw", "world_step_us"), ".0f"),
+         "<= 250 (stretch 150)")]
+    return [(name, [fn(l) for l in labels], target) for name, fn, target in rows]
+
+
+def table_lines(results, labels, heads, phases):
+    """The Markdown table of ``phases``' rows (``heads``: one column title per label)."""
+    rows = table_rows(results, labels)
+    idx = sorted(i for p in phases if p in PHASE_ROWS for i in range(*PHASE_ROWS[p]))
+    if not idx:
+        return []
+    lines = ["| figure | " + " | ".join(heads) + " | target |",
+             "|---|" + "---|" * len(heads) + "---|"]
+    for i in idx:
+        name, cells, target = rows[i]
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {target} |")
+    return lines
+
+
+def heads_of(run):
+    """Column titles of a ``result.json``: ``this tree (COMMIT)``, ``baseline COMMIT``."""
+    commits = run.get("commits", {})
+    out = []
+    for label in run["results"]:
+        commit = commits.get(label, "").split(" ")[0]
+        out.append((f"this tree ({commit})" if commit else "this tree") if label == "this"
+                   else f"baseline {commit}".rstrip())
+    return out
+
+
+def summary_block(run):
+    """The README's block: the run's date and machine, then every figure it has."""
+    labels = list(run["results"])
+    phases = [p for p in PHASE_ROWS if any(
+        (p in run["results"][l]) or (p == "robots" and "robots1" in run["results"][l])
+        for l in labels)]
+    m = run["machine"]
+    head = (f"From one run, `make bench` on {m['host']} ({m['nproc']} cores, {m['cpu']}, "
+            f"Linux {m['kernel']}), {m['date']}, load average at the start "
+            f"{' '.join(f'{x:.2f}' for x in m['load'])}; generated by `tools/render_results.py` "
+            f"from `{BENCHMARK_JSON}` (the printout: `{BENCHMARK_MD}`).")
+    return "\n".join([head, ""] + table_lines(run["results"], labels, heads_of(run), phases))
