@@ -28,9 +28,11 @@ import pytest
 from panda_sim.model import robot_modes
 from panda_sim.ros import processes
 
-# Not yet reliable enough for the default suite: on this 2-core machine the arm follows in
-# most runs (within 1 cm in 5-20 s) but a run in ~5 has tripped a wrist velocity reflex (the
-# thesis's gains at 1 kHz with the Python controller late behind RViz). PANDA_SIM_LONG=1 runs it.
+# Behind PANDA_SIM_LONG (make test-long), not in the default suite: with the Python controller
+# late behind RViz's software rendering, the thesis's orientation damping on the light wrist can
+# trip a wrist velocity reflex, and on a loaded machine that has happened in some runs. The arm
+# follows to within the thesis PD's rest error on the realistic plant (docs/plants.md), which
+# the max(2 cm, half the displacement) bound allows.
 pytestmark = pytest.mark.skipif(
     os.environ.get("PANDA_SIM_LONG") != "1",
     reason="the RViz drag test runs with PANDA_SIM_LONG=1 (make test-long)")

@@ -1,0 +1,95 @@
+"""The controller's PD (the thesis's gains) on a plant that is not its model, in-process.
+
+The controller node's core (``FeatureController``, goal_source fixed, 1 kHz) commands the
+simulated arm towards a resting goal 10.7 cm along x from the neutral pose, as a drag of the
+RViz marker does. Gravity compensation is the robot's model; on the realistic plant the arm's
+inertials differ from it, and the thesis's PD has no integral term, so the arm comes to rest
+where the PD's Cartesian spring balances the model's gravity error: a few centimetres from the
+goal (docs/plants.md states the range this test asserts). The tuned profile, which adds
+integral action, reaches the same goal within a millimetre; on the identified plant (model =
+plant) both do.
+"""
+import numpy as np
+import pytest
+
+from panda_sim.features.controller_config import (config_from_params, resolve_tuning_values,
+                                                  tuning_from_values)
+from panda_sim.features.controller_core import FeatureController
+from panda_sim.model.dynamics import PandaDynamics
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
+from panda_sim.sim.contact_monitor import ContactThresholds
+from panda_sim.sim.external_force_estimator import EstimatorParams
+from panda_sim.sim.joint_command import TORQUE_MODE, parse_joint_command
+from panda_sim.sim.plants import plant_by_name
+from panda_sim.sim.simulated_robot import RobotParams
+from panda_sim.sim.world import SimWorld
+
+DT_S = 1e-3
+SETTLE_S = 14.0   # the thesis gains ring slowly (about 4 s a swing) before they rest
+GOAL_OFFSET_M = np.array([0.107, 0.0, 0.0])
+#: the range docs/plants.md gives for the thesis's PD on the realistic plant
+THESIS_PD_REST_ERROR_M = (0.005, 0.05)
+AT_GOAL_M = 0.001
+
+
+class _Snapshot:
+    """What the controller reads from RobotState/EndPointState, from the arm's model terms."""
+
+    def __init__(self, arm, time_s):
+        t = arm.terms
+        self.time_s, self.T_base_ee, self.jacobian = time_s, t.T_base_ee, t.jacobian_ee
+        self.twist = t.jacobian_ee @ t.dq_radps
+        self.mass_matrix, self.gravity_nm, self.coriolis_nm = (t.mass_matrix, t.gravity_nm,
+                                                                t.coriolis_nm)
+        self.wrench_ext_o = arm.estimate.wrench_o
+        self.robot_mode = arm.robot.status.robot_mode
+
+
+def rest_error_m(plant_name, seed=0, profile="thesis"):
+    """Distance (m) from the goal after SETTLE_S, and the robot mode then."""
+    plant = plant_by_name(plant_name, seed=seed)
+    world = SimWorld(DT_S)
+    try:
+        arm = world.add_arm(RobotParams(friction=plant.identified_friction), EstimatorParams(),
+                            ContactThresholds().validated(),
+                            model=PandaDynamics(plant.model_inertials), plant=plant)
+        arm.reset(NEUTRAL_Q_RAD)
+        goal_m = arm.terms.T_base_ee[:3, 3] + GOAL_OFFSET_M
+        cfg = config_from_params({"goal_source": "fixed", "profile": profile,
+                                  "fixed_goal_position_m": goal_m.tolist()})
+        tuning = tuning_from_values(resolve_tuning_values({}, cfg.compliance_profile), cfg)
+        ctrl = FeatureController(cfg, tuning, arm.terms.T_base_ee, None)
+        for _ in range(int(round(SETTLE_S / DT_S))):
+            snap = _Snapshot(arm, world.sim_time_s)
+            if ctrl.due(snap.time_s):
+                ctrl.step(snap, np.zeros(3), arm.terms.q_rad, arm.terms.dq_radps)
+            if ctrl.held_tau_nm is not None:
+                arm.robot.set_command(parse_joint_command(TORQUE_MODE, ARM_JOINT_NAMES, (), (),
+                                                          ctrl.held_tau_nm), world.sim_time_s)
+            world.step()
+        return (float(np.linalg.norm(arm.terms.T_base_ee[:3, 3] - goal_m)),
+                arm.robot.status.robot_mode)
+    finally:
+        world.close()
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_the_thesis_pd_rests_centimetres_from_the_goal_on_the_realistic_plant(seed):
+    error_m, mode = rest_error_m("realistic", seed)
+    print(f"realistic seed {seed}: thesis PD at rest {error_m * 100:.2f} cm from the goal")
+    assert mode == 2
+    lo, hi = THESIS_PD_REST_ERROR_M
+    assert lo < error_m < hi
+
+
+def test_the_tuned_profile_reaches_the_goal_on_the_realistic_plant():
+    error_m, mode = rest_error_m("realistic", 0, profile="tuned")
+    print(f"realistic seed 0: tuned profile at rest {error_m * 1e3:.2f} mm from the goal")
+    assert mode == 2
+    assert error_m < AT_GOAL_M
+
+
+def test_the_thesis_pd_reaches_the_goal_when_the_model_is_the_plant():
+    error_m, mode = rest_error_m("identified")
+    assert mode == 2
+    assert error_m < AT_GOAL_M
