@@ -67,7 +67,7 @@ def main():
             ctrl.step(snap, np.zeros(3), arm.terms.q_rad, arm.terms.dq_radps)
         tau = ctrl.held_tau_nm
         if tau is not None:
-            arm.robot.set_command(_torque_command(tau), world.sim_time_s)
+            arm.robot.set_command(torque_command(tau), world.sim_time_s)
         c1 = time.process_time()
         world.step()
         c2 = time.process_time()
@@ -88,7 +88,7 @@ def main():
                       "plant": args.plant}))
 
 
-def _torque_command(tau_nm):
+def torque_command(tau_nm):
     """A TORQUE_MODE command, parsed as the simulator parses a JointCommand."""
     return parse_joint_command(TORQUE_MODE, ARM_JOINT_NAMES, (), (), tau_nm)
 

@@ -9,6 +9,9 @@ goal (docs/plants.md states the range this test asserts). The tuned profile, whi
 integral action, reaches the same goal within a millimetre; on the identified plant (model =
 plant) both do.
 """
+import pathlib
+import sys
+
 import numpy as np
 import pytest
 
@@ -16,13 +19,15 @@ from panda_sim.features.controller_config import (config_from_params, resolve_tu
                                                   tuning_from_values)
 from panda_sim.features.controller_core import FeatureController
 from panda_sim.model.dynamics import PandaDynamics
-from panda_sim.model.panda_model import ARM_JOINT_NAMES, NEUTRAL_Q_RAD
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD
 from panda_sim.sim.contact_monitor import ContactThresholds
 from panda_sim.sim.external_force_estimator import EstimatorParams
-from panda_sim.sim.joint_command import TORQUE_MODE, parse_joint_command
 from panda_sim.sim.plants import plant_by_name
 from panda_sim.sim.simulated_robot import RobotParams
 from panda_sim.sim.world import SimWorld
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
+from bench_inprocess import snapshot, torque_command  # noqa: E402  (the in-process circle's loop)
 
 DT_S = 1e-3
 SETTLE_S = 14.0   # the thesis gains ring slowly (about 4 s a swing) before they rest
@@ -30,19 +35,6 @@ GOAL_OFFSET_M = np.array([0.107, 0.0, 0.0])
 #: the range docs/plants.md gives for the thesis's PD on the realistic plant
 THESIS_PD_REST_ERROR_M = (0.005, 0.05)
 AT_GOAL_M = 0.001
-
-
-class _Snapshot:
-    """What the controller reads from RobotState/EndPointState, from the arm's model terms."""
-
-    def __init__(self, arm, time_s):
-        t = arm.terms
-        self.time_s, self.T_base_ee, self.jacobian = time_s, t.T_base_ee, t.jacobian_ee
-        self.twist = t.jacobian_ee @ t.dq_radps
-        self.mass_matrix, self.gravity_nm, self.coriolis_nm = (t.mass_matrix, t.gravity_nm,
-                                                                t.coriolis_nm)
-        self.wrench_ext_o = arm.estimate.wrench_o
-        self.robot_mode = arm.robot.status.robot_mode
 
 
 def rest_error_m(plant_name, seed=0, profile="thesis"):
@@ -60,12 +52,11 @@ def rest_error_m(plant_name, seed=0, profile="thesis"):
         tuning = tuning_from_values(resolve_tuning_values({}, cfg.compliance_profile), cfg)
         ctrl = FeatureController(cfg, tuning, arm.terms.T_base_ee, None)
         for _ in range(int(round(SETTLE_S / DT_S))):
-            snap = _Snapshot(arm, world.sim_time_s)
+            snap = snapshot(arm, world.sim_time_s)
             if ctrl.due(snap.time_s):
                 ctrl.step(snap, np.zeros(3), arm.terms.q_rad, arm.terms.dq_radps)
             if ctrl.held_tau_nm is not None:
-                arm.robot.set_command(parse_joint_command(TORQUE_MODE, ARM_JOINT_NAMES, (), (),
-                                                          ctrl.held_tau_nm), world.sim_time_s)
+                arm.robot.set_command(torque_command(ctrl.held_tau_nm), world.sim_time_s)
             world.step()
         return (float(np.linalg.norm(arm.terms.T_base_ee[:3, 3] - goal_m)),
                 arm.robot.status.robot_mode)
