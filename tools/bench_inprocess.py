@@ -40,6 +40,17 @@ def snapshot(arm, time_s):
                            wrench_ext_o=arm.estimate.wrench_o, robot_mode=arm.robot.status.robot_mode)
 
 
+def control_step(arm, ctrl, time_s):
+    """The controller's answer to the arm's state now, as the node gives it over topics: a
+    fresh torque when due (no external force), the held one in between, as a command."""
+    snap = snapshot(arm, time_s)
+    if ctrl.due(time_s):
+        ctrl.step(snap, np.zeros(3), arm.terms.q_rad, arm.terms.dq_radps)
+    tau = ctrl.held_tau_nm
+    if tau is not None:
+        arm.robot.set_command(torque_command(tau), time_s)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=10.0, help="simulated seconds (default 10)")
@@ -62,12 +73,7 @@ def main():
     cpu0 = time.process_time()
     for k in range(steps):
         c0 = time.process_time()
-        snap = snapshot(arm, world.sim_time_s)
-        if ctrl.due(snap.time_s):
-            ctrl.step(snap, np.zeros(3), arm.terms.q_rad, arm.terms.dq_radps)
-        tau = ctrl.held_tau_nm
-        if tau is not None:
-            arm.robot.set_command(torque_command(tau), world.sim_time_s)
+        control_step(arm, ctrl, world.sim_time_s)
         c1 = time.process_time()
         world.step()
         c2 = time.process_time()

@@ -27,7 +27,7 @@ from panda_sim.sim.simulated_robot import RobotParams
 from panda_sim.sim.world import SimWorld
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-from bench_inprocess import snapshot, torque_command  # noqa: E402  (the in-process circle's loop)
+from bench_inprocess import control_step  # noqa: E402  (the in-process circle's loop)
 
 DT_S = 1e-3
 SETTLE_S = 14.0   # the thesis gains ring slowly (about 4 s a swing) before they rest
@@ -52,11 +52,7 @@ def rest_error_m(plant_name, seed=0, profile="thesis"):
         tuning = tuning_from_values(resolve_tuning_values({}, cfg.compliance_profile), cfg)
         ctrl = FeatureController(cfg, tuning, arm.terms.T_base_ee, None)
         for _ in range(int(round(SETTLE_S / DT_S))):
-            snap = snapshot(arm, world.sim_time_s)
-            if ctrl.due(snap.time_s):
-                ctrl.step(snap, np.zeros(3), arm.terms.q_rad, arm.terms.dq_radps)
-            if ctrl.held_tau_nm is not None:
-                arm.robot.set_command(torque_command(ctrl.held_tau_nm), world.sim_time_s)
+            control_step(arm, ctrl, world.sim_time_s)
             world.step()
         return (float(np.linalg.norm(arm.terms.T_base_ee[:3, 3] - goal_m)),
                 arm.robot.status.robot_mode)

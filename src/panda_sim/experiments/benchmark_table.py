@@ -10,9 +10,8 @@ import os
 #: The committed run (``make bench``'s ``out/bench/result.json``) and its printout.
 BENCHMARK_JSON = os.path.join("docs", "benchmark_result.json")
 BENCHMARK_MD = os.path.join("docs", "benchmark_result.md")
-#: Rows of each phase in :func:`table_rows` (start, end).
-PHASE_ROWS = {"step": (0, 3), "realtime": (3, 7), "rviz": (7, 11), "robots": (11, 14),
-              "circle": (14, 15), "inprocess": (15, 17)}
+#: The phases with rows in the table, in its order.
+PHASES = ("step", "realtime", "rviz", "robots", "circle", "inprocess")
 
 
 def fmt(value, spec=".0f", unit=""):
@@ -26,7 +25,8 @@ def stall_cell(stall):
 
 
 def table_rows(results, labels):
-    """``[(figure, [cell per label], target)]`` of every figure, in :data:`PHASE_ROWS` order."""
+    """``[(phase, figure, [cell per label], target)]`` of every figure, in :data:`PHASES`
+    order."""
     def get(label, *path):
         x = results.get(label)
         for p in path:
@@ -53,47 +53,47 @@ def table_rows(results, labels):
         return f"{low:.0f} ({fmt(r['rtf'], '.3f')})"
 
     rows = [
-        ("physics step, CPU p50 / p99 (us)", lambda l: us(l, "step"), "<= 250 (stretch 150)"),
-        ("one full state, CPU p50 / p99 (us)", lambda l: us(l, "state"), "<= 300"),
-        ("stall probe in the step phase, max / total (ms)",
+        ("step", "physics step, CPU p50 / p99 (us)", lambda l: us(l, "step"),
+         "<= 250 (stretch 150)"),
+        ("step", "one full state, CPU p50 / p99 (us)", lambda l: us(l, "state"), "<= 300"),
+        ("step", "stall probe in the step phase, max / total (ms)",
          lambda l: stall_cell(get(l, "step", "stall")), "-")]
-    for phase, title, target in (("realtime", "no RViz", ">= 900"), ("rviz", "RViz open", ">= 800")):
+    for phase, title, target in (("realtime", "no RViz", ">= 900"),
+                                 ("rviz", "RViz open", ">= 800")):
         rows += [
-            (f"1 kHz client, {title}: states/s received",
+            (phase, f"1 kHz client, {title}: states/s received",
              lambda l, p=phase: client(l, p, "states_per_s", ".0f"), target),
-            ("  real-time factor over the window", lambda l, p=phase: fmt(get(l, p, "rtf"), ".4f"),
-             ">= 0.99"),
-            ("  lag p99, stamp to client (ms)", lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"),
-             "<= 2 (quiet machine)"),
-            ("  stall probe, max / total (ms)", lambda l, p=phase: stall_cell(get(l, p, "stall")),
-             "-")]
+            (phase, "  real-time factor over the window",
+             lambda l, p=phase: fmt(get(l, p, "rtf"), ".4f"), ">= 0.99"),
+            (phase, "  lag p99, stamp to client (ms)",
+             lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"), "<= 2 (quiet machine)"),
+            (phase, "  stall probe, max / total (ms)",
+             lambda l, p=phase: stall_cell(get(l, p, "stall")), "-")]
     for n in (1, 2, 4):
-        rows.append((f"{n} robot(s), 1 kHz: lowest states/s per client (RTF)",
+        rows.append(("robots", f"{n} robot(s), 1 kHz: lowest states/s per client (RTF)",
                      lambda l, n=n: robots(l, n), "-"))
     rows += [
-        ("circle, lockstep at 1 kHz (simulated s / wall s)",
+        ("circle", "circle, lockstep at 1 kHz (simulated s / wall s)",
          lambda l: fmt(get(l, "circle", "sim_s_per_wall_s"), ".3f"), ">= 1"),
-        ("circle, in-process without ROS (simulated s / wall s)",
+        ("inprocess", "circle, in-process without ROS (simulated s / wall s)",
          lambda l: "n/a" if get(l, "inprocess", "available") is False else
          fmt(get(l, "inprocess", "sim_s_per_wall_s"), ".2f"), ">= 3"),
         # the step phase holds an idle arm (the joint hold loop runs); this is the step a
         # torque client's arm takes
-        ("  its world step under torque commands, CPU mean (us)",
+        ("inprocess", "  its world step under torque commands, CPU mean (us)",
          lambda l: fmt(get(l, "inprocess", "raw", "world_step_us"), ".0f"),
          "<= 250 (stretch 150)")]
-    return [(name, [fn(l) for l in labels], target) for name, fn, target in rows]
+    return [(phase, name, [fn(l) for l in labels], target) for phase, name, fn, target in rows]
 
 
 def table_lines(results, labels, heads, phases):
     """The Markdown table of ``phases``' rows (``heads``: one column title per label)."""
-    rows = table_rows(results, labels)
-    idx = sorted(i for p in phases if p in PHASE_ROWS for i in range(*PHASE_ROWS[p]))
-    if not idx:
+    rows = [r for r in table_rows(results, labels) if r[0] in phases]
+    if not rows:
         return []
     lines = ["| figure | " + " | ".join(heads) + " | target |",
              "|---|" + "---|" * len(heads) + "---|"]
-    for i in idx:
-        name, cells, target = rows[i]
+    for _, name, cells, target in rows:
         lines.append(f"| {name} | " + " | ".join(cells) + f" | {target} |")
     return lines
 
@@ -112,7 +112,7 @@ def heads_of(run):
 def summary_block(run):
     """The README's block: the run's date and machine, then every figure it has."""
     labels = list(run["results"])
-    phases = [p for p in PHASE_ROWS if any(
+    phases = [p for p in PHASES if any(
         (p in run["results"][l]) or (p == "robots" and "robots1" in run["results"][l])
         for l in labels)]
     m = run["machine"]
