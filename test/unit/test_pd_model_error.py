@@ -3,9 +3,10 @@
 The controller node's core (``FeatureController``, goal_source fixed, 1 kHz) commands the
 simulated arm towards a resting goal 10.7 cm along x from the neutral pose, as a drag of the
 RViz marker does. Gravity compensation is the robot's model; on the realistic plant the arm's
-inertials differ from it, and the thesis's PD has no integral term, so the arm comes to rest
-where the PD's Cartesian spring balances the model's gravity error: a few centimetres from the
-goal (docs/plants.md states the range this test asserts). The tuned profile, which adds
+inertials differ from it and its joints have static friction, and the thesis's PD (P 50 N/m)
+has no integral term, so the arm stops where the PD's Cartesian spring no longer beats the
+joints' breakaway torques and the model's gravity error: several centimetres short of the goal
+(docs/plants.md states the range this test asserts). The tuned profile, which adds
 integral action, reaches the same goal within a millimetre; on the identified plant (model =
 plant) both do.
 """
@@ -33,7 +34,7 @@ DT_S = 1e-3
 SETTLE_S = 14.0   # the thesis gains ring slowly (about 4 s a swing) before they rest
 GOAL_OFFSET_M = np.array([0.107, 0.0, 0.0])
 #: the range docs/plants.md gives for the thesis's PD on the realistic plant
-THESIS_PD_REST_ERROR_M = (0.005, 0.05)
+THESIS_PD_REST_ERROR_M = (0.03, 0.107)
 AT_GOAL_M = 0.001
 
 
@@ -42,7 +43,8 @@ def rest_error_m(plant_name, seed=0, profile="thesis"):
     plant = plant_by_name(plant_name, seed=seed)
     world = SimWorld(DT_S)
     try:
-        arm = world.add_arm(RobotParams(friction=plant.identified_friction), EstimatorParams(),
+        arm = world.add_arm(RobotParams(friction=plant.identified_friction,
+                                        static_friction=plant.static_friction), EstimatorParams(),
                             ContactThresholds().validated(),
                             model=PandaDynamics(plant.model_inertials), plant=plant)
         arm.reset(NEUTRAL_Q_RAD)

@@ -105,7 +105,8 @@ def test_the_realistic_arm_holds_and_its_estimate_shows_the_offset():
     try:
         s = plant.sensors
         arm = world.add_arm(
-            RobotParams(friction=True, torque_sensor_noise_std_nm=s.torque_noise_std_nm,
+            RobotParams(friction=True, static_friction=plant.static_friction,
+                        torque_sensor_noise_std_nm=s.torque_noise_std_nm,
                         torque_sensor_bias_nm=s.torque_bias_nm),
             EstimatorParams(inertials=plant.model_inertials), ContactThresholds().validated(),
             model=PandaDynamics(plant.model_inertials),

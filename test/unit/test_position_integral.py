@@ -1,10 +1,11 @@
 """The joint position loop's integral action on a plant that is not its model: the realistic
-plant (perturbed inertials, friction, sensor noise and offsets) driven in-process by the
-controller box on the nominal model, as the simulator node wires it (no ROS).
+plant (perturbed inertials, sliding and static friction, sensor noise and offsets) driven
+in-process by the controller box on the nominal model, as the simulator node wires it (no ROS).
 
 franka_ros_interface's move_to_neutral sends a two-point trajectory (the current pose at
 1e-4 s, the target at ``max(|dq| / v_max, 0.5) / 0.15`` s) and returns 0.5 s after the result;
-it must end within 1e-3 rad of the pose."""
+its hand must be at the pose by then, and the arm must come to rest without a stick-slip
+cycle."""
 import numpy as np
 import pytest
 
@@ -41,7 +42,8 @@ def realistic_world(seed, **robot_params):
     s = plant.sensors
     world = SimWorld(DT)
     arm = world.add_arm(
-        RobotParams(friction=True, torque_sensor_noise_std_nm=s.torque_noise_std_nm,
+        RobotParams(friction=True, static_friction=plant.static_friction,
+                    torque_sensor_noise_std_nm=s.torque_noise_std_nm,
                     torque_sensor_bias_nm=s.torque_bias_nm, **robot_params),
         EstimatorParams(inertials=plant.model_inertials), ContactThresholds().validated(),
         model=PandaDynamics(plant.model_inertials),
@@ -70,9 +72,11 @@ def move_like_fri(world, arm, target, speed=0.15):
     return now + duration_s, execution
 
 
-def neutral_move(seed, start, **robot_params):
-    """The errors |q - neutral| (rad, per step) from the goal on, and the time (s from the goal)
-    of the last point, for a move from ``start`` after a 0.5 s hold there."""
+def neutral_move(seed, start, after_s=3.0, **robot_params):
+    """For a move from ``start`` (after a 0.5 s hold there) to the neutral pose: the errors
+    |q - neutral| (rad, per step and joint) from the goal on, how far each joint went past its
+    target in the direction it came from (rad, per step and joint), the hand's distance from
+    its goal (m, per step) and the time (s from the goal) of the last point."""
     world, arm = realistic_world(seed, **robot_params)
     try:
         arm.reset(NEUTRAL_Q_RAD + np.asarray(STARTS[start]))
@@ -80,14 +84,18 @@ def neutral_move(seed, start, **robot_params):
         t0 = world.sim_time_s
         t_end, execution = move_like_fri(world, arm, NEUTRAL_Q_RAD)
         q_start = arm.arm.joint_state()[0]
-        record = []
-        run(world, t_end - t0 + 2.0, record)
+        p_goal = arm.model.T_base_ee(NEUTRAL_Q_RAD)[:3, 3]
+        record, hand = [], []
+        for _ in range(int(round((t_end - t0 + after_s) / DT))):
+            world.step()
+            record.append(arm.arm.joint_state()[0])
+            hand.append(np.linalg.norm(arm.terms.T_base_ee[:3, 3] - p_goal))
         assert execution.outcome is not None and execution.outcome.succeeded
         assert arm.robot.status.robot_mode == robot_modes.MOVE and not arm.robot.status.errors
         q = np.array(record)
         # > 0 where a joint is past the target in the direction it came from
         past = np.sign(NEUTRAL_Q_RAD - q_start) * (q - NEUTRAL_Q_RAD)
-        return np.abs(q - NEUTRAL_Q_RAD).max(axis=1), past, t_end - t0
+        return np.abs(q - NEUTRAL_Q_RAD), past, np.array(hand), q, t_end - t0
     finally:
         world.close()
 
@@ -96,28 +104,42 @@ def index(t_s):
     return int(round(t_s / DT)) - 1
 
 
+def window_speeds_radps(q, window_s=0.1):
+    """Each joint's mean speed over consecutive windows (rad/s): motion, not sensor jitter."""
+    n = int(round(window_s / DT))
+    return np.abs(q[n::n] - q[:-n:n]) / window_s
+
+
 @pytest.mark.parametrize("seed,start", [(0, "fri_test"), (1, "long"), (2, "short"),
                                         (3, "fri_test")])
-def test_move_to_neutral_ends_within_a_milliradian_on_the_realistic_plant(seed, start):
-    error, past, t_end = neutral_move(seed, start)
-    # when the result arrives (the monitor's 10 ms after the last point) and when FRI returns
-    assert error[index(t_end + 0.01)] < TOLERANCE_RAD
-    assert error[index(t_end + 0.5):].max() < TOLERANCE_RAD
-    # the integral has removed the model error a second after the last point
-    assert error[index(t_end + 1.0):].max() < 1e-4
+def test_move_to_neutral_converges_without_a_limit_cycle_on_the_realistic_plant(seed, start):
+    """The plant's static friction holds each joint's last bit of error until the loop's
+    integral has wound past its breakaway torque or closed it within the pre-sliding
+    displacement: joint 7 (1.1 Nm breakaway on a 50 Nm/rad loop) is the slowest."""
+    error, past, hand_m, q, t_end = neutral_move(seed, start)
+    k_result, k_return = index(t_end + 0.01), index(t_end + 0.5)
+    print(f"seed {seed} {start}: error at the result {np.round(1e3 * error[k_result], 2)} mrad; "
+          f"hand {1e3 * hand_m[k_return]:.3f} mm from its goal at FRI's return, "
+          f"{1e3 * hand_m[index(t_end + 1.0)]:.3f} mm a second after the last point")
+    # when the result arrives (the monitor's 10 ms after the last point)
+    assert error[k_result, :6].max() < 1.5 * TOLERANCE_RAD
+    assert error[k_result, 6] < 3.0 * TOLERANCE_RAD
+    # the hand is at its goal when FRI returns, and closer a second after the last point
+    assert hand_m[k_return] < 0.5e-3 and hand_m[index(t_end + 1.0)] < 0.25e-3
+    # settled: from a second after the last point on, no joint moves (no stick-slip cycle)
+    assert window_speeds_radps(q[index(t_end + 1.0):]).max() < 1e-3
+    assert np.all(error[-1] <= error[index(t_end + 1.0)] + 5e-5)
     # no overshoot: after the last point no joint passes its target by more than it already
     # had (the spring's share of the model error) plus OVERSHOOT_RAD
     k = index(t_end)
     overshoot = past[k:].max(axis=0) - np.maximum(past[k], 0.0)
-    print(f"seed {seed} {start}: error {error[index(t_end + 0.01)]:.2e} rad at the result, "
-          f"{error[index(t_end + 0.5)]:.2e} at FRI's return; overshoot {overshoot.max():.2e}")
     assert overshoot.max() < OVERSHOOT_RAD
 
 
 def test_without_the_integral_the_model_error_stays():
     """The figure above is the integral's: switched off, the static error stays."""
-    error, _, t_end = neutral_move(0, "fri_test", hold_integral_gain_nmpradps=np.zeros(7))
-    assert error[index(t_end + 1.0):].min() > 5e-4
+    error, _, _, _, t_end = neutral_move(0, "fri_test", hold_integral_gain_nmpradps=np.zeros(7))
+    assert error[index(t_end + 1.0):].max(axis=1).min() > 5e-4
 
 
 def push_and_release(tau_ext_nm, seconds=2.0, **robot_params):
@@ -145,8 +167,12 @@ def test_a_small_push_is_integrated_away_and_released_without_windup():
     # 3 Nm on joint 2: 5 mrad on its 600 Nm/rad spring, within the integral's 12 Nm
     pushed, released, integral = push_and_release([0, 3.0, 0, 0, 0, 0, 0])
     assert pushed[:, 1].max() > 3e-3                # the spring yields first
-    assert np.abs(pushed[-1]).max() < 1e-4          # then the integral takes the push
-    assert integral[1] == pytest.approx(-3.0, abs=0.3)
+    # then the integral takes the push (the stuck joint's last 0.1 mrad within its pre-sliding
+    # displacement takes longer)
+    assert np.abs(pushed[-1]).max() < 2e-4
+    # the integral holds the push, give or take what the stuck joint's friction holds
+    breakaway_nm = plant_by_name("realistic").static_friction.breakaway_nm[1]
+    assert integral[1] == pytest.approx(-3.0, abs=0.3 + breakaway_nm)
     # the release is a 3 Nm step the other way: 5 mrad at most, then back
     assert -released[:, 1].max() < 1e-4 and released[:, 1].min() > -6e-3
     assert np.abs(released[-1]).max() < 1e-4

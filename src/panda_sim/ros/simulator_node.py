@@ -146,6 +146,7 @@ class SimulatorNode:
                       impedance_effort_feedforward=p["impedance_effort_feedforward"],
                       speed_ratio=p["speed_ratio"],
                       friction=bool(p["friction"]) or plant.identified_friction,
+                      static_friction=plant.static_friction,
                       # the plant's sensors unless a noise is asked for explicitly
                       torque_sensor_noise_std_nm=p["torque_sensor_noise_std_nm"]
                       or plant.sensors.torque_noise_std_nm,

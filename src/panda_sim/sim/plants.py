@@ -17,19 +17,24 @@ the three the simulator offers (``~plant``):
 ``realistic``
     What a real Panda has and its model does not: the identified inertials perturbed with a
     seed (masses, centres of mass, inertias; see :data:`REALISTIC_PERTURBATION`), an optional
-    payload the model does not know, the identified joint friction, torque-sensor noise and
-    per-joint offsets, quantised encoders and velocity noise. The model is the nominal
+    payload the model does not know, the identified joint friction and static friction at rest
+    (:data:`REALISTIC_BREAKAWAY_NM`, :mod:`~panda_sim.sim.joint_friction`), torque-sensor noise
+    and per-joint offsets, quantised encoders and velocity noise. The model is the nominal
     identified arm, evaluated at the measured state, as libfranka's model library is.
 
 No ROS, no PyBullet.
 """
 from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 
-from panda_sim.model.panda_model import (GAZEBO_INERTIALS, GAZEBO_JOINT_DAMPING_NMSPRAD,
-                                         GAZEBO_JOINT_FRICTION_NM, IDENTIFIED_INERTIALS, N_JOINTS,
+from panda_sim.model.dynamics import PandaDynamics
+from panda_sim.model.panda_model import (FRICTION_A_NM, GAZEBO_INERTIALS,
+                                         GAZEBO_JOINT_DAMPING_NMSPRAD, GAZEBO_JOINT_FRICTION_NM,
+                                         IDENTIFIED_INERTIALS, N_JOINTS, NEUTRAL_Q_RAD,
                                          LinkInertial)
+from panda_sim.sim.joint_friction import StaticFrictionParams
 
 PLANT_NAMES = ("identified", "gazebo", "realistic")
 
@@ -56,17 +61,50 @@ class Perturbation:
     ``com_offset_m`` per axis, inertia tensor x (1 +- ``inertia_fraction``) (one factor per
     link, so the tensor stays physical)."""
 
-    mass_fraction: float = 0.08
-    com_offset_m: float = 0.01
+    mass_fraction: float = 0.05
+    com_offset_m: float = 0.005
     inertia_fraction: float = 0.2
 
 
-#: The realistic plant's inertial perturbation. With these bounds and the torque sensors'
-#: offsets (:data:`REALISTIC_TORQUE_BIAS_NM`) the observer's at-rest wrench estimate on the
-#: nominal model has a median near the real Panda's 1.4-1.7 N pose-dependent offset
-#: (https://github.com/frankaemika/franka_ros/issues/404) over seeds and poses;
-#: ``test_plants`` pins it.
+#: The realistic plant's inertial perturbation: masses +-5 %, centres of mass +-5 mm, inertia
+#: tensors +-20 %, of the order of an identification's uncertainty. With these bounds and the
+#: torque sensors' offsets (:data:`REALISTIC_TORQUE_BIAS_NM`) the observer's at-rest wrench
+#: estimate on the nominal model has a median of about 0.9 N over seeds and poses, below the
+#: real Panda's reported 1.4-1.7 N pose-dependent offset
+#: (https://github.com/frankaemika/franka_ros/issues/404), which also holds the real robot's
+#: unmodelled cables and its own sensor drift; ``test_plants`` reports and pins it.
 REALISTIC_PERTURBATION = Perturbation()
+
+#: Breakaway torque of each joint's static friction (Nm): twice the amplitude ``A`` of the
+#: identified sliding friction (Gaz et al. 2019, :data:`~panda_sim.model.panda_model.FRICTION_A_NM`).
+#: An assumption: Franka publishes no breakaway figures, and a gear's static friction exceeding
+#: its saturated sliding friction is the usual picture. It exceeds the realistic plant's
+#: gravity error on every joint with a margin (``test_plants``: seeds 0-999), so a zero-torque
+#: client's arm rests, and 10 N at the hand breaks it free.
+REALISTIC_BREAKAWAY_NM = 2.0 * FRICTION_A_NM
+#: Speed over which the static share of friction falls (rad/s): 37 % of the breakaway torque
+#: at this speed, under 2 % at twice it; moving joints keep the identified friction alone.
+REALISTIC_STRIBECK_SPEED_RADPS = 0.01
+#: How far a stuck joint yields before it slips (rad): its static friction's pre-sliding
+#: displacement, of the order of a harmonic drive's (a milliradian: an assumption). A joint
+#: loop whose error is within it converges without slipping.
+REALISTIC_PRESLIDING_DISPLACEMENT_RAD = 1e-3
+
+
+def realistic_static_friction(breakaway_nm=REALISTIC_BREAKAWAY_NM,
+                              stribeck_speed_radps=REALISTIC_STRIBECK_SPEED_RADPS,
+                              presliding_displacement_rad=REALISTIC_PRESLIDING_DISPLACEMENT_RAD):
+    """:class:`~panda_sim.sim.joint_friction.StaticFrictionParams` for the realistic plant:
+    ``breakaway_nm`` per joint reached at ``presliding_displacement_rad``, the bristles
+    critically damped on the nominal arm's joint inertias at the neutral pose (each joint's
+    with the others free, ``1 / (M^-1)_ii``)."""
+    breakaway = np.asarray(breakaway_nm, dtype=float)
+    stiffness = breakaway / float(presliding_displacement_rad)
+    M = PandaDynamics().evaluate(NEUTRAL_Q_RAD, np.zeros(N_JOINTS)).mass_matrix
+    inertia = 1.0 / np.diag(np.linalg.inv(M))
+    return StaticFrictionParams(breakaway_nm=breakaway, stiffness_nmprad=stiffness,
+                                damping_nmsprad=2.0 * np.sqrt(stiffness * inertia),
+                                stribeck_speed_radps=stribeck_speed_radps)
 
 
 @dataclass(frozen=True)
@@ -95,7 +133,8 @@ class PlantSpec:
     friction (static and sliding, solved by the physics engine as a joint motor of that
     strength); ``identified_friction``: the identified friction model
     (:func:`~panda_sim.model.panda_model.friction_torque_nm`) between drive and link;
-    ``sensors``: the joint sensors; ``seed``: what drew the perturbation and the noise.
+    ``static_friction``: the drives' stick-slip friction at rest
+    (:class:`~panda_sim.sim.joint_friction.StaticFrictionParams`, None: none); ``sensors``: the joint sensors; ``seed``: what drew the perturbation and the noise.
     """
 
     name: str
@@ -104,6 +143,7 @@ class PlantSpec:
     joint_damping_nmsprad: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     joint_coulomb_friction_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     identified_friction: bool = False
+    static_friction: Optional[StaticFrictionParams] = None
     sensors: SensorSpec = field(default_factory=SensorSpec)
     seed: int = 0
 
@@ -157,5 +197,6 @@ def plant_by_name(name, seed=0, payload_kg=0.0):
             velocity_noise_std_radps=REALISTIC_VELOCITY_NOISE_RADPS)
         inertials = with_payload(perturbed_inertials(IDENTIFIED_INERTIALS, seed), payload_kg)
         return PlantSpec("realistic", inertials, IDENTIFIED_INERTIALS,
-                         identified_friction=True, sensors=sensors, seed=int(seed))
+                         identified_friction=True, static_friction=realistic_static_friction(),
+                         sensors=sensors, seed=int(seed))
     raise ValueError(f"unknown plant {name!r}; expected one of {PLANT_NAMES}")

@@ -181,6 +181,12 @@ class PyBulletArm:
         self._finger_states = states[N_JOINTS:]
         return q, dq
 
+    @property
+    def dq_last_radps(self):
+        """The arm's true joint velocities as :meth:`joint_state` last read them (rad/s; what
+        the drives' friction acts on, not what the encoders measure)."""
+        return self._dq_last
+
     # the fingers as last read (by joint_state), unpacked only when asked for
     @property
     def finger_q_m(self):

@@ -108,9 +108,12 @@ Robot modes (``status.robot_mode``) and their transitions
 
 Drives and sensors
     The motor torque (gravity share included) is clipped to the Panda's limits and its rate to
-    1000 Nm/s. With ``friction=True`` the link receives the motor torque minus the identified
-    joint friction (:func:`~panda_sim.model.panda_model.friction_torque_nm`, which has the sign of
-    the velocity); that link torque is what PyBullet gets (``status.tau_applied_nm``). The
+    1000 Nm/s. The link receives the motor torque minus the drives' friction
+    (:class:`~panda_sim.sim.joint_friction.DriveFriction`, at the plant's true joint velocities):
+    with ``friction=True`` the identified sliding friction
+    (:func:`~panda_sim.model.panda_model.friction_torque_nm`, which has the sign of the
+    velocity), with ``static_friction`` the stick-slip friction that holds a joint at rest up to
+    its breakaway torque; that link torque is what PyBullet gets (``status.tau_applied_nm``). The
     link-side joint torque sensor reads it plus Gaussian noise of
     ``torque_sensor_noise_std_nm`` (``status.tau_measured_nm``); the controllers never read the
     sensor, so noise does not change the motion.
@@ -141,7 +144,8 @@ from panda_sim.sim.joint_controller import (JointIntegrator, SmoothedJointRefere
                                            acceleration_towards_position,
                                            acceleration_towards_velocity, spring_damper_torque_nm)
 from panda_sim.model import robot_modes
-from panda_sim.model.panda_model import N_JOINTS, PANDA_LIMITS, friction_torque_nm
+from panda_sim.model.panda_model import N_JOINTS, PANDA_LIMITS
+from panda_sim.sim.joint_friction import DriveFriction, StaticFrictionParams
 from panda_sim.model.torque_shaping import shape_torque
 
 
@@ -245,6 +249,9 @@ class RobotParams:
     friction : bool
         Apply the identified joint friction to the links. Default False (the thesis assumes
         none).
+    static_friction : StaticFrictionParams, optional
+        The drives' static friction at rest (read when the :class:`SimulatedRobot` is built).
+        Default None: none.
     torque_sensor_noise_std_nm : float
         Standard deviation of the joint torque sensor's Gaussian noise (Nm, >= 0). Default 0.
     torque_sensor_bias_nm : ndarray
@@ -286,6 +293,7 @@ class RobotParams:
     impedance_effort_feedforward: bool = False
     speed_ratio: float = 0.3
     friction: bool = False
+    static_friction: Optional[StaticFrictionParams] = None
     torque_sensor_noise_std_nm: float = 0.0
     torque_sensor_bias_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     torque_sensor_noise_seed: int = 0
@@ -417,6 +425,8 @@ class SimulatedRobot:
         self._recovery_allowed = False     # clear_reflex after a user-stop release
         self._position_check_off = np.zeros(N_JOINTS, bool)  # outside after recovery
         self._tau_motor = np.zeros(N_JOINTS)
+        self._friction = DriveFriction(self.params.friction, self.params.static_friction,
+                                       self.dt_s)
         self._zeros = np.zeros(N_JOINTS)
         self._noise = np.zeros(N_JOINTS)
         self._rng = np.random.default_rng(self.params.torque_sensor_noise_seed)
@@ -440,6 +450,7 @@ class SimulatedRobot:
         self._hold_q = q.copy()
         self._control_mode = None
         self._integral.reset()
+        self._friction.reset()
         self._end_trajectory("the arm was reset")
         self._recovery_allowed = False
         self._position_check_off[:] = False
@@ -667,7 +678,10 @@ class SimulatedRobot:
             tau_motor, saturated = shape_torque(request, self._tau_motor, self.limits.tau_max_nm,
                                                 self.limits.dtau_max_nmps, self.dt_s)
         self._tau_motor = tau_motor
-        tau_link = tau_motor - friction_torque_nm(dq) if p.friction else tau_motor
+        if self._friction.active:
+            tau_link = tau_motor - self._friction.torque_nm(self.arm.dq_last_radps)
+        else:
+            tau_link = tau_motor
         st.dtau_nmps = (tau_link - st.tau_applied_nm) / self.dt_s
         st.tau_motor_nm = tau_motor
         st.tau_applied_nm = tau_link
