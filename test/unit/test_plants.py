@@ -7,10 +7,15 @@ from panda_sim.model.dynamics import PandaDynamics
 from panda_sim.sim.external_force_estimator import EstimatorParams, wrench_from_joint_torques
 from panda_sim.sim.joint_sensors import JointSensors
 from panda_sim.model.panda_model import IDENTIFIED_INERTIALS, NEUTRAL_Q_RAD
-from panda_sim.sim.plants import (PERTURBED_LINKS, PLANT_NAMES, REALISTIC_PERTURBATION,
-                                  plant_by_name, with_payload)
+from panda_sim.sim.plants import (PERTURBED_LINKS, PLANT_NAMES, REAL_PANDA_AT_REST_RESIDUAL_N,
+                                  REALISTIC_PERTURBATION, perturbed_inertials, plant_by_name,
+                                  with_payload)
 from panda_sim.sim.world import SimWorld
 from panda_sim.sim.simulated_robot import RobotParams
+
+
+#: how many times a joint's breakaway torque exceeds the largest gravity error it must hold
+STATIC_MARGIN = 1.5
 
 
 def _poses(n=5, seed=5):
@@ -52,9 +57,10 @@ def test_the_realistic_plant_is_reproducible_per_seed_and_differs_between_seeds(
     assert not np.array_equal(a.sensors.torque_bias_nm, c.sensors.torque_bias_nm)
 
 
-def test_the_at_rest_offset_of_the_estimate_is_the_real_pandas():
+def test_the_at_rest_offset_of_the_estimate_is_reported_against_the_real_pandas():
     """The wrench the nominal model reads at rest on realistic plants (gravity mismatch plus
-    sensor offsets through pinv(J^T)): median near the real Panda's 1.4-1.7 N."""
+    sensor offsets through pinv(J^T)), as docs/plants.md states it: median about 0.85 N over
+    seeds and poses, below the real Panda's reported 1.4-1.7 N."""
     nominal = PandaDynamics()
     forces = []
     for seed in range(12):
@@ -67,7 +73,26 @@ def test_the_at_rest_offset_of_the_estimate_is_the_real_pandas():
     median = float(np.median(forces))
     print(f"at-rest offset over 12 seeds x 6 poses: median {median:.2f} N, "
           f"p10 {np.percentile(forces, 10):.2f}, p90 {np.percentile(forces, 90):.2f}")
-    assert 1.2 < median < 1.8
+    assert 0.7 < median < 1.0
+    assert median < REAL_PANDA_AT_REST_RESIDUAL_N[0]
+
+
+def test_breakaway_exceeds_the_gravity_error_with_a_margin_on_a_thousand_arms():
+    """Statically: on seeds 0-999 at these poses, every joint's breakaway torque is at least
+    STATIC_MARGIN times the gravity torque the nominal model gets wrong, so a zero-torque
+    client's arm rests."""
+    nominal = PandaDynamics()
+    breakaway = plant_by_name("realistic").static_friction.breakaway_nm
+    poses = _poses()
+    g_nominal = [nominal.gravity_nm(q) for q in poses]
+    worst = np.zeros(7)
+    for seed in range(1000):
+        true = PandaDynamics(perturbed_inertials(IDENTIFIED_INERTIALS, seed))
+        for q, g in zip(poses, g_nominal):
+            worst = np.maximum(worst, np.abs(true.gravity_nm(q) - g))
+    print("largest |g_true - g_nominal| (Nm):", np.round(worst, 3), "breakaway:",
+          np.round(breakaway, 3))
+    assert np.all(breakaway >= STATIC_MARGIN * worst)
 
 
 def test_a_payload_is_in_the_plant_not_in_the_model():
