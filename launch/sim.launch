@@ -6,7 +6,7 @@
   <!-- BEGIN generated args of panda_simulator (tools/render_parameters.py; do not edit) -->
   <arg name="robot_namespace" default="panda_simulator" doc="topics go under &lt;ns&gt;/..., as panda_simulator's"/>
   <arg name="gui" default="false" doc="PyBullet GUI window (needs a display)"/>
-  <arg name="plant" default="realistic" doc="the simulated arm: realistic (perturbed inertials, friction, sensor noise and offsets; the model is the nominal arm: a plant that is not its model), identified (Gaz et al. inertials; the robot's model is the same arm: unit-level checks) or gazebo (panda_simulator's heavy, damped arm with joint friction, as the thesis ran it) (identified | gazebo | realistic)"/>
+  <arg name="plant" default="realistic" doc="the simulated arm: realistic (perturbed inertials, friction, sensor noise and offsets; the model is the nominal arm: a plant that is not its model), identified (Gaz et al. inertials; the robot's model is the same arm: unit-level checks) or gazebo (panda_simulator's arm as the thesis ran it: its description's inertials, viscous joint damping, no dry friction; the model is the same arm) (identified | gazebo | realistic)"/>
   <arg name="plant_seed" default="0" doc="the realistic plant's perturbation and noise seed (&gt;= 0)"/>
   <arg name="plant_payload_kg" default="0.0" doc="realistic plant: a payload at the hand the model does not know (kg; &gt;= 0)"/>
   <arg name="physics_rate_hz" default="1000.0" doc="physics step rate; the Panda's FCI runs at 1 kHz (Hz; &gt; 0)"/>

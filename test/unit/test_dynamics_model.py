@@ -62,13 +62,14 @@ def test_terms_are_copies_not_views_of_the_scratch_data():
     np.testing.assert_array_equal(t1.jacobian_ee, J1)
 
 
-def test_the_gazebo_arm_is_heavy_wristed_and_the_identified_one_is_not():
-    """Joint 7's inertia at the neutral pose: ~0.6 kg m^2 on panda_simulator's arm, below
-    0.02 on the identified one (why the thesis's wrist gains do not carry over)."""
+def test_the_gazebo_arm_is_as_light_wristed_as_the_identified_one():
+    """Joint 7's inertia at the neutral pose: about 0.008 kg m^2 on both arms (the thesis's
+    wrist gains are stable on panda_simulator's arm through its joint damping, not its inertia:
+    test_thesis_gains)."""
     m_gz = PandaDynamics(GAZEBO_INERTIALS).mass_matrix(NEUTRAL_Q_RAD)
     m_id = PandaDynamics().mass_matrix(NEUTRAL_Q_RAD)
-    assert m_gz[6, 6] > 0.5
-    assert m_id[6, 6] < 0.02
+    assert 0.005 < m_gz[6, 6] < 0.012
+    assert 0.005 < m_id[6, 6] < 0.012
 
 
 def test_scaled_inertials_scale_mass_and_inertia_only():
@@ -100,16 +101,10 @@ def _gazebo_arm_with_joint7_torque(extra_nm, steps):
         world.close()
 
 
-@pytest.mark.parametrize("extra_nm,moves", [(0.4, False), (0.6, True)])
-def test_the_gazebo_plant_has_dry_friction(extra_nm, moves):
-    """Joint 7's 0.5 Nm of dry friction holds a 0.4 Nm torque and gives way to 0.6 Nm."""
-    q, _ = _gazebo_arm_with_joint7_torque(extra_nm, 500)
-    assert (abs(q[6] - NEUTRAL_Q_RAD[6]) > 1e-3) == moves
-    assert np.abs(q[:6] - NEUTRAL_Q_RAD[:6]).max() < 1e-4
-
-
-def test_the_gazebo_plant_damps_joint_motion():
-    """With 1 Nm s/rad of damping on joint 7, a constant 2 Nm (1.5 Nm beyond friction) tends
-    to about 1.5 rad/s, not to a runaway."""
-    _, dq = _gazebo_arm_with_joint7_torque(2.0, 1500)
-    assert dq[6] == pytest.approx(1.5, rel=0.1)
+@pytest.mark.parametrize("extra_nm", [0.0, 0.05, 0.2])
+def test_the_gazebo_plant_is_viscous_without_dry_friction(extra_nm):
+    """Any torque on joint 7 moves it, at the speed its 1 Nm s/rad damping allows (no dry
+    friction holds it), and with none the arm stays where it is (gravity compensated)."""
+    q, dq = _gazebo_arm_with_joint7_torque(extra_nm, 300)
+    assert dq[6] == pytest.approx(extra_nm / 1.0, rel=0.03, abs=1e-6)
+    assert np.abs(q[:6] - NEUTRAL_Q_RAD[:6]).max() < 1e-3

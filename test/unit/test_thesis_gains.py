@@ -3,17 +3,18 @@ the simulated robot, offline and deterministic: no master, the robot driven in-p
 the client's torque computed at 100 Hz from the state of its sample, applied one sample (10 ms)
 later and held (zero-order hold) until the next one, as a 100 Hz rospy client's torques are.
 
-* Identified arm (``plant identified``): the thesis's gains are unstable at the wrist. Joint 7's
-  inertia is about 0.008 kg m^2, so the orientation damping D_ori = 1 Nm s/rad removes
-  D_ori T / I = 1 x 0.01 / 0.008 = 1.25 of the wrist's velocity per 10 ms sample: with one
-  sample of delay a discrete damper with a gain above 1 per sample overshoots and grows. A goal
-  10 cm above the start ends in a joint_velocity_violation reflex at panda_joint7 within a
-  second. The thesis tuned its gains on panda_simulator's arm (0.3 kg m^2 on every link).
-* panda_simulator's arm (``plant gazebo``: heavy links, joint damping and dry friction): the
-  same goal is approached without a reflex but the arm stops several cm short, where
-  P_pos e through the Jacobian no longer beats the dry friction (0.5 Nm at joints 4 and 6,
-  2-5 Nm at joints 1-3): 50 N/m x 5 cm = 2.5 N. Without the dry friction (damping kept) the
-  arm reaches the goal within 1 cm in a few seconds: the stall is the friction's.
+* Identified arm (``plant identified``, no joint damping): the thesis's gains are unstable at
+  the wrist. Joint 7's inertia is about 0.008 kg m^2, so the orientation damping
+  D_ori = 1 Nm s/rad removes D_ori T / I = 1 x 0.01 / 0.008 = 1.25 of the wrist's velocity per
+  10 ms sample: with one sample of delay a discrete damper with a gain above 1 per sample
+  overshoots and grows. A goal 10 cm above the start ends in a joint_velocity_violation reflex
+  at panda_joint7 within a second.
+* panda_simulator's arm (``plant gazebo``): its wrist is as light (the same identified links,
+  a 0.73 kg hand), but its joints' viscous damping (1 Nm s/rad at joint 7, acting continuously
+  in the plant) takes most of the wrist's velocity out within each sample, and the delayed
+  controller damper no longer overshoots: goals 12 cm away along x, y or z are reached within
+  1 cm in 1.5-3 s, and within a millimetre by 10 s. The damping is what makes the gains
+  stable: half of it still is, a quarter of it or none is not (a joint-7 velocity reflex).
 """
 import dataclasses
 import pathlib
@@ -82,19 +83,23 @@ def test_identified_arm_wrist_is_unstable_with_the_thesis_gains():
     assert out["distance_m"].min() > 0.05
 
 
-def test_gazebo_arm_stalls_short_of_the_goal_on_its_dry_friction():
-    out = run_a1(plant_by_name("gazebo"), 8.0)
+@pytest.mark.parametrize("offset_m", [[0.0, 0.0, 0.12], [0.0, 0.12, 0.0], [0.12, 0.0, 0.0]])
+def test_gazebo_arm_reaches_a_marker_goal_with_the_thesis_gains(offset_m):
+    """Within 1 cm in under 4 s (the thesis's client: 10 s), and it stays there."""
+    out = run_a1(plant_by_name("gazebo"), 10.0, np.array(offset_m))
     assert out["reflex_s"] is None, out["errors"]
     d = out["distance_m"]
-    assert d[-1] < 0.8 * d[0], "the arm did not move towards the goal"
-    assert d[-1] > 0.02, f"stopped {d[-1] * 1e3:.1f} mm from the goal: no stall"
-    assert abs(d[-1] - d[-100]) < 1e-3, "still moving after 7 s"
+    reached = np.flatnonzero(d < 0.01)
+    assert reached.size and reached[0] / law.RATE_HZ < 4.0, f"closest {d.min() * 1e3:.1f} mm"
+    assert d[reached[0]:].max() < 0.01, "left the goal again"
+    assert d[-1] < 1e-3, f"{d[-1] * 1e3:.2f} mm from the goal after 10 s"
 
 
-@pytest.mark.parametrize("offset_m", [[0.0, 0.0, 0.12], [0.0, 0.12, 0.0]])
-def test_gazebo_arm_without_dry_friction_reaches_the_goal(offset_m):
-    plant = dataclasses.replace(plant_by_name("gazebo"), name="gazebo_without_dry_friction",
-                                joint_coulomb_friction_nm=np.zeros(7))
-    out = run_a1(plant, 5.0, np.array(offset_m))
-    assert out["reflex_s"] is None, out["errors"]
-    assert out["distance_m"][-1] < 0.01
+@pytest.mark.parametrize("damping_fraction", [0.0, 0.25])
+def test_gazebo_arm_with_less_joint_damping_is_unstable_with_the_thesis_gains(damping_fraction):
+    gz = plant_by_name("gazebo")
+    plant = dataclasses.replace(gz, name="gazebo_less_damped",
+                                joint_damping_nmsprad=damping_fraction * gz.joint_damping_nmsprad)
+    out = run_a1(plant, 3.0)
+    assert "joint_velocity_violation" in out["errors"], out["errors"]
+    assert int(np.argmax(np.abs(out["dq_radps"]))) == 6, "not the wrist"

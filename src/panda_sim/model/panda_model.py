@@ -129,26 +129,32 @@ def friction_torque_nm(dq_radps):
     return a / (1.0 + np.exp(-alpha * (dq + s))) - a / (1.0 + np.exp(-alpha * s))
 
 
-def _gazebo_link(mass_kg, inertia_kgm2):
-    return LinkInertial(mass_kg, (0.0, 0.0, 0.0), (inertia_kgm2,) * 3 + (0.0,) * 3)
-
-
-#: panda_simulator's arm as the thesis ran it (franka_panda_description's panda_arm.xacro and
-#: hand.xacro): centres of mass at the link origins, 0.3 kg m^2 on every arm link (0.1 on the
-#: hand and on each finger), panda_link8 massless.
-GAZEBO_INERTIALS = {
-    "panda_link0": _gazebo_link(3.06, 0.3),
-    "panda_link1": _gazebo_link(2.34, 0.3),
-    "panda_link2": _gazebo_link(2.36, 0.3),
-    "panda_link3": _gazebo_link(2.38, 0.3),
-    "panda_link4": _gazebo_link(2.43, 0.3),
-    "panda_link5": _gazebo_link(3.5, 0.3),
-    "panda_link6": _gazebo_link(1.47, 0.3),
-    "panda_link7": _gazebo_link(0.45, 0.3),
-    "panda_hand": _gazebo_link(0.68, 0.1),
-    "panda_leftfinger": _gazebo_link(0.01, 0.1),
-    "panda_rightfinger": _gazebo_link(0.01, 0.1),
-}
-#: Its joint damping (Nm s/rad) and Coulomb friction (Nm), applied by Gazebo's ODE.
+#: panda_simulator's arm, as its description had it when the thesis ran it
+#: (justagist/franka_panda_description @ 62335618e7f141755524836c738efe9c01396440, 2021-06-02,
+#: ``robots/panda_arm.xacro`` and ``robots/hand.xacro``, loaded by ``panda_arm_hand.urdf.xacro``
+#: with ``load_gazebo``): the identified links 1-7 (Gaz et al.), except panda_link1's centre of
+#: mass at z = -0.175 m (along joint 1's axis: no effect on the dynamics); panda_link0 3.06 kg
+#: with 0.3 kg m^2 (fixed to the world: no effect either); a 0.73 kg hand and 0.1 kg fingers
+#: with their own centres of mass and inertias; panda_link8 massless.
+GAZEBO_INERTIALS = dict(
+    IDENTIFIED_INERTIALS,
+    panda_link0=LinkInertial(3.06, (0.0, 0.0, 0.0), (0.3, 0.3, 0.3, 0.0, 0.0, 0.0)),
+    panda_link1=LinkInertial(4.970684, (0.003875, 0.002081, -0.175),
+                             IDENTIFIED_INERTIALS["panda_link1"].inertia),
+    panda_hand=LinkInertial(0.73, (0.0, 0.0015244, 0.0275912),
+                            (0.00278560230025, 0.000400033405336, 0.00256378041832, 0.0, 0.0, 0.0)),
+    panda_leftfinger=LinkInertial(0.1, (0.0, 0.0145644, 0.0227941),
+                                  (3.01220925051e-05, 2.95873808038e-05, 6.95125211657e-06,
+                                   0.0, 0.0, 0.0)),
+    panda_rightfinger=LinkInertial(0.1, (0.0, -0.0145644, 0.0227941),
+                                   (3.01220925051e-05, 2.95873808038e-05, 6.95125211657e-06,
+                                    0.0, 0.0, 0.0)),
+)
+#: Its joints' viscous damping (Nm s/rad; the same revision's ``<dynamics damping>``). Its
+#: ``friction`` attributes (5/2/2/0.5/1/0.5/0.5 Nm) never acted between the limits: the
+#: description sets ``<implicitSpringDamper>`` on panda_joint1-7 (``robots/panda.gazebo.xacro``),
+#: Gazebo-classic then emulates the damping by setting both of ODE's joint stops to the current
+#: angle, and ODE switches a joint's motor off while its stops are equal
+#: (https://github.com/gazebosim/gazebo-classic/issues/2257), the motor being how Gazebo
+#: applies a joint's dry friction. So the arm has no dry friction.
 GAZEBO_JOINT_DAMPING_NMSPRAD = np.array([10.0, 5.0, 5.0, 1.0, 2.0, 1.0, 1.0])
-GAZEBO_JOINT_FRICTION_NM = np.array([5.0, 2.0, 2.0, 0.5, 1.0, 0.5, 0.5])

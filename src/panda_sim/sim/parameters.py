@@ -34,8 +34,8 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
               "the simulated arm: realistic (perturbed inertials, friction, sensor noise and "
               "offsets; the model is the nominal arm: a plant that is not its model), "
               "identified (Gaz et al. inertials; the robot's model is the same arm: unit-level "
-              "checks) or gazebo (panda_simulator's heavy, damped arm with joint friction, as "
-              "the thesis ran it)",
+              "checks) or gazebo (panda_simulator's arm as the thesis ran it: its description's "
+              "inertials, viscous joint damping, no dry friction; the model is the same arm)",
               choices=tuple(PLANT_NAMES), section=_WORLD),
     Parameter("plant_seed", 0, "", "the realistic plant's perturbation and noise seed",
               minimum=0, section=_WORLD),

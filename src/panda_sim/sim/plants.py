@@ -11,9 +11,17 @@ the three the simulator offers (``~plant``):
     The identified Panda (Gaz et al. 2019), and the model is the same arm: model = plant,
     frictionless, noise-free. For unit-level checks of the laws, not for figures about a robot.
 ``gazebo``
-    panda_simulator's arm as the thesis ran it: heavy links (0.3 kg m^2 each), joint damping
-    and dry friction in the plant; its own inertials as the model (as panda_simulator
-    published them).
+    panda_simulator's arm as the thesis ran it (:data:`~panda_sim.model.panda_model.GAZEBO_INERTIALS`,
+    from its description's revision of 2021-06): the identified links with a 0.73 kg hand and
+    0.1 kg fingers, the joints' viscous damping and no dry friction (the description's
+    ``friction`` never acted in Gazebo: see
+    :data:`~panda_sim.model.panda_model.GAZEBO_JOINT_DAMPING_NMSPRAD`). The model is the same
+    arm. panda_simulator's world had gravity off (``panda_gazebo/worlds/panda.world`` from
+    2020-03-26 on); here gravity acts and the robot's model compensates it, exactly, since
+    model = plant and it is evaluated at the exact state every physics step: to a torque
+    client the two are the same arm, and the simulator's torque path, sensors and observer stay
+    those of every other plant (what differs: the drives' torque limits carry the gravity
+    share, as on a real Panda).
 ``realistic``
     What a real Panda has and its model does not: the identified inertials perturbed with a
     seed (masses, centres of mass, inertias; see :data:`REALISTIC_PERTURBATION`), an optional
@@ -28,8 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from panda_sim.model.panda_model import (GAZEBO_INERTIALS, GAZEBO_JOINT_DAMPING_NMSPRAD,
-                                         GAZEBO_JOINT_FRICTION_NM, IDENTIFIED_INERTIALS, N_JOINTS,
-                                         LinkInertial)
+                                         IDENTIFIED_INERTIALS, N_JOINTS, LinkInertial)
 
 PLANT_NAMES = ("identified", "gazebo", "realistic")
 
@@ -91,9 +98,7 @@ class PlantSpec:
     """What one simulated arm is made of, and what the robot's model of it is.
 
     ``inertials``: the plant's link mass properties; ``model_inertials``: the robot's model's;
-    ``joint_damping_nmsprad``: viscous joint damping; ``joint_coulomb_friction_nm``: dry
-    friction (static and sliding, solved by the physics engine as a joint motor of that
-    strength); ``identified_friction``: the identified friction model
+    ``joint_damping_nmsprad``: viscous joint damping; ``identified_friction``: the identified friction model
     (:func:`~panda_sim.model.panda_model.friction_torque_nm`) between drive and link;
     ``sensors``: the joint sensors; ``seed``: what drew the perturbation and the noise.
     """
@@ -102,7 +107,6 @@ class PlantSpec:
     inertials: dict
     model_inertials: dict
     joint_damping_nmsprad: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
-    joint_coulomb_friction_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     identified_friction: bool = False
     sensors: SensorSpec = field(default_factory=SensorSpec)
     seed: int = 0
@@ -146,7 +150,7 @@ def plant_by_name(name, seed=0, payload_kg=0.0):
         return PlantSpec("identified", IDENTIFIED_INERTIALS, IDENTIFIED_INERTIALS)
     if name == "gazebo":
         return PlantSpec("gazebo", GAZEBO_INERTIALS, GAZEBO_INERTIALS,
-                         GAZEBO_JOINT_DAMPING_NMSPRAD, GAZEBO_JOINT_FRICTION_NM)
+                         GAZEBO_JOINT_DAMPING_NMSPRAD)
     if name == "realistic":
         rng = np.random.default_rng([int(seed), 1])
         sensors = SensorSpec(

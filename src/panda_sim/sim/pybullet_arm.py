@@ -92,9 +92,7 @@ class PyBulletArm:
         flange), True for the hand TCP 0.1034 m further along the hand's z.
     :param plant: what the arm is made of (a :class:`~panda_sim.sim.plants.PlantSpec`;
         default the identified Panda): its inertials, and its joint damping (applied with the
-        joint torques, from the last velocity read) and dry friction (each joint's velocity
-        motor, target 0, limited to the friction torque: static and sliding friction solved
-        by the engine, with no chatter at rest).
+        joint torques, from the last velocity read).
 
     The model functions below (``inverse_dynamics``, ``mass_matrix``, ``ee_jacobian`` ...)
     are PyBullet's own view of the plant, for checks against the robot's model; the simulator
@@ -142,7 +140,6 @@ class PyBulletArm:
         R_link_inertial = np.array(pybullet.getMatrixFromQuaternion(dyn[4])).reshape(3, 3)
         self._jac_local = [float(v) for v in R_link_inertial.T @ self._ee_offset_hand_m]
         self._zeros = [0.0] * N_JOINTS
-        self._friction_nm = [float(v) for v in self.plant.joint_coulomb_friction_nm]
         self._damping = np.asarray(self.plant.joint_damping_nmsprad, dtype=float)
         self._damped = bool(np.any(self._damping))
         self._dq_last = np.zeros(N_JOINTS)
@@ -163,13 +160,13 @@ class PyBulletArm:
 
     # -- state -------------------------------------------------------------------------
     def reset(self, q_rad):
-        """Teleport the arm to ``q_rad`` at rest; the joints' velocity motors become the dry
-        friction (force 0, i.e. disabled, on a frictionless plant)."""
+        """Teleport the arm to ``q_rad`` at rest, the joints' velocity motors disabled (force
+        0: PyBullet enables them on load and on reset)."""
         for j, q in zip(self.joint_ids, q_rad):
             pybullet.resetJointState(self.body, j, float(q), 0.0, physicsClientId=self.client)
         pybullet.setJointMotorControlArray(
             self.body, self.joint_ids, pybullet.VELOCITY_CONTROL, targetVelocities=self._zeros,
-            forces=self._friction_nm, physicsClientId=self.client)
+            forces=self._zeros, physicsClientId=self.client)
         self._dq_last = np.zeros(N_JOINTS)
 
     def joint_state(self):
