@@ -5,7 +5,8 @@
      (goal_on_drag:=true follows while dragging). Control at 1 kHz (rate_hz): the thesis's
      100 Hz (its publish_rate) is unstable on the identified arm's light wrist (D_ori T / I =
      1 x 0.01 / 0.008 with one sample of delay; test/unit/test_thesis_gains.py); it was tuned
-     on panda_simulator's heavy arm: rate_hz:=100 plant:=gazebo runs it as the thesis did.
+     on panda_simulator's arm, whose joint damping keeps it stable: rate_hz:=100 plant:=gazebo
+     runs it as the thesis did.
 
      Every arg of launch/sim.launch (lockstep, rate, gui, ee_frame, ...) and of
      launch/controller.launch (gains p_pos..., rate_hz, ...) can be given on the command line:

@@ -1,25 +1,21 @@
 #!/usr/bin/env python3
 """The thesis's appendix scripts, as clients of panda_sim in real time (thesis_clients.test:
-``sim.launch plant:=gazebo``, panda_simulator's heavy, damped arm with dry friction).
+``sim.launch plant:=gazebo``, panda_simulator's arm as the thesis ran it: its description's
+inertials, viscous joint damping, no dry friction, gravity compensated exactly).
 
-In order, on one arm (the tests share it, and unittest runs them by name):
+In order, on one arm (the tests share it, and unittest runs them by name), what the thesis
+showed:
 
 a. the A.1 client, started with its goal at the current pose, holds still: the EE drifts less
-   than 2 mm over 5 s (the dry friction alone would hold it);
+   than 2 mm over 5 s;
 b. a MOUSE_UP feedback on the "basic_control" marker 12 cm above: the client takes it as its
-   goal and the EE moves towards it without a reflex. It does not get within 1 cm on this
-   plant: with P_pos = 50 N/m the arm stops where P_pos e through the Jacobian no longer beats
-   the joints' dry friction, measured 4.8-7 cm short (test/unit/test_thesis_gains.py shows the
-   same offline, and that without the dry friction the same law reaches the goal within 1 cm
-   in about 2.5 s). Asserted: the distance drops below 80 % of the initial 12 cm;
-c. the A.3 client runs its circle for two laps: no reflex and no error flag. The EE moves little and
-   does not follow the circle on this plant: measured RMS distance from the ideal circle over
-   the second lap 10-13 cm, and the EE spans at most 20 % of the diameter in y and 50 % in z
-   (the friction of joints 1-3 stops most of the sideways motion; offline without dry friction
-   the second lap's RMS distance from the circle is about 3 cm, from the moving goal 6.5 cm).
-   How far it moves depends on where (b) left it stuck: spans from 2 %/5 % to 19 %/54 % were
-   measured, so only this is asserted: two laps of commands, executed (robot_mode MOVE at the
-   end). All figures are printed.
+   goal and the EE gets within 1 cm of it in at most 10 s of wall time, without a reflex, and
+   stays within 1 cm over the next 3 s (offline, test/unit/test_thesis_gains.py: within 1 cm
+   in about 2.4 s);
+c. the A.3 client runs its circle for two laps without a reflex or an error flag, and over the
+   second lap the EE covers at least 70 % of the circle's diameter along y and along z. Its
+   lag behind the moving goal (the delay that brings the EE nearest the goal, and the RMS
+   distance then) and its distance from the ideal circle are printed, not asserted.
 
 The robot's modes and errors are taken from every robot_state the client receives.
 """
@@ -95,17 +91,19 @@ class ThesisClientsTest(unittest.TestCase):
         def distance():
             return float(np.linalg.norm(self.a1.pose()[:3, 3] - goal[:3, 3]))
 
-        reached = wait_for(lambda: distance() < 0.01, 30.0)
+        reached = wait_for(lambda: distance() < 0.01, 10.0)
+        took_s = time.monotonic() - t0
         print(f"[thesis A.1] goal {np.linalg.norm(GOAL_OFFSET_M) * 100:.0f} cm away: "
-              f"{'within 1 cm after' if reached else 'NOT within 1 cm in'} "
-              f"{time.monotonic() - t0:.1f} s wall; distance {distance() * 1e3:.1f} mm; "
-              f"script error {self.a1.error * 1e3:.1f} mm")
+              f"{'within 1 cm after' if reached else 'NOT within 1 cm in'} {took_s:.1f} s "
+              f"wall; distance {distance() * 1e3:.1f} mm; script error "
+              f"{self.a1.error * 1e3:.1f} mm")
         positions = sample_positions(self.a1, 3.0)
         final = np.linalg.norm(positions - goal[:3, 3], axis=1)
         print(f"[thesis A.1] over the next 3 s: distance {final.min() * 1e3:.1f}.."
-              f"{final.max() * 1e3:.1f} mm")
-        self.assertLess(final.max(), 0.8 * np.linalg.norm(GOAL_OFFSET_M),
-                        "the EE did not move towards the marker's goal")
+              f"{final.max() * 1e3:.1f} mm, final {final[-1] * 1e3:.1f} mm")
+        self.assertTrue(reached, f"not within 1 cm of the marker's goal in 10 s "
+                                 f"({distance() * 1e3:.1f} mm)")
+        self.assertLess(final.max(), 0.01, "left the goal again")
         self.assert_no_reflex(self.a1)
 
     def test_c_a3_circle(self):
@@ -125,18 +123,21 @@ class ThesisClientsTest(unittest.TestCase):
         lag = np.linalg.norm(ee - goal, axis=1)
         second = t >= law.CIRCLE_PERIOD_S
         shape = law.circle_radial_error_m(ee[second])
-        span_y = np.ptp(ee[second, 1]) / (2 * law.CIRCLE_RADIUS_M)
-        span_z = np.ptp(ee[second, 2]) / (2 * law.CIRCLE_RADIUS_M)
+        span_y, span_z = law.circle_coverage(ee[second])
+        lag_s, lagged_rms_m = law.tracking_lag_s(goal[second], ee[second])
         rms = lambda v: float(np.sqrt(np.mean(np.square(v))))  # noqa: E731
         print(f"[thesis A.3] {len(t)} samples, {t[-1]:.1f} s of path; RMS EE-goal distance "
               f"lap 1 {rms(lag[~second]) * 1e3:.1f} mm, lap 2 {rms(lag[second]) * 1e3:.1f} mm "
-              f"(max {lag[second].max() * 1e3:.1f}); lap 2 distance from the ideal circle RMS "
-              f"{rms(shape) * 1e3:.1f} mm, max {shape.max() * 1e3:.1f} mm; span y "
+              f"(max {lag[second].max() * 1e3:.1f}); lap 2 lag {lag_s:.2f} s (then "
+              f"{lagged_rms_m * 1e3:.1f} mm RMS from the goal); distance from the ideal circle "
+              f"RMS {rms(shape) * 1e3:.1f} mm, max {shape.max() * 1e3:.1f} mm; span y "
               f"{span_y * 100:.0f} %, z {span_z * 100:.0f} % of the diameter")
         self.assert_no_reflex(a3)
         self.assertGreaterEqual(len(t), laps * law.CIRCLE_PERIOD_S * law.RATE_HZ)
         self.assertEqual(mode_while_commanding, RobotState.ROBOT_MODE_MOVE,
                          "the robot was not executing A.3's torques")
+        self.assertGreaterEqual(span_y, 0.7, "the circle's y extent was not covered")
+        self.assertGreaterEqual(span_z, 0.7, "the circle's z extent was not covered")
 
 
 if __name__ == "__main__":

@@ -128,3 +128,23 @@ def circle_radial_error_m(points_m):
     yc, zc = CIRCLE_CENTRE_YZ_M
     in_plane = np.hypot(p[..., 1] - yc, p[..., 2] - zc) - CIRCLE_RADIUS_M
     return np.hypot(in_plane, p[..., 0] - CIRCLE_X_M)
+
+
+def circle_coverage(points_m):
+    """(y, z): the fraction of the circle's diameter the points (n, 3) span along y and z."""
+    p = np.asarray(points_m, dtype=float)
+    return (float(np.ptp(p[:, 1])) / (2.0 * CIRCLE_RADIUS_M),
+            float(np.ptp(p[:, 2])) / (2.0 * CIRCLE_RADIUS_M))
+
+
+def tracking_lag_s(goal_m, ee_m, sample_period_s=1.0 / RATE_HZ, max_lag_s=2.0):
+    """How late the EE follows a moving goal, both (n, 3) at the same samples: the delay d, a
+    whole number of samples up to ``max_lag_s``, for which ee(t + d) is nearest goal(t) (RMS),
+    and that RMS distance (m)."""
+    goal, ee = np.asarray(goal_m, dtype=float), np.asarray(ee_m, dtype=float)
+    n = len(goal)
+    shifts = range(min(int(round(max_lag_s / sample_period_s)), n // 2) + 1)
+    rms = [float(np.sqrt(np.mean(np.sum((ee[s:] - goal[:n - s]) ** 2, axis=1))))
+           for s in shifts]
+    best = int(np.argmin(rms))
+    return best * sample_period_s, rms[best]

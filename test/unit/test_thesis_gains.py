@@ -38,8 +38,10 @@ STEPS_PER_SAMPLE = 10          # 100 Hz client on the 1 kHz robot
 GOAL_OFFSET_M = np.array([0.0, 0.0, 0.10])
 
 
-def run_a1(plant, duration_s, offset_m=GOAL_OFFSET_M):
-    """A.1 towards start + offset for ``duration_s``: dict of the outcome."""
+def run_law(plant, duration_s, goal_at):
+    """The law for ``duration_s``, its goal position at each sample ``goal_at(t_s, p_start)``
+    (the orientation: the start one). A dict of the outcome: ``reflex_s`` (None: no reflex),
+    ``errors``, and per sample ``t_s``, ``goal_m``, ``ee_m`` and ``distance_m``."""
     world = PyBulletWorld(time_step_s=DT_S)
     try:
         arm = world.add_arm(plant=plant)
@@ -47,9 +49,9 @@ def run_a1(plant, duration_s, offset_m=GOAL_OFFSET_M):
         robot = SimulatedRobot(arm, DT_S, RobotParams(command_stale_s=0.0), model=model)
         robot.reset(NEUTRAL_Q_RAD)
         T0 = model.T_base_ee(np.asarray(NEUTRAL_Q_RAD))
-        goal_m, R_goal = T0[:3, 3] + offset_m, T0[:3, :3]
+        p_start, R_goal = T0[:3, 3], T0[:3, :3]
         pending = None         # computed at the last sample, applied at this one
-        distance_m = []
+        out = dict(reflex_s=None, errors=set(), t_s=[], goal_m=[], ee_m=[])
         for k in range(int(round(duration_s / DT_S))):
             now_s = k * DT_S
             terms = model.evaluate(*arm.joint_state())
@@ -57,18 +59,28 @@ def run_a1(plant, duration_s, offset_m=GOAL_OFFSET_M):
                 if pending is not None:
                     robot.set_command(ParsedCommand(TORQUE_MODE, effort=pending), now_s)
                 twist = terms.jacobian_ee @ terms.dq_radps
+                goal_m = goal_at(now_s, p_start)
                 pending, _ = law.pd_torque(terms.T_base_ee, twist, terms.jacobian_ee,
                                            goal_m, R_goal)
-                distance_m.append(float(np.linalg.norm(terms.T_base_ee[:3, 3] - goal_m)))
+                out["t_s"].append(now_s)
+                out["goal_m"].append(goal_m)
+                out["ee_m"].append(terms.T_base_ee[:3, 3].copy())
             robot.compute_torques(now_s, terms)
             world.step()
             q, dq = arm.joint_state()
             if robot.check_limits(q, dq):
-                return dict(reflex_s=now_s, errors=set(robot.status.errors), dq_radps=dq,
-                            distance_m=np.array(distance_m))
-        return dict(reflex_s=None, errors=set(), distance_m=np.array(distance_m))
+                out.update(reflex_s=now_s, errors=set(robot.status.errors), dq_radps=dq)
+                break
+        out = {k: np.array(v) if isinstance(v, list) else v for k, v in out.items()}
+        out["distance_m"] = np.linalg.norm(out["ee_m"] - out["goal_m"], axis=1)
+        return out
     finally:
         world.close()
+
+
+def run_a1(plant, duration_s, offset_m=GOAL_OFFSET_M):
+    """A.1 towards start + offset for ``duration_s``."""
+    return run_law(plant, duration_s, lambda t_s, p_start: p_start + offset_m)
 
 
 def test_identified_arm_wrist_is_unstable_with_the_thesis_gains():
@@ -103,3 +115,24 @@ def test_gazebo_arm_with_less_joint_damping_is_unstable_with_the_thesis_gains(da
     out = run_a1(plant, 3.0)
     assert "joint_velocity_violation" in out["errors"], out["errors"]
     assert int(np.argmax(np.abs(out["dq_radps"]))) == 6, "not the wrist"
+
+
+def test_gazebo_arm_follows_the_a3_circle():
+    """A.3 after A.1's 12 cm goal (as thesis_clients.test runs them): the second lap covers
+    most of the circle's diameter on each axis, lagging the moving goal."""
+    a1_s = 5.0
+
+    def goal_at(t_s, p_start):
+        if t_s < a1_s:
+            return p_start + np.array([0.0, 0.0, 0.12])
+        return law.circle_goal_m(t_s - a1_s)
+
+    out = run_law(plant_by_name("gazebo"), a1_s + 2 * law.CIRCLE_PERIOD_S, goal_at)
+    assert out["reflex_s"] is None, out["errors"]
+    second = out["t_s"] >= a1_s + law.CIRCLE_PERIOD_S
+    span_y, span_z = law.circle_coverage(out["ee_m"][second])
+    lag_s, lagged_rms_m = law.tracking_lag_s(out["goal_m"][second], out["ee_m"][second])
+    print(f"offline A.3 lap 2: span y {span_y:.0%}, z {span_z:.0%} of the diameter; lag "
+          f"{lag_s:.2f} s (then {lagged_rms_m * 1e3:.0f} mm RMS from the goal)")
+    assert span_y >= 0.7 and span_z >= 0.7
+    assert 0.1 < lag_s < 1.5
