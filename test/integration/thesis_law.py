@@ -1,7 +1,8 @@
 """The control law and the circle of the thesis's appendix scripts (A.1 and A.3), numpy only.
 
 Shared by the rostest clients (thesis_a1_client.py, thesis_a3_client.py) and the offline unit
-test of the wrist instability, so that both run the same law. Nothing here imports rospy or
+test (test/unit/test_thesis_gains.py), so that both run the same law and measure the circle
+the same way. Nothing here imports rospy or
 panda_sim: a script written for panda_simulator would not have either.
 
 The law (A.1): a task-space PD on the end-effector pose, mapped through the Jacobian,

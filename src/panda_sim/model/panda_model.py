@@ -132,10 +132,11 @@ def friction_torque_nm(dq_radps):
 #: panda_simulator's arm, as its description had it when the thesis ran it
 #: (justagist/franka_panda_description @ 62335618e7f141755524836c738efe9c01396440, 2021-06-02,
 #: ``robots/panda_arm.xacro`` and ``robots/hand.xacro``, loaded by ``panda_arm_hand.urdf.xacro``
-#: with ``load_gazebo``): the identified links 1-7 (Gaz et al.), except panda_link1's centre of
-#: mass at z = -0.175 m (along joint 1's axis: no effect on the dynamics); panda_link0 3.06 kg
-#: with 0.3 kg m^2 (fixed to the world: no effect either); a 0.73 kg hand and 0.1 kg fingers
-#: with their own centres of mass and inertias; panda_link8 massless.
+#: with ``load_gazebo``; the repository's last commit, 2021-10, changes collision meshes only):
+#: the identified links 1-7 (Gaz et al.), except panda_link1's centre of mass at z = -0.175 m
+#: (along joint 1's axis: no effect on the dynamics); panda_link0 3.06 kg with 0.3 kg m^2
+#: (fixed to the world: no effect either); a 0.73 kg hand and 0.1 kg fingers with their own
+#: centres of mass and inertias; panda_link8 massless.
 GAZEBO_INERTIALS = dict(
     IDENTIFIED_INERTIALS,
     panda_link0=LinkInertial(3.06, (0.0, 0.0, 0.0), (0.3, 0.3, 0.3, 0.0, 0.0, 0.0)),
