@@ -1,7 +1,8 @@
 """The control law and the circle of the thesis's appendix scripts (A.1 and A.3), numpy only.
 
 Shared by the rostest clients (thesis_a1_client.py, thesis_a3_client.py) and the offline unit
-test of the wrist instability, so that both run the same law. Nothing here imports rospy or
+test (test/unit/test_thesis_gains.py), so that both run the same law and measure the circle
+the same way. Nothing here imports rospy or
 panda_sim: a script written for panda_simulator would not have either.
 
 The law (A.1): a task-space PD on the end-effector pose, mapped through the Jacobian,
@@ -128,3 +129,23 @@ def circle_radial_error_m(points_m):
     yc, zc = CIRCLE_CENTRE_YZ_M
     in_plane = np.hypot(p[..., 1] - yc, p[..., 2] - zc) - CIRCLE_RADIUS_M
     return np.hypot(in_plane, p[..., 0] - CIRCLE_X_M)
+
+
+def circle_coverage(points_m):
+    """(y, z): the fraction of the circle's diameter the points (n, 3) span along y and z."""
+    p = np.asarray(points_m, dtype=float)
+    return (float(np.ptp(p[:, 1])) / (2.0 * CIRCLE_RADIUS_M),
+            float(np.ptp(p[:, 2])) / (2.0 * CIRCLE_RADIUS_M))
+
+
+def tracking_lag_s(goal_m, ee_m, sample_period_s=1.0 / RATE_HZ, max_lag_s=2.0):
+    """How late the EE follows a moving goal, both (n, 3) at the same samples: the delay d, a
+    whole number of samples up to ``max_lag_s``, for which ee(t + d) is nearest goal(t) (RMS),
+    and that RMS distance (m)."""
+    goal, ee = np.asarray(goal_m, dtype=float), np.asarray(ee_m, dtype=float)
+    n = len(goal)
+    shifts = range(min(int(round(max_lag_s / sample_period_s)), n // 2) + 1)
+    rms = [float(np.sqrt(np.mean(np.sum((ee[s:] - goal[:n - s]) ** 2, axis=1))))
+           for s in shifts]
+    best = int(np.argmin(rms))
+    return best * sample_period_s, rms[best]
