@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
 """A 100 Hz TORQUE client, as panda_simulator's clients are (the thesis's scripts,
 franka_ros_interface), against the simulator's default command rules in real time: its
-commands are applied (MOVE, no communication reflex) whatever their stamps, and when it stops,
-the arm is held after a few of its command periods (a stale hold, before the command timeout).
+commands are applied (MOVE in more than 90 % of the states, no communication reflex) whatever
+their stamps, also when the machine delivers them late (beside a busy core), and when it
+stops, the arm is held once the torque window (three of its periods, or 1.5 of its late
+intervals) has passed: a stale hold, before the command timeout (docs/simulator.md, *Stale
+torques*).
 
-Asserts behaviour, not timing: shares of states and counters, with generous waits; the
-figures (hold window, gaps) are printed.
+Asserts shares of states, the window and counters, with generous waits; the figures (hold
+window, gaps) are printed.
 """
 import threading
 import time
@@ -158,16 +161,16 @@ class ClientRateTest(unittest.TestCase):
             self.assertGreater(len(states), 10, name)
             self.assertNotIn(REFLEX, modes, name)
             self.assertFalse(any(s[2] for s in states), name)
-            # the old rules held a 100 Hz client's torque half of every period (and then
-            # stopped it in a communication reflex); a starved simulator, taking no command
-            # during a long catch-up, holds it for a while
-            self.assertGreater(moving, 0.6, name)
-            # the window is a few of this client's periods (in simulated time), not a 1 kHz
-            # client's, not the timeout
+            # the FCI's rules would hold a 100 Hz client's torque half of every period; the
+            # default window covers its late commands (held only until it is seen to be late)
+            self.assertGreater(moving, 0.9, name)
+            # the window is three of this client's periods (in simulated time), or 1.5 late
+            # intervals of at most ten periods: not a 1 kHz client's, not the timeout
             period_sim_s = np.median(sent) * 1e-3 * min(sim_per_wall, 1.0)
             print(f"simulated s per wall s {sim_per_wall:.2f}: the client's period is "
                   f"{period_sim_s * 1e3:.1f} ms of simulated time")
-            self.assertTrue(1.5 * period_sim_s < diag["torque_hold_s"] < 0.1,
+            self.assertTrue(2.5 * period_sim_s < diag["torque_hold_s"]
+                            <= min(15.0 * diag["command_period_s"], 0.2) + 1e-6,
                             (diag["torque_hold_s"], period_sim_s))
             # the old rules held every one of its commands (after 5 ms of its 10)
             held = diag["stale_command_holds_total"] - before["stale_command_holds_total"]
@@ -188,6 +191,10 @@ class ClientRateTest(unittest.TestCase):
               f"the last command; stale holds +{after['stale_command_holds_total'] - at_stop['stale_command_holds_total']:g}")
         self.assertIsNotNone(first_idle, "the arm was not held after the client stopped")
         self.assertEqual(states[-1][1], IDLE)
+        # within the window it had (plus the last command's and a state's way: 20 ms), before
+        # the timeout
+        self.assertLess(first_idle - t_last, min(at_stop["torque_hold_s"] + 0.02, 0.2),
+                        at_stop["torque_hold_s"])
         # held as stale (a few periods after the last command), not only at the 0.2 s timeout
         self.assertGreaterEqual(after["stale_command_holds_total"],
                                 at_stop["stale_command_holds_total"] + 1)

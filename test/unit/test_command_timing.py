@@ -24,7 +24,7 @@ def _feed(est, times):
 
 
 def _hold(est):
-    return torque_hold_s(est.period_s, 3.0, TIMEOUT)
+    return torque_hold_s(est.period_s, 3.0, TIMEOUT, est.late_interval_s)
 
 
 def test_no_period_before_the_first_interval_allows_the_timeout():
@@ -75,12 +75,15 @@ def test_commands_reaching_a_busy_simulator_in_bunches_keep_their_period(bunch):
     t = [k * 0.01 * bunch + j * DT for k in range(30) for j in range(bunch)]
     est = _estimator()
     _feed(est, t)
-    assert _hold(est) == pytest.approx(0.03, rel=0.05)
+    assert est.period_s == pytest.approx(0.01, rel=0.05)
+    # three periods, or 1.5 gaps between the bunches where those are more than one in ten
+    gap = 0.01 * bunch - (bunch - 1) * DT
+    assert _hold(est) == pytest.approx(max(0.03, 1.5 * gap), rel=0.05)
     # the gaps between the bunches (up to 28 ms) are shorter than the hold
     assert np.max(np.diff(t)) < _hold(est)
     single = CommandPeriodEstimator(min_period_s=DT, span=1)
     _feed(single, t)
-    assert _hold(single) < 0.01
+    assert single.period_s < 0.002
 
 
 def test_a_jittered_stream_gets_its_typical_period():
@@ -96,6 +99,73 @@ def test_a_jittered_stream_gets_its_typical_period():
     assert np.all((holds > 0.015) & (holds < 0.045)), (holds.min(), holds.max())
     # every interval of the stream is shorter than the window before it: never held
     assert np.all(intervals[16:] < holds[:-1])
+
+
+def _late_arrivals(rate_hz=100.0, n=400, stall_share=0.15, stall_s=(0.020, 0.045), seed=1):
+    """A steady client's commands as a loaded machine delivers them: now and then (in
+    ``stall_share`` of its periods) the receiving side stalls for ``stall_s`` (the client's timer
+    fires late, the simulator's receiving thread waits); what was sent meanwhile arrives at the
+    stall's end, and of those only the newest is kept (the subscriber's queue of one)."""
+    rng = np.random.default_rng(seed)
+    arrival = np.arange(n) / rate_hz + rng.uniform(0, DT, n)
+    end = -np.inf
+    for start in arrival[rng.random(n) < stall_share]:
+        if start < end + 0.05:    # the stalls are separate
+            continue
+        end = start + rng.uniform(*stall_s)
+        arrival[(arrival >= start) & (arrival < end)] = end
+    arrival = np.round(arrival / DT) * DT                   # taken at a physics step
+    return np.unique(arrival)
+
+
+def test_late_commands_widen_the_window_to_cover_them():
+    """A 100 Hz client whose commands now and then wait 20-45 ms to be received: three periods
+    do not cover its late intervals (the arm would be held again and again), the window does."""
+    t = _late_arrivals()
+    intervals = np.diff(t)
+    assert np.sum(intervals > 0.03) > 10                    # three periods are not enough
+    est = _estimator()
+    holds = []
+    for x in t:
+        est.command_received(x)
+        holds.append(_hold(est))
+    assert est.period_s == pytest.approx(0.01, abs=0.002)
+    holds = np.array(holds)
+    # the first late interval is held (one is not a late client); from the second on, every
+    # interval is shorter than the window before it ...
+    second = np.nonzero(intervals > 0.02)[0][1]
+    assert np.all(intervals[second + 1:] < holds[second + 1:-1])
+    # ... which is 1.5 late intervals, far short of the timeout
+    assert np.all(holds[1:] <= 1.5 * np.max(intervals)) and np.max(holds[1:]) < 0.1
+
+
+def test_a_late_1khz_client_is_covered_but_not_through_a_stall():
+    """1 kHz commands now and then 4-8 ms apart are late (covered once seen twice); a 50 ms
+    gap is a stall: a 1 kHz torque replayed through it is the velocity reflex."""
+    t = list(np.arange(300) * DT)
+    for k in (100, 150, 200, 250):
+        del t[k:k + 5]                                      # 6 ms intervals
+    est = _estimator()
+    _feed(est, t)
+    assert _hold(est) == pytest.approx(1.5 * 0.006, rel=0.05)
+    est = _estimator()
+    t = [x + (k // 10) * 0.05 for k, x in enumerate(np.arange(300) * DT)]  # 51 ms gaps
+    _feed(est, t)
+    assert _hold(est) == pytest.approx(0.003, rel=0.05)
+
+
+def test_one_late_command_does_not_widen_the_window_and_lateness_is_forgotten():
+    """One late interval is not a late client; two are, for a second."""
+    t = list(np.arange(150) * 0.01)
+    del t[30:33]                                            # one 40 ms interval
+    est = _estimator()
+    _feed(est, t[:60])
+    assert _hold(est) == pytest.approx(0.03, rel=0.05)
+    del t[70:73]                                            # and another
+    _feed(est, t[60:80])
+    assert _hold(est) == pytest.approx(0.06, rel=0.05)
+    _feed(est, t[80:])                                      # on time for more than 1 s
+    assert _hold(est) == pytest.approx(0.03, rel=0.05)
 
 
 @pytest.mark.parametrize("n_before", [1, 3, 30])
@@ -185,6 +255,39 @@ def test_a_torque_answering_a_state_older_than_its_window_is_not_applied(sim):
     log, last = _stream_then_stop(sim, 0.001, n_commands=300, stamp_lag_s=0.001)
     streaming = [m for t, m, _ in log if 0.05 < t <= last]
     assert all(m == robot_modes.MOVE for m in streaming)
+
+
+def test_a_late_client_keeps_moving_and_is_held_within_its_window_once_it_stops(sim):
+    """The loaded machine's 100 Hz client on the simulated robot: MOVE while it streams (three
+    periods alone held it again and again), and held once the window (reported as
+    ``torque_hold_s``) has passed after its last command, before the timeout."""
+    world, _arm, robot = sim
+    arrivals = set(np.round(_late_arrivals(n=200) / DT).astype(int))
+    last_k = max(arrivals)
+    log = []
+    for k in range(last_k + int(0.3 / DT)):
+        now = k * DT
+        if k in arrivals:
+            robot.set_command(ParsedCommand(TORQUE_MODE, effort=np.zeros(7)), now)
+            window_s = robot.torque_hold_s
+        robot.compute_torques(now)
+        world.step()
+        log.append((now, robot.status.robot_mode))
+        if k == last_k:
+            held_streaming = robot.status.stale_holds
+    last = last_k * DT
+    streaming = [m for t, m in log if t <= last]
+    intervals = np.diff(sorted(arrivals)) * DT
+    print(f"MOVE in {np.mean([m == robot_modes.MOVE for m in streaming]):.1%} of the steps; "
+          f"{np.sum(intervals > 0.03)} intervals beyond three periods")
+    assert np.sum(intervals > 0.03) >= 10                   # each a hold under three periods
+    assert np.mean([m == robot_modes.MOVE for m in streaming]) > 0.97
+    assert held_streaming <= 2                              # until it was seen to be late
+    assert window_s > 0.03                                  # wider than three periods
+    first_idle = min(t for t, m in log if t > last and m == robot_modes.IDLE)
+    assert first_idle - last == pytest.approx(window_s + DT, abs=1.5 * DT)
+    assert first_idle - last < TIMEOUT
+    assert robot.status.stale_holds == held_streaming + 1   # the stale hold, before the timeout
 
 
 def test_the_first_command_of_a_fresh_robot_lasts_until_the_timeout(sim):

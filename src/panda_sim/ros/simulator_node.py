@@ -475,8 +475,9 @@ class SimulatorNode:
             time.sleep(0)
 
     def _spin_realtime(self):
-        """Step when due, one step per pass: the lock is taken per step, so commands are
-        never kept waiting behind a catch-up batch, and every state period publishes."""
+        """Step when due, one step per pass: the lock is taken per step and the GIL handed over
+        after it, so commands are never kept waiting behind a catch-up batch, and every state
+        period publishes."""
         pacer = RealtimePacer(self.dt_s, self.p["real_time_factor"], self.p["max_catch_up_s"])
         self._ros_minus_monotonic_s = rospy.Time.now().to_sec() - time.monotonic()
         pacer.start(time.monotonic())
@@ -495,7 +496,12 @@ class SimulatorNode:
                         pacer.stepped(1)
                         self._step_once(publish=(self.step_count + 1) % every == 0)
                         stepped = True
-            if stepped:  # (CPython hands the GIL to rospy's threads every switch interval)
+            if stepped:
+                # a loop behind real time steps without sleeping; it releases the lock after
+                # each step but takes it back before a waiting command callback wakes, so hand
+                # the GIL over once per step: otherwise commands wait behind a whole catch-up
+                # (on a loaded machine, 100-200 ms without one, the arm held in between)
+                time.sleep(0)
                 continue
             wait = 0.01 if self.paused else pacer.wall_time_of_next_step() - time.monotonic()
             if wait > 0:

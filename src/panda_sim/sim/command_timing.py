@@ -32,6 +32,20 @@ of the commands:
   new stream's first interval, so the first command after a gap is not applied for the whole
   timeout. Only before the first interval ever (a fresh simulator) is no period known: then a
   command is applied until the timeout, as panda_simulator does.
+
+A client whose commands arrive late (a loaded machine: its own timer fires late, the
+simulator's subscriber keeps only the newest message, the receiving thread waits for the
+interpreter) keeps its period but has late intervals, which three periods do not cover. An
+interval longer than :data:`LATE_PERIODS` periods, and not longer than :data:`STALL_PERIODS`
+(beyond that it is a stall of the client or of the machine, and the torque, computed for a
+much shorter wait, is not replayed through it), is late; the estimator remembers those of the
+last :data:`LATE_HORIZON_S` of simulated time, and :attr:`CommandPeriodEstimator.late_interval_s`
+is the second-longest of them (None while there are fewer than two): a client that is late
+again and again shows it there, one long gap (a stall of the machine) does not. The window
+(:func:`torque_hold_s`) is then :data:`LATE_MARGIN` times that interval where that is longer
+than ``hold_periods`` periods, never longer than the timeout. A client that stops is held once
+the window has passed after its last command: ``hold_periods`` periods on a machine that
+delivers on time, at most 1.5 x :data:`STALL_PERIODS` periods and the timeout on any.
 """
 import statistics
 from collections import deque
@@ -45,6 +59,15 @@ SPAN_INTERVALS = 6
 #: Until the window is full, an interval is recorded as at most this many times the current
 #: period estimate.
 INTERVAL_GROWTH_MAX = 2.0
+#: An interval longer than this many periods is late.
+LATE_PERIODS = 2.0
+#: ... and one longer than this many is a stall, not a late command: a torque computed for a
+#: 1 ms update and replayed for tens of ms is what trips a light joint's velocity reflex.
+STALL_PERIODS = 10.0
+#: Late intervals are remembered for this long (s, simulated time).
+LATE_HORIZON_S = 1.0
+#: The window covers this many of the second-longest late interval.
+LATE_MARGIN = 1.5
 
 
 class CommandPeriodEstimator:
@@ -72,6 +95,10 @@ class CommandPeriodEstimator:
         self._last_s = None
         #: the estimate (s); None while no period is known
         self.period_s = None
+        self._late = deque()            # (reception time (s), interval (s)) of late intervals
+        #: the second-longest late interval of the last :data:`LATE_HORIZON_S` (s); None while
+        #: there are fewer than two
+        self.late_interval_s = None
 
     def command_received(self, t_s):
         """A command of the running stream arrived at simulated time ``t_s``."""
@@ -86,6 +113,9 @@ class CommandPeriodEstimator:
         self._last_s = t
         if interval < 0.5 * self.min_period_s:        # the same step: one answer
             return
+        if self.period_s is not None and \
+                LATE_PERIODS * self.period_s < interval <= STALL_PERIODS * self.period_s:
+            self._late.append((t, interval))
         if self.period_s is not None and len(times) < times.maxlen:
             interval = min(interval, self.growth_max * self.period_s)
         times.append(times[-1] + interval)
@@ -97,6 +127,10 @@ class CommandPeriodEstimator:
             period = statistics.median([(times[i] - times[i - k]) / k
                                         for i in range(k, len(times))])
         self.period_s = max(period, self.min_period_s)
+        late = self._late
+        while late and late[0][0] < t - LATE_HORIZON_S:
+            late.popleft()
+        self.late_interval_s = sorted(i for _, i in late)[-2] if len(late) >= 2 else None
 
     def new_stream(self):
         """The stream ended (timeout, reflex, reset, user stop, recovery); the next command
@@ -105,9 +139,13 @@ class CommandPeriodEstimator:
         self._last_s = None
 
 
-def torque_hold_s(period_s, hold_periods, timeout_s):
+def torque_hold_s(period_s, hold_periods, timeout_s, late_interval_s=None):
     """How long a TORQUE command is applied after its reception (s): ``hold_periods`` command
-    periods, at most the command timeout; the timeout while no period is known (None)."""
+    periods, or :data:`LATE_MARGIN` late intervals (``late_interval_s``, None: none known) if
+    longer, at most the command timeout; the timeout while no period is known (None)."""
     if period_s is None:
         return float(timeout_s)
-    return min(float(hold_periods) * float(period_s), float(timeout_s))
+    hold = float(hold_periods) * float(period_s)
+    if late_interval_s is not None:
+        hold = max(hold, LATE_MARGIN * float(late_interval_s))
+    return min(hold, float(timeout_s))

@@ -608,8 +608,9 @@ class SimulatedRobot:
     def torque_hold_s(self):
         """Without ``fci_timing``: how long a TORQUE command is applied after its reception
         (s); see *Stale torques*."""
-        p = self.params
-        return torque_hold_s(self._period.period_s, p.command_hold_periods, p.command_timeout_s)
+        p, est = self.params, self._period
+        return torque_hold_s(est.period_s, p.command_hold_periods, p.command_timeout_s,
+                             est.late_interval_s)
 
     def _torque_is_stale(self, now_s):
         p = self.params
