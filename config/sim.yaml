@@ -28,10 +28,10 @@ diagnostics_period_s: 1.0          # /diagnostics period: rate, real-time factor
 
 # -- commands
 command_timeout_s: 0.2             # hold when no command came for this long (sim time) (s; [0, 1])
-fci_timing: false                  # behave like the real FCI: the two rules below, and old stamps (older than the timeout) refused; false: any client rate, any stamp
-command_hold_periods: 3.0          # without fci_timing: a TORQUE command is applied this many of its client's observed command periods after its reception (at most command_timeout_s), then the arm holds ([1, 100])
-command_stale_cycles: 5.0          # fci_timing only: a TORQUE command is held, not replayed, once the state it answers is one state period + (this - 1) physics steps old: 5 ms at 1 kHz, 14 ms at 100 Hz (0 = off) (>= 0)
-command_success_rate_min: 0.5      # fci_timing only: a command arriving while fewer of the last 0.5 s of states were answered is a communication reflex (0 = off) ([0, 1])
+fci_timing: false                  # the FCI's documented rules (frankaemika docs): the last command reused for a cycle (a published state) without a fresh one, the fci_missed_cycles_max-th missed cycle in a row a communication_constraints_violation, old stamps refused; false: panda_simulator's, any client rate, any stamp (docs/simulator.md)
+command_hold_periods: 3.0          # without fci_timing: a TORQUE command is applied this many of its client's observed command periods after its reception, or 1.5 of its late intervals where it is late again and again (at most command_timeout_s), then the arm holds ([1, 100])
+fci_missed_cycles_max: 20          # fci_timing only: this missed cycle in a row stops the arm with communication_constraints_violation (libfranka.rst: '>= 20 in a row'; requirements.rst says 'more than 20') (>= 1)
+fci_rate_limiting: true            # fci_timing only: the torque rate is limited to 1000 Nm/s (libfranka's limit_rate, franka_control's rate_limiting default); false: a TORQUE command faster than that is a controller_torque_discontinuity reflex
 lift_limits_unphysical: false      # UNPHYSICAL: no torque/rate limits, no reflexes (thesis runs)
 hold_stiffness_nmprad: [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0] # hold / brake spring per joint (Nm/rad; 7 numbers >= 0)
 hold_damping_nmsprad: [50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0] # hold / brake damper per joint (Nm s/rad; 7 numbers >= 0)

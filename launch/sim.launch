@@ -20,10 +20,10 @@
   <arg name="finger_opening_m" default="0.04" doc="each finger's distance from the hand centre at the start (the gripper then moves them: docs/gripper.md) (m; [0, 0.04])"/>
   <arg name="gripper_publish_rate_hz" default="30.0" doc="/franka_gripper/joint_states rate (franka_gripper's publish_rate default) (Hz; (0, 1000])"/>
   <arg name="command_timeout_s" default="0.2" doc="hold when no command came for this long (sim time) (s; [0, 1])"/>
-  <arg name="fci_timing" default="false" doc="behave like the real FCI: the two rules below, and old stamps (older than the timeout) refused; false: any client rate, any stamp"/>
-  <arg name="command_hold_periods" default="3.0" doc="without fci_timing: a TORQUE command is applied this many of its client's observed command periods after its reception (at most command_timeout_s), then the arm holds ([1, 100])"/>
-  <arg name="command_stale_cycles" default="5.0" doc="fci_timing only: a TORQUE command is held, not replayed, once the state it answers is one state period + (this - 1) physics steps old: 5 ms at 1 kHz, 14 ms at 100 Hz (0 = off) (&gt;= 0)"/>
-  <arg name="command_success_rate_min" default="0.5" doc="fci_timing only: a command arriving while fewer of the last 0.5 s of states were answered is a communication reflex (0 = off) ([0, 1])"/>
+  <arg name="fci_timing" default="false" doc="the FCI's documented rules (frankaemika docs): the last command reused for a cycle (a published state) without a fresh one, the fci_missed_cycles_max-th missed cycle in a row a communication_constraints_violation, old stamps refused; false: panda_simulator's, any client rate, any stamp (docs/simulator.md)"/>
+  <arg name="command_hold_periods" default="3.0" doc="without fci_timing: a TORQUE command is applied this many of its client's observed command periods after its reception, or 1.5 of its late intervals where it is late again and again (at most command_timeout_s), then the arm holds ([1, 100])"/>
+  <arg name="fci_missed_cycles_max" default="20" doc="fci_timing only: this missed cycle in a row stops the arm with communication_constraints_violation (libfranka.rst: '&gt;= 20 in a row'; requirements.rst says 'more than 20') (&gt;= 1)"/>
+  <arg name="fci_rate_limiting" default="true" doc="fci_timing only: the torque rate is limited to 1000 Nm/s (libfranka's limit_rate, franka_control's rate_limiting default); false: a TORQUE command faster than that is a controller_torque_discontinuity reflex"/>
   <arg name="lift_limits_unphysical" default="false" doc="UNPHYSICAL: no torque/rate limits, no reflexes (thesis runs)"/>
   <arg name="hold_stiffness_nmprad" default="[600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]" doc="hold / brake spring per joint (Nm/rad; 7 numbers &gt;= 0)"/>
   <arg name="hold_damping_nmsprad" default="[50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0]" doc="hold / brake damper per joint (Nm s/rad; 7 numbers &gt;= 0)"/>
@@ -85,8 +85,8 @@
     <param name="command_timeout_s" value="$(arg command_timeout_s)"/>
     <param name="fci_timing" value="$(arg fci_timing)"/>
     <param name="command_hold_periods" value="$(arg command_hold_periods)"/>
-    <param name="command_stale_cycles" value="$(arg command_stale_cycles)"/>
-    <param name="command_success_rate_min" value="$(arg command_success_rate_min)"/>
+    <param name="fci_missed_cycles_max" value="$(arg fci_missed_cycles_max)"/>
+    <param name="fci_rate_limiting" value="$(arg fci_rate_limiting)"/>
     <param name="lift_limits_unphysical" value="$(arg lift_limits_unphysical)"/>
     <rosparam param="hold_stiffness_nmprad" subst_value="true">$(arg hold_stiffness_nmprad)</rosparam>
     <rosparam param="hold_damping_nmsprad" subst_value="true">$(arg hold_damping_nmsprad)</rosparam>

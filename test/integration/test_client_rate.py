@@ -169,9 +169,11 @@ class ClientRateTest(unittest.TestCase):
             period_sim_s = np.median(sent) * 1e-3 * min(sim_per_wall, 1.0)
             print(f"simulated s per wall s {sim_per_wall:.2f}: the client's period is "
                   f"{period_sim_s * 1e3:.1f} ms of simulated time")
-            self.assertTrue(2.5 * period_sim_s < diag["torque_hold_s"]
-                            <= min(15.0 * diag["command_period_s"], 0.2) + 1e-6,
+            self.assertTrue(1.5 * period_sim_s < diag["torque_hold_s"] < 0.1,
                             (diag["torque_hold_s"], period_sim_s))
+            self.assertTrue(3.0 * diag["command_period_s"] - 1e-6 <= diag["torque_hold_s"]
+                            <= min(15.0 * diag["command_period_s"], 0.2) + 1e-6,
+                            (diag["torque_hold_s"], diag["command_period_s"]))
             # the old rules held every one of its commands (after 5 ms of its 10)
             held = diag["stale_command_holds_total"] - before["stale_command_holds_total"]
             self.assertLess(held - held_before, 0.3 * sum(1 for t in self.client.sent_at

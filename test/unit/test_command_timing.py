@@ -299,25 +299,25 @@ def test_the_first_command_of_a_fresh_robot_lasts_until_the_timeout(sim):
     assert robot.status.stale_holds == 0
 
 
-def test_fci_timing_holds_a_100hz_client_between_its_commands(sim):
-    """The real FCI's rule, for contrast: a 10 ms period is far beyond its 5 ms window."""
+def test_fci_timing_reuses_a_100hz_clients_torque_between_its_commands(sim):
+    """The FCI's rules, for contrast: a missed cycle reuses the last torque, no stale hold."""
     robot = sim[2]
     robot.params.fci_timing = True
     log, last = _stream_then_stop(sim, 0.01, n_commands=20)
-    assert robot.status.stale_holds >= 19
-    assert 0.3 < np.mean([m == robot_modes.MOVE for t, m, _ in log if t <= last]) < 0.7
+    assert robot.status.stale_holds == 0
+    assert all(m == robot_modes.MOVE for t, m, _ in log if t <= last + 0.19)
 
 
 def test_without_fci_timing_the_watchdog_accepts_any_stamp_and_any_rate():
-    wd = CommandWatchdog(WatchdogParams(window_states=500))
+    wd = CommandWatchdog(WatchdogParams())
     t = 0.0
     for i in range(3000):                       # one answer per 10 states, old stamps
-        wd.state_published(i + 1, t)
+        assert wd.state_published(i + 1, t) is None
         if i % 10 == 0:
             v = wd.command_received(i + 1, t + 0.5, 0.5, 0.2)
-            assert v.accept and not v.reflex
+            assert v.accept
             v = wd.command_received(12345, t, 7.0, 0.2)   # unknown stamp, 7 s old
-            assert v.accept and not v.reflex
+            assert v.accept
         t += DT
     assert wd.communication_reflexes == 0 and wd.refused_stale_stamps == 0
-    assert wd.success_rate < 0.2                # still measured, for the diagnostics
+    assert wd.success_rate == pytest.approx(0.1, abs=0.011)   # still measured (diagnostics)

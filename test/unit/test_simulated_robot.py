@@ -59,8 +59,8 @@ def test_zero_torque_command_holds_the_pose(sim, q0):
 
 def test_torque_moves_the_arm_then_timeout_holds(sim):
     world, arm, robot = sim
-    # the FCI rules with no stale window: the last torque is replayed until the timeout
-    robot.params.fci_timing, robot.params.command_stale_s = True, 0.0
+    # the FCI rules: the last torque is reused until the timeout
+    robot.params.fci_timing = True
     t = run(world, robot, 0.3, effort=[0, 0, 0, 0, 0, 0, 0.01])  # turn joint 7 slowly (I77 ~ 0.0067 kg m^2)
     q_moving, dq = arm.joint_state()
     assert dq[6] > 0.2

@@ -43,7 +43,7 @@ def run_a1(plant, duration_s, offset_m=GOAL_OFFSET_M):
     try:
         arm = world.add_arm(plant=plant)
         model = PandaDynamics(plant.inertials)
-        robot = SimulatedRobot(arm, DT_S, RobotParams(command_stale_s=0.0), model=model)
+        robot = SimulatedRobot(arm, DT_S, RobotParams(), model=model)
         robot.reset(NEUTRAL_Q_RAD)
         T0 = model.T_base_ee(np.asarray(NEUTRAL_Q_RAD))
         goal_m, R_goal = T0[:3, 3] + offset_m, T0[:3, :3]

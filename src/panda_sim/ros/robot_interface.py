@@ -153,29 +153,28 @@ class RobotInterface:
             (rospy.Time.now() - stamp).to_sec()
         with node.lock:
             now = node.sim_time_s
-            state_s = None
+            state_s, apply = None, True
             if self.robot.status.robot_mode not in robot_modes.STOPPED:
-                p = self.robot.params
                 verdict = self.watchdog.command_received(
                     stamp.to_nsec(), now,
                     now - stamp.to_sec() if node.use_sim_time else wall_age_s,
-                    max(p.command_timeout_s, p.command_stale_s))
-                if verdict.reflex:
-                    self.robot.trigger_reflex({ERROR_COMMUNICATION})
-                    rospy.logerr("panda_sim: %scommunication reflex at t=%.3f s: %s; the arm is "
-                                 "braked and held; clear with franka_control/error_recovery",
-                                 self.prefix, now, verdict.message)
-                    return
+                    self.robot.params.command_timeout_s)
                 if not verdict.accept:
                     node.reject("joint_command/" + verdict.kind, f"{self.ns} JointCommand: "
                                 + verdict.message + "; the arm keeps doing what it did")
+                    if verdict.kind != "late_answer":   # a late answer still answers (lockstep)
+                        return
+                state_s, apply = verdict.state_time_s, verdict.accept
+            if apply:
+                try:
+                    taken = self.robot.set_command(parsed, now, state_time_s=state_s)
+                except ValueError as e:
+                    node.reject("joint_command/invalid", f"{self.ns} JointCommand: {e}")
                     return
-                state_s = verdict.state_time_s
-            try:
-                self.robot.set_command(parsed, now, state_time_s=state_s)
-            except ValueError as e:
-                node.reject("joint_command/invalid", f"{self.ns} JointCommand: {e}")
-                return
+                if not taken and self.robot.status.robot_mode == robot_modes.REFLEX:
+                    rospy.logerr("panda_sim: %sreflex at t=%.3f s: %s; the arm is braked and "
+                                 "held; clear with franka_control/error_recovery", self.prefix,
+                                 now, ", ".join(sorted(self.robot.status.errors)))
             self.commands_since_state += 1
             self.controller_quiet = False
             node.new_command.notify_all()
@@ -292,7 +291,11 @@ class RobotInterface:
         if robot.status.robot_mode in robot_modes.STOPPED or \
                 not robot.command_is_fresh(now):
             self.watchdog.end_stream()
-        self.watchdog.state_published(stamp.to_nsec(), now)
+        reflex = self.watchdog.state_published(stamp.to_nsec(), now)
+        if reflex and robot.trigger_reflex({ERROR_COMMUNICATION}):
+            rospy.logerr("panda_sim: %scommunication reflex at t=%.3f s: %s; the arm is braked "
+                         "and held; clear with franka_control/error_recovery", self.prefix, now,
+                         reflex)
         est = sim.estimate
         rs, tip, js = self.builder.fill(stamp, now, sim.terms, robot.status,
                                         est.tau_ext_filtered_nm, est.wrench_o, est.wrench_k,

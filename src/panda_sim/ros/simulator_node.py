@@ -67,9 +67,6 @@ from panda_sim.srv import (ApplyBodyWrench, ApplyBodyWrenchResponse, BodyRequest
 from panda_sim.model.throttle import ThrottledReporter
 
 
-#: The command success rate is taken over this much simulated time of states (s): longer than
-#: the command timeout, so that any gap short of it lies within the window.
-COMMAND_RATE_WINDOW_S = 0.5
 #: ``/panda_sim/obstacles`` is published again at this rate while a dynamic box (an object) is
 #: in the world, with the objects' current poses (Hz)
 OBJECT_MARKER_RATE_HZ = 10.0
@@ -121,18 +118,12 @@ class SimulatorNode:
         self._pacer = None                 # real time: the pacer, whose clock stamps states
         self._ros_minus_monotonic_s = 0.0  # ROS time minus the monotonic clock
 
-        state_period_s = self.publish_every * self.dt_s
         fci_timing = bool(p["fci_timing"])
-        watchdog = WatchdogParams(
-            fci_timing=fci_timing, success_rate_min=p["command_success_rate_min"],
-            window_states=max(10, int(round(COMMAND_RATE_WINDOW_S / state_period_s))))
+        watchdog = WatchdogParams(fci_timing=fci_timing,
+                                  missed_cycles_max=int(p["fci_missed_cycles_max"]))
         params = dict(command_timeout_s=p["command_timeout_s"], fci_timing=fci_timing,
                       command_hold_periods=float(p["command_hold_periods"]),
-                      # one state period (a command answers one state) plus the rest of the
-                      # allowance in physics steps: the danger is replaying a torque for tens
-                      # of ms, whatever the state rate (5 ms at 1 kHz, 14 ms at 100 Hz)
-                      command_stale_s=0.0 if p["command_stale_cycles"] == 0 else
-                      state_period_s + max(float(p["command_stale_cycles"]) - 1.0, 0.0) * self.dt_s,
+                      fci_rate_limiting=bool(p["fci_rate_limiting"]),
                       hold_stiffness_nmprad=np.asarray(p["hold_stiffness_nmprad"], float),
                       hold_damping_nmsprad=np.asarray(p["hold_damping_nmsprad"], float),
                       hold_integral_gain_nmpradps=np.asarray(p["hold_integral_gain_nmpradps"],
@@ -415,6 +406,7 @@ class SimulatorNode:
                           stale_command_holds_total=st.stale_holds,
                           stale_command_steps_total=st.stale_steps,
                           stale_stamp_commands_total=wd.refused_stale_stamps,
+                          late_answer_commands_total=wd.late_answers,
                           command_period_s=r.robot.command_period_s or 0.0,
                           torque_hold_s=r.robot.torque_hold_s,
                           communication_reflexes_total=wd.communication_reflexes)

@@ -1,76 +1,71 @@
-"""Is a controller's command stream healthy? Old stamps and the command success rate (no ROS).
+"""Is a controller's command stream healthy? The cycles it answers, old stamps and the FCI's
+communication rules (no ROS).
 
-These are the real FCI's communication rules; the simulator applies them only with
-``fci_timing`` (:attr:`WatchdogParams.fci_timing`). Without it every stamp is accepted and there
-is no communication reflex (the success rate is still computed, for the diagnostics), and a
-TORQUE command's age counts from its reception (:mod:`panda_sim.sim.command_timing`).
+The real Panda expects one command per 1 ms cycle, answering that cycle's state. frankaemika's
+docs state what it does otherwise: a missing command is replaced by the last one received
+(requirements.rst, libfranka.rst); consecutive misses stop the robot with
+``communication_constraints_violation`` ("more than 20" in requirements.rst, ">= 20 in a row" in
+libfranka.rst: implemented here as libfranka.rst says, the 20th missed cycle in a row stops);
+``control_command_success_rate`` is the share of the last 100 cycles that got a fresh command.
 
-The real Panda expects one command per 1 ms cycle, answering the state of that cycle. It reuses
-the last command for a missing packet, reports ``control_command_success_rate`` (the share of
-the last 100 cycles that were answered) and stops with ``communication_constraints_violation``
-when too many are missing. The simulator keeps panda_simulator's command timeout (a controller
-that stops sending is held after ``command_timeout_s``), and on top of it
-:class:`CommandWatchdog` judges the stream while it flows:
+Here a cycle is a published state. :class:`CommandWatchdog` keeps, for one robot:
 
 * which state a command answers: a command whose header stamp is one of the last published
   states' answers that state (the controller node echoes the state's stamp); one with stamp 0,
-  or an unknown stamp, is taken as answering the newest state when it arrived. The simulator
-  measures a TORQUE command's age from that state (``SimulatedRobot``'s stale hold), not from
-  its reception (with ``fci_timing``): a torque computed for an old velocity is not replayed as
-  if fresh.
-* an old stamp: a non-zero stamp older than the command timeout (or the stale window, if longer)
-  is refused (``stale_stamp``): the arm keeps doing what it did, as for any refused command.
-* the success rate: over the last ``window_states`` published states of a stream (the
-  simulator uses 0.5 s of states, longer than the 0.2 s timeout, so that every gap short of
-  the timeout lies in the window), the share that got at least one command before the next
-  state. A command that arrives while that share is below ``success_rate_min`` (a controller
-  at a fraction of the rate, in bursts, or with repeated long gaps) is a communication reflex.
-  One gap (a stall of the machine) costs its share of the window and is otherwise covered by
-  the stale hold. Only states actually published count, so the simulator's own catch-up after
-  a machine stall (many physics steps, one state) is not held against the controller. The rate
-  is judged when a command arrives, so a controller that simply stops is not a fault: it times
-  out into the hold, as before.
+  or an unknown stamp, is taken as answering the newest state when it arrived.
+* the success rate: the share of the last :data:`SUCCESS_WINDOW_CYCLES` states of a stream that
+  got a fresh command (one answering that state) before the next state (1.0 before the window
+  is full; reported with any rule set, for the diagnostics).
+* an old stamp: a non-zero stamp older than the command timeout is refused (``stale_stamp``):
+  the arm keeps doing what it did. The real FCI has no stamps; this keeps a command computed
+  from a long-gone state out with either rule set that judges stamps.
 
-A stream starts with the first accepted command and ends when the command times out, at a
+The rules depend on :attr:`WatchdogParams.fci_timing`:
+
+* off (panda_simulator's, the default): every stamp is accepted, every command is applied, no
+  communication reflex; a TORQUE command's age is judged by the simulated robot
+  (:mod:`panda_sim.sim.command_timing`).
+* on (the FCI's): old stamps are refused; a command answering an older state than the newest
+  (a late packet: its cycle is gone) is not applied and the cycle counts as missed, so the robot
+  reuses the last command (``SimulatedRobot`` does not hold a stale torque with these rules);
+  the ``missed_cycles_max``-th consecutive missed cycle of a stream is a communication reflex
+  (:meth:`CommandWatchdog.state_published` says so). A stream that simply stops is therefore a
+  fault, as on the robot.
+
+A stream starts with the first applied command and ends when the command times out, at a
 reflex, a reset or a user stop (:meth:`CommandWatchdog.end_stream`).
 """
 from collections import OrderedDict, deque
 from dataclasses import dataclass
 
-import numpy as np
-
 #: The franka_msgs/Errors flag of a communication reflex.
 ERROR_COMMUNICATION = "communication_constraints_violation"
+#: libfranka's control_command_success_rate is over the last 100 cycles.
+SUCCESS_WINDOW_CYCLES = 100
 
 
 @dataclass
 class WatchdogParams:
     """Attributes
     ----------
-    success_rate_min : float
-        A command arriving while the stream's success rate is below this starts a
-        communication reflex, [0, 1]; 0 switches the check off. Default 0.5.
-    window_states : int
-        States the success rate is taken over (libfranka reports the last 100). Default 500.
+    fci_timing : bool
+        The FCI's rules (see the module). Default False: every command is applied.
+    missed_cycles_max : int
+        With ``fci_timing``: the missed cycle in a row that stops the stream with a
+        communication reflex (>= 1). Default 20 (libfranka.rst).
     stamp_memory : int
         How many published stamps are remembered to match commands to states. Default 1000.
-    fci_timing : bool
-        Apply the rules (refuse old stamps, the success-rate reflex). Default False: every
-        command is accepted.
     """
 
-    success_rate_min: float = 0.5
-    window_states: int = 500
-    stamp_memory: int = 1000
     fci_timing: bool = False
+    missed_cycles_max: int = 20
+    stamp_memory: int = 1000
 
     def __post_init__(self):
-        if not (np.isfinite(self.success_rate_min) and 0.0 <= self.success_rate_min <= 1.0):
-            raise ValueError(f"success_rate_min must be in [0, 1], got {self.success_rate_min!r}")
-        if int(self.window_states) < 1 or int(self.stamp_memory) < 1:
-            raise ValueError("window_states and stamp_memory must be >= 1, got "
-                             f"{self.window_states!r}, {self.stamp_memory!r}")
-        self.window_states = int(self.window_states)
+        if int(self.missed_cycles_max) < 1 or int(self.stamp_memory) < 1:
+            raise ValueError("missed_cycles_max and stamp_memory must be >= 1, got "
+                             f"{self.missed_cycles_max!r}, {self.stamp_memory!r}")
+        self.missed_cycles_max = int(self.missed_cycles_max)
         self.stamp_memory = int(self.stamp_memory)
 
 
@@ -79,13 +74,13 @@ class CommandVerdict:
     """What to do with an arriving command.
 
     ``accept``: apply it; ``state_time_s``: the simulated time of the state it answers (its age
-    counts from there); ``kind``/``message``: why it was refused (``stale_stamp``) or why it
-    starts a reflex (``reflex`` True, ``kind`` ``communication``).
+    counts from there); ``kind``/``message``: why it is not applied (``stale_stamp``: refused;
+    ``late_answer``: with the FCI's rules, it answers an older state than the newest, so its
+    cycle is missed and the last command is reused; it still answers, for lockstep).
     """
 
     accept: bool
     state_time_s: float
-    reflex: bool = False
     kind: str = ""
     message: str = ""
 
@@ -96,26 +91,43 @@ class CommandWatchdog:
     def __init__(self, params=None):
         self.params = params or WatchdogParams()
         self._stamps = OrderedDict()   # stamp (ns) -> simulated time of that state (s)
+        self._latest_stamp = None
         self._latest_state_s = 0.0
-        self._window = deque(maxlen=self.params.window_states)
-        self._answered = False         # the newest state got a command
+        self._window = deque(maxlen=SUCCESS_WINDOW_CYCLES)
+        self._answered = False         # the newest state got a fresh command
         self.streaming = False
+        self.missed_in_a_row = 0
         self.refused_stale_stamps = 0
+        self.late_answers = 0
         self.communication_reflexes = 0
 
     def state_published(self, stamp_ns, sim_time_s):
-        """A state with this stamp (ns; any clock) was published at ``sim_time_s``."""
+        """A state with this stamp (ns; any clock) was published at ``sim_time_s``: the cycle
+        before it is over. Returns the message of a communication reflex (the FCI's rules: the
+        ``missed_cycles_max``-th missed cycle in a row), else None."""
+        reflex = None
+        if self.streaming:
+            self._window.append(self._answered)
+            self.missed_in_a_row = 0 if self._answered else self.missed_in_a_row + 1
+            p = self.params
+            if p.fci_timing and self.missed_in_a_row >= p.missed_cycles_max:
+                self.communication_reflexes += 1
+                reflex = (f"{self.missed_in_a_row} cycles in a row without a fresh command "
+                          f"(the FCI stops at {p.missed_cycles_max}); success rate "
+                          f"{self.success_rate:.0%} over the last {len(self._window)} cycles")
+                self.end_stream()
         self._stamps[int(stamp_ns)] = float(sim_time_s)
         while len(self._stamps) > self.params.stamp_memory:
             self._stamps.popitem(last=False)
-        if self.streaming:
-            self._window.append(self._answered)
         self._answered = False
+        self._latest_stamp = int(stamp_ns)
         self._latest_state_s = float(sim_time_s)
+        return reflex
 
     @property
     def success_rate(self):
-        """Share of the window's states that were answered (1.0 before a window is full)."""
+        """Share of the last :data:`SUCCESS_WINDOW_CYCLES` cycles that got a fresh command
+        (1.0 before the window is full): libfranka's ``control_command_success_rate``."""
         if len(self._window) < self._window.maxlen:
             return 1.0
         return float(sum(self._window)) / len(self._window)
@@ -125,6 +137,7 @@ class CommandWatchdog:
         self.streaming = False
         self._window.clear()
         self._answered = False
+        self.missed_in_a_row = 0
 
     def command_received(self, stamp_ns, now_s, stamp_age_s, max_age_s):
         """Judge an arriving command.
@@ -136,31 +149,24 @@ class CommandWatchdog:
         :param max_age_s: older non-zero stamps are refused (the command timeout).
         """
         stamp_ns = int(stamp_ns)
-        state_s = self._latest_state_s
+        known = self._stamps.get(stamp_ns) if stamp_ns else None
+        state_s = self._latest_state_s if known is None else known
         if not self.params.fci_timing:
-            known = self._stamps.get(stamp_ns) if stamp_ns else None
             self.streaming = True
             self._answered = True
-            return CommandVerdict(True, state_s if known is None else known)
+            return CommandVerdict(True, state_s)
         if stamp_ns:
-            known = self._stamps.get(stamp_ns)
             age = now_s - known if known is not None else stamp_age_s
             if age is not None and age > max_age_s:
                 self.refused_stale_stamps += 1
                 return CommandVerdict(False, state_s, kind="stale_stamp", message=(
                     f"its stamp is {age * 1e3:.1f} ms old, older than {max_age_s * 1e3:.1f} ms "
                     "(the command timeout)"))
-            if known is not None:
-                state_s = known
-        p = self.params
-        rate = self.success_rate
-        if self.streaming and p.success_rate_min > 0.0 and rate < p.success_rate_min:
-            self.communication_reflexes += 1
-            message = (f"only {rate:.0%} of the last {len(self._window)} states were answered "
-                       f"(minimum {p.success_rate_min:.0%})")
-            self.end_stream()
-            return CommandVerdict(False, state_s, reflex=True, kind="communication",
-                                  message=message)
+            if known is not None and stamp_ns != self._latest_stamp:
+                self.late_answers += 1
+                return CommandVerdict(False, state_s, kind="late_answer", message=(
+                    f"it answers a state {(self._latest_state_s - known) * 1e3:.1f} ms older "
+                    "than the newest: its cycle is missed and the last command reused"))
         self.streaming = True
         self._answered = True
         return CommandVerdict(True, state_s)

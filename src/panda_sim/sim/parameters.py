@@ -71,20 +71,25 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
               "hold when no command came for this long (sim time)",
               minimum=0.0, maximum=1.0, section=_COMMANDS),
     Parameter("fci_timing", _ROBOT.fci_timing, "",
-              "behave like the real FCI: the two rules below, and old stamps (older than the "
-              "timeout) refused; false: any client rate, any stamp", section=_COMMANDS),
+              "the FCI's documented rules (frankaemika docs): the last command reused for a "
+              "cycle (a published state) without a fresh one, the fci_missed_cycles_max-th "
+              "missed cycle in a row a communication_constraints_violation, old stamps refused; "
+              "false: panda_simulator's, any client rate, any stamp (docs/simulator.md)",
+              section=_COMMANDS),
     Parameter("command_hold_periods", _ROBOT.command_hold_periods, "",
               "without fci_timing: a TORQUE command is applied this many of its client's "
-              "observed command periods after its reception (at most command_timeout_s), then "
-              "the arm holds", minimum=1.0, maximum=100.0, section=_COMMANDS),
-    Parameter("command_stale_cycles", 5.0, "",
-              "fci_timing only: a TORQUE command is held, not replayed, once the state it "
-              "answers is one state period + (this - 1) physics steps old: 5 ms at 1 kHz, "
-              "14 ms at 100 Hz (0 = off)", minimum=0.0, section=_COMMANDS),
-    Parameter("command_success_rate_min", WatchdogParams().success_rate_min, "",
-              "fci_timing only: a command arriving while fewer of the last 0.5 s of states "
-              "were answered is a communication reflex (0 = off)",
-              minimum=0.0, maximum=1.0, section=_COMMANDS),
+              "observed command periods after its reception, or 1.5 of its late intervals "
+              "where it is late again and again (at most command_timeout_s), then the arm "
+              "holds", minimum=1.0, maximum=100.0, section=_COMMANDS),
+    Parameter("fci_missed_cycles_max", WatchdogParams().missed_cycles_max, "",
+              "fci_timing only: this missed cycle in a row stops the arm with "
+              "communication_constraints_violation (libfranka.rst: '>= 20 in a row'; "
+              "requirements.rst says 'more than 20')", minimum=1, section=_COMMANDS),
+    Parameter("fci_rate_limiting", _ROBOT.fci_rate_limiting, "",
+              "fci_timing only: the torque rate is limited to 1000 Nm/s (libfranka's "
+              "limit_rate, franka_control's rate_limiting default); false: a TORQUE command "
+              "faster than that is a controller_torque_discontinuity reflex",
+              section=_COMMANDS),
     Parameter("lift_limits_unphysical", False, "",
               "UNPHYSICAL: no torque/rate limits, no reflexes (thesis runs)", section=_COMMANDS),
     Parameter("hold_stiffness_nmprad", _ROBOT.hold_stiffness_nmprad.tolist(), "Nm/rad",

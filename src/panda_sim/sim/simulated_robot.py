@@ -78,13 +78,18 @@ Stale torques
       when its stamp echoes a published state's (``set_command``'s ``state_time_s``: a torque
       computed from an old state is not applied as if fresh), else from its reception (stamp
       0, ``rospy.Time.now()``, any other stamp: no stamp is refused), a command is applied for
-      ``command_hold_periods`` of its stream's own command periods
-      (:mod:`panda_sim.sim.command_timing`: a median of recent mean inter-arrival intervals), at most
-      ``command_timeout_s``; while no period is known yet, until the timeout. A 100 Hz client's
-      torque holds about 30 ms, a 1 kHz client's about 3 ms.
-    * on (behave like the real FCI, which expects an answer to every 1 ms state): once the state
-      the command answers (``set_command``'s ``state_time_s``, else its reception) is more than
-      ``command_stale_s`` old (0: never, replayed until the timeout).
+      ``command_hold_periods`` of its stream's own command periods, or 1.5 of its late
+      intervals where it is seen to be late again and again
+      (:mod:`panda_sim.sim.command_timing`), at most ``command_timeout_s``; while no period is
+      known yet, until the timeout. A 100 Hz client's torque holds about 30 ms, a 1 kHz
+      client's about 3 ms.
+    * on (the FCI's documented rules): never; the last command is reused for every cycle
+      without a fresh one, and the command watchdog
+      (:mod:`panda_sim.sim.command_watchdog`) stops a stream that misses too many cycles in a
+      row. ``fci_rate_limiting`` False: a TORQUE command whose effort changes faster than the
+      drives' 1000 Nm/s from the last commanded torque (over one step) is refused with a
+      ``controller_torque_discontinuity`` reflex; True (libfranka's default) or without
+      ``fci_timing``: it is taken and the drive's rate limit clips it.
 
     The timeout is unchanged. The other modes are tracked by the robot's own joint controller
     on every step, as the real robot extrapolates a motion generator's missing packets, so
@@ -149,6 +154,7 @@ from panda_sim.model.torque_shaping import shape_torque
 ERROR_JOINT_POSITION = "joint_position_limits_violation"
 ERROR_JOINT_VELOCITY = "joint_velocity_violation"
 ERROR_JOINT_REFLEX = "joint_reflex"
+ERROR_TORQUE_DISCONTINUITY = "controller_torque_discontinuity"
 
 #: POSITION and IMPEDANCE targets on a joint limit are approached to this distance inside it,
 #: so that rounding does not fire the reflex (rad).
@@ -260,17 +266,16 @@ class RobotParams:
     lift_limits_unphysical : bool
         No torque clip, no torque-rate limit, no reflexes (to reproduce the thesis only).
     fci_timing : bool
-        Behave like the real FCI: a TORQUE command goes stale ``command_stale_s`` after the
-        state it answers. Default False: it goes stale ``command_hold_periods`` command periods
-        after its reception (see *Stale torques*).
+        The FCI's documented rules: a TORQUE command is reused until the next one (the
+        command watchdog stops a stream that misses too many cycles). Default False: it goes
+        stale a few of its client's command periods after its reception (see *Stale torques*).
     command_hold_periods : float
         Without ``fci_timing``: a TORQUE command is applied for this many of its stream's
         command periods (ratio, [1, 100]). Default 3.0.
-    command_stale_s : float
-        With ``fci_timing`` only: a TORQUE_MODE command older than this (from the state it
-        answers) is not replayed: the arm holds instead (s, >= 0; 0 = replay until the
-        timeout). Default 0.005 (five 1 kHz cycles); the simulator node sets it from
-        ``~command_stale_cycles`` state periods.
+    fci_rate_limiting : bool
+        With ``fci_timing``: False refuses a TORQUE command whose torque rate exceeds 1000 Nm/s
+        with a ``controller_torque_discontinuity`` reflex. Default True (libfranka's and
+        franka_control's default: the rate is limited, here by the drive).
     """
 
     command_timeout_s: float = 0.2
@@ -290,9 +295,9 @@ class RobotParams:
     torque_sensor_bias_nm: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
     torque_sensor_noise_seed: int = 0
     reference_smoothing_s: float = 0.05
-    command_stale_s: float = 0.005
     fci_timing: bool = False
     command_hold_periods: float = 3.0
+    fci_rate_limiting: bool = True
 
     def __post_init__(self):
         for name in ("hold_stiffness_nmprad", "hold_damping_nmsprad",
@@ -304,9 +309,6 @@ class RobotParams:
                              f"{self.command_timeout_s!r}")
         if not 0.0 <= self.speed_ratio <= 1.0:
             raise ValueError(f"speed_ratio must be in [0, 1], got {self.speed_ratio!r}")
-        if not (np.isfinite(self.command_stale_s) and self.command_stale_s >= 0.0):
-            raise ValueError("command_stale_s must be finite and >= 0, got "
-                             f"{self.command_stale_s!r}")
         if not (np.isfinite(self.command_hold_periods)
                 and 1.0 <= self.command_hold_periods <= 100.0):
             raise ValueError("command_hold_periods must be in [1, 100], got "
@@ -456,10 +458,11 @@ class SimulatedRobot:
 
     def set_command(self, command: ParsedCommand, now_s, state_time_s=None):
         """Take a validated command, received at simulated time ``now_s``, answering the state
-        of simulated time ``state_time_s`` (None: ``now_s``; with ``fci_timing`` a TORQUE_MODE
-        command's age counts from it, see *Stale torques*).
+        of simulated time ``state_time_s`` (None: ``now_s``; without ``fci_timing`` a TORQUE_MODE
+        command's age counts from it when it is given, see *Stale torques*).
 
-        Returns False (and drops it) while the user stop is active, else True. Raises
+        Returns False (and drops it) while the user stop is active, and for a torque
+        discontinuity (``fci_timing`` without ``fci_rate_limiting``: a reflex), else True. Raises
         ValueError for a command missing an array its mode needs (a caller's bug: use
         :func:`~panda_sim.sim.joint_command.parse_joint_command`).
         """
@@ -469,6 +472,12 @@ class SimulatedRobot:
                              f"{needed or 'a known mode'}; parse it with parse_joint_command")
         if self._user_stop:
             return False
+        p = self.params
+        if p.fci_timing and not p.fci_rate_limiting and command.mode == TORQUE_MODE:
+            rate = np.abs(command.effort - self.status.tau_commanded_nm) / self.dt_s
+            if np.any(rate > self.limits.dtau_max_nmps) and \
+                    self.trigger_reflex({ERROR_TORQUE_DISCONTINUITY}):
+                return False
         self._end_trajectory("a JointCommand took over the arm")
         if not self.command_is_fresh(now_s):  # timed out or dropped: a new stream
             self._period.new_stream()
@@ -614,9 +623,8 @@ class SimulatedRobot:
 
     def _torque_is_stale(self, now_s):
         p = self.params
-        if p.fci_timing:
-            return (p.command_stale_s > 0.0
-                    and now_s - self._command_state_s > p.command_stale_s + 1e-9)
+        if p.fci_timing:   # reused until the next one; the watchdog stops a silent stream
+            return False
         # from the state it answers when its stamp echoes a published state's (a torque
         # computed from an old velocity is not applied as if fresh), else from its reception
         return now_s - self._command_state_s > self.torque_hold_s + 1e-9
