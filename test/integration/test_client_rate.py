@@ -4,8 +4,8 @@ franka_ros_interface), against the simulator's default command rules in real tim
 commands are applied (MOVE in more than 90 % of the states, no communication reflex) whatever
 their stamps, also when the machine delivers them late (beside a busy core), and when it
 stops, the arm is held once the torque window (three of its periods, or 1.5 of its late
-intervals) has passed: a stale hold, before the command timeout (docs/simulator.md, *Stale
-torques*).
+intervals) has passed: a stale hold, before the command timeout (docs/simulator.md, *Command
+timing*).
 
 Asserts shares of states, the window and counters, with generous waits; the figures (hold
 window, gaps) are printed.

@@ -39,9 +39,9 @@ MOVE, IDLE, REFLEX = RobotState.ROBOT_MODE_MOVE, RobotState.ROBOT_MODE_IDLE, \
 #: only where no gravity-compensation error or friction holds it short
 PLANT = "identified"
 SIM_PARAMS = dict(lockstep=True, lockstep_timeout_s=0.5, plant=PLANT)
-#: for the clumsy clients (tests c-f): the FCI's rules (old stamps refused, the success-rate
-#: reflex, the stale window of a 1 kHz robot); lockstep steps on after 50 ms of wall time
-#: without an answer, so that a client skipping states costs little time
+#: for the clumsy clients (tests c-f): the FCI's rules (old stamps refused, the last command
+#: reused, the 20th missed cycle in a row a communication reflex); lockstep steps on after
+#: 50 ms of wall time without an answer, so that a client skipping states costs little time
 SIM_PARAMS_CLIENTS = dict(lockstep=True, lockstep_timeout_s=0.05, fci_timing=True, plant=PLANT)
 CTRL_PARAMS = dict(goal_source="path", path_type="cubic_circle", rate_hz=100.0,
                    marker_enabled=False, console_period_s=0.0, law="pd")
@@ -86,14 +86,14 @@ class FaultsTest(unittest.TestCase):
     def _assert_reflex_or_hold(self, before, name):
         """The promise for a client at a fraction of the rate or in bursts: a communication
         reflex, or (when lockstep on a loaded machine lets the simulator run ahead of the client,
-        so its answers are too old) a hold: its commands held as stale or refused."""
+        so its answers are too old) its commands not taken: late answers or refused stamps."""
         rs = self.watch.robot_state
         after = self._fresh_diag()
         delta = {k: after.get(k, 0.0) - before.get(k, 0.0) for k in after}
         reflex = rs.robot_mode == REFLEX and rs.current_errors.communication_constraints_violation
         print(f"{name}: {'communication reflex' if reflex else 'held'}; counters "
               + ", ".join(f"{k} +{v:g}" for k, v in sorted(delta.items()) if k.endswith("_total")))
-        self.assertTrue(reflex or delta.get("stale_command_holds_total", 0) > 0
+        self.assertTrue(reflex or delta.get("late_answer_commands_total", 0) > 0
                         or delta.get("stale_stamp_commands_total", 0) > 0, delta)
         self.assertFalse(rs.current_errors.joint_velocity_violation)
         return reflex
@@ -247,10 +247,10 @@ class FaultsTest(unittest.TestCase):
 
     def test_d_slow_client_is_a_communication_reflex(self):
         self._fresh_arm()
-        effort = self._j7_torque(0.05)   # replayed for 0.5 s it would reach 3.7 rad/s
+        effort = self._j7_torque(0.05)   # reused for 0.5 s it would reach 3.7 rad/s
 
-        def slow(i, snap):   # one answer per 10 ms of robot time (the robot expects 1 ms)
-            slot = int(snap.time_s * 100.0)
+        def slow(i, snap):   # one answer per 25 ms of robot time (the robot expects 1 ms)
+            slot = int(snap.time_s * 40.0)
             if slot == slow.last:
                 return None
             slow.last = slot
@@ -258,8 +258,8 @@ class FaultsTest(unittest.TestCase):
         slow.last = None
         before = self._fresh_diag()
         states, _ = self._run_client(slow, max(WATCH_S, 1.5))
-        self._assert_no_jump(states, "one answer per 10 ms")
-        if self._assert_reflex_or_hold(before, "one answer per 10 ms"):
+        self._assert_no_jump(states, "one answer per 25 ms")
+        if self._assert_reflex_or_hold(before, "one answer per 25 ms"):
             self.recovery.send_goal_and_wait(ErrorRecoveryGoal(), rospy.Duration(10))
             self.watch.wait_sim_seconds(0.1)
             self.assertEqual(self.watch.robot_state.robot_mode, IDLE)
@@ -287,7 +287,8 @@ class FaultsTest(unittest.TestCase):
         print(f"every state answered: MOVE in {moving:.0%} of the states")
         self.assertGreater(moving, 0.5)   # lockstep may step on without a late answer
         self._assert_no_jump(states, "every state answered, stamp 0")
-        self.assertFalse(self.watch.robot_state.current_errors.communication_constraints_violation)
+        # (once it stops, the FCI's rules stop the arm too: judged while it answered)
+        self.assertNotIn(REFLEX, {s[4] for s in states})
         d = self._fresh_diag()
         print("diagnostics: " + ", ".join(f"{k} {d.get(k)}" for k in (
             "command_success_rate", "stale_command_holds_total", "stale_stamp_commands_total",
