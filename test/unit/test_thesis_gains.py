@@ -46,7 +46,7 @@ def run_law(plant, duration_s, goal_at):
     try:
         arm = world.add_arm(plant=plant)
         model = PandaDynamics(plant.inertials)
-        robot = SimulatedRobot(arm, DT_S, RobotParams(command_stale_s=0.0), model=model)
+        robot = SimulatedRobot(arm, DT_S, RobotParams(), model=model)
         robot.reset(NEUTRAL_Q_RAD)
         T0 = model.T_base_ee(np.asarray(NEUTRAL_Q_RAD))
         p_start, R_goal = T0[:3, 3], T0[:3, :3]
