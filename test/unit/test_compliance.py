@@ -15,8 +15,9 @@ from hypothesis import strategies as st
 
 import panda_sim.features.compliance as compliance
 from panda_sim.features.compliance import (LATCHED_MODES, ComplianceController, ComplianceMode,
-                                           ComplianceParams, ForceSignConvention, ReleaseBehaviour,
-                                           SettleRule, StopLaw, force_env_on_robot_n)
+                                           ComplianceParams, ReleaseBehaviour,
+                                           SettleRule, StopLaw)
+from panda_sim.model.force_sign import ForceSignConvention, force_env_on_robot_n
 from panda_sim.features.force_detection import ThresholdNorm, force_magnitude_n
 
 HOME = np.array([0.3, 0.0, 0.5])

@@ -12,8 +12,8 @@ import pybullet
 import pytest
 
 from panda_sim.model import kinematics
-from panda_sim.sim.external_force_estimator import (ENVIRONMENT_ON_ROBOT, ROBOT_ON_ENVIRONMENT,
-                                                    EstimatorParams, ExternalForceEstimator,
+from panda_sim.model.force_sign import ENVIRONMENT_ON_ROBOT, ROBOT_ON_ENVIRONMENT
+from panda_sim.sim.external_force_estimator import (EstimatorParams, ExternalForceEstimator,
                                                     TorqueSensorNoise, rotate_wrench,
                                                     wrench_from_joint_torques)
 from panda_sim.sim.joint_command import TORQUE_MODE, ParsedCommand

@@ -127,10 +127,9 @@ long as it is pushed (tau = J^T k_force f on a free arm). In discrete time the d
 Sign convention
 ---------------
 The law works in one physical convention: the force the environment applies to the robot
-(panda_simulator's, and the thesis's: a -100 N push on z reads about -97.7 N). libfranka's
-``O_F_ext_hat_K`` is documented the other way round ("forces applied by the robot to the
-environment are positive"). :func:`force_env_on_robot_n` converts a reported force given the
-reporting convention, so that flipping that parameter (with the matching input) changes no
+(panda_simulator's, and the thesis's: a -100 N push on z reads about -97.7 N).
+:func:`panda_sim.model.force_sign.force_env_on_robot_n` converts a force reported in
+libfranka's convention, so that flipping that parameter (with the matching input) changes no
 behaviour. No Rot45 matrix: the thesis needed it only because panda_simulator reported the
 link7 F/T sensor in the wrong frame; our simulator reports the base frame.
 
@@ -246,36 +245,6 @@ class StopLaw(str, enum.Enum):
     HOLD_POSE = "hold_pose"
     #: The stiffness law toward the stop position without the force share (thesis).
     STIFFNESS = "stiffness"
-
-
-class ForceSignConvention(str, enum.Enum):
-    """Which way round a reported external force is signed."""
-
-    #: The force the environment applies to the robot (panda_simulator, the thesis; ours).
-    ENVIRONMENT_ON_ROBOT = "environment_on_robot"
-    #: The force the robot applies to the environment (libfranka's documented sign).
-    ROBOT_ON_ENVIRONMENT = "robot_on_environment"
-
-
-def force_env_on_robot_n(reported_force_n, convention):
-    """Convert a reported force to the law's convention (environment on robot).
-
-    Parameters
-    ----------
-    reported_force_n : array_like
-        Force (or wrench) as reported, in newtons (newton metres for torques).
-    convention : ForceSignConvention or str
-        The reporting convention.
-
-    Returns
-    -------
-    numpy.ndarray
-        The force the environment applies to the robot, same shape and frame.
-    """
-    f = np.array(reported_force_n, dtype=float)
-    if ForceSignConvention(convention) is ForceSignConvention.ROBOT_ON_ENVIRONMENT:
-        return -f
-    return f
 
 
 @dataclass(frozen=True)
@@ -544,7 +513,7 @@ class ComplianceController:
             Time stamp, s; must not decrease (a decrease is a ``FAULT``).
         force_env_on_robot_n : array_like, shape (3,)
             External force on the end effector, base frame, environment on robot
-            (:func:`force_env_on_robot_n` converts other conventions).
+            (:func:`panda_sim.model.force_sign.force_env_on_robot_n` converts other conventions).
         ee_position_m : array_like, shape (3,)
             End-effector position, base frame.
         ee_velocity_mps : array_like, shape (3,)

@@ -17,7 +17,8 @@ The one declaration: ``config/controller.yaml``, the args of ``launch/controller
 Defaults that belong to a library object are taken from it.
 """
 from panda_sim.features.admittance import AdmittanceParams
-from panda_sim.features.compliance import ComplianceParams, ForceSignConvention, ReleaseBehaviour
+from panda_sim.features.compliance import ComplianceParams, ReleaseBehaviour
+from panda_sim.model.force_sign import ENVIRONMENT_ON_ROBOT, FORCE_SIGN_NAMES
 from panda_sim.features.operational_space_control import OscGains
 from panda_sim.model.parameter_table import Parameter, ParameterTable
 from panda_sim.features.paths import path_param_types
@@ -177,9 +178,9 @@ CONTROLLER_PARAMETERS = ParameterTable("panda_controller", summary=(
               "estimate: tip_state.O_F_ext_hat_K; applied_wrench: the simulator's ground truth "
               "<ns>/applied_wrench (experiments)", choices=("estimate", "applied_wrench"),
               section=_COMPLIANCE),
-    Parameter("force_sign", "environment_on_robot", "",
+    Parameter("force_sign", ENVIRONMENT_ON_ROBOT, "",
               "how the estimate is signed (the simulator's ~force_sign; libfranka: "
-              "robot_on_environment)", choices=tuple(c.value for c in ForceSignConvention),
+              "robot_on_environment)", choices=FORCE_SIGN_NAMES,
               section=_COMPLIANCE),
     Parameter("force_lowpass_time_constant_s", 0.0, "s",
               "first-order low-pass on the force; 0 = off", **_NON_NEGATIVE,

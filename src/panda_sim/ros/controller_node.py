@@ -26,7 +26,7 @@ from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import InteractiveMarkerFeedback, MarkerArray
 
 from panda_sim.cfg import ControllerConfig as ReconfigureType
-from panda_sim.features.compliance import force_env_on_robot_n
+from panda_sim.model.force_sign import force_env_on_robot_n
 from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS, TUNING_DEFAULTS
 from panda_sim.msg import JointCommand
 from panda_sim.model.panda_model import ARM_JOINT_NAMES

@@ -29,11 +29,9 @@ Wrench
     point p. The estimate is always the equivalent wrench *at the EE point*.
 
 Sign (``force_sign``)
-    ``"environment_on_robot"`` (default): the wrench the environment exerts on the robot,
-    which is what panda_simulator reported (pushing with -100 N along z reads about -100 N
-    along z). ``"robot_on_environment"``: libfranka's documented sign ("forces applied by the
-    robot to the environment are positive"), the exact negative. The sign applies to every
-    output (joint torques and wrenches), so tau_ext = J^T wrench holds in both conventions.
+    One of :mod:`panda_sim.model.force_sign`'s conventions (default environment on robot,
+    panda_simulator's). The sign applies to every output (joint torques and wrenches), so
+    tau_ext = J^T wrench holds in both conventions.
 
 Cost
     With shared terms: the observer's few vector operations, a Cholesky test and a 6x6 solve
@@ -45,13 +43,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from panda_sim.model.dynamics import PandaDynamics, scaled_inertials
+from panda_sim.model.force_sign import ENVIRONMENT_ON_ROBOT, FORCE_SIGNS
 from panda_sim.model.linear_algebra import is_positive_definite, solve_spd
 from panda_sim.sim.momentum_observer import MomentumObserver, MomentumObserverParams
 from panda_sim.model.panda_model import IDENTIFIED_INERTIALS, N_JOINTS
-
-ENVIRONMENT_ON_ROBOT = "environment_on_robot"
-ROBOT_ON_ENVIRONMENT = "robot_on_environment"
-FORCE_SIGNS = {ENVIRONMENT_ON_ROBOT: 1.0, ROBOT_ON_ENVIRONMENT: -1.0}
 
 MASS_ERROR_PATTERNS = ("alternating", "uniform", "random")
 

@@ -6,7 +6,8 @@ table in ``docs/parameters.md`` are rendered from :data:`SIMULATOR_PARAMETERS`
 from it.
 """
 from panda_sim.sim.command_watchdog import WatchdogParams
-from panda_sim.sim.external_force_estimator import FORCE_SIGNS, MASS_ERROR_PATTERNS
+from panda_sim.sim.external_force_estimator import MASS_ERROR_PATTERNS
+from panda_sim.model.force_sign import ENVIRONMENT_ON_ROBOT, FORCE_SIGN_NAMES
 from panda_sim.model.panda_model import NEUTRAL_Q_RAD
 from panda_sim.model.parameter_table import Parameter, ParameterTable
 from panda_sim.sim.plants import PLANT_NAMES
@@ -122,10 +123,10 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
               "(default 0: static; > 0, at most 100 kg: an object the hand can grasp) and "
               "friction (lateral friction coefficient, [0, 10], default PyBullet's 0.5)",
               section=_WORLD),
-    Parameter("force_sign", "environment_on_robot", "",
+    Parameter("force_sign", ENVIRONMENT_ON_ROBOT, "",
               "sign of the estimated wrench: the force the environment applies to the robot "
               "(panda_simulator's, as in the thesis), or robot_on_environment (libfranka's "
-              "documented sign)", choices=tuple(sorted(FORCE_SIGNS)), section=_ESTIMATE),
+              "documented sign)", choices=FORCE_SIGN_NAMES, section=_ESTIMATE),
     Parameter("observer_gain_per_s", 100.0, "1/s",
               "observer gain K_O: the estimate's time constant is 1/K_O",
               minimum=0.0, minimum_exclusive=True, section=_ESTIMATE),
