@@ -27,37 +27,39 @@ ACTIONS = {HOMING: (HomingAction, HomingResult), GRASP: (GraspAction, GraspResul
 class GripperActionServers:
     """The four actions and the joint states of one robot's hand.
 
-    :param robot: its :class:`~panda_sim.ros.robot_interface.RobotInterface`.
+    :param context: the simulator's :class:`~panda_sim.ros.sim_context.SimContext`.
+    :param sim_arm: the arm's :class:`~panda_sim.sim.world.SimulatedArm` (its hand).
+    :param names: its :class:`~panda_sim.model.interface_names.RobotNames`.
+    :param prefix: its joints' prefix ("" or "robot1/").
     :param publish_rate_hz: rate of ``joint_states``.
     """
 
-    def __init__(self, robot, publish_rate_hz):
-        self.robot = robot
-        self.node = robot.node
-        self.gripper = robot.sim.gripper
-        root = f"/{robot.name}/" if robot.name else "/"
-        ns = root + "franka_gripper/"
+    def __init__(self, context, sim_arm, names, prefix, publish_rate_hz):
+        self.context = context
+        self.arm = sim_arm.arm
+        self.gripper = sim_arm.gripper
+        self.prefix = prefix
         self.active = []   # (kind, goal handle, GripperTask)
         self.servers = {}
         for kind, (action, _result) in ACTIONS.items():
             server = actionlib.ActionServer(
-                ns + kind, action, lambda h, k=kind: self._on_goal(k, h), self._on_cancel,
+                names.gripper + kind, action, lambda h, k=kind: self._on_goal(k, h), self._on_cancel,
                 auto_start=False)
             server.start()
             self.servers[kind] = server
-        self.js = JointState(name=[robot.prefix + n for n in FINGER_JOINT_NAMES])
+        self.js = JointState(name=[prefix + n for n in FINGER_JOINT_NAMES])
         # a queue of a third of a second: a recorder loses none while the writer thread waits
         # for the GIL (bag_no_loss.test)
-        self.pub_js = rospy.Publisher(ns + "joint_states", JointState, queue_size=10)
+        self.pub_js = rospy.Publisher(names.gripper_joint_states, JointState, queue_size=10)
         rospy.Timer(rospy.Duration(1.0 / MONITOR_RATE_HZ), self._monitor)
         rospy.Timer(rospy.Duration(1.0 / float(publish_rate_hz)), self._publish_joint_states)
 
     def _on_goal(self, kind, handle):
         g = handle.get_goal()
         handle.set_accepted()
-        node, arm = self.node, self.robot.arm
-        with node.lock:
-            now, width = node.sim_time_s, arm.finger_width_m
+        context, arm = self.context, self.arm
+        with context.lock:
+            now, width = context.clock.sim_time_s, arm.finger_width_m
             if kind == MOVE:
                 started = self.gripper.move(g.width, g.speed, now, width)
             elif kind == GRASP:
@@ -71,18 +73,17 @@ class GripperActionServers:
                 self.active.append((kind, handle, started))
                 return
         if not started.success:
-            node.reject("franka_gripper/" + kind, started.error)
+            context.reject("franka_gripper/" + kind, started.error)
         self._finish(kind, handle, started)
 
     def _on_cancel(self, handle):
-        node = self.node
-        with node.lock:
+        with self.context.lock:
             for entry in self.active:
                 if entry[1] == handle:
                     kind, _, task = entry
                     self.active.remove(entry)
                     if not task.done:
-                        self.gripper.stop(self.robot.arm.finger_width_m)
+                        self.gripper.stop(self.arm.finger_width_m)
                     break
             else:
                 return
@@ -97,21 +98,21 @@ class GripperActionServers:
             handle.set_aborted(result, outcome.error)
 
     def _monitor(self, _event):
-        with self.node.lock:
+        with self.context.lock:
             ended = [e for e in self.active if e[2].done]
             for e in ended:
                 self.active.remove(e)
         for kind, handle, task in ended:
             if not task.outcome.success:
-                rospy.logwarn("panda_sim: %sgripper %s failed: %s", self.robot.prefix, kind,
+                rospy.logwarn("panda_sim: %sgripper %s failed: %s", self.prefix, kind,
                               task.outcome.error)
             self._finish(kind, handle, task.outcome)
 
     def _publish_joint_states(self, _event):
-        with self.node.lock:
-            arm = self.robot.arm
+        with self.context.lock:
+            arm = self.arm
             width, rate, force = arm.finger_width_m, arm.finger_width_rate_mps, arm.finger_force_n
-            stamp = self.node.stamp()
+            stamp = self.context.clock.stamp()
         js = self.js
         js.header.stamp = stamp
         js.position = [0.5 * width] * 2

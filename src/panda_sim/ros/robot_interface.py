@@ -1,7 +1,9 @@
 """One simulated Panda's ROS interface: its topics, its command input, its services.
 
 The simulator node (:mod:`panda_sim.ros.simulator_node`) owns the world and the loop; it holds
-one :class:`RobotInterface` per arm. With a single robot at the root namespace, names are
+one :class:`RobotInterface` per arm and hands each the shared
+:class:`~panda_sim.ros.sim_context.SimContext`; the decision on a command is the simulated
+arm's (:meth:`~panda_sim.sim.world.SimulatedArm.take_command`). With a single robot at the root namespace, names are
 panda_simulator's (``/panda_simulator/...``, ``/joint_states``, frames ``panda_link0`` ...);
 a robot named ``robot1`` lives under ``/robot1/`` with frames and joints prefixed ``robot1/``.
 """
@@ -14,41 +16,19 @@ from geometry_msgs.msg import WrenchStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 
-from panda_sim.sim.command_watchdog import ERROR_COMMUNICATION, CommandWatchdog
-from panda_sim.sim.contact_monitor import ContactThresholds
-from panda_sim.sim.joint_command import CommandRejection, parse_joint_command
+from panda_sim.model.interface_names import RobotNames
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD
 from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResult, JointCommand,
                            JointLimits, RobotState)
-from panda_sim.model.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 from panda_sim.ros.controller_manager_services import ControllerManagerServices
+from panda_sim.ros.gripper_actions import GripperActionServers
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
 from panda_sim.ros.trajectory_action import TrajectoryActionServer
-from panda_sim.model import robot_modes
+from panda_sim.sim.contact_monitor import ContactThresholds
+from panda_sim.sim.joint_command import CommandRejection, parse_joint_command
+from panda_sim.sim.simulator_setup import validate_joint_positions
 from panda_sim.srv import (ResetArm, ResetArmResponse, SetForceTorqueCollisionBehavior,
                            SetForceTorqueCollisionBehaviorResponse)
-
-#: franka_control's service that sets the contact and collision thresholds, under the names
-#: franka_ros_interface (which looks it up by this absolute name, also in simulation) and
-#: franka_ros serve it; relative to the robot's root namespace
-COLLISION_BEHAVIOR_SERVICES = tuple(
-    prefix + "franka_control/set_force_torque_collision_behavior"
-    for prefix in ("franka_ros_interface/", ""))
-
-
-def validate_joint_positions(q):
-    """Return an error message for a bad joint-position vector, or None."""
-    q = np.asarray(q, dtype=float).ravel()
-    if q.shape != (7,):
-        return f"expected 7 joint positions, got {q.shape[0]}"
-    if not np.all(np.isfinite(q)):
-        return f"joint positions must be finite, got {q.tolist()}"
-    bad = np.nonzero((q < PANDA_LIMITS.q_min_rad) | (q > PANDA_LIMITS.q_max_rad))[0]
-    if bad.size:
-        return ("joint positions outside the Panda's limits at "
-                + ", ".join(f"panda_joint{i + 1}={q[i]:.4f} not in "
-                            f"[{PANDA_LIMITS.q_min_rad[i]}, {PANDA_LIMITS.q_max_rad[i]}]"
-                            for i in bad))
-    return None
 
 
 def state_topic_publisher(topic, data_class):
@@ -71,153 +51,136 @@ def state_topic_publisher(topic, data_class):
 class RobotInterface:
     """Topics and services of one arm.
 
-    :param node: the owning simulator node (lock, clock, throttled reporting, lockstep
-        bookkeeping).
+    :param context: the simulator's :class:`~panda_sim.ros.sim_context.SimContext` (lock,
+        clock, rejections, loop statistics).
     :param name: robot name ("" for the single robot at the root namespace).
+    :param sim_arm: its :class:`~panda_sim.sim.world.SimulatedArm`, at its start pose.
+    :param setup: the :class:`~panda_sim.sim.simulator_setup.SimulatorSetup` (namespace, EE
+        frame, fingers, gripper rate).
     """
 
-    def __init__(self, node, name, sim_arm, robot_namespace, ee_tcp, finger_opening_m,
-                 initial_q, watchdog_params=None):
-        self.node = node
+    def __init__(self, context, name, sim_arm, setup):
+        self.context = context
         self.name = name
-        #: the simulated arm (plant, model, controller box, estimator: :mod:`panda_sim.sim.world`)
+        #: the simulated arm (plant, model, controller box, watchdog, estimator)
         self.sim = sim_arm
         self.arm = sim_arm.arm
         self.robot = sim_arm.robot
-        self.lumped = sim_arm.lumped
         self.prefix = f"{name}/" if name else ""
         self.model_name = name or "panda"
-        sim_arm.reset(initial_q)
-        self.builder = StateMessageBuilder(ee_tcp, finger_opening_m, prefix=self.prefix)
-        # the command stream: which state a command answers, old stamps, the success rate
-        self.watchdog = CommandWatchdog(watchdog_params)
+        self.builder = StateMessageBuilder(setup.ee_tcp, setup.finger_opening_m,
+                                           prefix=self.prefix)
         self.commands_since_state = 0  # lockstep: commands received since the last state
         self.controller_quiet = False  # lockstep: a connected controller stopped answering
 
-        root = f"/{name}/" if name else "/"
-        ns = root + robot_namespace.strip("/") + "/"
-        self.ns = ns
-        state_ns = ns + "custom_franka_state_controller/"
-        self.pub_robot = state_topic_publisher(state_ns + "robot_state", RobotState)
-        self.pub_tip = state_topic_publisher(state_ns + "tip_state", EndPointState)
-        self.pub_js = state_topic_publisher(root + "joint_states", JointState)
-        self.pub_js_twin = state_topic_publisher(state_ns + "joint_states", JointState)
-        self.pub_limits = rospy.Publisher(ns + "joint_limits", JointLimits, queue_size=1,
+        names = RobotNames(name, setup.robot_namespace)
+        self.ns = names.ns
+        self.pub_robot = state_topic_publisher(names.robot_state, RobotState)
+        self.pub_tip = state_topic_publisher(names.tip_state, EndPointState)
+        self.pub_js = state_topic_publisher(names.joint_states, JointState)
+        self.pub_js_twin = state_topic_publisher(names.state_joint_states, JointState)
+        self.pub_limits = rospy.Publisher(names.joint_limits, JointLimits, queue_size=1,
                                           latch=True)
         self.pub_limits.publish(joint_limits_message(self.prefix))
-        self.pub_truth = state_topic_publisher(ns + "applied_wrench", WrenchStamped)
+        self.pub_truth = state_topic_publisher(names.applied_wrench, WrenchStamped)
         self.truth_msg = WrenchStamped()
         self.truth_msg.header.frame_id = self.prefix + "panda_link0"
-        self.sub_cmd = rospy.Subscriber(ns + "motion_controller/arm/joint_commands", JointCommand,
+        self.sub_cmd = rospy.Subscriber(names.joint_commands, JointCommand,
                                         self._on_command, queue_size=1, tcp_nodelay=True)
-        rospy.Subscriber(ns + "motion_controller/arm/joint_command_timeout", Float64,
-                         self._on_timeout, queue_size=1)
-        rospy.Subscriber(ns + "arm/set_speed_ratio", Float64, self._on_speed_ratio, queue_size=1)
+        rospy.Subscriber(names.joint_command_timeout, Float64, self._on_timeout, queue_size=1)
+        rospy.Subscriber(names.set_speed_ratio, Float64, self._on_speed_ratio, queue_size=1)
         if name:  # a per-robot e-stop besides the world's /sim_estop
-            rospy.Subscriber(root + "sim_estop", Bool, lambda m: self.set_user_stop(
-                bool(m.data), source=root + "sim_estop"), queue_size=1)
-        rospy.Service(ns + "reset", ResetArm, self._srv_reset)
+            rospy.Subscriber(names.robot_estop, Bool, lambda m: self.set_user_stop(
+                bool(m.data), source=names.robot_estop), queue_size=1)
+        rospy.Service(names.reset_arm, ResetArm, self._srv_reset)
         # franka_control's error recovery: an empty goal clears a reflex. Served at the root
         # (franka_ros) and in the robot namespace (franka_ros_interface's RobotEnable, which
         # publishes raw goals with empty ids at 100 Hz: each is a goal of its own, answered at
         # once, so none waits behind or replaces another)
         self.recovery_servers = []
-        for action_ns in (root + "franka_control/error_recovery",
-                          ns + "franka_control/error_recovery"):
+        for action_ns in names.error_recovery:
             server = actionlib.ActionServer(action_ns, ErrorRecoveryAction, self._on_recovery,
                                             auto_start=False)
             server.start()
             self.recovery_servers.append(server)
-        for service in COLLISION_BEHAVIOR_SERVICES:
-            rospy.Service(root + service, SetForceTorqueCollisionBehavior,
-                          self._srv_collision_behavior)
-        self.controller_manager = ControllerManagerServices(self, root)
-        self.trajectory_server = TrajectoryActionServer(self, root)
+        for service in names.collision_behavior:
+            rospy.Service(service, SetForceTorqueCollisionBehavior, self._srv_collision_behavior)
+        self.controller_manager = ControllerManagerServices(context, sim_arm, names, self.prefix)
+        self.trajectory_server = TrajectoryActionServer(context, sim_arm, names, self.prefix)
+        self.gripper_servers = GripperActionServers(context, sim_arm, names, self.prefix,
+                                                    setup.gripper_publish_rate_hz)
 
     # -- inputs ----------------------------------------------------------------------------
     def _on_command(self, msg):
-        node = self.node
-        if msg.header.stamp and not node.use_sim_time:
+        context, clock = self.context, self.context.clock
+        stamp = msg.header.stamp
+        wall_age_s = clock.wall_age_s(stamp)
+        if wall_age_s is not None:
             # a client that echoes the state's stamp lets us time the state-to-command loop
-            node.stats.command_latency((rospy.Time.now() - msg.header.stamp).to_sec())
+            context.stats.command_latency(wall_age_s)
         names = msg.names
         if self.prefix:  # accept 'robot1/panda_joint1' and plain 'panda_joint1'
             names = [n[len(self.prefix):] if n.startswith(self.prefix) else n for n in names]
         parsed = parse_joint_command(msg.mode, names, msg.position, msg.velocity, msg.effort)
         if isinstance(parsed, CommandRejection):
-            node.reject("joint_command/" + parsed.kind, f"{self.ns} JointCommand: "
-                        + parsed.message + "; the arm keeps doing what it did")
+            context.reject("joint_command/" + parsed.kind, f"{self.ns} JointCommand: "
+                           + parsed.message + "; the arm keeps doing what it did")
             return
-        stamp = msg.header.stamp
-        wall_age_s = None if node.use_sim_time or stamp.is_zero() else \
-            (rospy.Time.now() - stamp).to_sec()
-        with node.lock:
-            now = node.sim_time_s
-            state_s = None
-            if self.robot.status.robot_mode not in robot_modes.STOPPED:
-                p = self.robot.params
-                verdict = self.watchdog.command_received(
-                    stamp.to_nsec(), now,
-                    now - stamp.to_sec() if node.use_sim_time else wall_age_s,
-                    max(p.command_timeout_s, p.command_stale_s))
-                if verdict.reflex:
-                    self.robot.trigger_reflex({ERROR_COMMUNICATION})
-                    rospy.logerr("panda_sim: %scommunication reflex at t=%.3f s: %s; the arm is "
-                                 "braked and held; clear with franka_control/error_recovery",
-                                 self.prefix, now, verdict.message)
-                    return
-                if not verdict.accept:
-                    node.reject("joint_command/" + verdict.kind, f"{self.ns} JointCommand: "
-                                + verdict.message + "; the arm keeps doing what it did")
-                    return
-                state_s = verdict.state_time_s
+        with context.lock:
+            now = clock.sim_time_s
             try:
-                self.robot.set_command(parsed, now, state_time_s=state_s)
+                verdict = self.sim.take_command(parsed, now, stamp.to_nsec(),
+                                                clock.stamp_age_s(stamp, now, wall_age_s))
             except ValueError as e:
-                node.reject("joint_command/invalid", f"{self.ns} JointCommand: {e}")
+                context.reject("joint_command/invalid", f"{self.ns} JointCommand: {e}")
+                return
+            if verdict.reflex:
+                rospy.logerr("panda_sim: %scommunication reflex at t=%.3f s: %s; the arm is "
+                             "braked and held; clear with franka_control/error_recovery",
+                             self.prefix, now, verdict.message)
+                return
+            if not verdict.accept:
+                context.reject("joint_command/" + verdict.kind, f"{self.ns} JointCommand: "
+                               + verdict.message + "; the arm keeps doing what it did")
                 return
             self.commands_since_state += 1
             self.controller_quiet = False
-            node.new_command.notify_all()
+            context.lock.notify_all()
 
     def _on_timeout(self, msg):
         if not np.isfinite(msg.data):
-            self.node.reject("joint_command_timeout", f"timeout must be finite, got {msg.data}")
+            self.context.reject("joint_command_timeout",
+                                f"timeout must be finite, got {msg.data}")
             return
-        with self.node.lock:
+        with self.context.lock:
             self.robot.set_command_timeout(msg.data)
 
     def _on_speed_ratio(self, msg):
-        with self.node.lock:
+        with self.context.lock:
             try:
                 ratio = self.robot.set_speed_ratio(msg.data)
             except ValueError as e:
-                self.node.reject("set_speed_ratio", f"{self.ns}arm/set_speed_ratio: {e}")
+                self.context.reject("set_speed_ratio", f"{self.ns}arm/set_speed_ratio: {e}")
                 return
         rospy.loginfo("panda_sim: %sposition-mode speed ratio %.3f", self.prefix, ratio)
 
     def set_user_stop(self, active, source):
-        with self.node.lock:
+        with self.context.lock:
             changed = self.robot.set_user_stop(active)
         if changed:
             rospy.logwarn("panda_sim: %s%s by %s", self.prefix,
                           "USER STOP: arm braked and held" if active else "user stop released",
                           source)
 
-    def hold_here(self):
-        """Drop the command and hold the current pose (a stopped motion controller); call
-        under the node's lock."""
-        self.robot.hold_here()
-
     def _srv_reset(self, req):
         q = list(req.joint_positions) or NEUTRAL_Q_RAD.tolist()
         err = validate_joint_positions(q)
         if err:
-            self.node.reject("reset", err + "; the arm was not reset")
+            self.context.reject("reset", err + "; the arm was not reset")
             return ResetArmResponse(False, err)
-        with self.node.lock:
+        with self.context.lock:
             self.sim.reset(q)
-            self.publish_state(self.node.stamp())
+            self.publish_state(self.context.clock.stamp())
         return ResetArmResponse(True, f"reset to {np.round(q, 4).tolist()}")
 
     def _srv_collision_behavior(self, req):
@@ -225,7 +188,7 @@ class RobotInterface:
         contact flags', upper the collision flags' (and the collision reflex's, where it is
         on). A request that is not 7 and 6 finite values >= 0 with lower <= upper is refused
         and changes nothing."""
-        with self.node.lock:
+        with self.context.lock:
             try:
                 thresholds = ContactThresholds.from_collision_behavior(
                     req, collision_reflex=self.sim.contact_thresholds.collision_reflex)
@@ -235,9 +198,9 @@ class RobotInterface:
                 self.sim.set_contact_thresholds(thresholds)
                 error = ""
         if error:
-            self.node.reject("set_force_torque_collision_behavior",
-                             f"{self.prefix}set_force_torque_collision_behavior: {error}; the "
-                             "thresholds are unchanged")
+            self.context.reject("set_force_torque_collision_behavior",
+                                f"{self.prefix}set_force_torque_collision_behavior: {error}; "
+                                "the thresholds are unchanged")
             return SetForceTorqueCollisionBehaviorResponse(False, error)
         rospy.loginfo("panda_sim: %scontact thresholds %s Nm / %s, collision thresholds %s Nm / "
                       "%s (N, Nm)", self.prefix, thresholds.joint_contact_nm.tolist(),
@@ -247,7 +210,7 @@ class RobotInterface:
 
     def _on_recovery(self, goal_handle):
         goal_handle.set_accepted()
-        with self.node.lock:
+        with self.context.lock:
             cleared = self.robot.clear_reflex()
             errors = sorted(self.robot.status.last_motion_errors) if cleared else []
         if cleared:
@@ -266,12 +229,12 @@ class RobotInterface:
     def report(self, events):
         """Log what one step of this arm produced (:class:`~panda_sim.sim.world.StepEvents`)."""
         if events.estimator_error:
-            self.node.reject("force_estimate", f"{self.prefix}estimator refused a sample: "
-                             + events.estimator_error)
+            self.context.reject("force_estimate", f"{self.prefix}estimator refused a sample: "
+                                + events.estimator_error)
         if events.collision_errors:
             rospy.logerr("panda_sim: %scollision reflex at t=%.3f s (estimated wrench %s N); "
                          "the arm is braked and held; clear with franka_control/error_recovery",
-                         self.prefix, self.node.sim_time_s,
+                         self.prefix, self.context.clock.sim_time_s,
                          np.round(self.sim.estimate.wrench_o[:3], 1).tolist())
         if events.reflex_errors:
             q, dq = self.sim.terms.q_rad, self.sim.terms.dq_radps
@@ -280,19 +243,16 @@ class RobotInterface:
                    for i in range(7) if abs(dq[i]) > lim.dq_max_radps[i]
                    or not lim.q_min_rad[i] <= q[i] <= lim.q_max_rad[i]]
             rospy.logerr("panda_sim: %sreflex at t=%.3f s: %s at %s; the arm is braked and "
-                         "held", self.prefix, self.node.sim_time_s,
+                         "held", self.prefix, self.context.clock.sim_time_s,
                          ", ".join(sorted(events.reflex_errors)), ", ".join(bad))
 
     def publish_state(self, stamp):
-        """Publish this state now (on the loop, under the node's lock): RobotState,
+        """Publish this state now (on the loop, under the world's lock): RobotState,
         EndPointState, both JointStates and the ground-truth wrench, all of one instant."""
         robot, sim = self.robot, self.sim
-        now = self.node.sim_time_s
+        now = self.context.clock.sim_time_s
         self.commands_since_state = 0
-        if robot.status.robot_mode in robot_modes.STOPPED or \
-                not robot.command_is_fresh(now):
-            self.watchdog.end_stream()
-        self.watchdog.state_published(stamp.to_nsec(), now)
+        sim.state_published(stamp.to_nsec(), now)
         est = sim.estimate
         rs, tip, js = self.builder.fill(stamp, now, sim.terms, robot.status,
                                         est.tau_ext_filtered_nm, est.wrench_o, est.wrench_k,

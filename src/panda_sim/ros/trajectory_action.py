@@ -16,13 +16,20 @@ MONITOR_RATE_HZ = 100.0
 
 
 class TrajectoryActionServer:
-    def __init__(self, robot, root):
-        self.robot = robot
+    """:param context: the simulator's :class:`~panda_sim.ros.sim_context.SimContext`;
+    :param sim_arm: the arm's :class:`~panda_sim.sim.world.SimulatedArm`;
+    :param names: its :class:`~panda_sim.model.interface_names.RobotNames`;
+    :param prefix: its joints' prefix ("" or "robot1/")."""
+
+    def __init__(self, context, sim_arm, names, prefix):
+        self.context = context
+        self.sim = sim_arm
+        self.prefix = prefix
         self.active = None   # (goal handle, TrajectoryExecution)
-        self.names = [robot.prefix + n for n in ARM_JOINT_NAMES]
+        self.names = [prefix + n for n in ARM_JOINT_NAMES]
         self.server = actionlib.ActionServer(
-            root + "position_joint_trajectory_controller/follow_joint_trajectory",
-            FollowJointTrajectoryAction, self._on_goal, self._on_cancel, auto_start=False)
+            names.follow_joint_trajectory, FollowJointTrajectoryAction, self._on_goal,
+            self._on_cancel, auto_start=False)
         self.server.start()
         rospy.Timer(rospy.Duration(1.0 / MONITOR_RATE_HZ), self._monitor)
 
@@ -33,33 +40,31 @@ class TrajectoryActionServer:
                              [p.positions for p in tr.points], [p.velocities for p in tr.points],
                              [(t.name, t.position) for t in g.path_tolerance],
                              [(t.name, t.position) for t in g.goal_tolerance],
-                             g.goal_time_tolerance.to_sec(), prefix=self.robot.prefix)
-        node = self.robot.node
+                             g.goal_time_tolerance.to_sec(), prefix=self.prefix)
+        context, clock = self.context, self.context.clock
         if not isinstance(goal, Outcome):
-            with node.lock:
-                now = node.sim_time_s
-                start = None if tr.header.stamp.is_zero() else \
-                    node._ros_time_to_sim_s(tr.header.stamp)
-                execution = start_execution(goal, start, now, *self.robot.arm.joint_state())
+            with context.lock:
+                now = clock.sim_time_s
+                start = None if tr.header.stamp.is_zero() else clock.to_sim_s(tr.header.stamp)
+                execution = start_execution(goal, start, now, *self.sim.arm.joint_state())
                 if not isinstance(execution, Outcome):
                     previous = self.active
                     handle.set_accepted()
-                    self.robot.robot.set_trajectory(execution, now)
+                    self.sim.robot.set_trajectory(execution, now)
                     self.active = (handle, execution)
                     if previous is not None:
                         previous[0].set_canceled(self._result(previous[1].outcome),
                                                  "replaced by a new goal")
                     return
             goal = execution
-        node.reject("follow_joint_trajectory", f"trajectory goal rejected: {goal.message}")
+        context.reject("follow_joint_trajectory", f"trajectory goal rejected: {goal.message}")
         handle.set_rejected(self._result(goal), goal.message)
 
     def _on_cancel(self, handle):
-        node = self.robot.node
-        with node.lock:
+        with self.context.lock:
             if self.active is None or self.active[0] != handle:
                 return
-            self.robot.hold_here()
+            self.sim.robot.hold_here()
             self.active = None
         handle.set_canceled(FollowJointTrajectoryResult(), "canceled: holding the pose")
 
@@ -70,7 +75,7 @@ class TrajectoryActionServer:
         return FollowJointTrajectoryResult(error_code=outcome.code, error_string=outcome.message)
 
     def _monitor(self, _event):
-        with self.robot.node.lock:
+        with self.context.lock:
             if self.active is None:
                 return
             handle, execution = self.active
@@ -81,7 +86,7 @@ class TrajectoryActionServer:
             if outcome.succeeded:
                 handle.set_succeeded(self._result(outcome), outcome.message)
             else:
-                rospy.logwarn("panda_sim: %strajectory aborted: %s", self.robot.prefix,
+                rospy.logwarn("panda_sim: %strajectory aborted: %s", self.prefix,
                               outcome.message)
                 handle.set_aborted(self._result(outcome), outcome.message)
         elif sample is not None:

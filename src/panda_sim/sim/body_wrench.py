@@ -165,3 +165,46 @@ class WrenchSchedule:
 
     def __len__(self):
         return len(self._wrenches)
+
+
+class WorldBodies:
+    """The bodies of several arms under Gazebo's ``model::body`` names, for one
+    :class:`WrenchSchedule` of the world.
+
+    :param models: ``[(model_name, arm), ...]`` with each arm a
+        :class:`~panda_sim.sim.world.SimulatedArm` (its ``lumped`` links and ``arm``); a bare
+        link name means the first model's.
+    """
+
+    def __init__(self, models):
+        self.lumped = {}    # "model::link" -> "model::body"
+        self._bodies = {}   # "model::body" -> (arm, body link)
+        self._arms = [arm for _, arm in models]
+        self._first = models[0][0]
+        for model_name, arm in models:
+            for link, body in arm.lumped.items():
+                self.lumped[f"{model_name}::{link}"] = f"{model_name}::{body}"
+                self._bodies[f"{model_name}::{body}"] = (arm, body)
+
+    def names(self):
+        """The :class:`BodyNames` of a :class:`WrenchSchedule` keyed by these full names."""
+        return BodyNames(self.lumped, model_name=None)
+
+    def resolve(self, name):
+        """A request's body name as ``model::link`` (None if no such link)."""
+        if "::" not in name:
+            name = f"{self._first}::{name}"
+        return name if name in self.lumped else None
+
+    def rotation(self, key):
+        """World-from-body rotation (3x3) of a ``model::link`` or ``model::body``."""
+        arm, body = self._bodies[self.lumped.get(key, key)]
+        return arm.arm.link_pose(body)[:3, :3]
+
+    def per_arm(self, active):
+        """``{arm: {body link: (force_n, torque_nm)}}`` of :meth:`WrenchSchedule.active`'s
+        summed wrenches (None when there are none)."""
+        if not active:
+            return None
+        return {arm: {self._bodies[k][1]: fw for k, fw in active.items()
+                      if self._bodies[k][0] is arm} for arm in self._arms}

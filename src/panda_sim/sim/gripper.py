@@ -34,10 +34,12 @@ fails ("replaced"). A command that has not finished after its travel time plus
 import math
 from dataclasses import dataclass
 
+from panda_sim.model.interface_names import (GRIPPER_GRASP, GRIPPER_HOMING, GRIPPER_MOVE,
+                                             GRIPPER_STOP)
 from panda_sim.model.validation import non_negative
 
-#: command kinds (the action names)
-HOMING, MOVE, GRASP, STOP = "homing", "move", "grasp", "stop"
+#: command kinds, named as franka_gripper's actions
+HOMING, MOVE, GRASP, STOP = GRIPPER_HOMING, GRIPPER_MOVE, GRIPPER_GRASP, GRIPPER_STOP
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,9 @@ one physics step.
 
 :class:`SimulatedArm` is one Panda as the simulator runs it: the PyBullet arm (the plant), the
 robot's model of it (:class:`~panda_sim.model.dynamics.PandaDynamics`), its controller box
-(:class:`~panda_sim.sim.simulated_robot.SimulatedRobot`), its force estimator and its hand
+(:class:`~panda_sim.sim.simulated_robot.SimulatedRobot`), its command watchdog
+(:class:`~panda_sim.sim.command_watchdog.CommandWatchdog`: :meth:`SimulatedArm.take_command` is
+the whole decision on an arriving command), its force estimator and its hand
 (:class:`~panda_sim.sim.gripper.Gripper`). :class:`SimWorld` steps them all: per step, each arm
 decides its torques and updates its estimate from the state observed after the previous step
 (read once, model evaluated once), its gripper advances its command and drives the fingers,
@@ -24,6 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from panda_sim.model import robot_modes
+from panda_sim.sim.command_watchdog import ERROR_COMMUNICATION, CommandVerdict, CommandWatchdog
 from panda_sim.sim.contact_monitor import contact_flags
 from panda_sim.model.dynamics import PandaDynamics
 from panda_sim.sim.external_force_estimator import ExternalForceEstimator
@@ -60,14 +64,17 @@ class SimulatedArm:
     :param sensors: what the robot measures of the joints (a
         :class:`~panda_sim.sim.joint_sensors.JointSensors`; default exact).
     :param gripper_params: :class:`~panda_sim.sim.gripper.GripperParams` (default the Franka Hand).
+    :param watchdog_params: :class:`~panda_sim.sim.command_watchdog.WatchdogParams`.
     """
 
     def __init__(self, arm, dt_s, robot_params, estimator_params, contact_thresholds,
-                 model=None, sensors=None, gripper_params=None):
+                 model=None, sensors=None, gripper_params=None, watchdog_params=None):
         self.arm = arm
         self.sensors = sensors or JointSensors()
         self.model = model or PandaDynamics(ee_tcp=arm.ee_tcp)
         self.robot = SimulatedRobot(arm, dt_s, robot_params, model=self.model)
+        #: the command stream: which state a command answers, old stamps, the success rate
+        self.watchdog = CommandWatchdog(watchdog_params)
         # the external force as a real Panda knows it: estimated from joint signals with the
         # robot's model, never read back from the applied wrench
         self.estimator = ExternalForceEstimator(estimator_params)
@@ -96,6 +103,42 @@ class SimulatedArm:
         self.estimate = self.estimator.output
         self._contact = None
         self.observe()
+
+    def take_command(self, command, now_s, stamp_ns=0, stamp_age_s=None):
+        """An arriving :class:`~panda_sim.sim.joint_command.ParsedCommand`, received at simulated
+        time ``now_s``: judged by the watchdog (unless the arm is stopped), then taken by the
+        controller box, answering the state the watchdog matched it to.
+
+        :param stamp_ns: its header stamp (ns); 0 = none.
+        :param stamp_age_s: the stamp's age on the caller's clock, or None.
+        :returns: the :class:`~panda_sim.sim.command_watchdog.CommandVerdict`; not ``accept``:
+            refused (the arm keeps doing what it did) or, with ``reflex``, a communication
+            reflex (the arm is braked and held).
+        :raises ValueError: a command missing an array its mode needs (``set_command``).
+        """
+        robot = self.robot
+        state_s = None
+        verdict = CommandVerdict(True, now_s)
+        if robot.status.robot_mode not in robot_modes.STOPPED:
+            p = robot.params
+            verdict = self.watchdog.command_received(stamp_ns, now_s, stamp_age_s,
+                                                     max(p.command_timeout_s, p.command_stale_s))
+            if verdict.reflex:
+                robot.trigger_reflex({ERROR_COMMUNICATION})
+                return verdict
+            if not verdict.accept:
+                return verdict
+            state_s = verdict.state_time_s
+        robot.set_command(command, now_s, state_time_s=state_s)
+        return verdict
+
+    def state_published(self, stamp_ns, now_s):
+        """A state of this arm with this stamp (ns) was published at simulated time ``now_s``:
+        the watchdog's stream ends once the arm is stopped or its command timed out."""
+        robot = self.robot
+        if robot.status.robot_mode in robot_modes.STOPPED or not robot.command_is_fresh(now_s):
+            self.watchdog.end_stream()
+        self.watchdog.state_published(stamp_ns, now_s)
 
     def observe(self):
         """Read the state the last physics step left (once) as the joint sensors measure it,
@@ -188,6 +231,8 @@ class SimWorld:
         self.dt_s = float(dt_s)
         self.physics = PyBulletWorld(time_step_s=self.dt_s, gui=gui)
         self.arms = []
+        #: ``(Box, body id)`` of each obstacle (:mod:`panda_sim.sim.obstacles`)
+        self.obstacles = []
         self.step_count = 0
 
     @property
@@ -195,13 +240,26 @@ class SimWorld:
         return self.step_count * self.dt_s
 
     def add_arm(self, robot_params, estimator_params, contact_thresholds, model=None,
-                sensors=None, gripper_params=None, **arm_kwargs):
+                sensors=None, gripper_params=None, watchdog_params=None, **arm_kwargs):
         """A new arm (``arm_kwargs`` go to :class:`~panda_sim.sim.pybullet_arm.PyBulletArm`)."""
         arm = SimulatedArm(self.physics.add_arm(**arm_kwargs), self.dt_s, robot_params,
                            estimator_params, contact_thresholds, model=model, sensors=sensors,
-                           gripper_params=gripper_params)
+                           gripper_params=gripper_params, watchdog_params=watchdog_params)
         self.arms.append(arm)
         return arm
+
+    def add_obstacle(self, box):
+        """An obstacle (a :class:`~panda_sim.sim.obstacles.Box`) in the world; its body id."""
+        body = self.physics.add_box(box.position_m, box.size_m, box.orientation_xyzw,
+                                    box.mass_kg, box.friction)
+        self.obstacles.append((box, body))
+        return body
+
+    def obstacle_poses(self):
+        """``(position_m, orientation_xyzw)`` of each dynamic obstacle now, None for a static
+        one (it stays where it was put)."""
+        return [self.physics.body_pose(body) if box.dynamic else None
+                for box, body in self.obstacles]
 
     def step(self, wrenches=None):
         """One physics step of every arm; ``wrenches`` maps an arm to its body wrenches.
