@@ -12,6 +12,7 @@ import time
 
 import rospy
 
+from panda_sim.model.interface_names import JOINT_COMMANDS, SIMULATOR_NAMESPACE, in_namespace
 from panda_sim.msg import JointCommand
 from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.ros.robot_state_listener import RobotStateListener
@@ -24,7 +25,7 @@ def main():
     rospy.init_node("bench_client")
     stats_path = rospy.get_param("~stats_path", "")
     ctrl = TaskSpaceController()
-    pub = rospy.Publisher("panda_simulator/motion_controller/arm/joint_commands", JointCommand,
+    pub = rospy.Publisher(in_namespace(SIMULATOR_NAMESPACE, JOINT_COMMANDS), JointCommand,
                           queue_size=1, tcp_nodelay=True)
     msg = JointCommand(mode=JointCommand.TORQUE_MODE, names=list(ARM_JOINT_NAMES))
     answered = [0]
@@ -39,7 +40,7 @@ def main():
         if now - samples[-1][0] >= SAMPLE_PERIOD_S:
             samples.append([now, answered[0]])
 
-    RobotStateListener(on_state, robot_namespace="panda_simulator")
+    RobotStateListener(on_state, robot_namespace=SIMULATOR_NAMESPACE)
     rospy.spin()
     if stats_path:
         samples.append([time.monotonic(), answered[0]])

@@ -8,19 +8,22 @@ the few-seconds versions the tests run.
 from dataclasses import dataclass, field
 from typing import Tuple
 
-SIM = "/panda_simulator/"
-STATE = SIM + "custom_franka_state_controller/"
-TIP_STATE = STATE + "tip_state"
-ROBOT_STATE = STATE + "robot_state"
-JOINT_STATES = "/joint_states"
-APPLIED = SIM + "applied_wrench"
-CTRL = "/panda_controller/"
-GOAL = CTRL + "goal"
-PATH = CTRL + "path"
-EVENTS = CTRL + "events"
-MODE = CTRL + "compliance/mode"
-ROSOUT = "/rosout"
-RUN_MARKER = "/reproduce/run"
+from panda_sim.model import interface_names as names
+
+#: the recorded topics (:mod:`panda_sim.model.interface_names`), of the single robot
+_ROBOT = names.RobotNames()
+SIM = _ROBOT.ns
+TIP_STATE = _ROBOT.tip_state
+ROBOT_STATE = _ROBOT.robot_state
+JOINT_STATES = _ROBOT.joint_states
+APPLIED = _ROBOT.applied_wrench
+CTRL = names.private(names.CONTROLLER_NODE, "")
+GOAL = CTRL + names.GOAL
+PATH = CTRL + names.PATH
+EVENTS = CTRL + names.EVENTS
+MODE = CTRL + names.law_mode("compliance")
+ROSOUT = names.ROSOUT
+RUN_MARKER = names.RUN_MARKER
 
 #: Topics of a controller experiment (the run marker is published by the driver).
 CONTROLLER_TOPICS = (TIP_STATE, APPLIED, GOAL, PATH, EVENTS, MODE, ROSOUT, RUN_MARKER)

@@ -19,6 +19,8 @@ Defaults that belong to a library object are taken from it.
 from panda_sim.features.admittance import AdmittanceParams
 from panda_sim.features.compliance import ComplianceParams, ReleaseBehaviour
 from panda_sim.model.force_sign import ENVIRONMENT_ON_ROBOT, FORCE_SIGN_NAMES
+from panda_sim.model import interface_names as names
+from panda_sim.model.interface_names import CONTROLLER_MARKERS
 from panda_sim.features.operational_space_control import OscGains
 from panda_sim.model.parameter_table import Parameter, ParameterTable
 from panda_sim.features.paths import path_param_types
@@ -91,9 +93,9 @@ CONTROLLER_PARAMETERS = ParameterTable("panda_controller", summary=(
     "each is an arg of launch/controller.launch; the live ones are dynamic_reconfigure "
     "parameters (cfg/Controller.cfg), validated by the node on every update."), parameters=[
     # -- static
-    Parameter("robot_namespace", "panda_simulator", "",
-              "<ns>/custom_franka_state_controller/{robot_state,tip_state}, "
-              "<ns>/motion_controller/arm/joint_commands", section=_PACING),
+    Parameter("robot_namespace", names.SIMULATOR_NAMESPACE, "",
+              f"<ns>/{names.STATE_CONTROLLER}{{robot_state,tip_state}}, "
+              f"<ns>/{names.JOINT_COMMANDS}", section=_PACING),
     Parameter("base_frame", "panda_link0", "", "frame_id of everything published",
               section=_PACING),
     Parameter("rate_hz", 1000.0, "Hz",
@@ -176,7 +178,7 @@ CONTROLLER_PARAMETERS = ParameterTable("panda_controller", summary=(
               choices=tuple(b.value for b in ReleaseBehaviour), section=_COMPLIANCE),
     Parameter("force_source", "estimate", "",
               "estimate: tip_state.O_F_ext_hat_K; applied_wrench: the simulator's ground truth "
-              "<ns>/applied_wrench (experiments)", choices=("estimate", "applied_wrench"),
+              f"<ns>/{names.APPLIED_WRENCH} (experiments)", choices=("estimate", "applied_wrench"),
               section=_COMPLIANCE),
     Parameter("force_sign", ENVIRONMENT_ON_ROBOT, "",
               "how the estimate is signed (the simulator's ~force_sign; libfranka: "
@@ -194,7 +196,7 @@ CONTROLLER_PARAMETERS = ParameterTable("panda_controller", summary=(
               section=_SHOWS),
     Parameter("marker_rate_hz", 10.0, "Hz", "the MarkerArray", **_NON_NEGATIVE,
               section=_SHOWS),
-    Parameter("markers_topic", "/panda_sim/markers", "",
+    Parameter("markers_topic", CONTROLLER_MARKERS, "",
               "the MarkerArray topic (rviz/panda.rviz and rviz/features.rviz show it)",
               section=_SHOWS),
     Parameter("force_arrow_mpn", 0.005, "m/N", "force arrows: length per newton",

@@ -103,6 +103,12 @@ def private(node, name):
     return f"/{node}/{name}"
 
 
+def in_namespace(namespace, name):
+    """``name`` under a client's ``~robot_namespace`` as it is given: a relative namespace
+    (``panda_simulator``) stays relative, so that it resolves in the client's own namespace."""
+    return namespace.rstrip("/") + "/" + name
+
+
 def robot_root(robot_name=""):
     """The root namespace of a robot: ``/`` for the single robot, ``/<name>/`` otherwise."""
     name = robot_name.strip("/")
@@ -114,8 +120,8 @@ class RobotNames:
     """The absolute names of one robot.
 
     :param robot_name: "" for the single robot at the root, else its name (``robot1``).
-    :param robot_namespace: panda_simulator's namespace, under the robot's root; an absolute
-        namespace (``/panda_simulator``) is taken as given (a client's ``~robot_namespace``).
+    :param robot_namespace: panda_simulator's namespace, under the robot's root (slashes
+        around it are ignored).
     """
 
     robot_name: str = ""
@@ -128,8 +134,6 @@ class RobotNames:
     @property
     def ns(self):
         """``<root><robot_namespace>/``."""
-        if self.robot_namespace.startswith("/"):
-            return self.robot_namespace.rstrip("/") + "/"
         return self.root + self.robot_namespace.strip("/") + "/"
 
     def in_ns(self, name):

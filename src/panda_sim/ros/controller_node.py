@@ -26,7 +26,9 @@ from std_srvs.srv import Trigger, TriggerResponse
 from visualization_msgs.msg import InteractiveMarkerFeedback, MarkerArray
 
 from panda_sim.cfg import ControllerConfig as ReconfigureType
+from panda_sim.model import interface_names as names
 from panda_sim.model.force_sign import force_env_on_robot_n
+from panda_sim.model.interface_names import in_namespace
 from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS, TUNING_DEFAULTS
 from panda_sim.msg import JointCommand
 from panda_sim.model.panda_model import ARM_JOINT_NAMES
@@ -82,35 +84,39 @@ class ControllerNode:
         self._every_console = PeriodGate(cfg.console_period_s, zero_period_due=False)
         self._path_points = None if self.path is None else viz.path_samples_m(self.path)
 
-        ns = cfg.robot_namespace.rstrip("/")
-        self.pub_cmd = rospy.Publisher(ns + "/motion_controller/arm/joint_commands", JointCommand,
+        ns = cfg.robot_namespace
+        self.pub_cmd = rospy.Publisher(in_namespace(ns, names.JOINT_COMMANDS), JointCommand,
                                        queue_size=10, tcp_nodelay=True)  # 10: a recorder keeps up
                                        # through a stall (the simulator reads only the newest)
         self.cmd = JointCommand(mode=JointCommand.TORQUE_MODE, names=list(ARM_JOINT_NAMES))
-        self.pub_goal = rospy.Publisher("~goal", PoseStamped, queue_size=10)
-        self.pub_detected = rospy.Publisher("~force/detected", WrenchStamped, queue_size=10)
-        self.pub_filtered = rospy.Publisher("~force/filtered", WrenchStamped, queue_size=10)
+        self.pub_goal = rospy.Publisher("~" + names.GOAL, PoseStamped, queue_size=10)
+        self.pub_detected = rospy.Publisher("~" + names.FORCE_DETECTED, WrenchStamped,
+                                            queue_size=10)
+        self.pub_filtered = rospy.Publisher("~" + names.FORCE_FILTERED, WrenchStamped,
+                                            queue_size=10)
         self.pub_markers = rospy.Publisher(cfg.markers_topic, MarkerArray, queue_size=1)
-        self.pub_events = rospy.Publisher("~events", String, queue_size=20)
-        self.pub_path = rospy.Publisher("~path", Path, queue_size=1, latch=True)
+        self.pub_events = rospy.Publisher("~" + names.EVENTS, String, queue_size=20)
+        self.pub_path = rospy.Publisher("~" + names.PATH, Path, queue_size=1, latch=True)
         if cfg.law in ("compliance", "admittance"):  # ~compliance/mode, ~admittance/mode
-            self.pub_mode = rospy.Publisher(f"~{cfg.law}/mode", String, queue_size=5, latch=True)
+            self.pub_mode = rospy.Publisher("~" + names.law_mode(cfg.law), String, queue_size=5,
+                                            latch=True)
         if cfg.law == "compliance":
-            self.pub_profile = rospy.Publisher("~compliance/profile", String, queue_size=1,
-                                               latch=True)
+            self.pub_profile = rospy.Publisher("~" + names.COMPLIANCE_PROFILE, String,
+                                               queue_size=1, latch=True)
         self.marker_server = None
         self._last_dr_config = None
         self.reconfigure = ReconfigureServer(ReconfigureType, self._on_reconfigure)
-        rospy.Service("~reset", Trigger, self._srv_reset)
-        rospy.Service("~clear_stop", Trigger, self._srv_clear_stop)
-        rospy.Service("~restart_path", Trigger, self._srv_restart_path)
+        rospy.Service("~" + names.RESET_CONTROLLER, Trigger, self._srv_reset)
+        rospy.Service("~" + names.CLEAR_STOP, Trigger, self._srv_clear_stop)
+        rospy.Service("~" + names.RESTART_PATH, Trigger, self._srv_restart_path)
         self._joints = None  # (q, dq): <ns>/custom_franka_state_controller/joint_states
         self._joint_index = None
         self._joint_count = 0
-        rospy.Subscriber(ns + "/custom_franka_state_controller/joint_states", JointState,
+        rospy.Subscriber(in_namespace(ns, names.STATE_JOINT_STATES), JointState,
                          self._on_joints, queue_size=1, tcp_nodelay=True)
         if cfg.force_source == "applied_wrench":
-            rospy.Subscriber(ns + "/applied_wrench", WrenchStamped, self._on_applied_wrench,
+            rospy.Subscriber(in_namespace(ns, names.APPLIED_WRENCH), WrenchStamped,
+                             self._on_applied_wrench,
                              queue_size=1, tcp_nodelay=True)
         self.availability = RobotAvailability()
         self._last_state_wall_s = None
@@ -118,12 +124,13 @@ class ControllerNode:
         threading.Thread(target=self._watch_states, name="state_watch", daemon=True).start()
         rospy.loginfo(
             "panda_controller: law %s, profile %s, goal from %s%s%s, %s Hz; waiting for "
-            "%s/custom_franka_state_controller/robot_state", cfg.law,
+            "%s", cfg.law,
             self.law_type.description, cfg.goal_source,
             f" ({cfg.path_type})" if self.path is not None else "",
             f", workspace {cfg.workspace_region.get('type')} ({cfg.workspace_mode})"
             if cfg.workspace_enabled else "",
-            f"{cfg.rate_hz:g}" if cfg.rate_hz > 0 else "state rate", ns)
+            f"{cfg.rate_hz:g}" if cfg.rate_hz > 0 else "state rate",
+            in_namespace(ns, names.ROBOT_STATE))
 
     # -- reporting -------------------------------------------------------------------------
     def _report(self, kind, message, level=rospy.logerr):
@@ -484,7 +491,7 @@ class ControllerNode:
 
 
 def main():
-    rospy.init_node("panda_controller")
+    rospy.init_node(names.CONTROLLER_NODE)
     try:
         ControllerNode()
     except ValueError as exc:

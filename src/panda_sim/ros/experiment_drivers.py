@@ -15,7 +15,8 @@ from geometry_msgs.msg import PoseStamped
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
-from panda_sim.experiments.plan import CTRL, GOAL, RUN_MARKER, trapezoid_layers
+from panda_sim.experiments.plan import EVENTS, GOAL, RUN_MARKER, trapezoid_layers
+from panda_sim.model.interface_names import CLOCK
 from panda_sim.ros.sim_services import ControllerServices, SimulatorServices, checked
 
 #: Set by reproduce's SIGINT/SIGTERM handler: every wait ends with :class:`Interrupted`.
@@ -36,9 +37,9 @@ class RunContext:
         self._now_s = None
         self._goals = 0
         self.marker = rospy.Publisher(RUN_MARKER, String, queue_size=20, latch=True)
-        self._subs = [rospy.Subscriber("/clock", Clock, self._on_clock, queue_size=1),
+        self._subs = [rospy.Subscriber(CLOCK, Clock, self._on_clock, queue_size=1),
                       rospy.Subscriber(GOAL, PoseStamped, self._on_goal, queue_size=1),
-                      rospy.Subscriber(CTRL + "events", String, self._on_event, queue_size=50)]
+                      rospy.Subscriber(EVENTS, String, self._on_event, queue_size=50)]
         self.events = []
         self.sim = SimulatorServices()
         self.controller = ControllerServices()

@@ -6,7 +6,7 @@ import argparse
 import os
 import sys
 
-from panda_sim.experiments.plan import NAMES
+from panda_sim.experiments.plan import NAMES, TIP_STATE
 
 
 def main(argv=None):
@@ -19,8 +19,8 @@ def main(argv=None):
     from panda_sim.ros.experiment_bags import read_runs
     runs = read_runs(a.bag, default_label=os.path.splitext(os.path.basename(a.bag))[0])
     if not runs or all(r.tip_t.size == 0 for r in runs):
-        print(f"plot_bag: {a.bag} has no {'tip_state'} messages: record "
-              "/panda_simulator/custom_franka_state_controller/tip_state", file=sys.stderr)
+        print(f"plot_bag: {a.bag} has no tip_state messages: record {TIP_STATE}",
+              file=sys.stderr)
         return 2
     rep = analysis.analyze(a.experiment, runs)
     plots.write_png(rep, a.out)

@@ -18,6 +18,7 @@ import sys
 import time
 
 from panda_sim.experiments import plan
+from panda_sim.model import interface_names as names
 from panda_sim.ros import processes
 
 
@@ -77,7 +78,7 @@ def run_experiment(exp, out_dir, procs, master, progress):
         _wait_subscribed(master, "/" + recorder_name, plan.RUN_MARKER)
         for i, run in enumerate(exp.runs):
             progress(f"run {i + 1}/{len(exp.runs)} '{run.label}': starting {run.launch}")
-            for ns in ("/panda_controller", "/panda_simulator"):
+            for ns in ("/" + names.CONTROLLER_NODE, "/" + names.SIMULATOR_NODE):
                 try:
                     master.deleteParam(ns)
                 except Exception:  # noqa: BLE001 - not set

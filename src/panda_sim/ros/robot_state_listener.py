@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import rospy
 
+from panda_sim.model.interface_names import ROBOT_STATE, TIP_STATE, in_namespace
 from panda_sim.msg import EndPointState, RobotState
 
 
@@ -81,12 +82,11 @@ class RobotStateListener:
         if latest_only:
             threading.Thread(target=self._worker, name="robot_state_worker",
                              daemon=True).start()
-        ns = robot_namespace.rstrip("/") + "/custom_franka_state_controller/"
         self._subs = [
-            rospy.Subscriber(ns + "robot_state", RobotState, self._on_robot, queue_size=1,
-                             tcp_nodelay=True),
-            rospy.Subscriber(ns + "tip_state", EndPointState, self._on_tip, queue_size=1,
-                             tcp_nodelay=True),
+            rospy.Subscriber(in_namespace(robot_namespace, ROBOT_STATE), RobotState,
+                             self._on_robot, queue_size=1, tcp_nodelay=True),
+            rospy.Subscriber(in_namespace(robot_namespace, TIP_STATE), EndPointState,
+                             self._on_tip, queue_size=1, tcp_nodelay=True),
         ]
 
     def _on_robot(self, msg):

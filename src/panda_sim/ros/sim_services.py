@@ -15,13 +15,13 @@ from geometry_msgs.msg import Wrench
 from std_srvs.srv import Trigger
 
 from panda_sim.experiments.plan import CTRL, SIM
+from panda_sim.model.interface_names import (APPLY_BODY_WRENCH, CLEAR_BODY_WRENCHES, CLEAR_STOP,
+                                             PAUSE, RESET_ARM, RESET_CONTROLLER, RESTART_PATH,
+                                             RESUME, STEP)
 from panda_sim.srv import ApplyBodyWrench, BodyRequest, ResetArm, StepSimulation
 
 #: The body the thesis pushes (Gazebo's ``model::link`` name of the hand's link).
 BODY = "panda::panda_link7"
-#: Gazebo's wrench services (the simulator serves them under these names).
-APPLY_BODY_WRENCH = "/gazebo/apply_body_wrench"
-CLEAR_BODY_WRENCHES = "/gazebo/clear_body_wrenches"
 
 
 class ServiceRefused(RuntimeError):
@@ -40,17 +40,17 @@ class SimulatorServices:
 
     def __init__(self, namespace=SIM):
         self.namespace = namespace
-        self.pause = rospy.ServiceProxy(namespace + "pause", Trigger)
-        self.resume = rospy.ServiceProxy(namespace + "resume", Trigger)
-        self.step = rospy.ServiceProxy(namespace + "step", StepSimulation)
-        self.reset_arm = rospy.ServiceProxy(namespace + "reset", ResetArm)
+        self.pause = rospy.ServiceProxy(namespace + PAUSE, Trigger)
+        self.resume = rospy.ServiceProxy(namespace + RESUME, Trigger)
+        self.step = rospy.ServiceProxy(namespace + STEP, StepSimulation)
+        self.reset_arm = rospy.ServiceProxy(namespace + RESET_ARM, ResetArm)
         self.apply_wrench = rospy.ServiceProxy(APPLY_BODY_WRENCH, ApplyBodyWrench)
         self.clear_wrenches = rospy.ServiceProxy(CLEAR_BODY_WRENCHES, BodyRequest)
 
     def wait(self, timeout_s, wrenches=True):
         """Wait until the simulator serves them (with ``wrenches``, Gazebo's wrench services
         too: one simulator of several serves those)."""
-        names = [self.namespace + n for n in ("pause", "resume", "step", "reset")]
+        names = [self.namespace + n for n in (PAUSE, RESUME, STEP, RESET_ARM)]
         if wrenches:
             names += [APPLY_BODY_WRENCH, CLEAR_BODY_WRENCHES]
         for name in names:
@@ -86,10 +86,10 @@ class ControllerServices:
 
     def __init__(self, namespace=CTRL):
         self.namespace = namespace
-        self.reset = rospy.ServiceProxy(namespace + "reset", Trigger)
-        self.clear_stop = rospy.ServiceProxy(namespace + "clear_stop", Trigger)
-        self.restart_path = rospy.ServiceProxy(namespace + "restart_path", Trigger)
+        self.reset = rospy.ServiceProxy(namespace + RESET_CONTROLLER, Trigger)
+        self.clear_stop = rospy.ServiceProxy(namespace + CLEAR_STOP, Trigger)
+        self.restart_path = rospy.ServiceProxy(namespace + RESTART_PATH, Trigger)
 
     def wait(self, timeout_s):
-        for name in ("reset", "clear_stop", "restart_path"):
+        for name in (RESET_CONTROLLER, CLEAR_STOP, RESTART_PATH):
             rospy.wait_for_service(self.namespace + name, timeout=timeout_s)

@@ -8,6 +8,7 @@ import numpy as np
 import rospy
 
 from panda_sim.model import robot_modes
+from panda_sim.model.interface_names import ROBOT_STATE, TIP_STATE, in_namespace
 from panda_sim.msg import EndPointState, RobotState
 from panda_sim.ros.params import read_private
 from panda_sim.sim.state_monitor_parameters import STATE_MONITOR_PARAMETERS
@@ -24,16 +25,16 @@ class StateMonitor:
     def __init__(self):
         p = read_private(STATE_MONITOR_PARAMETERS)
         self.period_s = p["period_s"]
-        ns = p["robot_namespace"].rstrip("/")
+        ns = p["robot_namespace"]
         self.count = 0
         self.last = None
         self.last_tip = None
         self.t0 = time.monotonic()
-        rospy.Subscriber(ns + "/custom_franka_state_controller/robot_state", RobotState,
-                         self._on_state, queue_size=1, tcp_nodelay=True)
-        rospy.Subscriber(ns + "/custom_franka_state_controller/tip_state", EndPointState,
-                         self._on_tip, queue_size=1, tcp_nodelay=True)
-        rospy.loginfo("state_monitor: waiting for %s/custom_franka_state_controller/robot_state", ns)
+        rospy.Subscriber(in_namespace(ns, ROBOT_STATE), RobotState, self._on_state, queue_size=1,
+                         tcp_nodelay=True)
+        rospy.Subscriber(in_namespace(ns, TIP_STATE), EndPointState, self._on_tip, queue_size=1,
+                         tcp_nodelay=True)
+        rospy.loginfo("state_monitor: waiting for %s", in_namespace(ns, ROBOT_STATE))
 
     def _on_state(self, msg):
         self.count += 1

@@ -7,6 +7,7 @@ from it.
 """
 from panda_sim.sim.command_watchdog import WatchdogParams
 from panda_sim.sim.external_force_estimator import MASS_ERROR_PATTERNS
+from panda_sim.model import interface_names as names
 from panda_sim.model.force_sign import ENVIRONMENT_ON_ROBOT, FORCE_SIGN_NAMES
 from panda_sim.model.panda_model import NEUTRAL_Q_RAD
 from panda_sim.model.parameter_table import Parameter, ParameterTable
@@ -28,7 +29,7 @@ _JOINT = "joint-space modes, friction and sensor noise"
 SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
     "Parameters of the simulator node (scripts/panda_simulator), private to it (~name); "
     "each is an arg of launch/sim.launch."), parameters=[
-    Parameter("robot_namespace", "panda_simulator", "",
+    Parameter("robot_namespace", names.SIMULATOR_NAMESPACE, "",
               "topics go under <ns>/..., as panda_simulator's", section=_WORLD),
     Parameter("gui", False, "", "PyBullet GUI window (needs a display)", section=_WORLD),
     Parameter("plant", "realistic", "",
@@ -66,7 +67,7 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
               "each finger's distance from the hand centre at the start (the gripper then "
               "moves them: docs/gripper.md)", minimum=0.0, maximum=0.04, section=_WORLD),
     Parameter("gripper_publish_rate_hz", 30.0, "Hz",
-              "/franka_gripper/joint_states rate (franka_gripper's publish_rate default)",
+              f"/{names.GRIPPER_JOINT_STATES} rate (franka_gripper's publish_rate default)",
               minimum=0.0, maximum=1000.0, minimum_exclusive=True, section=_WORLD),
     Parameter("command_timeout_s", _ROBOT.command_timeout_s, "s",
               "hold when no command came for this long (sim time)",
@@ -111,7 +112,7 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
     Parameter("start_paused", False, "", "start paused (use the step/resume services)",
               section=_PACING),
     Parameter("diagnostics_period_s", 1.0, "s",
-              "/diagnostics period: rate, real-time factor, latency, rejections",
+              f"{names.DIAGNOSTICS} period: rate, real-time factor, latency, rejections",
               minimum=0.0, section=_PACING),
     Parameter("robots", [], "",
               "[] one robot at the root; or [{name: robot1, base_position: [x, y, z]}, ...] "
@@ -119,7 +120,7 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
     Parameter("obstacles", [], "m",
               "boxes the arm can hit: [{name: wall, position: [x, y, z], "
               "size: [sx, sy, sz], orientation_xyzw: [0, 0, 0, 1]}, ...] (world frame; "
-              "panda_sim.sim.obstacles, shown on /panda_sim/obstacles); optional mass_kg "
+              f"panda_sim.sim.obstacles, shown on {names.OBSTACLES}); optional mass_kg "
               "(default 0: static; > 0, at most 100 kg: an object the hand can grasp) and "
               "friction (lateral friction coefficient, [0, 10], default PyBullet's 0.5)",
               section=_WORLD),
@@ -171,7 +172,7 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
               "effort is ignored, as on panda_simulator", section=_JOINT),
     Parameter("speed_ratio", _ROBOT.speed_ratio, "",
               "POSITION_MODE speed, share of the joint velocity limits (also the "
-              "arm/set_speed_ratio topic)", minimum=0.0, maximum=1.0, section=_JOINT),
+              f"{names.SET_SPEED_RATIO} topic)", minimum=0.0, maximum=1.0, section=_JOINT),
     Parameter("friction", False, "",
               "the identified joint friction of Gaz et al. 2019 (the thesis: none)",
               section=_JOINT),

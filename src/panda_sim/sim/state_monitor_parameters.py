@@ -3,6 +3,7 @@
 The one declaration: its table in ``docs/parameters.md`` is rendered from
 :data:`STATE_MONITOR_PARAMETERS` (``python3 tools/render_parameters.py``).
 """
+from panda_sim.model.interface_names import ROBOT_STATE, SIMULATOR_NAMESPACE
 from panda_sim.model.parameter_table import Parameter, ParameterTable
 
 STATE_MONITOR_PARAMETERS = ParameterTable("state_monitor", summary=(
@@ -11,8 +12,8 @@ STATE_MONITOR_PARAMETERS = ParameterTable("state_monitor", summary=(
     Parameter("period_s", 2.0, "s",
               "print rate, EE position, mode and errors every this long; 0 = print nothing",
               minimum=0.0),
-    Parameter("robot_namespace", "panda_simulator", "",
-              "reads <ns>/custom_franka_state_controller/robot_state"),
+    Parameter("robot_namespace", SIMULATOR_NAMESPACE, "",
+              f"reads <ns>/{ROBOT_STATE}"),
 ])
 
 __all__ = ["STATE_MONITOR_PARAMETERS"]
