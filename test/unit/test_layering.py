@@ -109,3 +109,26 @@ def test_a_forbidden_edge_is_named(room, source, expected):
 ])
 def test_allowed_edges_pass(room, source):
     assert violations(source, room) == []
+
+
+def private_reaches(source):
+    """``(line, expression)`` of each reach into another object's private member (``x._name``
+    where ``x`` is not ``self`` or ``cls``; dunders aside)."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Attribute) and node.attr.startswith("_") \
+                and not node.attr.startswith("__") \
+                and not (isinstance(node.value, ast.Name) and node.value.id in ("self", "cls")):
+            found.append((node.lineno, ast.unparse(node)))
+    return found
+
+
+@pytest.mark.parametrize("path", sorted((PACKAGE_DIR / "ros").glob("*.py")), ids=lambda p: p.name)
+def test_the_shell_reaches_into_no_private_member(path):
+    found = private_reaches(path.read_text(encoding="utf-8"))
+    assert not found, f"ros/{path.name} reaches into private members: {found}"
+
+
+def test_a_private_reach_is_named():
+    assert private_reaches("def f(node, t):\n    self._own = node._clock(t)\n") == \
+        [(2, "node._clock")]
