@@ -1,28 +1,13 @@
 """The simulator node: PyBullet Pandas on panda_simulator's topics.
 
-The world is :func:`panda_sim.sim.simulator_setup.simulator_setup`'s from the private
-parameters; this node wires it to topics. Names: :mod:`panda_sim.model.interface_names`.
-
-Per robot (see :mod:`panda_sim.ros.robot_interface`; ``<ns>`` is ``~robot_namespace``,
-default ``panda_simulator``, under ``/<robot>/`` when ``~robots`` names several):
-
-* publishes ``<ns>/custom_franka_state_controller/robot_state`` (RobotState),
-  ``<ns>/custom_franka_state_controller/tip_state`` (EndPointState), ``joint_states`` and
-  ``<ns>/custom_franka_state_controller/joint_states`` (JointState), latched
-  ``<ns>/joint_limits`` (JointLimits), ``<ns>/applied_wrench`` (the ground-truth external
-  wrench, for experiments; nothing in the simulator's estimate reads it);
-* subscribes ``<ns>/motion_controller/arm/joint_commands`` (JointCommand) and
-  ``<ns>/motion_controller/arm/joint_command_timeout`` (std_msgs/Float64);
-* service ``<ns>/reset`` (ResetArm);
-* services ``/franka_ros_interface/franka_control/set_force_torque_collision_behavior`` and
-  ``/franka_control/set_force_torque_collision_behavior`` (SetForceTorqueCollisionBehavior:
-  the contact and collision thresholds; under ``/<robot>/`` with several robots);
-* the hand: franka_gripper's actions and ``franka_gripper/joint_states``
-  (:mod:`panda_sim.ros.gripper_actions`).
-
-For the world: ``/clock`` when ``/use_sim_time`` is true, ``/diagnostics``, the services
-``~pause``, ``~resume`` (std_srvs/Trigger), ``~step`` (StepSimulation, while paused) and
-Gazebo's ``/gazebo/apply_body_wrench`` and ``/gazebo/clear_body_wrenches``.
+The world is :func:`panda_sim.sim.simulator_setup.simulator_setup`'s, from the node's private
+parameters; this node wires it to ROS. Per robot (``~robots``), a
+:class:`~panda_sim.ros.robot_interface.RobotInterface` serves panda_simulator's state topics,
+command topics and reset, franka_control's error recovery and collision thresholds, the
+controller manager, the trajectory action and franka_gripper's actions; for the world: ``/clock``
+(with ``/use_sim_time``), ``/diagnostics``, ``/sim_estop``, ``~pause``, ``~resume``, ``~step``
+(while paused) and Gazebo's wrench services (:mod:`panda_sim.ros.wrench_services`). Every name:
+:mod:`panda_sim.model.interface_names`; the list with types: docs/simulator.md.
 
 Pacing: in real time the loop follows wall time with :class:`RealtimePacer` and catches up
 after stalls, one step at a time (commands are taken between any two steps) and publishing
