@@ -40,6 +40,8 @@ from dataclasses import dataclass
 
 #: The franka_msgs/Errors flag of a communication reflex.
 ERROR_COMMUNICATION = "communication_constraints_violation"
+#: The verdict's kind for a command that answers an older state than the newest (FCI rules)
+LATE_ANSWER = "late_answer"
 #: libfranka's control_command_success_rate is over the last 100 cycles.
 SUCCESS_WINDOW_CYCLES = 100
 
@@ -164,7 +166,7 @@ class CommandWatchdog:
                     "(the command timeout)"))
             if known is not None and stamp_ns != self._latest_stamp:
                 self.late_answers += 1
-                return CommandVerdict(False, state_s, kind="late_answer", message=(
+                return CommandVerdict(False, state_s, kind=LATE_ANSWER, message=(
                     f"it answers a state {(self._latest_state_s - known) * 1e3:.1f} ms older "
                     "than the newest: its cycle is missed and the last command reused"))
         self.streaming = True
