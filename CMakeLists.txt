@@ -22,6 +22,8 @@ add_message_files(FILES
   GraspEpsilon.msg
   JointControllerState.msg
   JointControllerStates.msg
+  FrankaState.msg
+  GripperCommand.msg
 )
 add_service_files(FILES
   ApplyBodyWrench.srv
@@ -35,9 +37,15 @@ add_service_files(FILES
   ListControllerTypes.srv
   ReloadControllerLibraries.srv
   SetForceTorqueCollisionBehavior.srv
+  SetFullCollisionBehavior.srv
+  SetLoad.srv
+  SetEEFrame.srv
+  SetKFrame.srv
+  SetJointImpedance.srv
+  SetCartesianImpedance.srv
 )
 add_action_files(FILES ErrorRecovery.action FollowJointTrajectory.action Grasp.action Move.action
-  Homing.action Stop.action)
+  Homing.action Stop.action GripperCommand.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs trajectory_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs actionlib_msgs

@@ -22,7 +22,10 @@ ROOT = Path(__file__).resolve().parent.parent
 #: ``matches`` names the upstream release whose definitions (and md5sums) these equal.
 VENDOR_PACKAGES = {
     "franka_msgs": dict(matches="franka_ros 0.7.1",
-                        msg=["Errors"], srv=["SetForceTorqueCollisionBehavior"],
+                        msg=["Errors", "FrankaState"],
+                        srv=["SetForceTorqueCollisionBehavior", "SetFullCollisionBehavior",
+                             "SetLoad", "SetEEFrame", "SetKFrame", "SetJointImpedance",
+                             "SetCartesianImpedance"],
                         action=["ErrorRecovery"]),
     "franka_core_msgs": dict(matches="franka_ros_interface v0.7.1-dev",
                              msg=["RobotState", "EndPointState", "JointCommand", "JointLimits",
@@ -38,8 +41,8 @@ VENDOR_PACKAGES = {
                                          "ReloadControllerLibraries"],
                                     python={"utils": "src/panda_sim/ros/controller_manager_lister.py"}),
     "control_msgs": dict(matches="control_msgs 1.5 (ROS Noetic)",
-                         msg=["JointTolerance", "JointControllerState"],
-                         action=["FollowJointTrajectory"]),
+                         msg=["JointTolerance", "JointControllerState", "GripperCommand"],
+                         action=["FollowJointTrajectory", "GripperCommand"]),
     "franka_gripper": dict(matches="franka_ros 0.7.1",
                            msg=["GraspEpsilon"], action=["Grasp", "Move", "Homing", "Stop"]),
 }

@@ -21,6 +21,15 @@ REFERENCE_MD5 = {
     "franka_msgs/ErrorRecoveryActionGoal": "4b30be6cd12b9e72826df56b481f40e0",
     # franka_interface_compat.md, "Optional, beyond PS": franka_msgs 0.7.1
     "franka_msgs/SetForceTorqueCollisionBehavior": "b1e592d1b6960bc05e6e3cba1eb02349",
+    # simulator_facts.md, "franka_ros 0.7.1 names": franka_msgs 0.7.1
+    "franka_msgs/FrankaState": "0aaac7d75db94290acd763669ea762b8",
+    "franka_msgs/ErrorRecoveryAction": "d5a016b49f278075666fbc901debbd08",
+    "franka_msgs/SetLoad": "c9a8ec436164dd9cbc1e5e137d358e0b",
+    "franka_msgs/SetEEFrame": "1e4ea5c444c20450d45357b4d238129b",
+    "franka_msgs/SetKFrame": "11b22d30e6a11a7b51828be575a77359",
+    "franka_msgs/SetFullCollisionBehavior": "c6fef9a8ad446db9a39cca3b7bc200d8",
+    "franka_msgs/SetJointImpedance": "f11c4defa2a13040512214f9d77dc982",
+    "franka_msgs/SetCartesianImpedance": "c648a0b1340a53eac0c535568e9b5c60",
     "gazebo_msgs/ApplyBodyWrench": "585b9f9618aa0581b207e2f2d90866bc",
     "gazebo_msgs/BodyRequest": "5eade9afe7f232d78005bd0cafeab755",
     "controller_manager_msgs/ListControllers": "1341feb2e63fa791f855565d0da950d8",
@@ -37,6 +46,10 @@ REFERENCE_MD5 = {
     "control_msgs/FollowJointTrajectoryActionGoal": "cff5c1d533bf2f82dd0138d57f4304bb",
     "control_msgs/FollowJointTrajectoryActionResult": "c4fb3b000dc9da4fd99699380efcc5d9",
     "control_msgs/FollowJointTrajectoryActionFeedback": "d8920dc4eae9fc107e00999cce4be641",
+    # control_msgs 1.5's GripperCommand action (franka_gripper 0.7.1's gripper_action)
+    "control_msgs/GripperCommand": "680acaff79486f017132a7f198d40f08",
+    "control_msgs/GripperCommandAction": "950b2a6ebe831f5d4f4ceaba3d8be01e",
+    "control_msgs/GripperCommandActionGoal": "aa581f648a35ed681db2ec0bf7a82bea",
     # franka_interface_compat.md, "Gripper": franka_gripper 0.7.1
     "franka_gripper/GraspEpsilon": "95b2c5464a6f679bd1dacaf86414f095",
     "franka_gripper/GraspActionGoal": "7bd1a6e7f94ef15bb6dd05cb170e7909",
@@ -50,7 +63,9 @@ REFERENCE_MD5 = {
 }
 SERVICES = {"ApplyBodyWrench", "BodyRequest", "ListControllers", "SwitchController",
             "LoadController", "UnloadController", "ListControllerTypes",
-            "ReloadControllerLibraries", "SetForceTorqueCollisionBehavior"}
+            "ReloadControllerLibraries", "SetForceTorqueCollisionBehavior", "SetLoad",
+            "SetEEFrame", "SetKFrame", "SetFullCollisionBehavior", "SetJointImpedance",
+            "SetCartesianImpedance"}
 
 
 def load(full_name, package_override=None):
