@@ -25,6 +25,7 @@ from panda_sim.model.urdf_model import build_urdf
 
 EE_HAND_FRAME = "panda_hand"
 EE_TCP_FRAME = "panda_sim_tcp"
+FLANGE_FRAME = "panda_link8"
 
 _LOWER = np.tril_indices(N_JOINTS, -1)
 
@@ -101,6 +102,21 @@ class PandaDynamics:
         self.data = model.createData()
         self.ee_frame_id = hand
         self.ee_tcp = bool(ee_tcp)
+        flange = model.frames[model.getFrameId(FLANGE_FRAME)]
+        self._flange_joint = flange.parent
+        self._flange_placement = flange.placement
+        self._unloaded_inertia = model.inertias[flange.parent].copy()
+        self.load_mass_kg = 0.0
+
+    def set_load(self, mass_kg, com_flange_m, inertia_kgm2):
+        """Add a payload to the model from now on, replacing the previous one (franka's
+        set_load): ``mass_kg`` at ``com_flange_m`` (panda_link8's frame, m) with the 3x3
+        ``inertia_kgm2`` about it; a mass of 0 removes it. The plant is not changed."""
+        load = pinocchio.Inertia(float(mass_kg), np.asarray(com_flange_m, float),
+                                 np.asarray(inertia_kgm2, float))
+        self.model.inertias[self._flange_joint] = (
+            self._unloaded_inertia + self._flange_placement.act(load))
+        self.load_mass_kg = float(mass_kg)
 
     def evaluate(self, q_rad, dq_radps):
         """Every term at ``(q, dq)``: a :class:`DynamicsTerms` (about 20 us)."""

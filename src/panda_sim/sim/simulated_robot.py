@@ -128,7 +128,7 @@ Model and plant
 No ROS here; the physics backend is any object with the :class:`~panda_sim.sim.pybullet_arm.PyBulletArm`
 methods used below (``reset``, ``joint_state``, ``apply_joint_torques``).
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Optional
 
 import numpy as np
@@ -478,6 +478,15 @@ class SimulatedRobot:
         self._command_state_s = float(now_s) if state_time_s is None else \
             min(float(state_time_s), float(now_s))
         return True
+
+    def set_position_loop_stiffness(self, stiffness_nmprad):
+        """The joint position loop's stiffness (the hold, POSITION, VELOCITY, trajectories;
+        franka's set_joint_impedance) from now on; ValueError (nothing changed) unless 7
+        finite values >= 0."""
+        k = _gains("joint_stiffness", stiffness_nmprad)
+        self.params = replace(self.params, hold_stiffness_nmprad=k)
+        self._integral.band_rad = np.broadcast_to(_integral_band_rad(self.params),
+                                                  (N_JOINTS,)).copy()
 
     def set_command_timeout(self, timeout_s):
         """Set the command timeout, clamped to [0, 1] s; ValueError if not finite."""

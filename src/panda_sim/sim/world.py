@@ -121,6 +121,14 @@ class SimulatedArm:
             self._ee_d_key = key
         return self._ee_d
 
+    def set_load(self, mass_kg, com_flange_m, inertia_kgm2):
+        """Tell the robot's model (its gravity compensation, its joint controllers and the
+        force estimator's model) of a payload at the flange, replacing the last one; the
+        plant keeps what it carries. Takes effect from the next state observed."""
+        models = {id(self.model): self.model, id(self.estimator.model): self.estimator.model}
+        for model in models.values():
+            model.set_load(mass_kg, com_flange_m, inertia_kgm2)
+
     def set_contact_thresholds(self, thresholds):
         """Use these (validated) :class:`~panda_sim.sim.contact_monitor.ContactThresholds`
         from now on: the flags of the current estimate are judged against them at once."""
