@@ -18,6 +18,7 @@
   <arg name="initial_joint_positions" default="[-0.017792060227770554, -0.7601235411041661, 0.019782607023391807, -2.342050140544315, 0.029840531355804868, 1.5411935298621688, 0.7534486589746342]" doc="start pose (and reset with an empty list): panda_simulator's neutral pose (config/panda_simulator.yaml) (rad; 7 numbers)"/>
   <arg name="ee_frame" default="hand" doc="hand (panda_hand, panda_simulator's tip) or tcp (+0.1034 m) (hand | tcp)"/>
   <arg name="finger_opening_m" default="0.04" doc="each finger's distance from the hand centre at the start (the gripper then moves them: docs/gripper.md) (m; [0, 0.04])"/>
+  <arg name="franka_state_publish_rate_hz" default="30.0" doc="franka_ros's franka_state_controller topics (franka_states, F_ext, joint_states, joint_states_desired, the panda_EE and panda_K frames): their rate (franka_ros's publish_rate default); states of one instant, taken from the published RobotState's (Hz; (0, 1000])"/>
   <arg name="gripper_publish_rate_hz" default="30.0" doc="/franka_gripper/joint_states rate (franka_gripper's publish_rate default) (Hz; (0, 1000])"/>
   <arg name="command_timeout_s" default="0.2" doc="hold when no command came for this long (sim time) (s; [0, 1])"/>
   <arg name="fci_timing" default="false" doc="behave like the real FCI: the two rules below, and old stamps (older than the timeout) refused; false: any client rate, any stamp"/>
@@ -81,6 +82,7 @@
     <rosparam param="initial_joint_positions" subst_value="true">$(arg initial_joint_positions)</rosparam>
     <param name="ee_frame" type="str" value="$(arg ee_frame)"/>
     <param name="finger_opening_m" value="$(arg finger_opening_m)"/>
+    <param name="franka_state_publish_rate_hz" value="$(arg franka_state_publish_rate_hz)"/>
     <param name="gripper_publish_rate_hz" value="$(arg gripper_publish_rate_hz)"/>
     <param name="command_timeout_s" value="$(arg command_timeout_s)"/>
     <param name="fci_timing" value="$(arg fci_timing)"/>

@@ -240,3 +240,13 @@ def test_plant_model_stays_the_7dof_lumped_hand():
         assert math.isclose(arm.arm.finger_width_m, 0.08, abs_tol=1e-9)
     finally:
         world.close()
+
+
+def test_gripper_command_plan_is_franka_grippers():
+    from panda_sim.sim.gripper import GRASP, MOVE, gripper_command_plan
+    assert gripper_command_plan(0.03, 0.02, 0.08) == (MOVE, 0.06)       # opening: width 2 x
+    assert gripper_command_plan(0.0, 0.08, 0.08) == (GRASP, 0.0)        # closing: a grasp
+    assert gripper_command_plan(0.04, 0.08, 0.08)[0] == "done"           # already there
+    assert gripper_command_plan(0.05, 0.02, 0.08)[0] == "refused"        # beyond max width
+    assert gripper_command_plan(-0.01, 0.02, 0.08)[0] == "refused"
+    assert gripper_command_plan(float("nan"), 0.02, 0.08)[0] == "refused"

@@ -1,5 +1,6 @@
 """``<robot root>/franka_gripper/``: franka_gripper 0.7.1's ``homing``, ``grasp``, ``move`` and
-``stop`` actions and ``joint_states`` for one arm's hand.
+``stop`` actions, ``gripper_action`` (control_msgs/GripperCommand, as MoveIt uses it) and
+``joint_states`` for one arm's hand.
 
 The goals start commands of the hand's core (:class:`~panda_sim.sim.gripper.Gripper`, owned by the
 simulated arm), which the simulator's loop advances every physics step; this module only
@@ -8,20 +9,26 @@ does: a command that ran to its end succeeds with ``result.success`` telling whe
 was asked (a grasp that closed on nothing: false); one that was refused, blocked, stopped or
 replaced is aborted with the reason in ``result.error``; a cancelled one is cancelled (the
 fingers hold where they are). ``joint_states`` carries panda_finger_joint1/2 at half the width
-each (as franka_gripper), their width rates and the finger force.
+each (as franka_gripper), their width rates and the finger force. ``gripper_action`` does
+what franka_gripper 0.7.1's does (:func:`~panda_sim.sim.gripper.gripper_command_plan`): width
+2 x position, out of range aborted, opening a move and closing a grasp (its default speed and
+epsilons), succeeded with the width reached when the move or grasp succeeded, else aborted.
 """
 import actionlib
 import rospy
 from sensor_msgs.msg import JointState
 
-from panda_sim.sim.gripper import GRASP, HOMING, MOVE, STOP, GripperOutcome
-from panda_sim.msg import (GraspAction, GraspResult, HomingAction, HomingResult, MoveAction,
-                           MoveResult, StopAction, StopResult)
+from panda_sim.sim.gripper import (GRASP, GRIPPER_ACTION_EPSILON_M, GRIPPER_ACTION_SPEED_MPS,
+                                   HOMING, MOVE, STOP, GripperOutcome, gripper_command_plan)
+from panda_sim.msg import (GraspAction, GraspResult, GripperCommandAction, GripperCommandResult,
+                           HomingAction, HomingResult, MoveAction, MoveResult, StopAction,
+                           StopResult)
 from panda_sim.model.panda_model import FINGER_JOINT_NAMES
 
 MONITOR_RATE_HZ = 100.0
 ACTIONS = {HOMING: (HomingAction, HomingResult), GRASP: (GraspAction, GraspResult),
            MOVE: (MoveAction, MoveResult), STOP: (StopAction, StopResult)}
+GRIPPER_ACTION = "gripper_action"
 
 
 class GripperActionServers:
@@ -45,6 +52,11 @@ class GripperActionServers:
                 auto_start=False)
             server.start()
             self.servers[kind] = server
+        server = actionlib.ActionServer(ns + GRIPPER_ACTION, GripperCommandAction,
+                                        self._on_gripper_command, self._on_cancel,
+                                        auto_start=False)
+        server.start()
+        self.servers[GRIPPER_ACTION] = server
         self.js = JointState(name=[robot.prefix + n for n in FINGER_JOINT_NAMES])
         # a queue of a third of a second: a recorder loses none while the writer thread waits
         # for the GIL (bag_no_loss.test)
@@ -74,6 +86,31 @@ class GripperActionServers:
             node.reject("franka_gripper/" + kind, started.error)
         self._finish(kind, handle, started)
 
+    def _on_gripper_command(self, handle):
+        g = handle.get_goal().command
+        handle.set_accepted()
+        node, arm = self.node, self.robot.arm
+        with node.lock:
+            now, width = node.sim_time_s, arm.finger_width_m
+            kind, target = gripper_command_plan(g.position, width, self.gripper.params.max_width_m)
+            if kind == MOVE:
+                started = self.gripper.move(target, GRIPPER_ACTION_SPEED_MPS, now, width)
+            elif kind == GRASP:
+                started = self.gripper.grasp(target, GRIPPER_ACTION_SPEED_MPS, g.max_effort,
+                                             GRIPPER_ACTION_EPSILON_M, GRIPPER_ACTION_EPSILON_M,
+                                             now, width)
+            else:
+                started = GripperOutcome(
+                    kind == "done", "" if kind == "done" else
+                    f"gripper_action refused: width 2 x {g.position} = {target} m is out of "
+                    f"[0, {self.gripper.params.max_width_m}] m", kind == "done", width)
+            if not isinstance(started, GripperOutcome):
+                self.active.append((GRIPPER_ACTION, handle, started))
+                return
+        if not started.success:
+            node.reject("franka_gripper/" + GRIPPER_ACTION, started.error)
+        self._finish(GRIPPER_ACTION, handle, started)
+
     def _on_cancel(self, handle):
         node = self.node
         with node.lock:
@@ -86,10 +123,19 @@ class GripperActionServers:
                     break
             else:
                 return
-        handle.set_canceled(ACTIONS[kind][1](success=False, error="canceled"),
+        handle.set_canceled(GripperCommandResult() if kind == GRIPPER_ACTION else
+                            ACTIONS[kind][1](success=False, error="canceled"),
                             "canceled: the fingers hold where they are")
 
     def _finish(self, kind, handle, outcome):
+        if kind == GRIPPER_ACTION:   # franka_gripper: succeeded only if the command succeeded
+            if outcome.success and outcome.completed:
+                handle.set_succeeded(GripperCommandResult(position=outcome.width_m,
+                                                          reached_goal=True))
+            else:
+                handle.set_aborted(GripperCommandResult(position=outcome.width_m),
+                                   outcome.error)
+            return
         result = ACTIONS[kind][1](success=outcome.success, error=outcome.error)
         if outcome.completed:
             handle.set_succeeded(result, outcome.error)

@@ -27,12 +27,11 @@ from panda_sim.model import robot_modes
 from panda_sim.srv import (ResetArm, ResetArmResponse, SetForceTorqueCollisionBehavior,
                            SetForceTorqueCollisionBehaviorResponse)
 
-#: franka_control's service that sets the contact and collision thresholds, under the names
-#: franka_ros_interface (which looks it up by this absolute name, also in simulation) and
-#: franka_ros serve it; relative to the robot's root namespace
-COLLISION_BEHAVIOR_SERVICES = tuple(
-    prefix + "franka_control/set_force_torque_collision_behavior"
-    for prefix in ("franka_ros_interface/", ""))
+#: franka_control's service that sets the contact and collision thresholds, under the name
+#: franka_ros_interface looks it up by (also in simulation; taken at any time), relative to the
+#: robot's root namespace; franka_ros's own is :mod:`panda_sim.ros.franka_ros_interface`'s
+COLLISION_BEHAVIOR_SERVICES = ("franka_ros_interface/franka_control/"
+                               "set_force_torque_collision_behavior",)
 
 
 def validate_joint_positions(q):
@@ -132,6 +131,7 @@ class RobotInterface:
             rospy.Service(root + service, SetForceTorqueCollisionBehavior,
                           self._srv_collision_behavior)
         self.controller_manager = ControllerManagerServices(self, root)
+        self.franka = None   # franka_ros's interface (set by the simulator node), or None
         self.trajectory_server = TrajectoryActionServer(self, root)
 
     # -- inputs ----------------------------------------------------------------------------
@@ -308,3 +308,5 @@ class RobotInterface:
         t.force.x, t.force.y, t.force.z = applied[:3]
         t.torque.x, t.torque.y, t.torque.z = applied[3:]
         self.pub_truth.publish(self.truth_msg)
+        if self.franka is not None:
+            self.franka.publish(stamp, now)

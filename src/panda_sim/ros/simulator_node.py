@@ -55,6 +55,7 @@ from panda_sim.sim.joint_sensors import JointSensors
 from panda_sim.sim.obstacles import obstacles_from_param
 from panda_sim.sim.plants import plant_by_name
 from panda_sim.sim.realtime_pacer import RealtimePacer
+from panda_sim.ros.franka_ros_interface import FrankaRosInterface
 from panda_sim.ros.gripper_actions import GripperActionServers
 from panda_sim.ros.params import read_private
 from panda_sim.ros.robot_interface import RobotInterface, validate_joint_positions
@@ -197,6 +198,7 @@ class SimulatorNode:
             r = RobotInterface(self, name, sim_arm, p["robot_namespace"], ee_tcp,
                                p["finger_opening_m"], p["initial_joint_positions"],
                                watchdog_params=watchdog)
+            r.franka = FrankaRosInterface(r, p["franka_state_publish_rate_hz"], p["force_sign"])
             self.robots.append(r)
             for link, body in r.lumped.items():
                 lumped[f"{r.model_name}::{link}"] = f"{r.model_name}::{body}"

@@ -315,3 +315,23 @@ class Gripper:
     def _fail(self, task, message):
         task.end(False, message, completed=False)
         self._hold_here()
+
+
+#: franka_gripper 0.7.1's gripper_action: its default speed (m/s), grasp epsilons (m) and the
+#: width change below which a command is already done (m)
+GRIPPER_ACTION_SPEED_MPS = 0.1
+GRIPPER_ACTION_EPSILON_M = 0.005
+GRIPPER_ACTION_SAME_WIDTH_M = 1e-4
+
+
+def gripper_command_plan(position_m, width_m, max_width_m):
+    """What franka_gripper's ``gripper_action`` (control_msgs/GripperCommand) does with a goal:
+    the target width is twice ``position_m`` (MoveIt sends one finger's); returns
+    ``(kind, target_width_m)`` with kind ``"refused"`` (out of [0, max width]: aborted),
+    ``"done"`` (already there), ``MOVE`` (opening) or ``GRASP`` (closing)."""
+    target = 2.0 * float(position_m)
+    if not math.isfinite(target) or target > max_width_m or target < 0.0:
+        return "refused", target
+    if abs(target - width_m) < GRIPPER_ACTION_SAME_WIDTH_M:
+        return "done", target
+    return (MOVE if target >= width_m else GRASP), target

@@ -64,6 +64,11 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
     Parameter("finger_opening_m", 0.04, "m",
               "each finger's distance from the hand centre at the start (the gripper then "
               "moves them: docs/gripper.md)", minimum=0.0, maximum=0.04, section=_WORLD),
+    Parameter("franka_state_publish_rate_hz", 30.0, "Hz",
+              "franka_ros's franka_state_controller topics (franka_states, F_ext, joint_states, "
+              "joint_states_desired, the panda_EE and panda_K frames): their rate (franka_ros's "
+              "publish_rate default); states of one instant, taken from the published RobotState's",
+              minimum=0.0, maximum=1000.0, minimum_exclusive=True, section=_WORLD),
     Parameter("gripper_publish_rate_hz", 30.0, "Hz",
               "/franka_gripper/joint_states rate (franka_gripper's publish_rate default)",
               minimum=0.0, maximum=1000.0, minimum_exclusive=True, section=_WORLD),

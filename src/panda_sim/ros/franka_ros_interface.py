@@ -1,0 +1,197 @@
+"""franka_ros 0.7.1's own interface of one simulated arm, beside panda_simulator's.
+
+Under the robot's root namespace (``/`` or ``/<robot>/``), with franka_msgs 0.7.1's types:
+
+* franka_state_controller's topics, at ``~franka_state_publish_rate_hz`` of simulated time
+  (franka_ros's ``publish_rate``, 30 Hz), each of the instant of a published RobotState:
+  ``franka_state_controller/franka_states`` (FrankaState), ``franka_state_controller/F_ext``
+  (WrenchStamped, K_F_ext_hat_K in ``panda_K``), ``franka_state_controller/joint_states`` and
+  ``franka_state_controller/joint_states_desired`` (the 7 arm joints), and TF
+  panda_link8 -> panda_EE (F_T_EE) -> panda_K (EE_T_K);
+* franka_control's services ``franka_control/set_load``, ``set_EE_frame``, ``set_K_frame``,
+  ``set_force_torque_collision_behavior``, ``set_full_collision_behavior``,
+  ``set_joint_impedance`` and ``set_cartesian_impedance``: each refused with libfranka's error
+  string while a controller runs (robot mode MOVE), as the robot does.
+
+The numbers are :mod:`panda_sim.sim.franka_state`'s; this module copies them into messages.
+"""
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import TransformStamped, WrenchStamped
+from sensor_msgs.msg import JointState
+
+from panda_sim.model import robot_modes
+from panda_sim.model.kinematics import T_flange_hand
+from panda_sim.model.panda_model import ARM_JOINT_NAMES
+from panda_sim.model.pose_math import pose_from_transform
+from panda_sim.model.throttle import PeriodGate
+from panda_sim.msg import FrankaState
+from panda_sim.ros.state_messages import _hand_inertia_in_flange, errors_message
+from panda_sim.sim import franka_state as fs
+from panda_sim.sim.contact_monitor import ContactThresholds
+from panda_sim.srv import (SetCartesianImpedance, SetCartesianImpedanceResponse, SetEEFrame,
+                           SetEEFrameResponse, SetForceTorqueCollisionBehavior,
+                           SetForceTorqueCollisionBehaviorResponse, SetFullCollisionBehavior,
+                           SetFullCollisionBehaviorResponse, SetJointImpedance,
+                           SetJointImpedanceResponse, SetKFrame, SetKFrameResponse, SetLoad,
+                           SetLoadResponse)
+
+#: franka_ros 0.7.1's names, relative to the robot's root namespace
+NAMES = {
+    "franka_states": "franka_state_controller/franka_states",
+    "F_ext": "franka_state_controller/F_ext",
+    "joint_states": "franka_state_controller/joint_states",
+    "joint_states_desired": "franka_state_controller/joint_states_desired",
+    "services": "franka_control/",
+    "flange_frame": "panda_link8",
+    "ee_frame": "panda_EE",
+    "k_frame": "panda_K",
+    "base_frame": "panda_link0",
+}
+
+
+def _transform_msg(parent, child, T, stamp):
+    t = TransformStamped()
+    t.header.stamp = stamp
+    t.header.frame_id, t.child_frame_id = parent, child
+    pose = pose_from_transform(T)
+    tr, r, q = t.transform.translation, t.transform.rotation, pose.orientation_quat
+    tr.x, tr.y, tr.z = pose.position_m.tolist()
+    r.x, r.y, r.z, r.w = q.x, q.y, q.z, q.w
+    return t
+
+
+class FrankaRosInterface:
+    """franka_ros's topics and services of one arm.
+
+    :param robot: its :class:`~panda_sim.ros.robot_interface.RobotInterface`.
+    :param publish_rate_hz: franka_state_controller's rate (simulated time).
+    :param force_sign: the simulator's estimate's sign convention (``~force_sign``).
+    """
+
+    def __init__(self, robot, publish_rate_hz, force_sign):
+        self.robot = robot
+        self.node = robot.node
+        self.force_sign = force_sign
+        self.frames = fs.FrankaFrames()
+        self.gate = PeriodGate.from_rate_hz(publish_rate_hz)
+        self.hand = _hand_inertia_in_flange()
+        self.T_flange_sim_ee = T_flange_hand(tcp=robot.sim.model.ee_tcp)
+        root = f"/{robot.name}/" if robot.name else "/"
+        prefix = robot.prefix
+        self.frame = {k: prefix + NAMES[k] for k in ("flange_frame", "ee_frame", "k_frame",
+                                                    "base_frame")}
+        self.state = FrankaState()
+        self.state.header.frame_id = self.frame["base_frame"]
+        self.f_ext = WrenchStamped()
+        self.f_ext.header.frame_id = self.frame["k_frame"]
+        names = [prefix + n for n in ARM_JOINT_NAMES]
+        self.js, self.js_d = JointState(name=names), JointState(name=names)
+        self.pub_state = rospy.Publisher(root + NAMES["franka_states"], FrankaState,
+                                         queue_size=1)
+        self.pub_f_ext = rospy.Publisher(root + NAMES["F_ext"], WrenchStamped, queue_size=1)
+        self.pub_js = rospy.Publisher(root + NAMES["joint_states"], JointState, queue_size=1)
+        self.pub_js_d = rospy.Publisher(root + NAMES["joint_states_desired"], JointState,
+                                        queue_size=1)
+        self.tf = tf2_ros.TransformBroadcaster()
+        ns = root + NAMES["services"]
+        for name, srv, handler in (
+                ("set_load", SetLoad, self._set_load),
+                ("set_EE_frame", SetEEFrame, self._set_ee_frame),
+                ("set_K_frame", SetKFrame, self._set_k_frame),
+                ("set_force_torque_collision_behavior", SetForceTorqueCollisionBehavior,
+                 self._set_collision),
+                ("set_full_collision_behavior", SetFullCollisionBehavior, self._set_collision),
+                ("set_joint_impedance", SetJointImpedance, self._set_joint_impedance),
+                ("set_cartesian_impedance", SetCartesianImpedance,
+                 self._set_cartesian_impedance)):
+            rospy.Service(ns + name, srv, lambda req, n=name, h=handler, s=srv:
+                          self._serve(n, s._response_class, h, req))
+
+    # -- services --------------------------------------------------------------------------
+    def _serve(self, name, response_class, handler, req):
+        """Refuse while a controller runs (franka's string); else apply ``handler`` under the
+        simulator's lock (a ValueError: refused, nothing changed)."""
+        with self.node.lock:
+            if self.robot.robot.status.robot_mode == robot_modes.MOVE:
+                error = fs.not_idle_error(name)
+            else:
+                try:
+                    handler(req)
+                    error = ""
+                except ValueError as e:
+                    error = f"{name}: {e}; nothing changed"
+        if error:
+            self.node.reject("franka_control/" + name, f"{self.robot.prefix}{error}")
+            return response_class(False, error)
+        rospy.loginfo("panda_sim: %sfranka_control/%s done", self.robot.prefix, name)
+        return response_class(True, "")
+
+    def _set_load(self, req):
+        load = fs.Load.from_request(req.mass, req.F_x_center_load, req.load_inertia)
+        self.robot.sim.set_load(load.mass_kg, load.com_flange_m, load.inertia_kgm2)
+        self.frames.load = load
+
+    def _set_ee_frame(self, req):
+        self.frames.F_T_EE = fs.transform_from_column_major(req.F_T_EE, "F_T_EE")
+
+    def _set_k_frame(self, req):
+        self.frames.EE_T_K = fs.transform_from_column_major(req.EE_T_K, "EE_T_K")
+
+    def _set_collision(self, req):
+        """Both services set the one set of thresholds: the nominal ones (the simulated
+        robot does not tell acceleration phases apart; those are checked, then unused)."""
+        sim = self.robot.sim
+        if hasattr(req, "lower_torque_thresholds_acceleration"):
+            ContactThresholds(req.lower_torque_thresholds_acceleration,
+                              req.upper_torque_thresholds_acceleration,
+                              req.lower_force_thresholds_acceleration,
+                              req.upper_force_thresholds_acceleration).validated()
+        sim.set_contact_thresholds(ContactThresholds.from_collision_behavior(
+            req, collision_reflex=sim.contact_thresholds.collision_reflex))
+
+    def _set_joint_impedance(self, req):
+        self.robot.robot.set_position_loop_stiffness(req.joint_stiffness)
+
+    def _set_cartesian_impedance(self, req):
+        k = np.asarray(req.cartesian_stiffness, dtype=float)
+        if k.shape != (6,) or not np.all(np.isfinite(k)) or np.any(k < 0):
+            raise ValueError(f"cartesian_stiffness must be 6 finite values >= 0, got {list(k)}")
+        self.frames.cartesian_stiffness = k   # stored and reported; no Cartesian loop
+
+    # -- per published state ---------------------------------------------------------------
+    def publish(self, stamp, sim_time_s):
+        """At the rate: franka_state_controller's messages of this state (under the lock)."""
+        if not self.gate.due(sim_time_s):
+            return
+        r = self.robot
+        sim = r.sim
+        fields = fs.franka_state_fields(
+            sim_time_s, sim.terms, r.robot.status, self.T_flange_sim_ee, sim.T_base_ee_d,
+            sim.estimate, sim.contact, self.frames, self.hand, self.force_sign,
+            r.watchdog.success_rate)
+        msg = self.state
+        msg.header.stamp = stamp
+        for key in ("current_errors", "last_motion_errors"):
+            setattr(msg, key, errors_message(fields.pop(key)))
+        for key, value in fields.items():
+            setattr(msg, key, value)
+        self.pub_state.publish(msg)
+        w = self.f_ext
+        w.header.stamp = stamp
+        k = fields["K_F_ext_hat_K"]
+        w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = k[:3]
+        w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = k[3:]
+        self.pub_f_ext.publish(w)
+        for js, q, dq, tau in ((self.js, "q", "dq", "tau_J"),
+                               (self.js_d, "q_d", "dq_d", "tau_J_d")):
+            js.header.stamp = stamp
+            js.position, js.velocity, js.effort = fields[q], fields[dq], fields[tau]
+        self.pub_js.publish(self.js)
+        self.pub_js_d.publish(self.js_d)
+        self.tf.sendTransform([
+            _transform_msg(self.frame["flange_frame"], self.frame["ee_frame"],
+                           self.frames.F_T_EE, stamp),
+            _transform_msg(self.frame["ee_frame"], self.frame["k_frame"], self.frames.EE_T_K,
+                           stamp)])
