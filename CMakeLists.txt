@@ -8,7 +8,7 @@ catkin_python_setup()
 
 # dynamic_reconfigure: panda_controller's live gains and thresholds (cfg/Controller.cfg)
 find_package(dynamic_reconfigure REQUIRED)
-generate_dynamic_reconfigure_options(cfg/Controller.cfg)
+generate_dynamic_reconfigure_options(cfg/Controller.cfg cfg/compliance_param.cfg)
 
 add_message_files(FILES
   Errors.msg

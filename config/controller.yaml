@@ -10,7 +10,7 @@ base_frame: panda_link0            # frame_id of everything published
 rate_hz: 1000.0                    # control rate (thesis: 100); states in between get the held command; 0 = every state (Hz; >= 0)
 
 # -- composition
-law: pd                            # pd (A.1-A.3: F = P e - D v, tau = J^T F), compliance (A.4 state machine around the PD) or admittance (hand guiding: a virtual mass-damper driven by the force, tracked by the tuned OSC; docs/tuned_profile.md) (pd | compliance | admittance)
+law: pd                            # pd (A.1-A.3: F = P e - D v, tau = J^T F), compliance (A.4 state machine around the PD), admittance (hand guiding: a virtual mass-damper driven by the force, tracked by the tuned OSC; docs/tuned_profile.md) or cartesian_impedance (franka_example_controllers' law and interface: docs/franka_ros.md) (pd | compliance | admittance | cartesian_impedance)
 profile: thesis                    # task-space law: thesis (the PD, thesis gains) or tuned (operational-space control: inertia shaping, feed-forward; needs 1 kHz; docs/tuned_profile.md) (thesis | tuned)
 goal_source: marker                # marker (RViz, basic_control), path, or fixed (marker | path | fixed)
 marker_enabled: true               # goal_source path: run the marker too; it sets the goal orientation (as in A.3)

@@ -11,7 +11,7 @@
   <arg name="robot_namespace" default="panda_simulator" doc="&lt;ns&gt;/custom_franka_state_controller/{robot_state,tip_state}, &lt;ns&gt;/motion_controller/arm/joint_commands"/>
   <arg name="base_frame" default="panda_link0" doc="frame_id of everything published"/>
   <arg name="rate_hz" default="1000.0" doc="control rate (thesis: 100); states in between get the held command; 0 = every state (Hz; &gt;= 0)"/>
-  <arg name="law" default="pd" doc="pd (A.1-A.3: F = P e - D v, tau = J^T F), compliance (A.4 state machine around the PD) or admittance (hand guiding: a virtual mass-damper driven by the force, tracked by the tuned OSC; docs/tuned_profile.md) (pd | compliance | admittance)"/>
+  <arg name="law" default="pd" doc="pd (A.1-A.3: F = P e - D v, tau = J^T F), compliance (A.4 state machine around the PD), admittance (hand guiding: a virtual mass-damper driven by the force, tracked by the tuned OSC; docs/tuned_profile.md) or cartesian_impedance (franka_example_controllers' law and interface: docs/franka_ros.md) (pd | compliance | admittance | cartesian_impedance)"/>
   <arg name="profile" default="thesis" doc="task-space law: thesis (the PD, thesis gains) or tuned (operational-space control: inertia shaping, feed-forward; needs 1 kHz; docs/tuned_profile.md) (thesis | tuned)"/>
   <arg name="goal_source" default="marker" doc="marker (RViz, basic_control), path, or fixed (marker | path | fixed)"/>
   <arg name="marker_enabled" default="true" doc="goal_source path: run the marker too; it sets the goal orientation (as in A.3)"/>

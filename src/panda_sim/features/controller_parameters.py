@@ -100,9 +100,11 @@ CONTROLLER_PARAMETERS = ParameterTable("panda_controller", summary=(
               "0 = every state", **_NON_NEGATIVE, section=_PACING),
     Parameter("law", "pd", "",
               "pd (A.1-A.3: F = P e - D v, tau = J^T F), compliance (A.4 state machine around "
-              "the PD) or admittance (hand guiding: a virtual mass-damper driven by the force, "
-              "tracked by the tuned OSC; docs/tuned_profile.md)",
-              choices=("pd", "compliance", "admittance"), section=_COMPOSITION),
+              "the PD), admittance (hand guiding: a virtual mass-damper driven by the force, "
+              "tracked by the tuned OSC; docs/tuned_profile.md) or cartesian_impedance "
+              "(franka_example_controllers' law and interface: docs/franka_ros.md)",
+              choices=("pd", "compliance", "admittance", "cartesian_impedance"),
+              section=_COMPOSITION),
     Parameter("profile", "thesis", "",
               "task-space law: thesis (the PD, thesis gains) or tuned (operational-space "
               "control: inertia shaping, feed-forward; needs 1 kHz; docs/tuned_profile.md)",

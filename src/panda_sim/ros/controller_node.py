@@ -41,6 +41,7 @@ from panda_sim.features.controller_core import FeatureController
 from panda_sim.features.controller_config import (config_from_params, resolve_tuning_values,
                                              tuning_description, tuning_from_values)
 from panda_sim.features.tracking_law import tracking_law_type
+from panda_sim.ros.franka_impedance_interface import FrankaImpedanceInterface, GoalFrames
 from panda_sim.ros.params import read_private
 from panda_sim.ros.robot_state_listener import RobotStateListener
 from panda_sim.model.throttle import PeriodGate, ThrottledReporter
@@ -113,6 +114,10 @@ class ControllerNode:
             rospy.Subscriber(ns + "/applied_wrench", WrenchStamped, self._on_applied_wrench,
                              queue_size=1, tcp_nodelay=True)
         self.availability = RobotAvailability()
+        self.impedance = FrankaImpedanceInterface(self) \
+            if cfg.law == "cartesian_impedance" else None
+        self.goal_frames = self.impedance.frames if self.impedance else GoalFrames(
+            cfg.base_frame)
         self._last_state_wall_s = None
         self.listener = RobotStateListener(self._on_state, cfg.robot_namespace, latest_only=True)
         threading.Thread(target=self._watch_states, name="state_watch", daemon=True).start()
@@ -183,6 +188,8 @@ class ControllerNode:
         return a.takes_commands
 
     def _start_over(self, snap):
+        if self.impedance is not None:
+            self.impedance.restart()
         if self.core is not None:  # the posture spring's rest: the next state's joints
             self._joints = None        # (not the old robot's: they arrive on another topic)
             self.core.reset(snap.T_base_ee, None)
@@ -196,16 +203,10 @@ class ControllerNode:
             with self.lock:
                 send = self._robot_takes_commands(snap)
                 self.latest = snap
-                if self.core is None:
-                    self._start(snap)
-                    if self.core is None:
-                        return
-                if self.core.due(snap.time_s):
-                    self._check_period(snap.time_s)
-                    q, dq = self._joints if self._joints is not None else (None, None)
-                    result = self.core.step(snap, self._force(snap), q, dq)
-                    self._after_step(snap, result)
-                tau = self.core.held_tau_nm
+                if self.impedance is not None:   # franka's law instead of the features
+                    tau = self.impedance.step(snap, self._joints)
+                else:
+                    tau = self._step_features(snap)
         except ValueError as exc:
             self._report("bad_state", f"robot state refused, no command sent: {exc}")
             return
@@ -217,6 +218,19 @@ class ControllerNode:
             self.cmd.header.stamp = snap.stamp
             self.cmd.effort = tau.tolist()
             self.pub_cmd.publish(self.cmd)
+
+    def _step_features(self, snap):
+        """The feature composition's torques for this state (None before it started)."""
+        if self.core is None:
+            self._start(snap)
+            if self.core is None:
+                return None
+        if self.core.due(snap.time_s):
+            self._check_period(snap.time_s)
+            q, dq = self._joints if self._joints is not None else (None, None)
+            result = self.core.step(snap, self._force(snap), q, dq)
+            self._after_step(snap, result)
+        return self.core.held_tau_nm
 
     def _force(self, snap):
         if self.config.force_source == "applied_wrench":
@@ -382,19 +396,17 @@ class ControllerNode:
             return
         final = fb.event_type == InteractiveMarkerFeedback.MOUSE_UP
         try:
-            frame = fb.header.frame_id.lstrip("/")
-            if frame not in ("", self.config.base_frame):
-                self._report("goal/frame", f"goal refused, previous goal kept: the marker's frame "
-                             f"is {fb.header.frame_id!r}, expected {self.config.base_frame!r}")
+            try:
+                position, orientation = self.goal_frames.to_base(fb.header, fb.pose)
+            except ValueError as exc:
+                self._report("goal/frame", f"goal refused, previous goal kept: {exc}")
                 return
-            p, q = fb.pose.position, fb.pose.orientation
             with self.lock:
                 if self.core is None:
                     self._report("goal/early", "goal refused: no robot state yet")
                     return
                 here = None if self.latest is None else self.latest.position_m
-                result = self.core.request_goal(
-                    [p.x, p.y, p.z], np.quaternion(q.w, q.x, q.y, q.z), here)
+                result = self.core.request_goal(position, orientation, here)
                 goal_q = self.core.goal_orientation_quat
                 goal_p = self.core.final_goal_position_m
         except Exception as exc:  # malformed feedback must not kill the server's thread

@@ -30,12 +30,8 @@ from panda_sim.msg import FrankaState
 from panda_sim.ros.state_messages import _hand_inertia_in_flange, errors_message
 from panda_sim.sim import franka_state as fs
 from panda_sim.sim.contact_monitor import ContactThresholds
-from panda_sim.srv import (SetCartesianImpedance, SetCartesianImpedanceResponse, SetEEFrame,
-                           SetEEFrameResponse, SetForceTorqueCollisionBehavior,
-                           SetForceTorqueCollisionBehaviorResponse, SetFullCollisionBehavior,
-                           SetFullCollisionBehaviorResponse, SetJointImpedance,
-                           SetJointImpedanceResponse, SetKFrame, SetKFrameResponse, SetLoad,
-                           SetLoadResponse)
+from panda_sim.srv import (SetCartesianImpedance, SetEEFrame, SetForceTorqueCollisionBehavior,
+                           SetFullCollisionBehavior, SetJointImpedance, SetKFrame, SetLoad)
 
 #: franka_ros 0.7.1's names, relative to the robot's root namespace
 NAMES = {
