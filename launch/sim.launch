@@ -19,6 +19,7 @@
   <arg name="ee_frame" default="hand" doc="hand (panda_hand, panda_simulator's tip) or tcp (+0.1034 m) (hand | tcp)"/>
   <arg name="finger_opening_m" default="0.04" doc="each finger's distance from the hand centre at the start (the gripper then moves them: docs/gripper.md) (m; [0, 0.04])"/>
   <arg name="franka_state_publish_rate_hz" default="30.0" doc="franka_ros's franka_state_controller topics (franka_states, F_ext, joint_states, joint_states_desired, the panda_EE and panda_K frames): their rate (franka_ros's publish_rate default); states of one instant, taken from the published RobotState's (Hz; (0, 1000])"/>
+  <arg name="franka_controller" default="" doc="the ros_control controller (franka_example_controllers' name) that the controller manager reports for torque commands, run only while started: once switch_controller stopped it, torque commands are refused until it is started ('': panda_simulator's controllers; launch/franka_sim.launch sets cartesian_impedance_example_controller) ( | cartesian_impedance_example_controller)"/>
   <arg name="gripper_publish_rate_hz" default="30.0" doc="/franka_gripper/joint_states rate (franka_gripper's publish_rate default) (Hz; (0, 1000])"/>
   <arg name="command_timeout_s" default="0.2" doc="hold when no command came for this long (sim time) (s; [0, 1])"/>
   <arg name="fci_timing" default="false" doc="behave like the real FCI: the two rules below, and old stamps (older than the timeout) refused; false: any client rate, any stamp"/>
@@ -83,6 +84,7 @@
     <param name="ee_frame" type="str" value="$(arg ee_frame)"/>
     <param name="finger_opening_m" value="$(arg finger_opening_m)"/>
     <param name="franka_state_publish_rate_hz" value="$(arg franka_state_publish_rate_hz)"/>
+    <param name="franka_controller" type="str" value="$(arg franka_controller)"/>
     <param name="gripper_publish_rate_hz" value="$(arg gripper_publish_rate_hz)"/>
     <param name="command_timeout_s" value="$(arg command_timeout_s)"/>
     <param name="fci_timing" value="$(arg fci_timing)"/>

@@ -126,12 +126,16 @@ class CartesianImpedanceLaw:
         self.position_target_m = p.copy()
         self.orientation_target = o.normalized()
 
-    def step(self, T_O_EE, jacobian, q_rad, dq_radps, coriolis_nm):
-        """This tick's joint torques (without gravity); then the filters advance."""
+    def step(self, T_O_EE, jacobian, q_rad, dq_radps, coriolis_nm, twist=None):
+        """This tick's joint torques (without gravity); then the filters advance.
+
+        ``twist``: the EE twist J dq of the same instant, if the state carries it (else J dq
+        of ``dq_radps``)."""
         J = np.asarray(jacobian, float)
         q, dq = np.asarray(q_rad, float), np.asarray(dq_radps, float)
         e = pose_error(T_O_EE, self.position_d_m, self.orientation_d)
-        tau_task = J.T @ (-self.K @ e - self.D @ (J @ dq))
+        v = J @ dq if twist is None else np.asarray(twist, float)
+        tau_task = J.T @ (-self.K @ e - self.D @ v)
         projector = np.eye(7) - J.T @ damped_pinv(J.T)
         k = self.k_null
         tau_null = projector @ (k * (self.q_null_rad - q) - 2.0 * math.sqrt(k) * dq)

@@ -35,6 +35,10 @@ class ControllerManagerServices:
         rospy.Service(ns + "reload_controller_libraries", ReloadControllerLibraries,
                       self._reload)
 
+    def accepts(self, command_mode):
+        """May a command of this mode drive the arm (call under the node's lock)?"""
+        return self.book.accepts(command_mode)
+
     def _running(self):
         """The running motion controller (call under the node's lock)."""
         return self.book.running_motion(*self.robot.robot.command_info(self.robot.node.sim_time_s))

@@ -114,4 +114,6 @@ class FrankaImpedanceInterface:
             self.law = CartesianImpedanceLaw(snap.T_base_ee, q, self.compliance)
             rospy.loginfo("panda_controller: cartesian impedance started at EE "
                           "[%.4f, %.4f, %.4f] m", *snap.T_base_ee[:3, 3])
-        return self.law.step(snap.T_base_ee, snap.jacobian, q, dq, snap.coriolis_nm)
+        # the damping from the state's own twist (J dq of that instant); q, dq (a topic of
+        # their own, possibly a state older) only in the null-space term
+        return self.law.step(snap.T_base_ee, snap.jacobian, q, dq, snap.coriolis_nm, snap.twist)

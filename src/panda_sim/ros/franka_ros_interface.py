@@ -30,6 +30,7 @@ from panda_sim.msg import FrankaState
 from panda_sim.ros.state_messages import _hand_inertia_in_flange, errors_message
 from panda_sim.sim import franka_state as fs
 from panda_sim.sim.contact_monitor import ContactThresholds
+from panda_sim.sim.joint_command import TORQUE_MODE
 from panda_sim.srv import (SetCartesianImpedance, SetEEFrame, SetForceTorqueCollisionBehavior,
                            SetFullCollisionBehavior, SetJointImpedance, SetKFrame, SetLoad)
 
@@ -45,6 +46,9 @@ NAMES = {
     "k_frame": "panda_K",
     "base_frame": "panda_link0",
 }
+#: franka_example_controllers' controllers the controller manager can report, by name
+CONTROLLER_TYPES = {"cartesian_impedance_example_controller":
+                    "franka_example_controllers/CartesianImpedanceExampleController"}
 
 
 def _transform_msg(parent, child, T, stamp):
@@ -64,9 +68,14 @@ class FrankaRosInterface:
     :param robot: its :class:`~panda_sim.ros.robot_interface.RobotInterface`.
     :param publish_rate_hz: franka_state_controller's rate (simulated time).
     :param force_sign: the simulator's estimate's sign convention (``~force_sign``).
+    :param controller: a franka_example_controllers controller the controller manager reports
+        for torque commands, which runs only while started (``~franka_controller``), or "".
     """
 
-    def __init__(self, robot, publish_rate_hz, force_sign):
+    def __init__(self, robot, publish_rate_hz, force_sign, controller=""):
+        if controller:
+            robot.controller_manager.book.add_exclusive(controller, CONTROLLER_TYPES[controller],
+                                                        TORQUE_MODE)
         self.robot = robot
         self.node = robot.node
         self.force_sign = force_sign

@@ -152,6 +152,10 @@ class RobotInterface:
         wall_age_s = None if node.use_sim_time or stamp.is_zero() else \
             (rospy.Time.now() - stamp).to_sec()
         with node.lock:
+            if not self.controller_manager.accepts(parsed.mode):
+                node.reject("joint_command/controller_stopped", f"{self.ns} JointCommand: its "
+                            "controller was stopped by switch_controller; start it again")
+                return
             now = node.sim_time_s
             state_s = None
             if self.robot.status.robot_mode not in robot_modes.STOPPED:

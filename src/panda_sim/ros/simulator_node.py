@@ -198,7 +198,8 @@ class SimulatorNode:
             r = RobotInterface(self, name, sim_arm, p["robot_namespace"], ee_tcp,
                                p["finger_opening_m"], p["initial_joint_positions"],
                                watchdog_params=watchdog)
-            r.franka = FrankaRosInterface(r, p["franka_state_publish_rate_hz"], p["force_sign"])
+            r.franka = FrankaRosInterface(r, p["franka_state_publish_rate_hz"], p["force_sign"],
+                                          p["franka_controller"])
             self.robots.append(r)
             for link, body in r.lumped.items():
                 lumped[f"{r.model_name}::{link}"] = f"{r.model_name}::{body}"

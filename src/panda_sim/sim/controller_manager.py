@@ -82,6 +82,23 @@ class ControllerBook:
         self.motion = set(self.by_mode.values()) | {self.default}
         self.loaded = set(self.known)
         self._switch = None   # (simulated time, started name or None for "stopped")
+        self.exclusive = {}   # name -> mode: controllers that run only while started
+        self._stopped_mode = None   # the mode of the exclusive controller a switch stopped
+
+    def add_exclusive(self, name, ctype, mode):
+        """Report ``mode``'s commands as the controller ``name`` (of type ``ctype``), which,
+        as a ros_control controller does, runs only while started: once a switch stopped it,
+        commands of ``mode`` are refused (:meth:`accepts`) until a switch starts one."""
+        self.by_mode[mode] = name
+        self.known[name] = (ctype, "hardware_interface::EffortJointInterface",
+                            self.known[self.default][2])
+        self.motion.add(name)
+        self.loaded.add(name)
+        self.exclusive[name] = mode
+
+    def accepts(self, command_mode):
+        """May a command of this mode drive the arm (no exclusive controller of it stopped)?"""
+        return self._stopped_mode is None or command_mode != self._stopped_mode
 
     # -- queries ---------------------------------------------------------------------------
     def running_motion(self, command_mode, command_received_s, command_fresh):
@@ -155,8 +172,10 @@ class ControllerBook:
         stops_running = running_motion is not None and running_motion in stop
         if motion_starts:
             self._switch = (float(now_s), motion_starts[0])
+            self._stopped_mode = None
             return True, False
         if stops_running:
             self._switch = (float(now_s), None)
+            self._stopped_mode = self.exclusive.get(running_motion)
             return True, True
         return True, False
