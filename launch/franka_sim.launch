@@ -10,15 +10,17 @@
      per kind: the smallest joint threshold of that file, 12 Nm, is not modelled), the end
      effector at franka's TCP. controller:=cartesian_impedance_example_controller (the default)
      runs franka_example_controllers' law on the controller node (law:=cartesian_impedance);
-     controller:=none starts no controller. Every arg of sim.launch and controller.launch
-     passes through (pass_all_args). -->
+     controller:=none starts no controller. The args below pass through to sim.launch and
+     controller.launch (pass_all_args), and so do their other args from the command line. -->
 <launch>
   <arg name="robot_ip" default="" doc="accepted and ignored: the robot is simulated"/>
   <arg name="load_gripper" default="true" doc="accepted: the hand is always simulated"/>
   <arg name="controller" default="cartesian_impedance_example_controller"
        doc="cartesian_impedance_example_controller or none"/>
   <arg name="rviz" default="false"/>
-  <arg name="lockstep" default="false"/>
+  <arg name="lockstep" default="true" doc="wait for the controller after every state: franka's law at 1 kHz is stable on this arm with one tick of latency, not with the several ms a loaded machine gives in real time (docs/franka_ros.md)"/>
+  <arg name="lockstep_timeout_s" default="0.1"/>
+  <arg name="plant_payload_kg" default="0.0" doc="a payload the robot's model knows only from set_load"/>
   <arg name="ee_frame" default="tcp"/>
   <arg name="collision_reflex" default="true"/>
   <arg name="joint_contact_threshold_nm" default="20.0"/>
