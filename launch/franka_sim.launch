@@ -29,7 +29,7 @@
   <arg name="cartesian_collision_threshold_n" default="20.0"/>
   <arg name="cartesian_contact_threshold_nm" default="25.0"/>
   <arg name="cartesian_collision_threshold_nm" default="25.0"/>
-  <arg name="franka_controller" value="$(eval '' if arg('controller') == 'none' else arg('controller'))"/>
+  <arg name="franka_controller" value="$(arg controller)"/>
   <arg name="law" value="cartesian_impedance"/>
   <arg name="node_name" value="$(arg controller)"/>
 

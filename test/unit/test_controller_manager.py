@@ -87,3 +87,26 @@ def test_config_names_and_claimed_joints():
     assert info["a/pos"].resources == tuple(JOINTS)
     types, bases = book.types
     assert len(types) == len(bases) and "position_controllers/JointPositionController" in types
+
+
+def test_an_exclusive_controller_runs_only_while_started():
+    name = "cartesian_impedance_example_controller"
+    book = ControllerBook(joint_names=JOINTS)
+    book.add_exclusive(name, "franka_example_controllers/CartesianImpedanceExampleController",
+                       TORQUE_MODE)
+    running = book.running_motion(TORQUE_MODE, 1.0, True)
+    assert running == name and book.accepts(TORQUE_MODE)
+    ok, hold = book.switch([], [name], STRICT, running, now_s=2.0)
+    assert ok and hold
+    assert not book.accepts(TORQUE_MODE)          # its torques are refused while stopped
+    assert book.accepts(POSITION_MODE)            # other modes still drive the arm
+    assert book.running_motion(TORQUE_MODE, 1.0, True) is None
+    ok, _ = book.switch([name], [], STRICT, None, now_s=3.0)
+    assert ok and book.accepts(TORQUE_MODE)
+    assert book.running_motion(TORQUE_MODE, 4.0, True) == name
+
+
+def test_panda_simulators_controllers_never_refuse_commands():
+    book = ControllerBook(joint_names=JOINTS)
+    book.switch([], [TOR], STRICT, TOR, now_s=2.0)
+    assert book.accepts(TORQUE_MODE)

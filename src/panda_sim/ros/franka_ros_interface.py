@@ -69,11 +69,11 @@ class FrankaRosInterface:
     :param publish_rate_hz: franka_state_controller's rate (simulated time).
     :param force_sign: the simulator's estimate's sign convention (``~force_sign``).
     :param controller: a franka_example_controllers controller the controller manager reports
-        for torque commands, which runs only while started (``~franka_controller``), or "".
+        for torque commands, which runs only while started (``~franka_controller``), or "none".
     """
 
-    def __init__(self, robot, publish_rate_hz, force_sign, controller=""):
-        if controller:
+    def __init__(self, robot, publish_rate_hz, force_sign, controller="none"):
+        if controller != "none":
             robot.controller_manager.book.add_exclusive(controller, CONTROLLER_TYPES[controller],
                                                         TORQUE_MODE)
         self.robot = robot

@@ -69,13 +69,13 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
               "joint_states_desired, the panda_EE and panda_K frames): their rate (franka_ros's "
               "publish_rate default); states of one instant, taken from the published RobotState's",
               minimum=0.0, maximum=1000.0, minimum_exclusive=True, section=_WORLD),
-    Parameter("franka_controller", "", "",
+    Parameter("franka_controller", "none", "",
               "the ros_control controller (franka_example_controllers' name) that the controller "
               "manager reports for torque commands, run only while started: once "
               "switch_controller stopped it, torque commands are refused until it is started "
-              "('': panda_simulator's controllers; launch/franka_sim.launch sets "
-              "cartesian_impedance_example_controller)",
-              choices=("", "cartesian_impedance_example_controller"), section=_WORLD),
+              "(none: panda_simulator's controllers only; launch/franka_sim.launch sets its "
+              "controller arg)",
+              choices=("none", "cartesian_impedance_example_controller"), section=_WORLD),
     Parameter("gripper_publish_rate_hz", 30.0, "Hz",
               "/franka_gripper/joint_states rate (franka_gripper's publish_rate default)",
               minimum=0.0, maximum=1000.0, minimum_exclusive=True, section=_WORLD),
