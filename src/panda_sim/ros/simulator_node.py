@@ -11,9 +11,11 @@ default ``panda_simulator``, under ``/<robot>/`` when ``~robots`` names several)
 * subscribes ``<ns>/motion_controller/arm/joint_commands`` (JointCommand) and
   ``<ns>/motion_controller/arm/joint_command_timeout`` (std_msgs/Float64);
 * service ``<ns>/reset`` (ResetArm);
-* services ``/franka_ros_interface/franka_control/set_force_torque_collision_behavior`` and
-  ``/franka_control/set_force_torque_collision_behavior`` (SetForceTorqueCollisionBehavior:
-  the contact and collision thresholds; under ``/<robot>/`` with several robots);
+* service ``/franka_ros_interface/franka_control/set_force_torque_collision_behavior``
+  (SetForceTorqueCollisionBehavior: the contact and collision thresholds; under ``/<robot>/``
+  with several robots);
+* franka_ros 0.7.1's own topics and ``/franka_control/`` services
+  (:mod:`panda_sim.ros.franka_ros_interface`);
 * the hand: franka_gripper's actions and ``franka_gripper/joint_states``
   (:mod:`panda_sim.ros.gripper_actions`).
 
