@@ -19,11 +19,13 @@ found, and prints ``STUB <module>: <why>``:
   only (``iter(d.items())``), what ArmInterface uses of it;
 * ``tf``: its ``TransformListener`` raises (only FRI's frame-changing calls use it, and those
   cannot work in this layout);
-* ``franka_msgs.srv`` and ``franka_control.srv``: the service types panda_sim does not serve
-  (the frame services, the full collision behaviour); each raises when instantiated (a
-  ``rospy.ServiceProxy`` of it can be built, as FRI builds them). The one panda_sim serves,
-  ``SetForceTorqueCollisionBehavior``, is the vendored ``franka_msgs`` type under both names;
-  a vendored ``franka_msgs.srv`` is kept and only given the missing names.
+* ``franka_msgs.srv`` and ``franka_control.srv``: service types the vendored franka_msgs does
+  not define raise when instantiated (a ``rospy.ServiceProxy`` of one can be built, as FRI
+  builds them); the vendored ``franka_msgs`` types (franka_msgs 0.7.1's seven services) are
+  used under both names, and a vendored ``franka_msgs.srv`` is kept and only given the
+  missing names. Under ``/franka_ros_interface/franka_control/`` panda_sim serves only
+  ``set_force_torque_collision_behavior`` (franka_ros's ``/franka_control/`` names serve them
+  all: docs/franka_ros.md).
 """
 import importlib.util
 import sys
@@ -37,8 +39,8 @@ STUB_REASONS = {
     "rospy_message_converter": "not installed; a stand-in converts the error flags",
     "future": "not installed (PyPI future); a stand-in gives future.utils.iteritems",
     "tf": "ROS tf (Python) is not installed; only FRI's frame-changing calls need it",
-    "franka_msgs.srv": "panda_sim does not serve FRI's frame and full collision services",
-    "franka_control.srv": "panda_sim does not serve FRI's frame services",
+    "franka_msgs.srv": "service types the vendored franka_msgs does not define",
+    "franka_control.srv": "FRI's old package name of franka_msgs' services",
 }
 
 

@@ -87,8 +87,10 @@ print("ERRORS", len(d), any(d.values()))
 from future.utils import iteritems
 print("ITERITEMS", sorted(iteritems({{"b": 2, "a": 1}})))
 from franka_msgs.srv import SetEEFrame, SetForceTorqueCollisionBehavior
+print("VENDORED SRV", SetEEFrame._md5sum)
+from franka_msgs.srv import SetSomethingNotVendored
 try:
-    SetEEFrame()
+    SetSomethingNotVendored()
 except RuntimeError:
     print("SRV raises")
 import franka_msgs.msg
@@ -121,3 +123,5 @@ def test_the_stubs_stand_in_for_what_fri_imports_and_leave_the_vendored_messages
     # the one service panda_sim serves is the vendored type, under FRI's old import too
     assert "REAL SRV b1e592d1b6960bc05e6e3cba1eb02349" in lines
     assert "OLD NAME True" in lines and "PROXY builds" in lines
+    # franka_msgs 0.7.1's other services are vendored too: kept, not replaced by stand-ins
+    assert "VENDORED SRV 1e4ea5c444c20450d45357b4d238129b" in lines

@@ -35,11 +35,11 @@ def test_not_idle_error_is_libfrankas_string():
 def test_transform_from_column_major_round_trips_and_refuses_non_transforms():
     T = T_flange_hand(tcp=True)
     assert np.allclose(fs.transform_from_column_major(fs.column_major(T), "F_T_EE"), T)
-    with pytest.raises(ValueError, match="16 finite"):
+    with pytest.raises(ValueError, match="F_T_EE must be a homogeneous transform"):
         fs.transform_from_column_major([0.0] * 15, "F_T_EE")
     bad = np.eye(4)
     bad[0, 0] = 2.0
-    with pytest.raises(ValueError, match="homogeneous"):
+    with pytest.raises(ValueError, match="EE_T_K must be a homogeneous transform"):
         fs.transform_from_column_major(fs.column_major(bad), "EE_T_K")
 
 

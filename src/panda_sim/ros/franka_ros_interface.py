@@ -27,7 +27,7 @@ from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.model.pose_math import pose_from_transform
 from panda_sim.model.throttle import PeriodGate
 from panda_sim.msg import FrankaState
-from panda_sim.ros.state_messages import _hand_inertia_in_flange, errors_message
+from panda_sim.ros.state_messages import errors_message
 from panda_sim.sim import franka_state as fs
 from panda_sim.sim.contact_monitor import ContactThresholds
 from panda_sim.sim.joint_command import TORQUE_MODE
@@ -81,7 +81,7 @@ class FrankaRosInterface:
         self.force_sign = force_sign
         self.frames = fs.FrankaFrames()
         self.gate = PeriodGate.from_rate_hz(publish_rate_hz)
-        self.hand = _hand_inertia_in_flange()
+        self.hand = fs.hand_inertia_in_flange()
         self.T_flange_sim_ee = T_flange_hand(tcp=robot.sim.model.ee_tcp)
         root = f"/{robot.name}/" if robot.name else "/"
         prefix = robot.prefix

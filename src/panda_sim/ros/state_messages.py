@@ -7,15 +7,11 @@ import numpy as np
 from sensor_msgs.msg import JointState
 
 from panda_sim.msg import EndPointState, Errors, JointLimits, RobotState
-from panda_sim.model.panda_model import (ARM_JOINT_NAMES, FINGER_JOINT_NAMES, IDENTIFIED_INERTIALS,
-                                         PANDA_LIMITS)
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, FINGER_JOINT_NAMES, PANDA_LIMITS
 from panda_sim.model.kinematics import T_flange_hand
+from panda_sim.sim.franka_state import column_major, hand_inertia_in_flange
 
 ERROR_FIELDS = Errors.__slots__
-
-
-def column_major(a):
-    return np.asarray(a, dtype=float).flatten(order="F").tolist()
 
 
 def errors_message(flags):
@@ -23,17 +19,6 @@ def errors_message(flags):
     for name in flags:
         setattr(msg, name, True)
     return msg
-
-
-def _hand_inertia_in_flange():
-    """Hand mass, centre of mass and inertia expressed in the flange frame (franka's F_x_Cee)."""
-    hand = IDENTIFIED_INERTIALS["panda_hand"]
-    fingers = [IDENTIFIED_INERTIALS["panda_leftfinger"], IDENTIFIED_INERTIALS["panda_rightfinger"]]
-    R = T_flange_hand()[:3, :3]
-    ixx, iyy, izz, ixy, ixz, iyz = hand.inertia
-    I_hand = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
-    mass = hand.mass_kg + sum(f.mass_kg for f in fingers)
-    return mass, R @ np.asarray(hand.com_m), R @ I_hand @ R.T
 
 
 class StateMessageBuilder:
@@ -58,7 +43,7 @@ class StateMessageBuilder:
         rs.F_T_NE = column_major(F_T_EE)
         rs.NE_T_EE = column_major(np.eye(4))
         rs.EE_T_K = column_major(np.eye(4))
-        m_ee, c_ee, I_ee = _hand_inertia_in_flange()
+        m_ee, c_ee, I_ee = hand_inertia_in_flange()
         rs.m_ee, rs.m_load, rs.m_total = m_ee, 0.0, m_ee
         rs.F_x_Cee = c_ee.tolist()
         rs.F_x_Cload = [0.0] * 3

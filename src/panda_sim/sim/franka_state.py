@@ -25,6 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from panda_sim.model.kinematics import T_flange_hand
+from panda_sim.model.panda_model import IDENTIFIED_INERTIALS
+from panda_sim.model.pose_math import pose_from_column_major
 from panda_sim.sim.external_force_estimator import FORCE_SIGNS, ROBOT_ON_ENVIRONMENT
 
 #: franka's default F_T_EE with the hand: the hand TCP
@@ -54,18 +56,26 @@ def column_major(a):
 
 
 def transform_from_column_major(values, what):
-    """A 4x4 homogeneous transform from 16 column-major values; ValueError unless it is one
-    (finite, a rotation to 1e-6, last row 0 0 0 1)."""
-    v = np.asarray(values, dtype=float)
-    if v.shape != (16,) or not np.all(np.isfinite(v)):
-        raise ValueError(f"{what} must be 16 finite values (column-major), got {list(values)}")
-    T = v.reshape(4, 4, order="F")
-    R = T[:3, :3]
-    if not np.allclose(T[3], [0, 0, 0, 1], atol=1e-9) or \
-            not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
-        raise ValueError(f"{what} must be a homogeneous transform (a rotation, last row "
-                         f"0 0 0 1), got {T.round(6).tolist()}")
-    return T
+    """A 4x4 homogeneous transform from 16 column-major values; ValueError (naming ``what``)
+    unless it is one (:func:`~panda_sim.model.pose_math.pose_from_column_major`'s check)."""
+    try:
+        pose_from_column_major(values)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"{what} must be a homogeneous transform (16 values, column-major): "
+                         f"{e}") from None
+    return np.asarray(values, dtype=float).reshape(4, 4, order="F")
+
+
+def hand_inertia_in_flange():
+    """The hand's (with its fingers) mass, centre of mass and inertia in the flange frame
+    (franka's ``m_ee``, ``F_x_Cee``, ``I_ee``)."""
+    hand = IDENTIFIED_INERTIALS["panda_hand"]
+    fingers = [IDENTIFIED_INERTIALS["panda_leftfinger"], IDENTIFIED_INERTIALS["panda_rightfinger"]]
+    R = T_flange_hand()[:3, :3]
+    ixx, iyy, izz, ixy, ixz, iyz = hand.inertia
+    I_hand = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    mass = hand.mass_kg + sum(f.mass_kg for f in fingers)
+    return mass, R @ np.asarray(hand.com_m), R @ I_hand @ R.T
 
 
 @dataclass(frozen=True)
