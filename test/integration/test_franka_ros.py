@@ -22,7 +22,8 @@ import tf2_ros
 from control_msgs.msg import GripperCommand, GripperCommandAction, GripperCommandGoal
 from controller_manager_msgs.srv import SwitchController
 from franka_msgs.msg import ErrorRecoveryAction, ErrorRecoveryGoal, FrankaState
-from franka_msgs.srv import SetForceTorqueCollisionBehavior, SetLoad
+from franka_msgs.srv import (SetCartesianImpedance, SetEEFrame, SetForceTorqueCollisionBehavior,
+                             SetJointImpedance, SetKFrame, SetLoad)
 from geometry_msgs.msg import PoseStamped, TransformStamped, WrenchStamped
 
 from panda_sim.model.pose_math import quat_to_xyzw, quaternion_from_rotation_matrix
@@ -75,6 +76,12 @@ class FrankaRosTest(unittest.TestCase):
             "/franka_control/set_force_torque_collision_behavior", SetForceTorqueCollisionBehavior)
         cls.switch = rospy.ServiceProxy("/controller_manager/switch_controller",
                                         SwitchController)
+        cls.set_ee = rospy.ServiceProxy("/franka_control/set_EE_frame", SetEEFrame)
+        cls.set_k = rospy.ServiceProxy("/franka_control/set_K_frame", SetKFrame)
+        cls.set_joint_impedance = rospy.ServiceProxy("/franka_control/set_joint_impedance",
+                                                     SetJointImpedance)
+        cls.set_cartesian_impedance = rospy.ServiceProxy(
+            "/franka_control/set_cartesian_impedance", SetCartesianImpedance)
         cls.recovery = actionlib.SimpleActionClient("/franka_control/error_recovery",
                                                     ErrorRecoveryAction)
         cls.gripper = actionlib.SimpleActionClient("/franka_gripper/gripper_action",
@@ -135,6 +142,24 @@ class FrankaRosTest(unittest.TestCase):
         residual_n = self._residual_n()
         # the payload's weight (4.9 N) was in the residual, and is no longer
         self.assertLess(residual_n, unloaded_n - 2.0, (unloaded_n, residual_n))
+
+        # -- the frames: set_EE_frame moves O_T_EE and panda_EE, set_K_frame panda_K
+        before = _ee(self.state)
+        flange = np.eye(4)                      # F_T_EE: the flange itself
+        self.assertTrue(self.set_ee(flange.flatten(order="F").tolist()).success)
+        self.assertTrue(wait_for(lambda: np.allclose(np.reshape(
+            self.state.F_T_EE, (4, 4), order="F"), flange), 10.0))
+        # the hand TCP is 0.1034 m along the flange's z (pointing down here)
+        moved = _ee(self.state)[:3, 3] - before[:3, 3]
+        self.assertAlmostEqual(float(np.linalg.norm(moved)), 0.1034, delta=0.002)
+        self.assertTrue(self.set_ee(F_T_EE.flatten(order="F").tolist()).success)
+        K = np.eye(4)
+        K[2, 3] = 0.05
+        self.assertTrue(self.set_k(K.flatten(order="F").tolist()).success)
+        self.assertTrue(wait_for(lambda: abs(self.state.EE_T_K[14] - 0.05) < 1e-12, 10.0))
+        self.assertTrue(self.set_k(np.eye(4).flatten(order="F").tolist()).success)
+        self.assertTrue(self.set_joint_impedance([600.0] * 4 + [250.0, 150.0, 50.0]).success)
+        self.assertTrue(self.set_cartesian_impedance([3000.0] * 3 + [300.0] * 3).success)
 
         # -- collision thresholds below the at-rest residual: a reflex; error_recovery
         low = min(0.5 * residual_n, 0.05)

@@ -164,6 +164,9 @@ class FrankaRosInterface:
         if k.shape != (6,) or not np.all(np.isfinite(k)) or np.any(k < 0):
             raise ValueError(f"cartesian_stiffness must be 6 finite values >= 0, got {list(k)}")
         self.frames.cartesian_stiffness = k   # stored and reported; no Cartesian loop
+        rospy.loginfo("panda_sim: %sCartesian stiffness %s (N/m, Nm/rad) stored; the simulated "
+                      "robot has no internal Cartesian impedance loop", self.robot.prefix,
+                      k.tolist())
 
     # -- per published state ---------------------------------------------------------------
     def publish(self, stamp, sim_time_s):
