@@ -113,3 +113,17 @@ def test_the_dynamic_reconfigure_set_is_the_laws_declaration():
     for name, (default, low, high, _unit) in ci.COMPLIANCE_PARAMETERS.items():
         assert (cfg.defaults[name], cfg.min[name], cfg.max[name]) == (default, low, high)
     assert set(cfg.defaults) == set(ci.COMPLIANCE_PARAMETERS)
+
+
+def test_start_moves_the_equilibrium_to_the_pose_and_keeps_the_gains():
+    T, J = _state()
+    law = ci.CartesianImpedanceLaw(T, NEUTRAL_Q_RAD)
+    for _ in range(100):
+        law.step(T, J, NEUTRAL_Q_RAD, np.zeros(7), np.zeros(7))
+    K = law.K.copy()
+    law.set_target(T[:3, 3] + [0.1, 0, 0], law.orientation_target)
+    T2, _ = _state(NEUTRAL_Q_RAD + 0.1)
+    law.start(T2, NEUTRAL_Q_RAD + 0.1)
+    assert np.allclose(law.position_d_m, T2[:3, 3]) and np.allclose(law.position_target_m,
+                                                                    T2[:3, 3])
+    assert np.allclose(law.K, K)

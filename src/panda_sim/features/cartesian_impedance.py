@@ -97,14 +97,19 @@ class CartesianImpedanceLaw:
     """
 
     def __init__(self, T_O_EE, q_rad, compliance=None):
+        self.K, self.D, self.k_null = np.zeros((6, 6)), np.zeros((6, 6)), 0.0
+        self.set_compliance(compliance or default_compliance())
+        self.tau_last_nm = np.zeros(7)
+        self.start(T_O_EE, q_rad)
+
+    def start(self, T_O_EE, q_rad):
+        """franka's ``starting()``: the equilibrium pose and its target at ``T_O_EE``, the
+        null-space rest at ``q_rad``; the gains and the last command stay."""
         self.position_d_m = np.array(T_O_EE[:3, 3], float)
         self.orientation_d = quaternion_from_rotation_matrix(T_O_EE[:3, :3])
         self.position_target_m = self.position_d_m.copy()
         self.orientation_target = self.orientation_d
         self.q_null_rad = np.array(q_rad, float)
-        self.K, self.D, self.k_null = np.zeros((6, 6)), np.zeros((6, 6)), 0.0
-        self.set_compliance(compliance or default_compliance())
-        self.tau_last_nm = np.zeros(7)
 
     def set_compliance(self, values):
         """New gain targets (checked: ValueError and nothing changed)."""

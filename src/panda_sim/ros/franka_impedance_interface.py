@@ -10,11 +10,16 @@ controller node (``~law:=cartesian_impedance``), with franka_ros's names of both
   (translational_stiffness, rotational_stiffness, nullspace_stiffness, franka's defaults and
   ranges);
 * the law: :class:`~panda_sim.features.cartesian_impedance.CartesianImpedanceLaw`, one tick per
-  robot state, started (and, after the robot stopped and came back, started again) at the
-  current pose, as franka's controller is when it starts.
+  robot state, started at the current pose, as franka's controller is when it starts: while
+  the controller manager reports ``cartesian_impedance_example_controller`` stopped (asked at
+  :data:`CONTROLLER_POLL_HZ` of wall time: switched off, a reflex) its equilibrium follows the arm, so that
+  it starts again where the arm is.
 
 :class:`GoalFrames` is the tf2 lookup the node's marker feedback uses too.
 """
+import threading
+import time
+
 import numpy as np
 import rospy
 import tf2_geometry_msgs  # noqa: F401  (registers PoseStamped with tf2)
@@ -23,6 +28,7 @@ from dynamic_reconfigure.server import Server as ReconfigureServer
 from geometry_msgs.msg import PoseStamped
 
 from panda_sim.cfg import compliance_paramConfig
+from panda_sim.srv import ListControllers
 from panda_sim.features.cartesian_impedance import CartesianImpedanceLaw, compliance_values
 
 #: franka_ros's names (absolute, as franka's controller and interactive_marker.py use them)
@@ -30,9 +36,13 @@ NAMES = {
     "equilibrium_pose": ("/equilibrium_pose",
                          "/cartesian_impedance_example_controller/equilibrium_pose"),
     "compliance_server": "/dynamic_reconfigure_compliance_param_node",
+    "controller": "cartesian_impedance_example_controller",
+    "list_controllers": "/controller_manager/list_controllers",
 }
 #: how long a goal waits for its transform (s)
 TRANSFORM_TIMEOUT_S = 0.05
+#: how often the controller manager is asked whether the controller runs (Hz of wall time)
+CONTROLLER_POLL_HZ = 5.0
 
 
 class GoalFrames:
@@ -76,6 +86,27 @@ class FrankaImpedanceInterface:
                              tcp_nodelay=True)
         self.reconfigure = ReconfigureServer(compliance_paramConfig, self._on_compliance,
                                              namespace=NAMES["compliance_server"])
+        # stopped by switch_controller: the equilibrium follows the arm, so that a start is
+        # franka's starting() (at the current pose) whenever it is noticed
+        self.stopped = False
+        threading.Thread(target=self._poll_controller, name="controller_poll",
+                         daemon=True).start()
+
+    def _poll_controller(self):
+        """Ask the controller manager at :data:`CONTROLLER_POLL_HZ` of wall time (one
+        persistent connection) whether the controller runs."""
+        proxy = None
+        while not rospy.is_shutdown():
+            time.sleep(1.0 / CONTROLLER_POLL_HZ)
+            try:
+                proxy = proxy or rospy.ServiceProxy(NAMES["list_controllers"], ListControllers,
+                                                    persistent=True)
+                states = {c.name: c.state for c in proxy().controller}
+            except (rospy.ServiceException, rospy.ROSException):
+                proxy = None   # no controller manager (yet): as if running
+                continue
+            with self.node.lock:
+                self.stopped = states.get(NAMES["controller"], "running") != "running"
 
     def _on_compliance(self, config, _level):
         try:
@@ -114,6 +145,8 @@ class FrankaImpedanceInterface:
             self.law = CartesianImpedanceLaw(snap.T_base_ee, q, self.compliance)
             rospy.loginfo("panda_controller: cartesian impedance started at EE "
                           "[%.4f, %.4f, %.4f] m", *snap.T_base_ee[:3, 3])
+        elif self.stopped:
+            self.law.start(snap.T_base_ee, q)
         # the damping from the state's own twist (J dq of that instant); q, dq (a topic of
         # their own, possibly a state older) only in the null-space term
         return self.law.step(snap.T_base_ee, snap.jacobian, q, dq, snap.coriolis_nm, snap.twist)
