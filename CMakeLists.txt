@@ -8,7 +8,7 @@ catkin_python_setup()
 
 # dynamic_reconfigure: panda_controller's live gains and thresholds (cfg/Controller.cfg)
 find_package(dynamic_reconfigure REQUIRED)
-generate_dynamic_reconfigure_options(cfg/Controller.cfg)
+generate_dynamic_reconfigure_options(cfg/Controller.cfg cfg/compliance_param.cfg)
 
 add_message_files(FILES
   Errors.msg
@@ -22,6 +22,8 @@ add_message_files(FILES
   GraspEpsilon.msg
   JointControllerState.msg
   JointControllerStates.msg
+  FrankaState.msg
+  GripperCommand.msg
 )
 add_service_files(FILES
   ApplyBodyWrench.srv
@@ -35,9 +37,15 @@ add_service_files(FILES
   ListControllerTypes.srv
   ReloadControllerLibraries.srv
   SetForceTorqueCollisionBehavior.srv
+  SetFullCollisionBehavior.srv
+  SetLoad.srv
+  SetEEFrame.srv
+  SetKFrame.srv
+  SetJointImpedance.srv
+  SetCartesianImpedance.srv
 )
 add_action_files(FILES ErrorRecovery.action FollowJointTrajectory.action Grasp.action Move.action
-  Homing.action Stop.action)
+  Homing.action Stop.action GripperCommand.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs trajectory_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs sensor_msgs actionlib_msgs

@@ -63,6 +63,21 @@ GRIPPER = "franka_gripper/"
 GRIPPER_JOINT_STATES = GRIPPER + "joint_states"
 #: franka_gripper's actions (under :data:`GRIPPER`), the hand's command kinds
 GRIPPER_HOMING, GRIPPER_MOVE, GRIPPER_GRASP, GRIPPER_STOP = "homing", "move", "grasp", "stop"
+#: franka_gripper's control_msgs/GripperCommand action (under :data:`GRIPPER`), as MoveIt uses it
+GRIPPER_ACTION = "gripper_action"
+#: franka_ros's franka_state_controller and its topics
+FRANKA_STATE_CONTROLLER = "franka_state_controller/"
+FRANKA_STATES = FRANKA_STATE_CONTROLLER + "franka_states"
+FRANKA_F_EXT = FRANKA_STATE_CONTROLLER + "F_ext"
+FRANKA_JOINT_STATES = FRANKA_STATE_CONTROLLER + "joint_states"
+FRANKA_JOINT_STATES_DESIRED = FRANKA_STATE_CONTROLLER + "joint_states_desired"
+#: franka_control's services (franka_ros), each under ``franka_control/``
+FRANKA_CONTROL = "franka_control/"
+FRANKA_CONTROL_SERVICES = ("set_load", "set_EE_frame", "set_K_frame",
+                           "set_force_torque_collision_behavior", "set_full_collision_behavior",
+                           "set_joint_impedance", "set_cartesian_impedance")
+#: franka_ros's TF frames (prefixed by the robot's joint prefix)
+FLANGE_FRAME, EE_FRAME, K_FRAME, BASE_FRAME = "panda_link8", "panda_EE", "panda_K", "panda_link0"
 
 # -- world names (absolute) ----------------------------------------------------------------------
 CLOCK = "/clock"
@@ -77,6 +92,13 @@ OBSTACLES = "/panda_sim/obstacles"
 CONTROLLER_MARKERS = "/panda_sim/markers"
 #: the reproduction's run marker (published by the experiment driver)
 RUN_MARKER = "/reproduce/run"
+#: franka_example_controllers' cartesian impedance example: its goal (0.7.1's absolute name,
+#: 0.8's), and its gains' dynamic_reconfigure server
+EQUILIBRIUM_POSE = "/equilibrium_pose"
+IMPEDANCE_EQUILIBRIUM_POSE = "/cartesian_impedance_example_controller/equilibrium_pose"
+COMPLIANCE_PARAM_SERVER = "/dynamic_reconfigure_compliance_param_node"
+#: that controller's ros_control name
+CARTESIAN_IMPEDANCE_CONTROLLER = "cartesian_impedance_example_controller"
 
 # -- node names and their private names -----------------------------------------------------------
 SIMULATOR_NODE = "panda_simulator"
@@ -193,9 +215,33 @@ class RobotNames:
 
     @property
     def collision_behavior(self):
-        """franka_ros_interface's (which it looks up absolutely) and franka_ros's name."""
-        return (self.in_root(FRANKA_ROS_INTERFACE + COLLISION_BEHAVIOR),
-                self.in_root(COLLISION_BEHAVIOR))
+        """franka_ros_interface's name (which it looks up absolutely; franka_ros's own is
+        among :meth:`franka_control`'s)."""
+        return (self.in_root(FRANKA_ROS_INTERFACE + COLLISION_BEHAVIOR),)
+
+    def franka_control(self, service):
+        """franka_control's ``service`` (one of :data:`FRANKA_CONTROL_SERVICES`)."""
+        return self.in_root(FRANKA_CONTROL + service)
+
+    @property
+    def franka_states(self):
+        return self.in_root(FRANKA_STATES)
+
+    @property
+    def franka_f_ext(self):
+        return self.in_root(FRANKA_F_EXT)
+
+    @property
+    def franka_joint_states(self):
+        return self.in_root(FRANKA_JOINT_STATES)
+
+    @property
+    def franka_joint_states_desired(self):
+        return self.in_root(FRANKA_JOINT_STATES_DESIRED)
+
+    @property
+    def gripper_action(self):
+        return self.in_root(GRIPPER + GRIPPER_ACTION)
 
     @property
     def controller_manager(self):

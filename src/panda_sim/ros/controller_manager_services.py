@@ -40,6 +40,10 @@ class ControllerManagerServices:
         rospy.Service(names.in_root(RELOAD_CONTROLLER_LIBRARIES), ReloadControllerLibraries,
                       self._reload)
 
+    def accepts(self, command_mode):
+        """May a command of this mode drive the arm (call under the node's lock)?"""
+        return self.book.accepts(command_mode)
+
     def _running(self):
         """The running motion controller (call under the world's lock)."""
         return self.book.running_motion(*self.robot.command_info(self.context.clock.sim_time_s))

@@ -43,6 +43,7 @@ from panda_sim.features.controller_core import FeatureController
 from panda_sim.features.controller_config import (config_from_params, resolve_tuning_values,
                                              tuning_description, tuning_from_values)
 from panda_sim.features.tracking_law import tracking_law_type
+from panda_sim.ros.franka_impedance_interface import FrankaImpedanceInterface, GoalFrames
 from panda_sim.ros.params import read_private
 from panda_sim.ros.robot_state_listener import RobotStateListener
 from panda_sim.model.throttle import PeriodGate, ThrottledReporter
@@ -119,6 +120,10 @@ class ControllerNode:
                              self._on_applied_wrench,
                              queue_size=1, tcp_nodelay=True)
         self.availability = RobotAvailability()
+        self.impedance = FrankaImpedanceInterface(self) \
+            if cfg.law == "cartesian_impedance" else None
+        self.goal_frames = self.impedance.frames if self.impedance else GoalFrames(
+            cfg.base_frame)
         self._last_state_wall_s = None
         self.listener = RobotStateListener(self._on_state, cfg.robot_namespace, latest_only=True)
         threading.Thread(target=self._watch_states, name="state_watch", daemon=True).start()
@@ -133,7 +138,7 @@ class ControllerNode:
             in_namespace(ns, names.ROBOT_STATE))
 
     # -- reporting -------------------------------------------------------------------------
-    def _report(self, kind, message, level=rospy.logerr):
+    def report(self, kind, message, level=rospy.logerr):
         """One message per kind per 2 s (wall clock), with the count of the suppressed."""
         suppressed = self.reporter.report(kind, time.monotonic())
         if suppressed is not None:
@@ -190,6 +195,8 @@ class ControllerNode:
         return a.takes_commands
 
     def _start_over(self, snap):
+        if self.impedance is not None:
+            self.impedance.restart()
         if self.core is not None:  # the posture spring's rest: the next state's joints
             self._joints = None        # (not the old robot's: they arrive on another topic)
             self.core.reset(snap.T_base_ee, None)
@@ -203,27 +210,34 @@ class ControllerNode:
             with self.lock:
                 send = self._robot_takes_commands(snap)
                 self.latest = snap
-                if self.core is None:
-                    self._start(snap)
-                    if self.core is None:
-                        return
-                if self.core.due(snap.time_s):
-                    self._check_period(snap.time_s)
-                    q, dq = self._joints if self._joints is not None else (None, None)
-                    result = self.core.step(snap, self._force(snap), q, dq)
-                    self._after_step(snap, result)
-                tau = self.core.held_tau_nm
+                if self.impedance is not None:   # franka's law instead of the features
+                    tau = self.impedance.step(snap, self._joints)
+                else:
+                    tau = self._step_features(snap)
         except ValueError as exc:
-            self._report("bad_state", f"robot state refused, no command sent: {exc}")
+            self.report("bad_state", f"robot state refused, no command sent: {exc}")
             return
         except Exception as exc:  # never let the loop die; the simulator holds on timeout
-            self._report("internal",
+            self.report("internal",
                          f"internal error, no command sent: {type(exc).__name__}: {exc}")
             return
         if tau is not None and send:
             self.cmd.header.stamp = snap.stamp
             self.cmd.effort = tau.tolist()
             self.pub_cmd.publish(self.cmd)
+
+    def _step_features(self, snap):
+        """The feature composition's torques for this state (None before it started)."""
+        if self.core is None:
+            self._start(snap)
+            if self.core is None:
+                return None
+        if self.core.due(snap.time_s):
+            self._check_period(snap.time_s)
+            q, dq = self._joints if self._joints is not None else (None, None)
+            result = self.core.step(snap, self._force(snap), q, dq)
+            self._after_step(snap, result)
+        return self.core.held_tau_nm
 
     def _force(self, snap):
         if self.config.force_source == "applied_wrench":
@@ -244,7 +258,7 @@ class ControllerNode:
                             np.array([msg.velocity[i] for i in idx]))
         except (StopIteration, IndexError):
             self._joint_index = None
-            self._report("joint_states", "joint_states without the arm's joints "
+            self.report("joint_states", "joint_states without the arm's joints "
                          f"{ARM_JOINT_NAMES}: {list(msg.name)}; no null-space posture term")
 
     def _on_applied_wrench(self, msg):
@@ -310,7 +324,7 @@ class ControllerNode:
             return
         warning = period_warning(self._period_limits, t - last)
         if warning:
-            self._report("period", warning, level=rospy.logwarn)
+            self.report("period", warning, level=rospy.logwarn)
 
     def _after_step(self, snap, r):
         for e in r.events:
@@ -382,35 +396,33 @@ class ControllerNode:
         if (fb.event_type == InteractiveMarkerFeedback.POSE_UPDATE
                 and not np.all(np.isfinite([p.x, p.y, p.z, q.x, q.y, q.z, q.w]))):
             # the marker server has stored (and sent to RViz) the NaN/inf pose: put it back
-            self._report("goal/not_finite_drag", "marker dragged to a non-finite pose; put "
+            self.report("goal/not_finite_drag", "marker dragged to a non-finite pose; put "
                          "back on the goal")
             self._restore_marker()
         if not take:
             return
         final = fb.event_type == InteractiveMarkerFeedback.MOUSE_UP
         try:
-            frame = fb.header.frame_id.lstrip("/")
-            if frame not in ("", self.config.base_frame):
-                self._report("goal/frame", f"goal refused, previous goal kept: the marker's frame "
-                             f"is {fb.header.frame_id!r}, expected {self.config.base_frame!r}")
+            try:
+                position, orientation = self.goal_frames.to_base(fb.header, fb.pose)
+            except ValueError as exc:
+                self.report("goal/frame", f"goal refused, previous goal kept: {exc}")
                 return
-            p, q = fb.pose.position, fb.pose.orientation
             with self.lock:
                 if self.core is None:
-                    self._report("goal/early", "goal refused: no robot state yet")
+                    self.report("goal/early", "goal refused: no robot state yet")
                     return
                 here = None if self.latest is None else self.latest.position_m
-                result = self.core.request_goal(
-                    [p.x, p.y, p.z], np.quaternion(q.w, q.x, q.y, q.z), here)
+                result = self.core.request_goal(position, orientation, here)
                 goal_q = self.core.goal_orientation_quat
                 goal_p = self.core.final_goal_position_m
         except Exception as exc:  # malformed feedback must not kill the server's thread
-            self._report("goal/malformed", f"goal refused, previous goal kept: {exc}")
+            self.report("goal/malformed", f"goal refused, previous goal kept: {exc}")
             return
         if not result.accepted:
-            self._report("goal/refused", result.message)
+            self.report("goal/refused", result.message)
         elif result.message and final:
-            self._report("goal/changed", result.message, level=rospy.logwarn)
+            self.report("goal/changed", result.message, level=rospy.logwarn)
         elif final:
             rospy.loginfo("panda_controller: new goal [%.4f, %.4f, %.4f] m", *result.position_m)
         if final and (not result.accepted or result.clamped):
@@ -476,7 +488,7 @@ class ControllerNode:
             # throttled per set of parameters changed: a flood of bad updates is not a flood
             # of log lines, and a different bad parameter is still reported at once
             changed = sorted(n for n in values if not values[n] == self.tuning.values.get(n))
-            self._report("reconfigure/" + ",".join(changed),
+            self.report("reconfigure/" + ",".join(changed),
                          f"reconfigure refused, previous values kept: {refusal}")
             return copy.deepcopy(self._last_dr_config) if self._last_dr_config else config
         if self._last_dr_config is not None:

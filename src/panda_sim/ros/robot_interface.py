@@ -21,6 +21,7 @@ from panda_sim.model.panda_model import NEUTRAL_Q_RAD
 from panda_sim.msg import (EndPointState, ErrorRecoveryAction, ErrorRecoveryResult, JointCommand,
                            JointLimits, RobotState)
 from panda_sim.ros.controller_manager_services import ControllerManagerServices
+from panda_sim.ros.franka_ros_interface import FrankaRosInterface
 from panda_sim.ros.gripper_actions import GripperActionServers
 from panda_sim.ros.state_messages import StateMessageBuilder, joint_limits_message
 from panda_sim.ros.trajectory_action import TrajectoryActionServer
@@ -110,6 +111,9 @@ class RobotInterface:
         self.trajectory_server = TrajectoryActionServer(context, sim_arm, names, self.prefix)
         self.gripper_servers = GripperActionServers(context, sim_arm, names, self.prefix,
                                                     setup.gripper_publish_rate_hz)
+        #: franka_ros's topics and franka_control's services
+        self.franka = FrankaRosInterface(context, sim_arm, names, self.prefix,
+                                         self.controller_manager, setup)
 
     # -- inputs ----------------------------------------------------------------------------
     def _on_command(self, msg):
@@ -128,6 +132,10 @@ class RobotInterface:
                            + parsed.message + "; the arm keeps doing what it did")
             return
         with context.lock:
+            if not self.controller_manager.accepts(parsed.mode):
+                context.reject("joint_command/controller_stopped", f"{self.ns} JointCommand: its "
+                               "controller was stopped by switch_controller; start it again")
+                return
             now = clock.sim_time_s
             try:
                 verdict, reflex = self.sim.take_command(
@@ -272,3 +280,4 @@ class RobotInterface:
         t.force.x, t.force.y, t.force.z = applied[:3]
         t.torque.x, t.torque.y, t.torque.z = applied[3:]
         self.pub_truth.publish(self.truth_msg)
+        self.franka.publish(stamp, now)

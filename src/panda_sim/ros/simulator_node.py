@@ -3,8 +3,9 @@
 The world is :func:`panda_sim.sim.simulator_setup.simulator_setup`'s, from the node's private
 parameters; this node wires it to ROS. Per robot (``~robots``), a
 :class:`~panda_sim.ros.robot_interface.RobotInterface` serves panda_simulator's state topics,
-command topics and reset, franka_control's error recovery and collision thresholds, the
-controller manager, the trajectory action and franka_gripper's actions; for the world: ``/clock``
+command topics and reset, franka_control's error recovery and collision thresholds,
+franka_ros's state topics and franka_control services
+(:mod:`panda_sim.ros.franka_ros_interface`), the controller manager, the trajectory action and franka_gripper's actions; for the world: ``/clock``
 (with ``/use_sim_time``), ``/diagnostics``, ``/sim_estop``, ``~pause``, ``~resume``, ``~step``
 (while paused) and Gazebo's wrench services (:mod:`panda_sim.ros.wrench_services`). Every name:
 :mod:`panda_sim.model.interface_names`; the list with types: docs/simulator.md.

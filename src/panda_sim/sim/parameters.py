@@ -66,6 +66,18 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
     Parameter("finger_opening_m", 0.04, "m",
               "each finger's distance from the hand centre at the start (the gripper then "
               "moves them: docs/gripper.md)", minimum=0.0, maximum=0.04, section=_WORLD),
+    Parameter("franka_state_publish_rate_hz", 30.0, "Hz",
+              "franka_ros's franka_state_controller topics (franka_states, F_ext, joint_states, "
+              "joint_states_desired, the panda_EE and panda_K frames): their rate (franka_ros's "
+              "publish_rate default); states of one instant, taken from the published RobotState's",
+              minimum=0.0, maximum=1000.0, minimum_exclusive=True, section=_WORLD),
+    Parameter("franka_controller", "none", "",
+              "the ros_control controller (franka_example_controllers' name) that the controller "
+              "manager reports for torque commands, run only while started: once "
+              "switch_controller stopped it, torque commands are refused until it is started "
+              "(none: panda_simulator's controllers only; launch/franka_sim.launch sets its "
+              "controller arg)",
+              choices=("none", "cartesian_impedance_example_controller"), section=_WORLD),
     Parameter("gripper_publish_rate_hz", 30.0, "Hz",
               f"/{names.GRIPPER_JOINT_STATES} rate (franka_gripper's publish_rate default)",
               minimum=0.0, maximum=1000.0, minimum_exclusive=True, section=_WORLD),

@@ -111,6 +111,8 @@ class SimulatorSetup:
     initial_q_rad: tuple
     robot_namespace: str
     gripper_publish_rate_hz: float
+    franka_state_publish_rate_hz: float
+    franka_controller: str
 
     @property
     def unphysical(self):
@@ -192,7 +194,9 @@ def simulator_setup(p):
         ee_tcp=ee_tcp, finger_opening_m=p["finger_opening_m"],
         initial_q_rad=tuple(p["initial_joint_positions"]),
         robot_namespace=p["robot_namespace"],
-        gripper_publish_rate_hz=p["gripper_publish_rate_hz"])
+        gripper_publish_rate_hz=p["gripper_publish_rate_hz"],
+        franka_state_publish_rate_hz=p["franka_state_publish_rate_hz"],
+        franka_controller=p["franka_controller"])
 
 
 def build_world(setup):
