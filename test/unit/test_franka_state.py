@@ -11,8 +11,8 @@ from panda_sim.model.kinematics import T_base_flange, T_flange_hand
 from panda_sim.model.panda_model import IDENTIFIED_INERTIALS, NEUTRAL_Q_RAD
 from panda_sim.sim import franka_state as fs
 from panda_sim.sim.contact_monitor import ContactThresholds, contact_flags
-from panda_sim.sim.external_force_estimator import (ENVIRONMENT_ON_ROBOT, ROBOT_ON_ENVIRONMENT,
-                                                    EstimatorParams)
+from panda_sim.model.force_sign import ENVIRONMENT_ON_ROBOT, ROBOT_ON_ENVIRONMENT
+from panda_sim.sim.external_force_estimator import EstimatorParams
 from panda_sim.sim.plants import PlantSpec, with_payload
 from panda_sim.sim.simulated_robot import RobotParams, RobotStatus
 from panda_sim.sim.world import SimWorld

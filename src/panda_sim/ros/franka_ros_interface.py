@@ -32,8 +32,12 @@ from panda_sim.ros.state_messages import errors_message
 from panda_sim.sim import franka_state as fs
 from panda_sim.sim.contact_monitor import ContactThresholds
 from panda_sim.sim.joint_command import TORQUE_MODE
-from panda_sim.srv import (SetCartesianImpedance, SetEEFrame, SetForceTorqueCollisionBehavior,
-                           SetFullCollisionBehavior, SetJointImpedance, SetKFrame, SetLoad)
+from panda_sim.srv import (SetCartesianImpedance, SetCartesianImpedanceResponse, SetEEFrame,
+                           SetEEFrameResponse, SetForceTorqueCollisionBehavior,
+                           SetForceTorqueCollisionBehaviorResponse, SetFullCollisionBehavior,
+                           SetFullCollisionBehaviorResponse, SetJointImpedance,
+                           SetJointImpedanceResponse, SetKFrame, SetKFrameResponse, SetLoad,
+                           SetLoadResponse)
 
 #: franka_example_controllers' controllers the controller manager can report, by name
 CONTROLLER_TYPES = {names.CARTESIAN_IMPEDANCE_CONTROLLER:
@@ -93,21 +97,23 @@ class FrankaRosInterface:
         self.pub_js_d = rospy.Publisher(robot_names.franka_joint_states_desired, JointState,
                                         queue_size=1)
         self.tf = tf2_ros.TransformBroadcaster()
-        handlers = {"set_load": (SetLoad, self._set_load),
-                    "set_EE_frame": (SetEEFrame, self._set_ee_frame),
-                    "set_K_frame": (SetKFrame, self._set_k_frame),
-                    "set_force_torque_collision_behavior": (SetForceTorqueCollisionBehavior,
-                                                            self._set_collision),
-                    "set_full_collision_behavior": (SetFullCollisionBehavior,
-                                                    self._set_collision),
-                    "set_joint_impedance": (SetJointImpedance, self._set_joint_impedance),
-                    "set_cartesian_impedance": (SetCartesianImpedance,
-                                                self._set_cartesian_impedance)}
+        handlers = {
+            "set_load": (SetLoad, SetLoadResponse, self._set_load),
+            "set_EE_frame": (SetEEFrame, SetEEFrameResponse, self._set_ee_frame),
+            "set_K_frame": (SetKFrame, SetKFrameResponse, self._set_k_frame),
+            "set_force_torque_collision_behavior": (
+                SetForceTorqueCollisionBehavior, SetForceTorqueCollisionBehaviorResponse,
+                self._set_collision),
+            "set_full_collision_behavior": (SetFullCollisionBehavior,
+                                            SetFullCollisionBehaviorResponse, self._set_collision),
+            "set_joint_impedance": (SetJointImpedance, SetJointImpedanceResponse,
+                                    self._set_joint_impedance),
+            "set_cartesian_impedance": (SetCartesianImpedance, SetCartesianImpedanceResponse,
+                                        self._set_cartesian_impedance)}
         for name in names.FRANKA_CONTROL_SERVICES:
-            srv, handler = handlers[name]
+            srv, response, handler = handlers[name]
             rospy.Service(robot_names.franka_control(name), srv,
-                          lambda req, n=name, h=handler, s=srv:
-                          self._serve(n, s._response_class, h, req))
+                          lambda req, n=name, h=handler, r=response: self._serve(n, r, h, req))
 
     # -- services --------------------------------------------------------------------------
     def _serve(self, name, response_class, handler, req):

@@ -27,7 +27,7 @@ import numpy as np
 from panda_sim.model.kinematics import T_flange_hand
 from panda_sim.model.panda_model import IDENTIFIED_INERTIALS
 from panda_sim.model.pose_math import pose_from_column_major
-from panda_sim.sim.external_force_estimator import FORCE_SIGNS, ROBOT_ON_ENVIRONMENT
+from panda_sim.model.force_sign import FORCE_SIGNS, ROBOT_ON_ENVIRONMENT
 
 #: franka's default F_T_EE with the hand: the hand TCP
 DEFAULT_F_T_EE = T_flange_hand(tcp=True)
