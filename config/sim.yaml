@@ -37,7 +37,7 @@ fci_rate_limiting: true            # fci_timing only: the torque rate is limited
 lift_limits_unphysical: false      # UNPHYSICAL: no torque/rate limits, no reflexes (thesis runs)
 hold_stiffness_nmprad: [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0] # hold / brake spring per joint (Nm/rad; 7 numbers >= 0)
 hold_damping_nmsprad: [50.0, 50.0, 50.0, 40.0, 15.0, 10.0, 4.0] # hold / brake damper per joint (Nm s/rad; 7 numbers >= 0)
-hold_integral_gain_nmpradps: [3000.0, 3000.0, 3000.0, 3000.0, 1250.0, 750.0, 250.0] # integral gain Ki of the joint position loop (hold, POSITION, VELOCITY, trajectories), as a joint PID's: it removes the static error of a model that is not the plant (docs/fri.md); 0 = off; the defaults are the hold stiffness / 0.2 s, and the loop is stable at every pose up to about twice these (Nm/(rad s); 7 numbers >= 0)
+hold_integral_gain_nmpradps: [3000.0, 3000.0, 3000.0, 3000.0, 5000.0, 3000.0, 1000.0] # integral gain Ki of the joint position loop (hold, POSITION, VELOCITY, trajectories), as a joint PID's: it removes the static error of a model that is not the plant (docs/fri.md); 0 = off; the defaults are the hold stiffness / 0.2 s on joints 1-4 and / 0.05 s on the wrist (which frees a wrist joint stuck by its static friction), and the loop is stable at every pose up to about twice these (Nm/(rad s); 7 numbers >= 0)
 hold_integral_limit_nm: [12.0, 12.0, 12.0, 12.0, 2.0, 2.0, 2.0] # anti-windup clamp of the integral torque per joint (Nm; 7 numbers >= 0)
 hold_integral_speed_radps: 0.05    # a joint integrates fully while it and its reference rest, not at all from this speed of either on (rad/s; > 0)
 hold_integral_decay_s: 0.2         # the integral's forgetting time constant while the joint moves that fast (s; > 0)

@@ -115,7 +115,8 @@ def window_speeds_radps(q, window_s=0.1):
 def test_move_to_neutral_converges_without_a_limit_cycle_on_the_realistic_plant(seed, start):
     """The plant's static friction holds each joint's last bit of error until the loop's
     integral has wound past its breakaway torque or closed it within the pre-sliding
-    displacement: joint 7 (1.1 Nm breakaway on a 50 Nm/rad loop) is the slowest."""
+    displacement: joint 7 (1.1 Nm breakaway on a 50 Nm/rad loop) is the slowest, freed by the
+    wrist's faster integral."""
     error, past, hand_m, q, t_end = neutral_move(seed, start)
     k_result, k_return = index(t_end + 0.01), index(t_end + 0.5)
     print(f"seed {seed} {start}: error at the result {np.round(1e3 * error[k_result], 2)} mrad; "
@@ -124,7 +125,9 @@ def test_move_to_neutral_converges_without_a_limit_cycle_on_the_realistic_plant(
     # when the result arrives (the monitor's 10 ms after the last point)
     assert error[k_result, :6].max() < 1.5 * TOLERANCE_RAD
     assert error[k_result, 6] < 3.0 * TOLERANCE_RAD
-    # the hand is at its goal when FRI returns, and closer a second after the last point
+    # every joint within the tolerance when FRI returns; the hand at its goal then, and closer
+    # a second after the last point
+    assert error[k_return].max() < TOLERANCE_RAD
     assert hand_m[k_return] < 0.5e-3 and hand_m[index(t_end + 1.0)] < 0.25e-3
     # settled: from a second after the last point on, no joint moves (no stick-slip cycle)
     assert window_speeds_radps(q[index(t_end + 1.0):]).max() < 1e-3

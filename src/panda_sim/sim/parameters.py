@@ -114,8 +114,9 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
               "Nm/(rad s)",
               "integral gain Ki of the joint position loop (hold, POSITION, VELOCITY, "
               "trajectories), as a joint PID's: it removes the static error of a model that is "
-              "not the plant (docs/fri.md); 0 = off; the defaults are the hold stiffness / 0.2 s, "
-              "and the loop is stable at every pose up to about twice these",
+              "not the plant (docs/fri.md); 0 = off; the defaults are the hold stiffness / 0.2 s "
+              "on joints 1-4 and / 0.05 s on the wrist (which frees a wrist joint stuck by its "
+              "static friction), and the loop is stable at every pose up to about twice these",
               length=_N, minimum=0.0, section=_COMMANDS),
     Parameter("hold_integral_limit_nm", _ROBOT.hold_integral_limit_nm.tolist(), "Nm",
               "anti-windup clamp of the integral torque per joint", length=_N, minimum=0.0,

@@ -181,9 +181,12 @@ def _default_hold_damping():
 
 
 def _default_hold_integral_gain():
-    # an integral time K / Ki of 0.2 s on every joint: the static error of a model mismatch
-    # decays in about a second, well inside the stable range (Ki < K D / M) at every pose
-    return _default_hold_stiffness() / 0.2
+    # an integral time K / Ki of 0.2 s on joints 1-4 and 0.05 s on the wrist (5-7): the static
+    # error of a model mismatch decays in about a second, and a wrist joint stuck by its static
+    # friction (joint 7: a 1.1 Nm breakaway against a 50 Nm/rad spring) is freed within a few
+    # hundred ms; stable at every pose up to about twice these (test_joint_controller)
+    k = _default_hold_stiffness()
+    return k / np.array([0.2, 0.2, 0.2, 0.2, 0.05, 0.05, 0.05])
 
 
 def _default_hold_integral_limit():
@@ -231,8 +234,8 @@ class RobotParams:
         [50, 50, 50, 40, 15, 10, 4] Nm s/rad.
     hold_integral_gain_nmpradps : ndarray
         Integral gain of that joint controller (Nm per rad s, >= 0; 0 switches it off on a
-        joint); see *Integral action*. Default: the hold stiffness / 0.2 s, [3000, 3000, 3000,
-        3000, 1250, 750, 250].
+        joint); see *Integral action*. Default: the hold stiffness / 0.2 s on joints 1-4 and
+        / 0.05 s on the wrist, [3000, 3000, 3000, 3000, 5000, 3000, 1000].
     hold_integral_limit_nm : ndarray
         Anti-windup clamp of its integral torque (Nm, >= 0). Default [12, 12, 12, 12, 2, 2, 2].
     hold_integral_speed_radps : float
