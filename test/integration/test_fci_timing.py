@@ -6,7 +6,7 @@ private parameter ``~scenario``), in lockstep:
   (MOVE throughout, the commanded torque is the last fresh one, joint 7 accelerates under it);
 * ``missed``: a client that stops answering is stopped with
   ``communication_constraints_violation`` at its 20th missed cycle in a row (20 ms);
-* ``rate``: with ``fci_rate_limiting:=false`` a torque ramp at 500 Nm/s is taken and a step
+* ``rate``: with ``fci_rate_limiting:=false`` a torque ramp at 250 Nm/s is taken and a step
   of 3 Nm in one cycle (3000 Nm/s) raises ``controller_torque_discontinuity``.
 
 In lockstep the simulator waits for an answer after each state, and one that does not come
@@ -172,16 +172,18 @@ class FciTimingTest(unittest.TestCase):
         self.assertAlmostEqual(reflex[0] - fresh[-1][0], 0.021, delta=0.0015)
 
     def _rate(self):
-        def ramp_then_step(k, msg):   # joint 2: up at 0.5 Nm per cycle to 2 Nm, then +3 Nm
-            nm = min(0.5 * k, 2.0) if k < 20 else 5.0
+        # joint 2: up at 0.25 Nm per cycle to 2 Nm, then +3 Nm in one cycle; the ramp stays
+        # within 1000 Nm/s even where a loaded machine made it miss up to three cycles in a row
+        def ramp_then_step(k, msg):
+            nm = min(0.25 * k, 2.0) if k < 20 else 5.0
             return "fresh", _j(1, nm)
         log = self.client.run(ramp_then_step, 0.05)
         ramp = [s for s in log[:20]]
         reflex = next((s for s in log if s[1] == REFLEX), None)
-        print(f"rate: ramp at 500 Nm/s: modes {sorted({s[1] for s in ramp})}, errors "
+        print(f"rate: ramp at 250 Nm/s: modes {sorted({s[1] for s in ramp})}, errors "
               f"{set().union(*(s[2] for s in ramp))}; after the 3 Nm step: "
               f"{sorted(reflex[2]) if reflex else 'no reflex'}")
-        self.assertEqual({s[1] for s in ramp[2:]}, {MOVE})
+        self.assertEqual({s[1] for s in _from_first_move(ramp)}, {MOVE})
         self.assertFalse(any(s[2] for s in ramp))
         self.assertAlmostEqual(max(s[3][1] for s in ramp), 2.0, delta=1e-9)
         self.assertIsNotNone(reflex, "no reflex after a 3000 Nm/s step")
