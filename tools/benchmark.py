@@ -104,6 +104,11 @@ def _load_tree_module(room, name):
 
 processes = _load_tree_module("ros", "processes")
 table = _load_tree_module("experiments", "benchmark_table")
+source_digest = _load_tree_module("experiments", "source_digest")
+#: What the run calls beyond the package (its stamp hashes them too): this script, its
+#: clients, and RViz's configuration (the rviz window).
+BENCHMARK_TOOLS = ("tools/benchmark.py", "tools/bench_client.py", "tools/bench_zero_client.py",
+                   "tools/bench_inprocess.py", "rviz")
 free_port = processes.free_port
 #: a graph's children: SIGINT, 30 s for all, then SIGKILL
 GRAPH_STOP = ((signal.SIGINT, 30.0), (signal.SIGKILL, 30.0))
@@ -1253,6 +1258,7 @@ def main():
         trees.append(("base", prepare_baseline(a, say)))
         base_head = git_head(trees[1][1])
     commits = {label: git_head(tree) for label, tree in trees}
+    stamp = source_digest.source_stamp(ROOT, tools=BENCHMARK_TOOLS)
     say(f"# panda_sim benchmark, {info['date']}")
     say("")
     say("```")
@@ -1269,8 +1275,8 @@ def main():
         REPORTS[name](a, trees if name not in ("bag", "soak") else trees[:1], R)
         say(f"  ({name}: {time.monotonic() - t0:.0f} s)")
         with open(os.path.join(a.out, "result.json"), "w") as f:
-            json.dump({"machine": info, "trees": dict(trees), "commits": commits, "results": R},
-                      f, indent=1)
+            json.dump({"machine": info, "trees": dict(trees), "commits": commits,
+                       source_digest.STAMP_KEY: stamp, "results": R}, f, indent=1)
         if INTERRUPTED.is_set():
             break
     say(f"(all: {time.monotonic() - t_start:.0f} s)")

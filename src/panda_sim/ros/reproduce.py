@@ -13,12 +13,15 @@ import argparse
 import json
 import os
 import signal
-import subprocess
 import sys
 import time
 
-from panda_sim.experiments import plan
+from panda_sim.experiments import plan, source_digest
 from panda_sim.ros import processes
+
+#: The repository root (this file is ROOT/src/panda_sim/ros/reproduce.py).
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
+    os.path.abspath(__file__)))))
 
 
 class Progress:
@@ -125,22 +128,6 @@ def analyze_bag(name, bag, out_dir, skipped=(), failed=(), plan_runs=()):
     return rep
 
 
-def source_commit():
-    """(commit, clean) of the package's git checkout, (None, False) outside one."""
-    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
-        os.path.abspath(__file__)))))
-    try:
-        commit = subprocess.run(["git", "-C", root, "rev-parse", "HEAD"], check=True,
-                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-                                text=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain",
-                                "--untracked-files=no"], check=True, stdout=subprocess.PIPE,
-                               stderr=subprocess.DEVNULL, text=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return None, False
-    return commit, not dirty
-
-
 def _cpu_model():
     try:
         with open("/proc/cpuinfo") as f:
@@ -153,9 +140,11 @@ def _cpu_model():
 
 
 def run_meta(argv, started_s):
-    """What RESULTS.md's header says: the command, the commit, the machine, the dates."""
-    commit, clean = source_commit()
-    return dict(command="reproduce " + " ".join(argv), commit=commit, clean=clean,
+    """What RESULTS.md's header says: the command, the commit, the machine, the dates; and
+    the stamp of what its figures depend on (:mod:`panda_sim.experiments.source_digest`)."""
+    stamp = source_digest.source_stamp(ROOT)
+    return dict(command="reproduce " + " ".join(argv), commit=stamp["commit"],
+                clean=stamp["clean"], **{source_digest.STAMP_KEY: stamp},
                 machine=os.uname().nodename, cpus=os.cpu_count(), cpu_model=_cpu_model(),
                 started_utc=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime(started_s)),
                 finished_utc=time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
