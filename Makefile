@@ -1,5 +1,5 @@
 # The two commands of the README. Both install what is missing first (tools/setup.sh).
-.PHONY: run test test-long test-loaded setup bench reproduce results
+.PHONY: run test test-long test-loaded setup bench reproduce results check-fresh
 run:          ## the main job: the simulated Panda (RViz if a display is available)
 	bash tools/run.sh
 test:         ## the whole default test suite
@@ -16,3 +16,5 @@ reproduce:    ## every thesis experiment, headless, into OUT (default out/reprod
 	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim reproduce --out $(or $(OUT),out/reproduce) $(REPRODUCE_ARGS)'
 results:      ## the committed results: the full reproduce at the checked-out commit, then docs/RESULTS.md, docs/results/ and every generated doc block from its JSON
 	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim reproduce --out out/reproduce && python3 tools/render_results.py --from out/reproduce'
+check-fresh:  ## fails while a committed run (results, benchmark) is stale: names the files changed since its digest
+	bash -c 'source tools/env.sh && python3 tools/check_fresh.py'

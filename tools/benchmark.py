@@ -1276,7 +1276,8 @@ def main():
         say(f"  ({name}: {time.monotonic() - t0:.0f} s)")
         with open(os.path.join(a.out, "result.json"), "w") as f:
             json.dump({"machine": info, "trees": dict(trees), "commits": commits,
-                       source_digest.STAMP_KEY: stamp, "results": R}, f, indent=1)
+                       source_digest.STAMP_KEY: stamp, "plant": PLANT, "results": R}, f,
+                      indent=1)
         if INTERRUPTED.is_set():
             break
     say(f"(all: {time.monotonic() - t_start:.0f} s)")

@@ -7,7 +7,10 @@
     python3 tools/render_results.py --check                # exit 1 naming the stale docs
 
 Rendered: docs/RESULTS.md and the marked blocks (<!-- NAME:begin --> ... <!-- NAME:end -->)
-of README.md, docs/reproduce.md, docs/tuned_profile.md and docs/plants.md.
+of README.md, docs/reproduce.md, docs/tuned_profile.md and docs/plants.md, each stamped with
+its run (commit, plants and their arms, profiles) and, when the tree no longer gives the run's
+figures, "stale since COMMIT: N files changed (...)": render again after any change to what a
+run depends on (seconds; no rerun), and rerun the runs to clear it (make check-fresh).
 """
 import argparse
 import os
@@ -46,7 +49,7 @@ def main(argv=None):
     if a.check:
         stale = rd.stale_docs(ROOT)
         for rel in stale:
-            print(f"stale: {rel} differs from {rd.RESULTS_DIR}/*.json "
+            print(f"stale: {rel} differs from {rd.RESULTS_DIR}/*.json and the tree's stamps "
                   f"(python3 tools/render_results.py)")
         return 1 if stale else 0
     if a.src:

@@ -107,7 +107,7 @@ def test_circle_tracking_of_the_tuned_profile_under_2_mm_over_the_lap(results):
 def test_stiffness_deviation_of_the_tuned_profile_under_2_mm(results):
     """docs: 5 N down for 2 s moves the tuned profile's EE by less than 2 mm."""
     rep = _report(results, "stiffness")
-    r = _row(rep, "tuned, thesis compliance")
+    r = _row(rep, plan.thesis_compliance_label("tuned, {compliance}", "thesis text"))
     push = next(x for x in rep["runs"] if x["label"] == r["run"])["params"]
     assert push["force_n"] == [0.0, 0.0, -5.0] and push["duration_s"] == 2.0
     print(f"max deviation {r['max_dev_mm']:.3f} mm under 5 N")

@@ -128,6 +128,28 @@ def test_plan_has_the_six_experiments_and_short_versions():
                 assert plan.LIFTED_LABEL in r.label, r.label
     for e in short:  # the tests: the realistic plant, the figure the docs claim
         assert e.runs[0].args["plant"] == plan.REALISTIC, e.name
+
+
+def test_the_thesis_compliance_runs_with_the_texts_and_the_appendix_codes_sign():
+    """Every run of the thesis compliance has its twin with the other k_smoothen, the same
+    otherwise, each labelled with its sign's source."""
+    from panda_sim.features.controller_parameters import PROFILES
+    assert PROFILES["thesis_text"]().k_smoothen == 0.1      # the text's sign is the profile's
+    assert PROFILES["appendix_code"]().k_smoothen == -0.1   # and the appendix code's
+    signs = dict(plan.THESIS_COMPLIANCE_SIGNS)
+    assert {float(k) for k in signs.values()} == {0.1, -0.1}
+    found = 0
+    for e in experiments():
+        runs = [r for r in e.runs if r.args.get("compliance_profile") == "thesis_text"]
+        for r in runs:
+            sign = next(s for s in signs if f"({s}: k_smoothen" in r.label)
+            assert float(r.args["k_smoothen"]) == float(signs[sign]), r.label
+            other = next(s for s in signs if s != sign)
+            twin = [t for t in runs if t.args == dict(r.args, k_smoothen=signs[other])]
+            assert len(twin) == 1 and f"({other}: k_smoothen" in twin[0].label, r.label
+            assert twin[0].params == r.params
+            found += 1
+    assert found == 12, found      # stiffness 2 x 2 plants, force control, hand guiding; x 2
     assert [e.name for e in experiments(run_order=True)] == list(plan.RUN_ORDER)
     with pytest.raises(ValueError):
         experiments(only=["nope"])

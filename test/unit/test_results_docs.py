@@ -97,3 +97,104 @@ def test_the_benchmark_printout_is_of_the_same_run():
         printout = f.read()
     assert run["machine"]["date"] in printout
     assert run["commits"]["this"] in printout
+
+
+# ----------------------------------------------------------------------------- the stamps
+from panda_sim.experiments import source_digest  # noqa: E402
+
+
+def _block(text, name):
+    return text.split(f"<!-- {name}:begin -->")[1].split(f"<!-- {name}:end -->")[0]
+
+
+def _stamped_copy(tmp_path, stamp):
+    """A copy of the committed run's JSON with ``stamp`` recorded."""
+    results = tmp_path / "results"
+    shutil.copytree(RESULTS, results)
+    meta = json.loads((results / "run.json").read_text())
+    meta[source_digest.STAMP_KEY] = stamp
+    (results / "run.json").write_text(json.dumps(meta))
+    return str(results)
+
+
+def test_every_block_names_its_run_plants_arms_and_profiles():
+    meta, reports = rd.load_run(RESULTS)
+    docs = rd.rendered(ROOT)
+    commit = meta["commit"][:12]
+    for name, files in rd.BLOCKS.items():
+        for rel in files:
+            stamp = _block(docs[rel], name).strip().split("\n")[0]
+            assert f"at commit `{commit}`" in stamp, (rel, name)
+            assert rd.run_scope(reports, rd.BLOCK_EXPERIMENTS[name]) in stamp, (rel, name)
+            assert "identified plant: 1 arm" in stamp and "realistic plant: " in stamp
+            assert "arms, seeds 1-5" in stamp, "force detection's independent arms"
+    tuned = rd.run_scope(reports, rd.BLOCK_EXPERIMENTS["results-tuned"])
+    assert "profiles: thesis gains, tuned" in tuned
+    assert "no controller" in rd.run_scope(reports, ("force_detection",))
+
+
+def test_arms_and_replays_are_counted_apart():
+    assert rd.arm_counts(dict(arms=5, seeds=[1, 2, 3, 4, 5], replays=8)) == (5, [1, 2, 3, 4, 5], 8)
+    # a run recorded before the two columns: trials of every arm, with the seeds
+    assert rd.arm_counts(dict(trials="40 (1, 2, 3, 4, 5)")) == (5, [1, 2, 3, 4, 5], 8)
+    assert rd.arm_counts(dict(trials="8")) == (1, [], 8)
+    assert rd._trials(dict(arms=5, seeds=[1, 2, 3, 4, 5], replays=8)) == \
+        "5 arms, seeds 1-5, 8 replays each"
+    assert rd._trials(dict(arms=1, seeds=None, replays=8)) == "1 arm, 8 replays"
+    assert rd._trials(dict(arms=2, seeds=[1, 3], replays=1)) == "2 arms, seeds 1, 3"
+    _, reports = rd.load_run(RESULTS)
+    real_rest = rd._at_rest(reports)[1]
+    if real_rest is not None:
+        assert "40 trials" not in rd._residual(real_rest)
+
+
+def test_a_stale_run_is_stamped_stale_naming_the_changed_files(tmp_path):
+    """Fresh: no stale line; one file's recorded digest differs from the tree: every block
+    says 'stale since COMMIT: 1 file changed' naming it; so a committed doc with the wrong
+    stamp differs from what is rendered, and the doc test above fails on it."""
+    stamp = source_digest.source_stamp(ROOT)
+    fresh = rd.rendered(ROOT, results_dir=_stamped_copy(tmp_path / "a", stamp))
+    changed = "src/panda_sim/experiments/plan.py"
+    old = dict(stamp, files=dict(stamp["files"], **{changed: "0" * 16}))
+    stale = rd.rendered(ROOT, results_dir=_stamped_copy(tmp_path / "b", old))
+    line = f"stale since {stamp['commit'][:12]}: 1 file changed ({changed})"
+    for name, files in rd.BLOCKS.items():
+        for rel in files:
+            assert "stale" not in _block(fresh[rel], name), (rel, name)
+            assert line in _block(stale[rel], name), (rel, name)
+    assert "**stale" not in fresh[rd.RESULTS_MD] and line in stale[rd.RESULTS_MD]
+
+
+def test_a_run_without_a_digest_is_stamped_stale(tmp_path):
+    results = tmp_path / "results"
+    shutil.copytree(RESULTS, results)
+    meta = json.loads((results / "run.json").read_text())
+    meta.pop(source_digest.STAMP_KEY, None)
+    (results / "run.json").write_text(json.dumps(meta))
+    docs = rd.rendered(ROOT, results_dir=str(results))
+    assert "recorded no source digest" in docs["docs/plants.md"]
+    bench = json.loads(open(BENCH_JSON).read())
+    bench.pop(source_digest.STAMP_KEY, None)
+    (tmp_path / "bench.json").write_text(json.dumps(bench))
+    readme = rd.rendered(ROOT, benchmark_json=str(tmp_path / "bench.json"))["README.md"]
+    assert "recorded no source digest" in _block(readme, "benchmark")
+
+
+def test_the_guard_names_each_stale_run_and_its_changed_files(tmp_path):
+    """make check-fresh's verdict (results_docs.stale_runs) on a small tree: fresh after
+    the runs, stale naming the file after a code edit, fresh again after a comment edit only."""
+    root = tmp_path / "tree"
+    (root / "src").mkdir(parents=True)
+    (root / "src" / "law.py").write_text("GAIN = 1.0  # N/m\n")
+    stamp = source_digest.source_stamp(str(root))
+    for rel in rd.COMMITTED_RUNS.values():
+        path = root / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps({source_digest.STAMP_KEY: stamp}))
+    assert rd.stale_runs(str(root)) == {}
+    (root / "src" / "law.py").write_text("GAIN = 1.0  # the gain, N/m\n")
+    assert rd.stale_runs(str(root)) == {}
+    (root / "src" / "law.py").write_text("GAIN = 2.0\n")
+    stale = rd.stale_runs(str(root))
+    assert set(stale) == set(rd.COMMITTED_RUNS)
+    assert all("1 file changed (src/law.py)" in why for why in stale.values())

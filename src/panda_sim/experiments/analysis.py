@@ -109,7 +109,8 @@ def _trial_figures(run, m, tau_max):
 def analyze_force_detection(runs):
     rep = Report("force_detection", "1. Force detection (thesis 4.3.1, Fig. 4.9)", [
         ("run", "configuration"), ("applied", "applied F (N)"), ("detected", "detected mean (N)"),
-        ("ratio_pct", "along F %"), ("leak_pct", "leak %"), ("trials", "trials (seeds)"),
+        ("ratio_pct", "along F %"), ("leak_pct", "leak %"), ("arms", "arms"),
+        ("seeds", "arms' seeds"), ("replays", "replays per arm"),
         ("spread_pct", "trial spread of along F, max - min (%)"),
         ("thesis_detected", "thesis detected (N), Fig. 4.9 table"),
         ("thesis_ratio_pct", "thesis along F %, Fig. 4.9 table"),
@@ -143,7 +144,10 @@ def analyze_force_detection(runs):
                     ts, fs = _slice(run.tip_t, run.tip_force_n, start=m["t0"],
                                     end=m["t0"] + m["onset_s"] + m["duration_s"] + 0.1)
                     series.setdefault(label, []).append((tuple(m["force_n"]), ts - m["t0"], fs))
-        seed_text = f" ({', '.join(str(s) for s in sorted(seeds))})" if seeds else ""
+        # independent arms: one per seed (the identified plant: the one model = plant arm);
+        # every trial of an arm beyond its first is a replay of the same arm
+        arms = len(seeds) or 1
+        counts = dict(arms=arms, seeds=sorted(seeds) or None)
         for force, items in by_force.items():
             det = np.array([i[0] for i in items])
             ok = np.all(np.isfinite(det), axis=1)
@@ -160,7 +164,7 @@ def analyze_force_detection(runs):
                         f"{1000 * max(delays):.0f} ms after onset: the estimate as it struck")
             rep.rows.append(dict(
                 run=label, applied=list(force), detected=[round(v, 2) for v in mean],
-                ratio_pct=100 * along, leak_pct=100 * leak, trials=f"{n}{seed_text}",
+                ratio_pct=100 * along, leak_pct=100 * leak, **counts, replays=n // arms,
                 spread_pct=100 * (max(ratios) - min(ratios)) if len(ratios) > 1 else None,
                 thesis_detected=[round(v, 2) for v in th] if th else None,
                 thesis_ratio_pct=100 * th_along if th else None,
@@ -173,7 +177,7 @@ def analyze_force_detection(runs):
             norms = [float(np.linalg.norm(r)) for r in residuals]
             rep.rows.append(dict(run=label, applied=[0.0, 0.0, 0.0],
                                  detected=[round(v, 3) for v in res],
-                                 trials=f"{len(residuals)}{seed_text}",
+                                 **counts, replays=len(residuals) // arms,
                                  residual_norm_n=float(np.mean(norms)),
                                  residual_norm_min_n=min(norms),
                                  residual_norm_max_n=max(norms),
@@ -186,8 +190,12 @@ def analyze_force_detection(runs):
         f"{_span(windows['duration'])} s push, onset {_span(windows['onset'])} s after the reset;"
         " a reflex before that: the estimate at the reflex, still rising: the observer needs "
         "about 45 ms), as a share of |F|; leak: the largest cross-axis component as a share of "
-        "|F|; the mean over the trials column's trials. Spread: the largest minus the smallest "
-        "trial's share along F ('-' with one trial).",
+        "|F|; the mean over every trial: each arm's replays. Spread: the largest minus the "
+        "smallest trial's share along F ('-' with one trial).",
+        "arms: independent arms (the realistic plant: one per seed, its own perturbed inertials, "
+        "sensor offsets and noise; the identified plant: the one arm that is its model); replays"
+        " per arm: trials on the same arm (at rest: one per push, each reset to the same pose), "
+        "which are not independent samples.",
         "identified plant (model = plant): no sensor noise, lockstep, so every trial is the "
         "same and one is run; realistic plant: one simulator per trial, trial k with plant_seed"
         " and torque-sensor noise seed k (the seeds column): a different arm (perturbed "
@@ -199,7 +207,7 @@ def analyze_force_detection(runs):
         "limits those joints saturate, the arm gives way (EE moved, the simulator's hold spring"
         " behind it) and may end in a joint-limit reflex (the estimate is averaged until then).",
         "at rest: the estimate from 0.3 s after the reset to 0.05 s before the onset, averaged "
-        f"per trial; |F| the range over trials, against the real Panda's {lo}-{hi} N "
+        f"per trial; |F| the range over every arm's replays, against the real Panda's {lo}-{hi} N "
         "pose-dependent offset (franka_ros issue 404) and the thesis's Gazebo value (text).",
     ] if runs else []
     if series:

@@ -45,6 +45,26 @@ LIFTED = dict(lift_limits_unphysical="true", torque_limit_scaling="false")
 #: What a label says of a run with :data:`LIFTED`: exactly what was lifted.
 LIFTED_LABEL = "torque limits, rate limit and reflexes lifted (unphysical)"
 
+#: The thesis's compliance (the profile ``thesis_text``) with each sign of ``k_smoothen`` the
+#: thesis gives: its text's F_tot = F + 0.1 f, and its appendix code's -0.1; (name, value).
+THESIS_COMPLIANCE_SIGNS = (("thesis text", "0.1"), ("appendix code", "-0.1"))
+
+
+def thesis_compliance_label(label, sign):
+    """``label`` with ``{compliance}`` naming the thesis compliance with the ``k_smoothen`` of
+    ``sign`` ('thesis text' or 'appendix code')."""
+    k = float(dict(THESIS_COMPLIANCE_SIGNS)[sign])
+    return label.format(compliance=f"thesis compliance ({sign}: k_smoothen {k:+g})")
+
+
+def thesis_compliance(label, args):
+    """[(label, args)]: the run ``label`` (see :func:`thesis_compliance_label`) once per
+    :data:`THESIS_COMPLIANCE_SIGNS`."""
+    return [(thesis_compliance_label(label, sign),
+             dict(args, compliance_profile="thesis_text", k_smoothen=k))
+            for sign, k in THESIS_COMPLIANCE_SIGNS]
+
+
 #: The two plants every experiment is run on: model = plant (the ideal row), and a plant that
 #: is not its model (the realistic row; ``src/panda_sim/sim/plants.py``).
 IDENTIFIED = "identified"
@@ -175,14 +195,20 @@ def _path(short):
 
 
 def _stiffness(short):
-    base = dict(CONTROLLER_ARGS, law="compliance", compliance_profile="thesis_text")
+    base = dict(CONTROLLER_ARGS, law="compliance")
     params = dict(force_n=[0.0, 0.0, -5.0], settle_s=0.3 if short else 0.5,
                   duration_s=2.0, tail_s=0.1 if short else 1.5)
-    tuned = _on((REALISTIC,) if short else BOTH, "tuned, thesis compliance",
-                "compliance.launch", dict(base, **TUNED), "push", params)
-    runs = tuned if short else (
-        _on(BOTH, "thesis gains, thesis compliance", "compliance.launch", base, "push", params)
-        + tuned)
+    if short:  # the test: the tuned profile's target, the text's sign
+        label, args = thesis_compliance("tuned, {compliance}", dict(base, **TUNED))[0]
+        return Experiment("stiffness", 4,
+                          "Stiffness control: 5 N down for 2 s (thesis 5.3, Fig. 5.4)",
+                          CONTROLLER_TOPICS,
+                          tuple(_on((REALISTIC,), label, "compliance.launch", args, "push",
+                                    params)))
+    runs = []
+    for gains, extra in (("thesis gains", {}), ("tuned", TUNED)):
+        for label, args in thesis_compliance(gains + ", {compliance}", dict(base, **extra)):
+            runs += _on(BOTH, label, "compliance.launch", args, "push", params)
     return Experiment("stiffness", 4, "Stiffness control: 5 N down for 2 s (thesis 5.3, Fig. 5.4)",
                       CONTROLLER_TOPICS, tuple(runs))
 
@@ -201,9 +227,10 @@ def _force_control(short):
     runs = (_on((IDENTIFIED,), f"thesis gains, without compliance (PD), {LIFTED_LABEL}",
                 "compliance.launch", dict(CONTROLLER_ARGS, law="pd", **LIFTED), "push", params,
                 note=relaxed)
-            + _on((IDENTIFIED,), f"thesis gains, thesis compliance, {LIFTED_LABEL}",
-                  "compliance.launch", dict(comp, compliance_profile="thesis_text", **LIFTED),
-                  "push", params, note=relaxed)
+            + [run for label, args in thesis_compliance(
+                "thesis gains, {compliance}, " + LIFTED_LABEL, dict(comp, **LIFTED))
+               for run in _on((IDENTIFIED,), label, "compliance.launch", args, "push", params,
+                              note=relaxed)]
             + _on(BOTH, "thesis gains, damped compliance (our default), Panda limits",
                   "compliance.launch", dict(comp, compliance_profile="damped"), "push", params)
             + _on(BOTH, "tuned, without compliance", "compliance.launch",
@@ -247,11 +274,12 @@ def _hand_guiding(short):
                      "push_profiles", params)
     runs = admittance
     if not short:
-        runs = (_on((IDENTIFIED,), f"thesis compliance (threshold-based), {LIFTED_LABEL}",
-                    "compliance.launch", dict(comp, compliance_profile="thesis_text", **LIFTED),
-                    "push_profiles", params,
-                    note="UNPHYSICAL: its undamped force mode trips the joint-velocity "
-                         "reflex on a real Panda")
+        runs = ([run for label, args in thesis_compliance(
+                    "{compliance}, threshold-based, " + LIFTED_LABEL, dict(comp, **LIFTED))
+                 for run in _on((IDENTIFIED,), label, "compliance.launch", args,
+                                "push_profiles", params,
+                                note="UNPHYSICAL: its undamped force mode trips the "
+                                     "joint-velocity reflex on a real Panda")]
                 + _on(BOTH, "damped compliance (our default)", "compliance.launch",
                       dict(comp, compliance_profile="damped"), "push_profiles", params)
                 + admittance)

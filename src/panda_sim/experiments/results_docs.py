@@ -10,17 +10,23 @@ alone: ``docs/RESULTS.md`` (whole), and every marked block of the docs::
 tuned profile's targets; docs/plants.md: ``results-residual``, the at-rest residual). The
 README's ``benchmark`` block comes from the committed ``make bench`` run
 (:mod:`panda_sim.experiments.benchmark_table`).
-:func:`stale_docs` says which files differ from what the JSON gives: a unit test fails on it.
+Every block is stamped with its run (:func:`run_line`: command, commit, machine, dates, each
+plant with its independent arms, the controller profiles) and, when the tree no longer gives
+the run's figures, a line "stale since COMMIT: N files changed (...)"
+(:mod:`panda_sim.experiments.source_digest`). :func:`stale_docs` says which files differ from
+what the JSON and the tree give: a unit test fails on it. :func:`stale_runs` says which
+committed runs the tree no longer gives (``make check-fresh``).
 """
 import json
 import math
 import os
 import re
 
-from panda_sim.experiments import benchmark_table, plan
+from panda_sim.experiments import benchmark_table, plan, source_digest
 from panda_sim.experiments import thesis_results as thesis
 from panda_sim.experiments.report import (number_text, report_from_dict, results_markdown,
                                           table_markdown)
+from panda_sim.features.controller_parameters import PROFILES
 from panda_sim.sim.plants import REAL_PANDA_AT_REST_RESIDUAL_N
 
 #: Where the committed run lives (relative to the repository root).
@@ -35,12 +41,28 @@ BLOCKS = {
     "results-tuned": ("README.md", os.path.join("docs", "tuned_profile.md")),
     "results-residual": (os.path.join("docs", "plants.md"),),
 }
+#: The experiments whose figures each block shows (its stamp names their plants, arms and
+#: profiles).
+BLOCK_EXPERIMENTS = {
+    "results-summary": plan.NAMES,
+    "results-tuned": ("path", "stiffness", "force_detection"),
+    "results-residual": ("force_detection",),
+}
 #: The files that hold the benchmark's block (from the committed ``make bench`` run).
 BENCHMARK_BLOCK_FILES = ("README.md",)
+#: The committed runs (their JSON, relative to the repository root), each stamped with what
+#: its figures depend on (:mod:`panda_sim.experiments.source_digest`): ``make check-fresh``
+#: fails while one of them is stale.
+COMMITTED_RUNS = {"reproduce": os.path.join(RESULTS_DIR, "run.json"),
+                  "benchmark": benchmark_table.BENCHMARK_JSON}
 #: The tuned profile's targets on the realistic plant.
 CIRCLE_RMS_TARGET_MM = 2.0
 STIFFNESS_TARGET_MM = 2.0
 FORCE_ESTIMATE_TARGET_PCT = 5.0
+
+#: The thesis compliance's sign the tuned profile's stiffness target is measured with.
+TARGET_SIGN = "thesis text"
+TUNED_STIFFNESS = plan.thesis_compliance_label("tuned, {compliance}", TARGET_SIGN)
 
 I, R = plan.IDENTIFIED, plan.REALISTIC
 MISSING = "not in this run"
@@ -106,16 +128,40 @@ def _z_rows(reports, config, plant):
     return None if any(r is None for r in rows) else rows
 
 
-def _trials(row):
-    """'5 trials, seeds 1, 2, 3, 4, 5' from a row's trials column ('5 (1, 2, 3, 4, 5)')."""
+def arm_counts(row):
+    """(independent arms, their seeds, replays per arm) of a force-detection row. A run
+    recorded before arms and replays had their columns counts ``trials`` ('40 (1, 2, 3, 4, 5)':
+    every trial of every seed's arm)."""
+    if "arms" in row:
+        return row["arms"], list(row.get("seeds") or []), row["replays"]
     m = re.match(r"(\d+)(?: \((.*)\))?", str(row.get("trials", "")))
     if not m:
-        return str(row.get("trials", ""))
-    n = int(m.group(1))
-    text = f"{n} trial{'s' if n != 1 else ''}"
-    if m.group(2):
-        text += f", seed{'s' if ',' in m.group(2) else ''} {m.group(2)}"
-    return text
+        raise ValueError(f"a row without arms or trials: {row.get('run')}")
+    seeds = [int(x) for x in m.group(2).split(",")] if m.group(2) else []
+    arms = len(seeds) or 1
+    return arms, seeds, int(m.group(1)) // arms
+
+
+def _seeds_text(seeds):
+    """'1, 3' or '1-5' (consecutive)."""
+    if len(seeds) > 2 and seeds == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ", ".join(str(x) for x in seeds)
+
+
+def _arms_text(arms, seeds):
+    """'1 arm' (the identified plant's), '1 arm, seed 1', '5 arms, seeds 1-5'."""
+    text = f"{arms} arm{'s' if arms != 1 else ''}"
+    return text + (f", seed{'s' if len(seeds) != 1 else ''} {_seeds_text(seeds)}" if seeds
+                   else "")
+
+
+def _trials(row):
+    """'5 arms, seeds 1-5', with ', 8 replays each' when each arm ran more than once:
+    replays of one arm are not independent samples."""
+    arms, seeds, replays = arm_counts(row)
+    each = " each" if arms > 1 else ""
+    return _arms_text(arms, seeds) + (f", {replays} replays{each}" if replays > 1 else "")
 
 
 def _along(rows):
@@ -137,7 +183,7 @@ def _residual(row):
         return f"{row['detected']} N"
     lo, hi = row["residual_norm_min_n"], row["residual_norm_max_n"]
     span = _g(lo) if abs(hi - lo) < 5e-3 else f"{_g(lo)}-{_g(hi)}"
-    return f"\\|F\\| {span} N (mean {_g(row['residual_norm_n'])} N, {_trials(row)})"
+    return f"\\|F\\| {span} N (mean {_g(row['residual_norm_n'])} N; {_trials(row)})"
 
 
 def _held(reports, plant):
@@ -209,12 +255,14 @@ def summary_rows(reports):
     def stiff(r):
         return (f"max {_g(r['max_dev_mm'], 'mm')}, at the end of the push "
                 f"{_g(r['end_dev_mm'], 'mm')}")
-    for label, target in (("thesis gains, thesis compliance", ""),
-                          ("tuned, thesis compliance",
-                           f" (target < {STIFFNESS_TARGET_MM:g} mm)")):
-        out.append((f"4 stiffness, 5 N down for 2 s: {label}{target}",
-                    "Fig. 5.4 (no numbers): 'the error is really low'",
-                    *_cells(reports, "stiffness", label, stiff)))
+    for gains, target in (("thesis gains", ""),
+                          ("tuned", f" (target < {STIFFNESS_TARGET_MM:g} mm)")):
+        for sign, _ in plan.THESIS_COMPLIANCE_SIGNS:
+            label = plan.thesis_compliance_label(gains + ", {compliance}", sign)
+            out.append((f"4 stiffness, 5 N down for 2 s: {label}"
+                        f"{target if sign == TARGET_SIGN else ''}",
+                        "Fig. 5.4 (no numbers): 'the error is really low'",
+                        *_cells(reports, "stiffness", label, stiff)))
 
     def fc(r):
         text = (f"peak {_g(r['peak_speed_mps'], 'm/s')}, moved {_g(r['max_disp_mm'], 'mm')}, "
@@ -256,19 +304,74 @@ def results_header(meta):
             f"NAME.json (`runs`).")
 
 
-def run_line(meta):
+def _title(name):
+    return name.replace("_", " ")
+
+
+def _plant_arms(reports, names, plant):
+    """'1 arm (model = plant)' or '5 arms (seeds 1, 2, 3, 4, 5) in force detection, 1 arm
+    (seed 1) in path, stiffness': the independent arms ``plant`` had in each experiment."""
+    by_seeds = {}
+    for name in names:
+        args = [r.get("args", {}) for r in reports.get(name, {}).get("runs", [])]
+        args = [a for a in args if a.get("plant") == plant]
+        if args:
+            seeds = tuple(sorted({int(a["plant_seed"]) for a in args if "plant_seed" in a}))
+            by_seeds.setdefault(seeds, []).append(_title(name))
+    if not by_seeds:
+        return None
+    if len(by_seeds) == 1:
+        seeds = next(iter(by_seeds))
+        return _arms_text(len(seeds) or 1, list(seeds))
+    return " and ".join(f"{_arms_text(len(seeds) or 1, list(seeds))} ({', '.join(exps)})"
+                        for seeds, exps in sorted(by_seeds.items(), key=lambda kv: -len(kv[0])))
+
+
+def _compliance_text(args):
+    profile = args.get("compliance_profile", "damped")
+    k = float(args.get("k_smoothen", PROFILES[profile]().k_smoothen))
+    return f"{profile} (k_smoothen {k:+g})" if profile != "damped" else profile
+
+
+def _profiles(reports, names):
+    """'thesis gains, tuned; compliance: damped, thesis_text (k_smoothen +0.1)': the controller
+    profiles the experiments ran, or that no controller ran."""
+    args = [r.get("args", {}) for name in names
+            for r in reports.get(name, {}).get("runs", []) if r.get("launch") != "sim.launch"]
+    if not args:
+        return "no controller (the simulator alone)"
+    gains = sorted({"tuned" if a.get("profile") == "tuned" else "thesis gains" for a in args})
+    comp = sorted({_compliance_text(a) for a in args if a.get("law") == "compliance"})
+    return ("profiles: " + ", ".join(gains) + (f"; compliance: {', '.join(comp)}" if comp else "")
+            + " (each row names its own)")
+
+
+def run_scope(reports, names):
+    """What the figures of experiments ``names`` ran on: each plant with its independent arms,
+    and the controller profiles."""
+    plants = [f"{p} plant: {arms}" for p in (I, R)
+              for arms in [_plant_arms(reports, names, p)] if arms]
+    return "; ".join(plants + [_profiles(reports, names)])
+
+
+def run_line(meta, reports, names, stale=""):
+    """A block's stamp: the run (command, commit, machine, dates), what its figures ran on
+    (:func:`run_scope`), and, when the tree no longer gives them, why (``stale``: a
+    :func:`panda_sim.experiments.source_digest.stale_note`)."""
     commit = (meta.get("commit") or "unknown")[:12]
-    return (f"From one run, `{meta['command']}` at commit `{commit}`"
+    text = (f"From one run, `{meta['command']}` at commit `{commit}`"
             f"{'' if meta.get('clean') else ' (plus uncommitted changes)'} on {meta['machine']}"
-            f" ({meta['cpus']} cores), {meta['started_utc']} to {meta['finished_utc']}; "
-            f"generated by `tools/render_results.py` from `docs/results/*.json`.")
+            f" ({meta['cpus']} cores), {meta['started_utc']} to {meta['finished_utc']}: "
+            f"{run_scope(reports, names)}; generated by `tools/render_results.py` from "
+            f"`docs/results/*.json`.")
+    return text + (f"\n\n**{stale}**" if stale else "")
 
 
-def summary_block(meta, reports):
+def summary_block(stamp, reports):
     head = ("experiment", "thesis (its source)", "ours, " + plan.PLANT_LABEL[I],
             "ours, " + plan.PLANT_LABEL[R])
-    return (run_line(meta) + "\n\n" + table_markdown(head, summary_rows(reports)) + "\n\n"
-            + targets_block(meta, reports, with_run_line=False) + "\n\n"
+    return (stamp + "\n\n" + table_markdown(head, summary_rows(reports)) + "\n\n"
+            + targets_table(reports) + "\n\n"
             + "`test/experiments/test_reproduce_short.py` (part of `make test`) runs a "
               "few-seconds version of each experiment on the realistic plant and asserts these "
               "targets, so a regression fails CI.")
@@ -285,7 +388,7 @@ def target_rows(reports):
     out.append((f"tuned circle, whole 10 s lap: RMS tracking < {CIRCLE_RMS_TARGET_MM:g} mm",
                 _cell(ci, lambda r: _g(r["rms_mm"], "mm")),
                 _cell(cr, lambda r: _g(r["rms_mm"], "mm")), met(cr, ok)))
-    si, sr = _per_plant(reports, "stiffness", "tuned, thesis compliance")
+    si, sr = _per_plant(reports, "stiffness", TUNED_STIFFNESS)
     ok = lambda r: r["max_dev_mm"] < STIFFNESS_TARGET_MM  # noqa: E731
     out.append((f"tuned, 5 N down for 2 s: max deviation < {STIFFNESS_TARGET_MM:g} mm",
                 _cell(si, lambda r: _g(r["max_dev_mm"], "mm")),
@@ -305,7 +408,8 @@ def target_rows(reports):
     return out
 
 
-def targets_block(meta, reports, with_run_line=True):
+def targets_table(reports):
+    """The tuned profile's targets (:func:`target_rows`) and what a reader needs of them."""
     head = ("target (tuned profile, realistic plant)", plan.PLANT_LABEL[I], plan.PLANT_LABEL[R],
             "on the realistic plant")
     rows = target_rows(reports)
@@ -319,22 +423,28 @@ def targets_block(meta, reports, with_run_line=True):
                  "(`test/unit/test_plants.py`, docs/plants.md), not on this pose, so "
                  "the range over these seeds, not its mean, is what compares with the real "
                  "Panda's pose-dependent offset.")
-    return (run_line(meta) + "\n\n" + text) if with_run_line else text
+    return text
 
 
-def residual_block(meta, reports):
+def targets_block(stamp, reports):
+    return stamp + "\n\n" + targets_table(reports)
+
+
+def residual_block(stamp, reports):
     lo, hi = REAL_PANDA_AT_REST_RESIDUAL_N
     rows = [(plan.PLANT_LABEL[plant], _cell(row, _residual))
             for plant, row in zip((I, R), _at_rest(reports))]
-    return (run_line(meta) + f" The observer's at-rest estimate in the force-detection "
+    return (stamp + f"\n\nThe observer's at-rest estimate in the force-detection "
             f"experiment (the real Panda: {lo}-{hi} N):\n\n"
             + table_markdown(("plant", "at-rest residual"), rows))
 
 
-def results_md(meta, reports):
-    """docs/RESULTS.md: the run's header, the targets, then every experiment's section."""
-    header = (results_header(meta) + "\n\n## Targets of the tuned profile\n\n"
-              + targets_block(meta, reports, with_run_line=False)
+def results_md(meta, reports, stale=""):
+    """docs/RESULTS.md: the run's header and stamp, the targets, then every experiment's
+    section."""
+    header = (results_header(meta) + " Ran on: " + run_scope(reports, plan.NAMES) + "."
+              + (f"\n\n**{stale}**" if stale else "")
+              + "\n\n## Targets of the tuned profile\n\n" + targets_table(reports)
               + "\n\nIdentified plant: the robot's model is the simulated arm (an upper bound)."
               " Realistic plant: perturbed inertials, joint friction, sensor noise and "
               "offsets, quantised encoders; the model is the nominal arm (docs/plants.md).")
@@ -357,14 +467,24 @@ def replace_block(text, name, body):
                        count=1)
 
 
+def _load_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
 def rendered(root, results_dir=None, benchmark_json=None):
     """{path relative to root: the text it must have} from the committed JSON (the reproduce
-    run's, and the benchmark's for the README's ``benchmark`` block)."""
+    run's, and the benchmark's for the README's ``benchmark`` block), every block stamped with
+    its run and, when the tree at ``root`` no longer gives its figures, why."""
     meta, reports = load_run(results_dir or os.path.join(root, RESULTS_DIR))
-    out = {RESULTS_MD: results_md(meta, reports)}
-    bodies = {name: BLOCK_RENDERERS[name](meta, reports) for name in BLOCKS}
-    with open(benchmark_json or os.path.join(root, benchmark_table.BENCHMARK_JSON)) as f:
-        bodies["benchmark"] = benchmark_table.summary_block(json.load(f))
+    stale = source_digest.stale_note(root, meta)
+    out = {RESULTS_MD: results_md(meta, reports, stale)}
+    bodies = {name: BLOCK_RENDERERS[name](run_line(meta, reports, BLOCK_EXPERIMENTS[name], stale),
+                                          reports)
+              for name in BLOCKS}
+    bench = _load_json(benchmark_json or os.path.join(root, benchmark_table.BENCHMARK_JSON))
+    bodies["benchmark"] = benchmark_table.summary_block(
+        bench, stale=source_digest.stale_note(root, bench))
     for name, files in {**BLOCKS, "benchmark": BENCHMARK_BLOCK_FILES}.items():
         for rel in files:
             with open(os.path.join(root, rel)) as f:
@@ -374,10 +494,22 @@ def rendered(root, results_dir=None, benchmark_json=None):
 
 
 def stale_docs(root):
-    """The docs (relative paths) whose figures differ from the committed JSON."""
+    """The docs (relative paths) whose figures or stamps differ from the committed JSON and
+    the tree."""
     stale = []
     for rel, text in rendered(root).items():
         with open(os.path.join(root, rel)) as f:
             if f.read() != text:
                 stale.append(rel)
     return stale
+
+
+def stale_runs(root):
+    """{run: why it is stale} of the :data:`COMMITTED_RUNS` the tree at ``root`` no longer
+    gives (empty: every committed figure is the code's)."""
+    out = {}
+    for name, rel in COMMITTED_RUNS.items():
+        note = source_digest.stale_note(root, _load_json(os.path.join(root, rel)))
+        if note:
+            out[name] = f"{rel}: {note}"
+    return out
