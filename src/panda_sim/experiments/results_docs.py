@@ -417,8 +417,10 @@ def targets_table(reports):
     if any(r[3] == "**missed**" for r in rows):
         text += ("\n\nA missed target is shown as measured: the plant is not tuned to meet it.")
     if rows[3][3] == "mean outside":
-        text += ("\n\nThe at-rest residual is one per seed (each seed a different arm: its "
-                 "inertials and sensor offsets) at the neutral pose; the realistic plant's "
+        text += ("\n\nThe at-rest residual is measured on each seed's arm (each seed a "
+                 "different arm: its inertials and sensor offsets) at the neutral pose, once "
+                 "before every push (replays of the same arm, not independent samples); the "
+                 "realistic plant's "
                  "perturbation is calibrated on the median over seeds and poses "
                  "(`test/unit/test_plants.py`, docs/plants.md), not on this pose, so "
                  "the range over these seeds, not its mean, is what compares with the real "
