@@ -198,3 +198,20 @@ def test_the_guard_names_each_stale_run_and_its_changed_files(tmp_path):
     stale = rd.stale_runs(str(root))
     assert set(stale) == set(rd.COMMITTED_RUNS)
     assert all("1 file changed (src/law.py)" in why for why in stale.values())
+
+
+def test_the_benchmark_block_names_its_run_and_says_when_it_is_stale(tmp_path):
+    bench = json.loads(open(BENCH_JSON).read())
+    stamp = source_digest.source_stamp(ROOT, tools=("tools/benchmark.py",))
+    bench.update({source_digest.STAMP_KEY: stamp, "plant": "identified"})
+    path = tmp_path / "bench.json"
+    path.write_text(json.dumps(bench))
+    block = _block(rd.rendered(ROOT, benchmark_json=str(path))["README.md"], "benchmark")
+    commit = bench["commits"]["this"].split()[0]
+    assert f"this tree at commit `{commit}`" in block and "identified plant, 1 arm" in block
+    assert "stale" not in block
+    bench[source_digest.STAMP_KEY] = dict(stamp, files=dict(stamp["files"],
+                                                            **{"tools/benchmark.py": "0" * 16}))
+    path.write_text(json.dumps(bench))
+    block = _block(rd.rendered(ROOT, benchmark_json=str(path))["README.md"], "benchmark")
+    assert f"stale since {stamp['commit'][:12]}: 1 file changed (tools/benchmark.py)" in block

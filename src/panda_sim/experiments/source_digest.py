@@ -8,6 +8,11 @@ changes nothing; any other file by its bytes. :func:`changes` compares a stamp w
 as it is now and names every file changed, added or removed; :func:`stale_note` says it in
 one line. The module imports nothing else of panda_sim: ``tools/benchmark.py`` loads it by
 path.
+
+A new kind of run (a robustness sweep) records ``{STAMP_KEY: source_stamp(root, tools=...)}``
+in its result JSON, with the tools it calls, and its committed JSON joins
+``results_docs.COMMITTED_RUNS`` (``make check-fresh``); its docs block shows
+:func:`stale_note`.
 """
 import ast
 import hashlib
