@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- The main job (make run): the thesis's circle path (launch/path.launch, appendix A.3) with
-     the task-space PD law, RViz when rviz:=true, and a console monitor that prints the robot's
-     state every few seconds. launch/all_features.launch adds compliance and the workspace
+     the tuned task-space law (profile:=thesis: the thesis's PD), RViz when rviz:=true, and a
+     console monitor that prints the robot's state and its tracking error every few seconds. launch/all_features.launch adds compliance and the workspace
      sphere (best in lockstep:=true on a loaded machine: see docs/nodes.md). -->
 <launch>
   <arg name="rviz" default="true"/>
@@ -13,8 +13,11 @@
   <!-- 1 kHz: with the identified joint-7 inertia (0.0067 kg m^2) the thesis's orientation
        damping (1 Nm s/rad) held for 10 ms between 100 Hz commands is unstable in real time -->
   <arg name="rate_hz" default="1000.0"/>
-  <!-- thesis: the PD with the thesis's gains; tuned: operational-space control (docs/tuned_profile.md) -->
-  <arg name="profile" default="thesis"/>
+  <!-- tuned (default): operational-space control (docs/tuned_profile.md), which follows the
+       circle on the default realistic plant; thesis: the PD with the thesis's gains, which on
+       that plant rests centimetres off its goals (the drives' static friction, the model's
+       gravity error; docs/plants.md: the node says so at start-up) -->
+  <arg name="profile" default="tuned"/>
   <arg name="plant" default="realistic" doc="the simulated arm (launch/sim.launch): 'realistic', 'identified' or 'gazebo'"/>
   <include file="$(find panda_sim)/launch/path.launch">
     <arg name="plant" value="$(arg plant)"/>

@@ -28,7 +28,7 @@
   <arg name="gui" default="false" doc="PyBullet GUI window"/>
   <arg name="ee_frame" default="hand"/>
   <arg name="lift_limits_unphysical" default="false"/>
-  <arg name="profile" default="thesis" doc="task-space law: thesis (PD, thesis gains) or tuned (operational-space control, 1 kHz; docs/tuned_profile.md)"/>
+  <arg name="profile" default="tuned" doc="task-space law: tuned (operational-space control, 1 kHz; docs/tuned_profile.md: reaches a dropped marker on the default plant) or thesis (PD, thesis gains: on the default realistic plant it rests centimetres short, docs/plants.md)"/>
   <arg name="rate_hz" default="1000.0" doc="control rate (the thesis's publish_rate is 100: stable only on plant:=gazebo)"/>
   <arg name="law" default="pd"/>
   <arg name="goal_source" default="marker"/>

@@ -6,8 +6,9 @@ with that cycle's state and the external force (environment on robot, base frame
 the joint torques of ``tau = J^T F`` and what to publish.
 
 * Goal sources: the interactive marker (:meth:`FeatureController.request_goal`), a path
-  (:class:`~panda_sim.features.path_runner.PathRunner`: approach its start, then run it on
-  the robot's clock), or a fixed pose.
+  (:class:`~panda_sim.features.path_runner.PathRunner`: approach its start along a
+  time-scaled segment, then run it on the robot's clock; the clock stops while the robot
+  reports IDLE or a stop, i.e. does not follow the commands), or a fixed pose.
   With a path the marker sets the goal orientation (as in appendix A.3, whose marker still
   changes ``goal_ori`` while the thread overwrites the position).
 * Workspace: :class:`panda_sim.features.workspace.WorkspaceGuard` from params (a sphere centred on the
@@ -48,11 +49,12 @@ import numpy as np
 from panda_sim.features.admittance import AdmittanceController, brake_wrench
 from panda_sim.features.compliance import ComplianceController, ComplianceMode
 from panda_sim.features.null_space_posture import null_space_torques
-from panda_sim.features.path_runner import PathRunner
+from panda_sim.features.path_runner import ApproachLimits, PathRunner
 from panda_sim.features.stop_hold import PoseHold
 from panda_sim.features.task_space_control import joint_torques
 from panda_sim.features.tracking_law import tracking_law_type
 from panda_sim.features.workspace import WorkspaceGuard, region_from_params, resolve_region_params
+from panda_sim.model import robot_modes
 from panda_sim.model.panda_model import PANDA_LIMITS
 from panda_sim.model.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
 from panda_sim.model.throttle import PeriodGate
@@ -109,8 +111,11 @@ class FeatureController:
             self.region = self.guard.region
         if config.goal_source == "path" and path is None:
             raise ValueError("goal_source 'path' needs a path")
-        self.runner = PathRunner(path, config.path_approach_tolerance_m, config.path_loop) \
+        self.runner = PathRunner(
+            path, config.path_approach_tolerance_m, config.path_loop,
+            ApproachLimits(config.osc_max_speed_mps, config.osc_max_acceleration_mps2)) \
             if config.goal_source == "path" else None
+        self._following = True
         self.path_refused = False
         self._t_prev_s = None
         self._held = None
@@ -297,6 +302,11 @@ class FeatureController:
             raise ValueError(f"time_s must be finite, got {t!r}")
         # the library validates the pose, twist and Jacobian (ValueError, nothing changed)
         events = []
+        # IDLE: the robot holds the arm itself (no command taken, e.g. late commands on a
+        # loaded machine); the path's clock stops and the law's reference follows the arm, so
+        # that nothing has run away from the arm when the commands are taken again
+        mode = getattr(snapshot, "robot_mode", robot_modes.MOVE)
+        self._following = mode != robot_modes.IDLE and mode not in robot_modes.STOPPED
         if self.admittance is not None:
             result = self._step_admittance(snapshot, t, force, events)
         elif self.compliance is None:
@@ -338,7 +348,8 @@ class FeatureController:
     def _path_event(self, dt, position_m, hold, events, ready=True):
         if self.runner is None or self.path_refused:
             return
-        event = self.runner.advance(dt, position_m, hold=hold, ready=ready)
+        event = self.runner.advance(dt, position_m, hold=hold or not self._following,
+                                    ready=ready)
         if event:
             events.append(event)
 
@@ -353,7 +364,9 @@ class FeatureController:
             self._path_event(self._dt(t), np.asarray(T, dtype=float)[:3, 3], False, events,
                              ready=self._law_ready())
             self.law.set_goal(self.runner.reference(), self.goal_orientation_quat)
-            ff = self.runner.feedforward()
+            ff = self.runner.feedforward(hold=not self._following)
+        if not self._following:
+            self.law.hold_arm_state(snapshot, t)
         tau = self.law.torques(snapshot, t, ff)
         return CycleResult(tau, self.law.last_wrench_6, self.law.goal_position_m,
                            self.goal_orientation_quat, force, np.zeros(3))
@@ -370,7 +383,7 @@ class FeatureController:
         ff = None
         if follow_path and stiff:
             reference = self.target_position_m
-            ff = self.runner.feedforward()
+            ff = self.runner.feedforward(hold=not self._following)
         else:
             reference = comp.reference_position_m
             if reference is None:  # the first update: hold where the arm is

@@ -56,6 +56,11 @@ class TrackingLaw(ABC):
         """Why ``rate_hz`` is too slow for the law (a message), or None."""
         return None
 
+    @classmethod
+    def plant_note(cls, plant):
+        """What to expect from the law on the simulator's ``plant`` (one sentence), or None."""
+        return None
+
     def __init__(self, config, tuning, workspace=None):
         self.config = config
         self.tuning = tuning
@@ -149,6 +154,16 @@ class PdLaw(TrackingLaw):
     @classmethod
     def damping_terms(cls, tuning):
         return {"d_pos": tuning.gains.d_pos}
+
+    @classmethod
+    def plant_note(cls, plant):
+        if plant != "realistic":
+            return None
+        return ("on the realistic plant the thesis's PD (no integral term) rests where its "
+                "spring no longer beats the drives' static friction and the model's gravity "
+                "error: 3-10 cm short of a resting goal 10 cm away, and a path starts from "
+                "where the arm settled, well off it (docs/plants.md); profile:=tuned reaches "
+                "goals within a millimetre and follows the path")
 
     def __init__(self, config, tuning, workspace=None):
         super().__init__(config, tuning, workspace)

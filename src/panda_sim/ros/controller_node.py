@@ -260,6 +260,10 @@ class ControllerNode:
         warning = self.law_type.rate_warning(cfg.rate_hz)
         if warning:
             rospy.logwarn("panda_controller: %s", warning)
+        note = self.law_type.plant_note(rospy.get_param(
+            "/" + cfg.robot_namespace.strip("/") + "/plant", None))
+        if note:
+            rospy.logwarn("panda_controller: profile %s: %s", cfg.profile, note)
         start = self.core.start_position_m
         rospy.loginfo("panda_controller: started at EE [%.4f, %.4f, %.4f] m (t = %.3f s)",
                       *start, snap.time_s)
@@ -307,8 +311,8 @@ class ControllerNode:
 
     def _after_step(self, snap, r):
         for e in r.events:
-            self._event(snap.time_s, e,
-                        rospy.logwarn if "SAFETY_STOP" in e or "FAULT" in e else rospy.loginfo)
+            warn = "SAFETY_STOP" in e or "FAULT" in e or "settled" in e
+            self._event(snap.time_s, e, rospy.logwarn if warn else rospy.loginfo)
             if e.startswith("path started (lap 1,") and self._path_check_text:
                 rospy.loginfo(self._path_check_text)
         if r.mode is not None and r.mode != self._last_mode:

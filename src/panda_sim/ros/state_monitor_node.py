@@ -6,6 +6,7 @@ import time
 
 import numpy as np
 import rospy
+from geometry_msgs.msg import PoseStamped
 
 from panda_sim.model import robot_modes
 from panda_sim.msg import EndPointState, RobotState
@@ -33,6 +34,9 @@ class StateMonitor:
                          self._on_state, queue_size=1, tcp_nodelay=True)
         rospy.Subscriber(ns + "/custom_franka_state_controller/tip_state", EndPointState,
                          self._on_tip, queue_size=1, tcp_nodelay=True)
+        self.last_goal = None
+        if p["goal_topic"]:
+            rospy.Subscriber(p["goal_topic"], PoseStamped, self._on_goal, queue_size=1)
         rospy.loginfo("state_monitor: waiting for %s/custom_franka_state_controller/robot_state", ns)
 
     def _on_state(self, msg):
@@ -41,6 +45,10 @@ class StateMonitor:
 
     def _on_tip(self, msg):
         self.last_tip = msg
+
+    def _on_goal(self, msg):
+        p = msg.pose.position
+        self.last_goal = np.array([p.x, p.y, p.z])
 
     def spin(self):
         if not (np.isfinite(self.period_s) and self.period_s > 0.0):
@@ -61,9 +69,12 @@ class StateMonitor:
             x = _position_m(tip.O_T_EE) if tip is not None else np.full(3, np.nan)
             x_d = _position_m(msg.O_T_EE_d)
             errors = [s for s in msg.current_errors.__slots__ if getattr(msg.current_errors, s)]
+            goal = self.last_goal
+            tracking = "" if goal is None else \
+                "  goal |e| %.1f mm" % (1e3 * float(np.linalg.norm(x - goal)))
             rospy.loginfo("t=%8.3f s  state %6.1f Hz  EE [%.4f %.4f %.4f] m (desired "
-                          "[%.4f %.4f %.4f])  mode %s%s",
-                          msg.time, rate, x[0], x[1], x[2], x_d[0], x_d[1], x_d[2],
+                          "[%.4f %.4f %.4f])%s  mode %s%s",
+                          msg.time, rate, x[0], x[1], x[2], x_d[0], x_d[1], x_d[2], tracking,
                           MODE_NAMES.get(msg.robot_mode, msg.robot_mode),
                           ("  errors: " + ", ".join(errors)) if errors else "")
 

@@ -13,6 +13,9 @@ STATE_MONITOR_PARAMETERS = ParameterTable("state_monitor", summary=(
               minimum=0.0),
     Parameter("robot_namespace", "panda_simulator", "",
               "reads <ns>/custom_franka_state_controller/robot_state"),
+    Parameter("goal_topic", "/panda_controller/goal", "",
+              "the controller's goal (PoseStamped): the tracking error |e| = |EE - goal| is "
+              "printed beside the EE; empty = none"),
 ])
 
 __all__ = ["STATE_MONITOR_PARAMETERS"]

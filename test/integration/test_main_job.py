@@ -1,0 +1,128 @@
+#!/usr/bin/env python3
+"""The main job as ``make run`` starts it (main_job.test: ``main.launch`` with its defaults,
+real time, headless) follows its circle on the default plant.
+
+Watched from the start of the launch for ``RUN_SECONDS`` (30 s, ``make run``'s
+``RUN_SECONDS=30``) of wall time, from the simulator's own topics:
+
+* the controller's ``path started`` event comes at most 5 s after the robot first reports
+  MOVE (the first command arrived);
+* over the window the hand spans at least 80 % of the circle's diameter along y and along z,
+  and its mean distance from the path's curve (the nearest point of the commanded circle, the
+  thesis's cubic one) after the start is at most 10 mm; the mean distance from the ideal
+  circle of radius 0.15 m is printed beside it (the cubic circle itself is 6.8 mm from it on
+  average);
+* once MOVE, robot_mode stays MOVE (no IDLE hold, no reflex);
+* the state monitor prints the tracking error (its ``|e|`` lines reach rosout).
+
+The figures are printed as ``main_job:`` lines. ``PANDA_SIM_MAIN_JOB_S`` (development only)
+changes the window.
+"""
+import os
+import threading
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+from franka_core_msgs.msg import EndPointState, RobotState
+from rosgraph_msgs.msg import Log
+from std_msgs.msg import String
+
+from panda_sim.features.controller_config import config_from_params
+from panda_sim.features.paths import path_from_params
+from panda_sim.model import robot_modes
+
+import thesis_law as law
+
+RUN_SECONDS = float(os.environ.get("PANDA_SIM_MAIN_JOB_S", "30"))
+MAX_START_DELAY_S = 5.0
+MIN_COVERAGE = 0.8
+MAX_MEAN_DISTANCE_M = 0.010
+STATE_NS = "/panda_simulator/custom_franka_state_controller/"
+
+
+def path_curve_m(count=4001):
+    """Points (count, 3) along the main job's path (path.launch's default circle)."""
+    path = path_from_params(config_from_params({"goal_source": "path",
+                                                "path_type": "cubic_circle"}).path_dict)
+    return np.array([path.position(t) for t in np.linspace(0.0, path.duration_s, count)])
+
+
+def distance_to_curve_m(points_m, curve_m):
+    """Each point's distance (m) to the nearest of the curve's points."""
+    p = np.asarray(points_m, dtype=float)
+    out = np.empty(len(p))
+    for i in range(0, len(p), 500):
+        block = p[i:i + 500]
+        out[i:i + 500] = np.sqrt(((block[:, None, :] - curve_m[None]) ** 2).sum(-1)).min(1)
+    return out
+
+
+class MainJobTest(unittest.TestCase):
+    def test_the_main_job_follows_its_circle(self):
+        rospy.init_node("test_main_job")
+        lock = threading.Lock()
+        samples, modes, log_lines = [], [], []
+        first_move, started = [None], [None]
+
+        def on_tip(msg):
+            T = np.array(msg.O_T_EE, dtype=float).reshape(4, 4, order="F")
+            with lock:
+                samples.append((time.monotonic(), T[:3, 3].copy()))
+
+        def on_robot(msg):
+            now = time.monotonic()
+            with lock:
+                if msg.robot_mode == robot_modes.MOVE and first_move[0] is None:
+                    first_move[0] = now
+                if first_move[0] is not None:
+                    modes.append(msg.robot_mode)
+
+        def on_event(msg):
+            if "] path started" in msg.data and started[0] is None:
+                started[0] = time.monotonic()
+
+        def on_log(msg):
+            if msg.name.endswith("state_monitor") and "|e|" in msg.msg:
+                log_lines.append(msg.msg)
+
+        t0 = time.monotonic()
+        subs = [rospy.Subscriber(STATE_NS + "tip_state", EndPointState, on_tip, queue_size=50),
+                rospy.Subscriber(STATE_NS + "robot_state", RobotState, on_robot, queue_size=50),
+                rospy.Subscriber("/panda_controller/events", String, on_event, queue_size=50),
+                rospy.Subscriber("/rosout_agg", Log, on_log, queue_size=50)]
+        while time.monotonic() - t0 < RUN_SECONDS and not rospy.is_shutdown():
+            time.sleep(0.1)
+        for s in subs:
+            s.unregister()
+        with lock:
+            t = np.array([s[0] for s in samples])
+            ee = np.array([s[1] for s in samples])
+            mode_list = list(modes)
+        self.assertIsNotNone(first_move[0], "the robot never reported MOVE (no command)")
+        self.assertIsNotNone(started[0], "the path never started")
+        delay_s = started[0] - first_move[0]
+        after = ee[t >= started[0]]
+        span_y, span_z = law.circle_coverage(ee)
+        to_path = distance_to_curve_m(after, path_curve_m())
+        to_circle = law.circle_radial_error_m(after)
+        names = {n: name for name, n in robot_modes.BY_NAME.items()}
+        others = sorted({names.get(m, str(m)) for m in mode_list if m != robot_modes.MOVE})
+        print(f"main_job: path started {delay_s:.2f} s after the first MOVE; coverage y "
+              f"{span_y:.0%} z {span_z:.0%}; mean distance from the path "
+              f"{to_path.mean() * 1e3:.1f} mm (max {to_path.max() * 1e3:.1f} mm), from the "
+              f"ideal circle {to_circle.mean() * 1e3:.1f} mm; modes other than MOVE: "
+              f"{others or 'none'} ({len(mode_list)} robot states); state monitor lines with "
+              f"|e|: {len(log_lines)}", flush=True)
+        self.assertLessEqual(delay_s, MAX_START_DELAY_S)
+        self.assertGreaterEqual(span_y, MIN_COVERAGE)
+        self.assertGreaterEqual(span_z, MIN_COVERAGE)
+        self.assertLessEqual(to_path.mean(), MAX_MEAN_DISTANCE_M)
+        self.assertEqual(others, [], "robot_mode left MOVE")
+        self.assertTrue(log_lines, "the state monitor printed no tracking error")
+
+
+if __name__ == "__main__":
+    rostest.rosrun("panda_sim", "test_main_job", MainJobTest)
