@@ -171,11 +171,13 @@ def test_plot_bag_on_a_bag_of_the_main_job(tmp_path):
         topics = [TIP_STATE, "/panda_controller/goal", PATH, "/rosout", "/clock"]
         procs.append(start(["rosbag", "record", "-O", str(bag), *topics]))
         time.sleep(2.0)
-        # model = plant: the bound below is the feasibility check's prediction, which assumes
-        # the model exact (on the realistic plant friction and the gravity-compensation error
-        # hold the soft thesis PD further off the curve: RESULTS.md's realistic rows)
+        # the thesis's PD, model = plant: the bound below is the feasibility check's prediction,
+        # which assumes the model exact (on the realistic plant friction and the
+        # gravity-compensation error hold the soft thesis PD further off the curve: RESULTS.md's
+        # realistic rows)
         procs.append(start(["roslaunch", "panda_sim", "main.launch", "rviz:=false",
-                            "lockstep:=true", "monitor_period_s:=0", "plant:=identified"]))
+                            "lockstep:=true", "monitor_period_s:=0", "plant:=identified",
+                            "profile:=thesis"]))
         reached = _wait_sim_time(env, 3.0, timeout_s=300.0)
     finally:
         for p in reversed(procs):
