@@ -30,34 +30,12 @@ from franka_core_msgs.msg import EndPointState, RobotState
 from rosgraph_msgs.msg import Log
 from std_msgs.msg import String
 
-from panda_sim.features.controller_config import config_from_params
-from panda_sim.features.paths import path_from_params
 from panda_sim.model import robot_modes
 
-import thesis_law as law
+import main_job_figures as fig
 
 RUN_SECONDS = float(os.environ.get("PANDA_SIM_MAIN_JOB_S", "30"))
-MAX_START_DELAY_S = 5.0
-MIN_COVERAGE = 0.8
-MAX_MEAN_DISTANCE_M = 0.010
 STATE_NS = "/panda_simulator/custom_franka_state_controller/"
-
-
-def path_curve_m(count=4001):
-    """Points (count, 3) along the main job's path (path.launch's default circle)."""
-    path = path_from_params(config_from_params({"goal_source": "path",
-                                                "path_type": "cubic_circle"}).path_dict)
-    return np.array([path.position(t) for t in np.linspace(0.0, path.duration_s, count)])
-
-
-def distance_to_curve_m(points_m, curve_m):
-    """Each point's distance (m) to the nearest of the curve's points."""
-    p = np.asarray(points_m, dtype=float)
-    out = np.empty(len(p))
-    for i in range(0, len(p), 500):
-        block = p[i:i + 500]
-        out[i:i + 500] = np.sqrt(((block[:, None, :] - curve_m[None]) ** 2).sum(-1)).min(1)
-    return out
 
 
 class MainJobTest(unittest.TestCase):
@@ -104,22 +82,16 @@ class MainJobTest(unittest.TestCase):
         self.assertIsNotNone(first_move[0], "the robot never reported MOVE (no command)")
         self.assertIsNotNone(started[0], "the path never started")
         delay_s = started[0] - first_move[0]
-        after = ee[t >= started[0]]
-        span_y, span_z = law.circle_coverage(ee)
-        to_path = distance_to_curve_m(after, path_curve_m())
-        to_circle = law.circle_radial_error_m(after)
+        f = fig.figures(ee, ee[t >= started[0]])
         names = {n: name for name, n in robot_modes.BY_NAME.items()}
         others = sorted({names.get(m, str(m)) for m in mode_list if m != robot_modes.MOVE})
-        print(f"main_job: path started {delay_s:.2f} s after the first MOVE; coverage y "
-              f"{span_y:.0%} z {span_z:.0%}; mean distance from the path "
-              f"{to_path.mean() * 1e3:.1f} mm (max {to_path.max() * 1e3:.1f} mm), from the "
-              f"ideal circle {to_circle.mean() * 1e3:.1f} mm; modes other than MOVE: "
-              f"{others or 'none'} ({len(mode_list)} robot states); state monitor lines with "
-              f"|e|: {len(log_lines)}", flush=True)
-        self.assertLessEqual(delay_s, MAX_START_DELAY_S)
-        self.assertGreaterEqual(span_y, MIN_COVERAGE)
-        self.assertGreaterEqual(span_z, MIN_COVERAGE)
-        self.assertLessEqual(to_path.mean(), MAX_MEAN_DISTANCE_M)
+        print(f"main_job: path started {delay_s:.2f} s after the first MOVE; {fig.describe(f)}; "
+              f"modes other than MOVE: {others or 'none'} ({len(mode_list)} robot states); "
+              f"state monitor lines with |e|: {len(log_lines)}", flush=True)
+        self.assertLessEqual(delay_s, fig.MAX_START_DELAY_S)
+        self.assertGreaterEqual(f["coverage_y"], fig.MIN_COVERAGE)
+        self.assertGreaterEqual(f["coverage_z"], fig.MIN_COVERAGE)
+        self.assertLessEqual(f["mean_to_path_m"], fig.MAX_MEAN_DISTANCE_M)
         self.assertEqual(others, [], "robot_mode left MOVE")
         self.assertTrue(log_lines, "the state monitor printed no tracking error")
 
