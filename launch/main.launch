@@ -19,14 +19,19 @@
        gravity error; docs/plants.md: the node says so at start-up) -->
   <arg name="profile" default="tuned"/>
   <arg name="plant" default="realistic" doc="the simulated arm (launch/sim.launch): 'realistic', 'identified' or 'gazebo'"/>
-  <include file="$(find panda_sim)/launch/path.launch">
-    <arg name="plant" value="$(arg plant)"/>
-    <arg name="rate_hz" value="$(arg rate_hz)"/>
-    <arg name="profile" value="$(arg profile)"/>
-    <arg name="rviz" value="$(arg rviz)"/>
-    <arg name="lockstep" value="$(arg lockstep)"/>
-    <arg name="lockstep_timeout_s" value="$(arg lockstep_timeout_s)"/>
-  </include>
+  <!-- the tuned profile's gains in real time: omega_n 15 rad/s, critically damped, instead of
+       its 40 rad/s (docs/tuned_profile.md: 16 ms of loop delay). On a loaded 2-core machine the
+       state-to-command delay of two Python nodes reaches 10-30 ms; at 40 rad/s that is a wrist
+       velocity reflex within a second (test/unit/test_real_time_delay.py), at 15 rad/s the
+       circle stays within a few millimetres of its path. lockstep:=true has no such delay:
+       pass the profile's own gains (osc_kp_pos_per_s2:=1600 ...) there if wanted. -->
+  <arg name="osc_kp_pos_per_s2" default="225.0"/>
+  <arg name="osc_kd_pos_per_s" default="30.0"/>
+  <arg name="osc_kp_ori_per_s2" default="225.0"/>
+  <arg name="osc_kd_ori_per_s" default="30.0"/>
+  <!-- every arg above, and any other arg of path.launch, sim.launch and controller.launch
+       given on the command line, passes through -->
+  <include file="$(find panda_sim)/launch/path.launch" pass_all_args="true"/>
   <node name="state_monitor" pkg="panda_sim" type="state_monitor" output="screen">
     <param name="period_s" value="$(arg monitor_period_s)"/>
   </node>

@@ -30,6 +30,12 @@
   <arg name="lift_limits_unphysical" default="false"/>
   <arg name="profile" default="tuned" doc="task-space law: tuned (operational-space control, 1 kHz; docs/tuned_profile.md: reaches a dropped marker on the default plant) or thesis (PD, thesis gains: on the default realistic plant it rests centimetres short, docs/plants.md)"/>
   <arg name="rate_hz" default="1000.0" doc="control rate (the thesis's publish_rate is 100: stable only on plant:=gazebo)"/>
+  <!-- the tuned profile's gains in real time beside RViz: omega_n 15 rad/s (launch/main.launch
+       says why) -->
+  <arg name="osc_kp_pos_per_s2" default="225.0"/>
+  <arg name="osc_kd_pos_per_s" default="30.0"/>
+  <arg name="osc_kp_ori_per_s2" default="225.0"/>
+  <arg name="osc_kd_ori_per_s" default="30.0"/>
   <arg name="law" default="pd"/>
   <arg name="goal_source" default="marker"/>
 

@@ -9,6 +9,9 @@
 * the distance from the ideal circle of radius 0.15 m (:func:`thesis_law.circle_radial_error_m`),
   printed beside it: the cubic circle itself is 6.8 mm from it on average.
 """
+import pathlib
+import xml.etree.ElementTree as ET
+
 import numpy as np
 
 from panda_sim.features.controller_config import config_from_params
@@ -20,6 +23,18 @@ import thesis_law as law
 MAX_START_DELAY_S = 5.0
 MIN_COVERAGE = 0.8
 MAX_MEAN_DISTANCE_M = 0.010
+
+
+#: the tuned profile's gains main.launch sets for real time
+GAIN_ARGS = ("osc_kp_pos_per_s2", "osc_kd_pos_per_s", "osc_kp_ori_per_s2", "osc_kd_ori_per_s")
+LAUNCH_DIR = pathlib.Path(__file__).resolve().parents[2] / "launch"
+
+
+def launch_gains(name="main.launch"):
+    """``{arg: value}`` of the tuned gains a launch file declares (its defaults)."""
+    root = ET.parse(LAUNCH_DIR / name).getroot()
+    return {a.get("name"): float(a.get("default")) for a in root.iter("arg")
+            if a.get("name") in GAIN_ARGS}
 
 
 def path_curve_m(count=4001):

@@ -70,7 +70,7 @@ class MainJobTest(unittest.TestCase):
         subs = [rospy.Subscriber(STATE_NS + "tip_state", EndPointState, on_tip, queue_size=50),
                 rospy.Subscriber(STATE_NS + "robot_state", RobotState, on_robot, queue_size=50),
                 rospy.Subscriber("/panda_controller/events", String, on_event, queue_size=50),
-                rospy.Subscriber("/rosout_agg", Log, on_log, queue_size=50)]
+                rospy.Subscriber("/rosout", Log, on_log, queue_size=200)]
         while time.monotonic() - t0 < RUN_SECONDS and not rospy.is_shutdown():
             time.sleep(0.1)
         for s in subs:

@@ -7,11 +7,13 @@ screen's pixels (the left-most saturated red blob of the 3D view: in rviz/featur
 +x arrow sticks out to the left of the marker), and xdotool drags it 40 px to the left with the
 mouse, in small steps over about 1.5 s. The controller takes the goal on MOUSE_UP.
 
-Checked from the test process (rospy on the launch's master): the controller's goal
+Checked from the test process (rospy on the launch's master), on task_space.launch's
+defaults (the realistic plant, the tuned profile): the controller's goal
 (/panda_controller/goal) moved more than 5 cm, the end effector (tip_state's O_T_EE) then came
-within max(2 cm, half the goal's displacement) of it within 20 s, and the robot never went into
-REFLEX (robot_state.robot_mode 4). Prints the figures and saves out/screenshots/drag_before.png
-and drag_after.png.
+within 1 cm of it at most 5 s of simulated time (robot_state.time) after the mouse was
+released, and the robot never went into REFLEX (robot_state.robot_mode 4). Prints the figures,
+the real-time factor over the follow among them, and saves out/screenshots/drag_before.png and
+drag_after.png.
 
 PANDA_SIM_DRAG_LAUNCH_ARGS (development only) appends roslaunch args, e.g. "plant:=gazebo".
 """
@@ -28,15 +30,6 @@ import pytest
 from panda_sim.model import robot_modes
 from panda_sim.ros import processes
 
-# Behind PANDA_SIM_LONG (make test-long), not in the default suite: with the Python controller
-# late behind RViz's software rendering, the thesis's orientation damping on the light wrist can
-# trip a wrist velocity reflex, and on a loaded machine that has happened in some runs. The arm
-# follows to within the thesis PD's rest error on the realistic plant (docs/plants.md), which
-# the max(2 cm, half the displacement) bound allows.
-pytestmark = pytest.mark.skipif(
-    os.environ.get("PANDA_SIM_LONG") != "1",
-    reason="the RViz drag test runs with PANDA_SIM_LONG=1 (make test-long)")
-
 from test_rviz_screenshot import colour_counts, view_3d
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
@@ -46,7 +39,9 @@ VIEW_X0, VIEW_Y0 = 370, 70          # view_3d's top-left corner on the screen
 TOOLS = ("Xvfb", "xdotool", "xwd", "convert", "roslaunch")
 RENDER_TIMEOUT_S = 150.0            # RViz with software GL on a loaded 2-core machine
 GOAL_TIMEOUT_S = 10.0
-FOLLOW_TIMEOUT_S = 20.0
+FOLLOW_TIMEOUT_S = 60.0            # wall time; the bound is on simulated time
+REACH_M = 0.01
+REACH_SIM_S = 5.0
 DRAG_PX = 40
 DRAG_STEPS = 20
 MIN_GOAL_DISPLACEMENT_M = 0.05
@@ -122,6 +117,7 @@ class Graph:
         self.ee_m = None
         self.n_tip = 0
         self.robot_mode = None
+        self.sim_time_s = None
         self.reflex_at_s = None
         self.feedback = []
 
@@ -138,6 +134,7 @@ class Graph:
     def on_state(self, msg):
         with self.lock:
             self.robot_mode = msg.robot_mode
+            self.sim_time_s = msg.time
             if msg.robot_mode == robot_modes.REFLEX and self.reflex_at_s is None:
                 self.reflex_at_s = time.monotonic()
 
@@ -238,6 +235,8 @@ def test_dragging_the_marker_in_rviz_moves_the_arm(graph, capsys):
     time.sleep(0.5)
     xdo(g.display, "mouseup", 1)
     released = time.monotonic()
+    with g.lock:
+        released_sim_s = g.sim_time_s
 
     goal1 = goal0
     while time.monotonic() - released < GOAL_TIMEOUT_S:
@@ -255,19 +254,22 @@ def test_dragging_the_marker_in_rviz_moves_the_arm(graph, capsys):
         f"{DRAG_PX} px left (marker feedback (event, control): {controls})")
     goal_t = time.monotonic()
 
-    # the arm follows
-    tolerance_m = max(0.02, 0.5 * goal_disp_m)
-    within_s = {0.02: None, 0.01: None}
+    # the arm follows: within REACH_M at most REACH_SIM_S of simulated time after the release
+    within_s = {0.02: None, REACH_M: None}     # simulated seconds from the release
     dist_m = float(np.linalg.norm(ee0 - goal1))
-    while time.monotonic() - goal_t < FOLLOW_TIMEOUT_S:
+    sim_s = 0.0
+    while time.monotonic() - goal_t < FOLLOW_TIMEOUT_S and sim_s <= REACH_SIM_S:
         ee = g.snapshot()[1]
+        with g.lock:
+            sim_s = g.sim_time_s - released_sim_s
         dist_m = float(np.linalg.norm(ee - goal1))
         for tol in within_s:
             if within_s[tol] is None and dist_m < tol:
-                within_s[tol] = time.monotonic() - released
-        if within_s[0.01] is not None:
+                within_s[tol] = sim_s
+        if within_s[REACH_M] is not None:
             break
-        time.sleep(0.05)
+        time.sleep(0.02)
+    rtf = sim_s / max(time.monotonic() - released, 1e-9)
     _, ee1, n1 = g.snapshot()
     rate_hz = (n1 - n0) / (time.monotonic() - rate_t0)
     grab(g.display, os.path.join(OUT, "drag_after.png"))
@@ -279,15 +281,16 @@ def test_dragging_the_marker_in_rviz_moves_the_arm(graph, capsys):
     with capsys.disabled():
         print(f"\nrviz drag: RViz up after {render_s:.0f} s, handle at {handle}; goal moved "
               f"{100 * goal_disp_m:.1f} cm {np.round(goal1 - goal0, 3).tolist()} m; EE travel "
-              f"{100 * travel_m:.1f} cm, final distance {100 * dist_m:.1f} cm; within 2 cm "
-              f"after {fmt(within_s[0.02])}, 1 cm after {fmt(within_s[0.01])} (from release); "
-              f"states seen {rate_hz:.0f}/s; robot_mode {mode}"
+              f"{100 * travel_m:.1f} cm, final distance {1e3 * dist_m:.1f} mm; within 2 cm "
+              f"after {fmt(within_s[0.02])}, 1 cm after {fmt(within_s[REACH_M])} of simulated "
+              f"time from the release; real-time factor {rtf:.2f}; states seen {rate_hz:.0f}/s; "
+              f"robot_mode {mode}"
               + ("" if reflex_s is None else f", REFLEX {reflex_s:+.1f} s from release"))
     assert reflex_s is None, (
         f"the robot went into REFLEX {abs(reflex_s):.1f} s "
         f"{'before' if reflex_s < 0 else 'after'} the mouse was released (robot_state "
         f"robot_mode 4; the reflex's reason is in {g.log_path})")
-    assert dist_m < tolerance_m, (
-        f"the arm did not follow the dragged goal: EE travelled {100 * travel_m:.1f} cm, still "
-        f"{100 * dist_m:.1f} cm from the goal {FOLLOW_TIMEOUT_S:.0f} s after it moved "
-        f"{100 * goal_disp_m:.1f} cm (log: {g.log_path})")
+    assert within_s[REACH_M] is not None, (
+        f"the arm did not reach the dragged goal: EE travelled {100 * travel_m:.1f} cm, still "
+        f"{1e3 * dist_m:.1f} mm from the goal {sim_s:.1f} s of simulated time after the release "
+        f"(goal moved {100 * goal_disp_m:.1f} cm; log: {g.log_path})")

@@ -1,5 +1,5 @@
 """The main job's circle (main.launch: path.launch's cubic circle, the tuned profile at
-1 kHz) on the default realistic plant, in-process: the simulated arm and the controller's core
+1 kHz with the gains main.launch sets for real time) on the default realistic plant, in-process: the simulated arm and the controller's core
 answering every state, as the nodes do in lockstep (tools/bench_inprocess.py's loop).
 
 * the tuned profile starts the circle well within 5 s, then its hand spans more than 80 % of
@@ -56,7 +56,8 @@ def run_main_job(profile, seconds, stall_at_s=None, stall_s=0.0, rate_hz=1000.0)
         arm.reset(NEUTRAL_Q_RAD)
         cfg = config_from_params({"goal_source": "path", "path_type": "cubic_circle",
                                   "profile": profile, "rate_hz": rate_hz})
-        tuning = tuning_from_values(resolve_tuning_values({}, cfg.compliance_profile), cfg)
+        tuning = tuning_from_values(resolve_tuning_values(fig.launch_gains(),
+                                                          cfg.compliance_profile), cfg)
         ctrl = FeatureController(cfg, tuning, arm.terms.T_base_ee, path_from_params(cfg.path_dict))
         ts, ee, events, modes, speed = [], [], [], set(), 0.0
         stalled = False
