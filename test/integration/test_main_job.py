@@ -86,7 +86,9 @@ class MainJobTest(unittest.TestCase):
         names = {n: name for name, n in robot_modes.BY_NAME.items()}
         others = sorted({names.get(m, str(m)) for m in mode_list if m != robot_modes.MOVE})
         print(f"main_job: path started {delay_s:.2f} s after the first MOVE; {fig.describe(f)}; "
-              f"modes other than MOVE: {others or 'none'} ({len(mode_list)} robot states); "
+              f"modes other than MOVE: {others or 'none'} ("
+              f"{sum(m != robot_modes.MOVE for m in mode_list)} of {len(mode_list)} robot "
+              f"states); "
               f"state monitor lines with |e|: {len(log_lines)}", flush=True)
         self.assertLessEqual(delay_s, fig.MAX_START_DELAY_S)
         self.assertGreaterEqual(f["coverage_y"], fig.MIN_COVERAGE)
