@@ -1,0 +1,116 @@
+"""The safety stop under a push on the default realistic plant, in-process (no ROS).
+
+The push: a body wrench at panda_link7's centre of mass along +-x, +-y and -z (base frame),
+ramped from 0 to 120 N in 1.2 s and then kept, on the arm at the neutral pose holding its
+start pose with the compliance law (A.4) at 1 kHz; the controller sees it only through the
+simulator's external-force estimate (environment on robot), as the node does.
+
+Asserted, with the tuned profile and the default damped compliance (security threshold
+80 N): the stop fires along every direction, at most 50 ms after the estimate's magnitude first
+reaches 80 N. Printed per direction (docs/safety.md quotes them): the stop's latency, the
+applied push then, the hand's largest distance from where it stopped while the push is at most
+100 N, and a joint reflex (its time, the push then). Printed too: the thesis's compliance
+profile (200 N) and the thesis's PD, where the drives give way first.
+"""
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+from panda_sim.features.compliance import force_env_on_robot_n
+from panda_sim.features.controller_config import (config_from_params, resolve_tuning_values,
+                                                  tuning_from_values)
+from panda_sim.features.controller_core import FeatureController
+from panda_sim.model import robot_modes
+from panda_sim.model.dynamics import PandaDynamics
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD
+from panda_sim.sim.contact_monitor import ContactThresholds
+from panda_sim.sim.external_force_estimator import EstimatorParams
+from panda_sim.sim.plants import plant_by_name
+from panda_sim.sim.simulated_robot import RobotParams
+from panda_sim.sim.world import SimWorld
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
+from bench_inprocess import snapshot, torque_command  # noqa: E402
+
+DT_S = 1e-3
+PUSH_START_S, RAMP_S, PEAK_N = 0.3, 1.2, 120.0
+HELD_PUSH_N = 100.0
+MAX_LATENCY_S = 0.050
+DIRECTIONS = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 0),
+              "-z": (0, 0, -1)}
+
+
+def push_n(t_s):
+    return PEAK_N * min(max(t_s - PUSH_START_S, 0.0) / RAMP_S, 1.0)
+
+
+def pushed(direction, profile="tuned", compliance_profile="damped", seconds=1.8):
+    """``{latency_s, push_at_stop_n, moved_m, reflex}`` of one push (None where nothing
+    happened); ``reflex`` is ``(time_s, push_n)``."""
+    plant = plant_by_name("realistic", seed=0)
+    world = SimWorld(DT_S)
+    try:
+        arm = world.add_arm(RobotParams(friction=plant.identified_friction,
+                                        static_friction=plant.static_friction), EstimatorParams(),
+                            ContactThresholds().validated(),
+                            model=PandaDynamics(plant.model_inertials), plant=plant)
+        arm.reset(NEUTRAL_Q_RAD)
+        cfg = config_from_params({"goal_source": "marker", "law": "compliance",
+                                  "compliance_profile": compliance_profile,
+                                  "profile": profile, "rate_hz": 1000.0})
+        tuning = tuning_from_values(resolve_tuning_values({}, cfg.compliance_profile), cfg)
+        threshold_n = tuning.compliance.force_filter.security_threshold_n
+        ctrl = FeatureController(cfg, tuning, arm.terms.T_base_ee, None)
+        u = np.asarray(direction, dtype=float)
+        crossed = stopped = x_stop = reflex = None
+        moved = 0.0
+        while world.sim_time_s < seconds:
+            t = world.sim_time_s
+            snap = snapshot(arm, t)
+            force = force_env_on_robot_n(snap.wrench_ext_o[:3], "environment_on_robot")
+            if crossed is None and np.linalg.norm(force) >= threshold_n:
+                crossed = t
+            if ctrl.due(t):
+                result = ctrl.step(snap, force, arm.terms.q_rad, arm.terms.dq_radps)
+                if result.mode == "safety_stop" and stopped is None:
+                    stopped, x_stop = t, arm.terms.T_base_ee[:3, 3].copy()
+            arm.robot.set_command(torque_command(ctrl.held_tau_nm), t)
+            f = push_n(t)
+            world.step({arm: {"panda_link7": (f * u, np.zeros(3))}} if f > 0.0 else None)
+            if x_stop is not None and push_n(world.sim_time_s) <= HELD_PUSH_N:
+                moved = max(moved, float(np.linalg.norm(arm.terms.T_base_ee[:3, 3] - x_stop)))
+            if reflex is None and arm.robot.status.robot_mode == robot_modes.REFLEX:
+                reflex = (world.sim_time_s, push_n(world.sim_time_s))
+        return {"threshold_n": threshold_n,
+                "latency_s": None if stopped is None or crossed is None else stopped - crossed,
+                "push_at_stop_n": None if stopped is None else push_n(stopped),
+                "moved_m": None if stopped is None else moved, "reflex": reflex}
+    finally:
+        world.close()
+
+
+def describe(name, r):
+    stop = ("no stop" if r["latency_s"] is None else
+            f"stop {r['latency_s'] * 1e3:.0f} ms after the estimate reached "
+            f"{r['threshold_n']:g} N (push {r['push_at_stop_n']:.0f} N), hand then moved "
+            f"{r['moved_m'] * 1e3:.1f} mm while the push <= {HELD_PUSH_N:g} N")
+    reflex = "no reflex" if r["reflex"] is None else \
+        f"joint reflex at {r['reflex'][0]:.2f} s (push {r['reflex'][1]:.0f} N)"
+    return f"{name}: {stop}; {reflex}"
+
+
+@pytest.mark.parametrize("name", list(DIRECTIONS))
+def test_the_stop_fires_within_50_ms_of_the_estimate_reaching_80_n(name):
+    r = pushed(DIRECTIONS[name])
+    print("tuned, damped (80 N), " + describe(name, r))
+    assert r["latency_s"] is not None, "no safety stop"
+    assert r["latency_s"] <= MAX_LATENCY_S
+
+
+def test_the_thesis_profiles_where_the_drives_give_way():
+    for name, u in DIRECTIONS.items():
+        print("thesis PD, thesis_text (200 N), "
+              + describe(name, pushed(u, "thesis", "thesis_text")))
+        print("thesis PD, damped (80 N), " + describe(name, pushed(u, "thesis")))
