@@ -154,3 +154,10 @@ def test_the_composition_commands_the_recorded_torques(profile, law):
     assert modes == expected_modes
     assert (total_abs, total_weighted) == pytest.approx((expected_abs, expected_weighted),
                                                         rel=1e-9)
+
+
+def test_the_thesis_law_says_what_it_does_on_the_realistic_plant_only():
+    note = PdLaw.plant_note("realistic")
+    assert "static friction" in note and "profile:=tuned" in note
+    assert PdLaw.plant_note("identified") is None and PdLaw.plant_note(None) is None
+    assert OperationalSpaceLaw.plant_note("realistic") is None
