@@ -9,8 +9,9 @@ Asserted, with the tuned profile and the default damped compliance (security thr
 80 N): the stop fires along every direction, at most 50 ms after the estimate's magnitude first
 reaches 80 N. Printed per direction (docs/safety.md quotes them): the stop's latency, the
 applied push then, the hand's largest distance from where it stopped while the push is at most
-100 N, and a joint reflex (its time, the push then). Printed too: the thesis's compliance
-profile (200 N) and the thesis's PD, where the drives give way first.
+100 N, and a joint reflex (its time, the push then). With the thesis's PD and compliance
+profile (200 N), the push spins a joint into its velocity reflex in stiffness mode, before
+any stop (asserted, the push then printed): its 50 N/m do not hold the arm.
 """
 import pathlib
 import sys
@@ -109,8 +110,8 @@ def test_the_stop_fires_within_50_ms_of_the_estimate_reaching_80_n(name):
     assert r["latency_s"] <= MAX_LATENCY_S
 
 
-def test_the_thesis_profiles_where_the_drives_give_way():
+def test_the_thesis_pd_gives_way_to_the_push_before_any_stop():
     for name, u in DIRECTIONS.items():
-        print("thesis PD, thesis_text (200 N), "
-              + describe(name, pushed(u, "thesis", "thesis_text")))
-        print("thesis PD, damped (80 N), " + describe(name, pushed(u, "thesis")))
+        r = pushed(u, "thesis", "thesis_text", seconds=1.0)
+        print("thesis PD, thesis_text (200 N), " + describe(name, r))
+        assert r["reflex"] is not None and r["latency_s"] is None
