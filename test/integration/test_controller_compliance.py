@@ -38,6 +38,10 @@ from panda_sim.experiments.plan import trapezoid_layers  # noqa: E402
 from panda_sim.ros.sim_services import BODY  # noqa: E402
 
 REFLEX = RobotState.ROBOT_MODE_REFLEX
+#: how far from its reference the PD (P 400 N/m, no integral) may come to rest after a push
+#: on the realistic plant: the drives' static friction and the gravity-compensation error
+#: hold it up to about 3 N short (docs/plants.md), 7.5 mm at 400 N/m (measured 4.7-5.8 mm)
+REST_M = 8e-3
 
 
 
@@ -85,7 +89,7 @@ class ComplianceTest(unittest.TestCase):
               f"(1 + k_smoothen) f / P = {expected * 1e3:.2f} mm), back to {back * 1e3:.2f} mm")
         self.assertEqual(set(c.mode_sequence()), {"stiffness"})
         self.assertAlmostEqual(dz, expected, delta=0.3 * expected)
-        self.assertLess(back, 2e-3)
+        self.assertLess(back, REST_M)
 
     def test_b_a_40_n_push_switches_to_force_mode_and_the_arm_returns(self):
         c, p = self.client, self.p
@@ -153,7 +157,7 @@ class ComplianceTest(unittest.TestCase):
         self.assertLess(abs(final_beyond), 5e-3)
         self.assertAlmostEqual(final_beyond, expected, delta=2e-3)
         c.run_for(2.0)
-        self.assertLess(np.linalg.norm(c.position_m - self.x0), 5e-3)
+        self.assertLess(np.linalg.norm(c.position_m - self.x0), REST_M)
 
     def _ramped_push(self, force_n, ramp_s, hold_s, start_s):
         """A trapezoid push (a hand's): ``ramp_s`` up, ``hold_s`` at ``force_n`` (3,), down."""

@@ -33,11 +33,9 @@ MOVE, IDLE, REFLEX = RobotState.ROBOT_MODE_MOVE, RobotState.ROBOT_MODE_IDLE, \
     RobotState.ROBOT_MODE_REFLEX
 
 #: the controller scenarios: lockstep waits long enough for a loaded machine's controller
-#: model = plant: the raw clients command zero torque on top of the robot's gravity
-#: compensation and the no-jump bounds (5 mm) assume it exact (on the realistic plant the arm
-#: drifts about 0.1 m under such a client), and the thesis PD at 100 Hz reaches the path's start
-#: only where no gravity-compensation error or friction holds it short
-PLANT = "identified"
+#: the default realistic plant: its drives' static friction keeps a zero-torque client's arm
+#: where it is (docs/plants.md), and a path starts from where the thesis PD settled
+PLANT = "realistic"
 SIM_PARAMS = dict(lockstep=True, lockstep_timeout_s=0.5, plant=PLANT)
 #: for the clumsy clients (tests c-f): the FCI's rules (old stamps refused, the success-rate
 #: reflex, the stale window of a 1 kHz robot); lockstep steps on after 50 ms of wall time
