@@ -34,15 +34,17 @@ MOVE, IDLE, REFLEX = RobotState.ROBOT_MODE_MOVE, RobotState.ROBOT_MODE_IDLE, \
 
 #: the controller scenarios: lockstep waits long enough for a loaded machine's controller
 #: the default realistic plant: its drives' static friction keeps a zero-torque client's arm
-#: where it is (docs/plants.md), and a path starts from where the thesis PD settled
+#: where it is (docs/plants.md)
 PLANT = "realistic"
 SIM_PARAMS = dict(lockstep=True, lockstep_timeout_s=0.5, plant=PLANT)
 #: for the clumsy clients (tests c-f): the FCI's rules (old stamps refused, the success-rate
 #: reflex, the stale window of a 1 kHz robot); lockstep steps on after 50 ms of wall time
 #: without an answer, so that a client skipping states costs little time
 SIM_PARAMS_CLIENTS = dict(lockstep=True, lockstep_timeout_s=0.05, fci_timing=True, plant=PLANT)
-CTRL_PARAMS = dict(goal_source="path", path_type="cubic_circle", rate_hz=100.0,
-                   marker_enabled=False, console_period_s=0.0, law="pd")
+#: the main job's law (main.launch): on the realistic plant the thesis's PD rests centimetres
+#: off the circle and barely moves along it (docs/plants.md)
+CTRL_PARAMS = dict(goal_source="path", path_type="cubic_circle", rate_hz=1000.0,
+                   profile="tuned", marker_enabled=False, console_period_s=0.0, law="pd")
 
 
 class FaultsTest(unittest.TestCase):
