@@ -33,18 +33,18 @@ MOVE, IDLE, REFLEX = RobotState.ROBOT_MODE_MOVE, RobotState.ROBOT_MODE_IDLE, \
     RobotState.ROBOT_MODE_REFLEX
 
 #: the controller scenarios: lockstep waits long enough for a loaded machine's controller
-#: model = plant: the raw clients command zero torque on top of the robot's gravity
-#: compensation and the no-jump bounds (5 mm) assume it exact (on the realistic plant the arm
-#: drifts about 0.1 m under such a client), and the thesis PD at 100 Hz reaches the path's start
-#: only where no gravity-compensation error or friction holds it short
-PLANT = "identified"
+#: the default realistic plant: its drives' static friction keeps a zero-torque client's arm
+#: where it is (docs/plants.md)
+PLANT = "realistic"
 SIM_PARAMS = dict(lockstep=True, lockstep_timeout_s=0.5, plant=PLANT)
 #: for the clumsy clients (tests c-f): the FCI's rules (old stamps refused, the last command
 #: reused, the 20th missed cycle in a row a communication reflex); lockstep steps on after
 #: 50 ms of wall time without an answer, so that a client skipping states costs little time
 SIM_PARAMS_CLIENTS = dict(lockstep=True, lockstep_timeout_s=0.05, fci_timing=True, plant=PLANT)
-CTRL_PARAMS = dict(goal_source="path", path_type="cubic_circle", rate_hz=100.0,
-                   marker_enabled=False, console_period_s=0.0, law="pd")
+#: the main job's law (main.launch): on the realistic plant the thesis's PD rests centimetres
+#: off the circle and barely moves along it (docs/plants.md)
+CTRL_PARAMS = dict(goal_source="path", path_type="cubic_circle", rate_hz=1000.0,
+                   profile="tuned", marker_enabled=False, console_period_s=0.0, law="pd")
 
 
 class FaultsTest(unittest.TestCase):
@@ -152,7 +152,9 @@ class FaultsTest(unittest.TestCase):
               f"longest wall gap after the kill {gaps.max() * 1e3 if gaps.size else 0:.0f} ms")
         self.assertLess(travelled, 0.01)         # comes to rest within 1 cm
         self.assertLess(drift, 2e-4)             # and holds: no fall, no creep
-        self.assertLess(float(np.linalg.norm(last[3][:3])), 1e-3)
+        # at rest: on the realistic plant the hold closes its last tenth of a millimetre
+        # through the drives' stick-slip, about 1.6 mm/s a second after the kill
+        self.assertLess(float(np.linalg.norm(last[3][:3])), 3e-3)
         self.assertEqual(last[4], IDLE)          # timed out into the hold, no reflex
         self.assertFalse(self.watch.robot_state.current_errors.joint_reflex)
         # restart: the new controller starts from the arm's pose, not from the old path point
