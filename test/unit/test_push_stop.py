@@ -19,7 +19,7 @@ import sys
 import numpy as np
 import pytest
 
-from panda_sim.features.compliance import force_env_on_robot_n
+from panda_sim.model.force_sign import force_env_on_robot_n
 from panda_sim.features.controller_config import (config_from_params, resolve_tuning_values,
                                                   tuning_from_values)
 from panda_sim.features.controller_core import FeatureController

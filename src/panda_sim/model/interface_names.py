@@ -103,6 +103,8 @@ CARTESIAN_IMPEDANCE_CONTROLLER = "cartesian_impedance_example_controller"
 # -- node names and their private names -----------------------------------------------------------
 SIMULATOR_NODE = "panda_simulator"
 PAUSE, RESUME, STEP = "pause", "resume", "step"
+#: the simulator's private parameter naming its plant (what a controller may read of it)
+SIMULATOR_PLANT = "plant"
 CONTROLLER_NODE = "panda_controller"
 GOAL = "goal"
 PATH = "path"

@@ -281,8 +281,9 @@ class ControllerNode:
         warning = self.law_type.rate_warning(cfg.rate_hz)
         if warning:
             rospy.logwarn("panda_controller: %s", warning)
+        # the simulator's plant, when a panda_sim simulator runs (None on another robot)
         note = self.law_type.plant_note(rospy.get_param(
-            "/" + cfg.robot_namespace.strip("/") + "/plant", None))
+            names.private(names.SIMULATOR_NODE, names.SIMULATOR_PLANT), None))
         if note:
             rospy.logwarn("panda_controller: profile %s: %s", cfg.profile, note)
         start = self.core.start_position_m

@@ -37,8 +37,9 @@ class StateMonitor:
                          tcp_nodelay=True)
         rospy.loginfo("state_monitor: waiting for %s", in_namespace(ns, ROBOT_STATE))
         self.last_goal = None
-        if p["goal_topic"]:
-            rospy.Subscriber(p["goal_topic"], PoseStamped, self._on_goal, queue_size=1)
+        goal_topic = p["goal_topic"]
+        if goal_topic:
+            rospy.Subscriber(goal_topic, PoseStamped, self._on_goal, queue_size=1)
 
     def _on_state(self, msg):
         self.count += 1
