@@ -10,27 +10,11 @@ joints' breakaway torques and the model's gravity error: several centimetres sho
 integral action, reaches the same goal within a millimetre; on the identified plant (model =
 plant) both do.
 """
-import pathlib
-import sys
-
 import numpy as np
 import pytest
 
-from panda_sim.features.controller_config import (config_from_params, resolve_tuning_values,
-                                                  tuning_from_values)
-from panda_sim.features.controller_core import FeatureController
-from panda_sim.model.dynamics import PandaDynamics
-from panda_sim.model.panda_model import NEUTRAL_Q_RAD
-from panda_sim.sim.contact_monitor import ContactThresholds
-from panda_sim.sim.external_force_estimator import EstimatorParams
-from panda_sim.sim.plants import plant_by_name
-from panda_sim.sim.simulated_robot import RobotParams
-from panda_sim.sim.world import SimWorld
+from panda_sim.experiments.inprocess import FeatureControllerAnswer, LockstepSession
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-from bench_inprocess import control_step  # noqa: E402  (the in-process circle's loop)
-
-DT_S = 1e-3
 SETTLE_S = 14.0   # the thesis gains ring slowly (about 4 s a swing) before they rest
 GOAL_OFFSET_M = np.array([0.107, 0.0, 0.0])
 #: the range docs/plants.md gives for the thesis's PD on the realistic plant
@@ -39,27 +23,20 @@ AT_GOAL_M = 0.001
 
 
 def rest_error_m(plant_name, seed=0, profile="thesis"):
-    """Distance (m) from the goal after SETTLE_S, and the robot mode then."""
-    plant = plant_by_name(plant_name, seed=seed)
-    world = SimWorld(DT_S)
+    """Distance (m) from the goal after SETTLE_S, and the robot mode then (the simulator
+    node's world of ``plant_name`` and ``seed``, in lockstep with the controller's cycle)."""
+    session = LockstepSession(dict(plant=plant_name, plant_seed=seed,
+                                   torque_sensor_noise_seed=seed), record=False)
     try:
-        arm = world.add_arm(RobotParams(friction=plant.identified_friction,
-                                        static_friction=plant.static_friction), EstimatorParams(),
-                            ContactThresholds().validated(),
-                            model=PandaDynamics(plant.model_inertials), plant=plant)
-        arm.reset(NEUTRAL_Q_RAD)
-        goal_m = arm.terms.T_base_ee[:3, 3] + GOAL_OFFSET_M
-        cfg = config_from_params({"goal_source": "fixed", "profile": profile,
-                                  "fixed_goal_position_m": goal_m.tolist()})
-        tuning = tuning_from_values(resolve_tuning_values({}, cfg.compliance_profile), cfg)
-        ctrl = FeatureController(cfg, tuning, arm.terms.T_base_ee, None)
-        for _ in range(int(round(SETTLE_S / DT_S))):
-            control_step(arm, ctrl, world.sim_time_s)
-            world.step()
-        return (float(np.linalg.norm(arm.terms.T_base_ee[:3, 3] - goal_m)),
-                arm.robot.status.robot_mode)
+        goal_m = session.arm.terms.T_base_ee[:3, 3] + GOAL_OFFSET_M
+        session.attach(FeatureControllerAnswer({"goal_source": "fixed", "profile": profile,
+                                                "rate_hz": 1000.0,
+                                                "fixed_goal_position_m": goal_m.tolist()}))
+        session.run_until(SETTLE_S)
+        return (float(np.linalg.norm(session.arm.terms.T_base_ee[:3, 3] - goal_m)),
+                session.arm.robot.status.robot_mode)
     finally:
-        world.close()
+        session.close()
 
 
 @pytest.mark.parametrize("seed", [0, 3])

@@ -1,7 +1,7 @@
 """From a bag's runs to an experiment's figures: per experiment the rows, the notes and the
 data its plot draws.
 
-``analyze(name, runs)`` turns the :class:`~panda_sim.ros.experiment_bags.RunData` of one bag
+``analyze(name, runs)`` turns the :class:`~panda_sim.experiments.run_data.RunData` of one bag
 into a :class:`~panda_sim.experiments.report.Report`. The metrics themselves are
 :mod:`panda_sim.experiments.metrics`; this module picks the windows and the runs. The plots
 are :mod:`panda_sim.experiments.plots`, the CSV, Markdown and JSON

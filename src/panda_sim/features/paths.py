@@ -731,3 +731,9 @@ def path_from_params(params):
         if factor != 1.0:
             path = time_scaled(path, factor)
     return path
+
+
+def path_samples_m(path, spacing_s=0.02, max_points=2000):
+    """Positions (n, 3) along ``path`` every ``spacing_s`` (at most ``max_points``)."""
+    n = int(min(max_points, max(2, math.ceil(path.duration_s / spacing_s) + 1)))
+    return np.asarray(path.position(np.linspace(0.0, path.duration_s, n)), dtype=float)

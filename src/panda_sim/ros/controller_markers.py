@@ -111,12 +111,6 @@ def region_markers(region, frame_id, stamp, ns="region", first_id=0):
     return out
 
 
-def path_samples_m(path, spacing_s=0.02, max_points=2000):
-    """Positions (n, 3) along ``path`` every ``spacing_s`` (at most ``max_points``)."""
-    n = int(min(max_points, max(2, math.ceil(path.duration_s / spacing_s) + 1)))
-    return np.asarray(path.position(np.linspace(0.0, path.duration_s, n)), dtype=float)
-
-
 def path_line_marker(points_m, frame_id, stamp, ns="path", marker_id=0):
     m = _marker(frame_id, stamp, ns, marker_id, Marker.LINE_STRIP, COLORS["path"])
     m.scale.x = 0.004

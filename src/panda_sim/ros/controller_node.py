@@ -32,7 +32,7 @@ from panda_sim.model.interface_names import in_namespace
 from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS, TUNING_DEFAULTS
 from panda_sim.msg import JointCommand
 from panda_sim.model.panda_model import ARM_JOINT_NAMES
-from panda_sim.features.paths import path_from_params
+from panda_sim.features.paths import path_from_params, path_samples_m
 from panda_sim.features.robot_availability import (HOLD_HERE, RETURN, START_OVER,
                                                    RobotAvailability)
 from panda_sim.model.pose_math import pose_from_transform
@@ -82,7 +82,7 @@ class ControllerNode:
         self._every_status = PeriodGate.from_rate_hz(cfg.status_rate_hz, zero_period_due=False)
         self._every_markers = PeriodGate.from_rate_hz(cfg.marker_rate_hz, zero_period_due=False)
         self._every_console = PeriodGate(cfg.console_period_s, zero_period_due=False)
-        self._path_points = None if self.path is None else viz.path_samples_m(self.path)
+        self._path_points = None if self.path is None else path_samples_m(self.path)
 
         ns = cfg.robot_namespace
         self.pub_cmd = rospy.Publisher(in_namespace(ns, names.JOINT_COMMANDS), JointCommand,
