@@ -46,10 +46,11 @@ from panda_sim.features.paths import path_from_params, path_samples_m
 from panda_sim.features.robot_availability import HOLD_HERE, START_OVER, RobotAvailability
 from panda_sim.features.tracking_law import tracking_law_type
 from panda_sim.model.force_sign import force_env_on_robot_n
-from panda_sim.model.panda_model import ARM_JOINT_NAMES
+from panda_sim.model.panda_model import ARM_JOINT_NAMES, N_JOINTS
 from panda_sim.model.throttle import PeriodGate
 from panda_sim.sim.body_wrench import WorldBodies, WrenchSchedule
-from panda_sim.sim.joint_command import TORQUE_MODE, parse_joint_command
+from panda_sim.sim.joint_command import (TORQUE_MODE, CommandRejection, ParsedCommand,
+                                        parse_joint_command)
 from panda_sim.sim.parameters import SIMULATOR_PARAMETERS
 from panda_sim.sim.simulator_setup import build_world, simulator_setup
 
@@ -74,25 +75,37 @@ WARM_UP_S = 0.5
 EVENT_TIMEOUT_S = 60.0
 
 
-@dataclass(frozen=True)
 class StateSnapshot:
     """One published state, base frame ``panda_link0``, SI units: what a controller reads of
     RobotState and EndPointState (the fields of the ROS listener's snapshot) plus the joints of
-    the JointState and the ground-truth wrench of applied_wrench."""
+    the JointState and the ground-truth wrench of applied_wrench. Not to be modified.
 
-    time_s: float
-    T_base_ee: np.ndarray        # 4x4
-    jacobian: np.ndarray         # 6x7
-    twist: np.ndarray            # (6,) J dq
-    mass_matrix: np.ndarray      # 7x7
-    gravity_nm: np.ndarray       # (7,)
-    coriolis_nm: np.ndarray      # (7,)
-    wrench_ext_o: np.ndarray     # (6,) the estimate, as O_F_ext_hat_K
-    robot_mode: int
-    q_rad: np.ndarray            # (7,) measured
-    dq_radps: np.ndarray         # (7,) measured
-    tau_measured_nm: np.ndarray  # (7,)
-    applied_wrench_o: np.ndarray  # (6,) ground truth (experiments only)
+    ``time_s``; ``T_base_ee`` 4x4; ``jacobian`` 6x7; ``twist`` (6,) J dq; ``mass_matrix`` 7x7;
+    ``gravity_nm``, ``coriolis_nm`` (7,); ``wrench_ext_o`` (6,) the estimate, as
+    O_F_ext_hat_K; ``robot_mode``; ``q_rad``, ``dq_radps``, ``tau_measured_nm`` (7,) measured;
+    ``applied_wrench_o`` (6,) ground truth (experiments only).
+    """
+
+    __slots__ = ("time_s", "T_base_ee", "jacobian", "twist", "mass_matrix", "gravity_nm",
+                 "coriolis_nm", "wrench_ext_o", "robot_mode", "q_rad", "dq_radps",
+                 "tau_measured_nm", "applied_wrench_o")
+
+    def __init__(self, time_s, T_base_ee, jacobian, twist, mass_matrix, gravity_nm,
+                 coriolis_nm, wrench_ext_o, robot_mode, q_rad, dq_radps, tau_measured_nm,
+                 applied_wrench_o):
+        self.time_s = time_s
+        self.T_base_ee = T_base_ee
+        self.jacobian = jacobian
+        self.twist = twist
+        self.mass_matrix = mass_matrix
+        self.gravity_nm = gravity_nm
+        self.coriolis_nm = coriolis_nm
+        self.wrench_ext_o = wrench_ext_o
+        self.robot_mode = robot_mode
+        self.q_rad = q_rad
+        self.dq_radps = dq_radps
+        self.tau_measured_nm = tau_measured_nm
+        self.applied_wrench_o = applied_wrench_o
 
     @property
     def position_m(self):
@@ -104,17 +117,18 @@ def snapshot_of(sim_arm, time_s):
     state at ``time_s``."""
     t = sim_arm.terms
     status = sim_arm.robot.status
-    return StateSnapshot(time_s=time_s, T_base_ee=t.T_base_ee, jacobian=t.jacobian_ee,
-                         twist=t.jacobian_ee @ t.dq_radps, mass_matrix=t.mass_matrix,
-                         gravity_nm=t.gravity_nm, coriolis_nm=t.coriolis_nm,
-                         wrench_ext_o=sim_arm.estimate.wrench_o, robot_mode=status.robot_mode,
-                         q_rad=t.q_rad, dq_radps=t.dq_radps,
-                         tau_measured_nm=status.tau_measured_nm,
-                         applied_wrench_o=sim_arm.applied_wrench_o)
+    return StateSnapshot(time_s, t.T_base_ee, t.jacobian_ee, t.jacobian_ee @ t.dq_radps,
+                         t.mass_matrix, t.gravity_nm, t.coriolis_nm, sim_arm.estimate.wrench_o,
+                         status.robot_mode, t.q_rad, t.dq_radps, status.tau_measured_nm,
+                         sim_arm.applied_wrench_o)
 
 
 def torque_command(tau_nm):
-    """A TORQUE_MODE command as the simulator parses a JointCommand."""
+    """A TORQUE_MODE command as the simulator parses a JointCommand of the arm's joints in
+    their order (a float64 array of 7 finite torques is taken as it is, as parsed)."""
+    tau = np.asarray(tau_nm)
+    if tau.dtype == np.float64 and tau.shape == (N_JOINTS,) and np.isfinite(tau).all():
+        return ParsedCommand(TORQUE_MODE, effort=tau.copy())
     return parse_joint_command(TORQUE_MODE, ARM_JOINT_NAMES, (), (), tau_nm)
 
 
@@ -265,8 +279,9 @@ class LockstepSession:
     :param controller: a callable of a :class:`StateSnapshot` (:class:`FeatureControllerAnswer`,
         :class:`CallableAnswer`), or None (no controller: the simulator steps alone).
     :param record: keep the state-rate series (:class:`Recorder`).
-    :param timing: add up the CPU time of the world's steps and of the controller's answers
-        (``world_cpu_s``, ``controller_cpu_s``).
+    :param timing: add up the time (``time.perf_counter``) of the world's steps and of the
+        controller's answers (``world_s``, ``controller_s``; the snapshot, the controller and
+        the command's hand-over).
     """
 
     def __init__(self, sim_values=None, controller=None, record=True, timing=False):
@@ -281,8 +296,8 @@ class LockstepSession:
         self.schedule = WrenchSchedule(bodies.names())
         self.recorder = Recorder() if record else None
         self.timing = timing
-        self.world_cpu_s = 0.0
-        self.controller_cpu_s = 0.0
+        self.world_s = 0.0
+        self.controller_s = 0.0
         self.states = 0
         self.markers = []
         self.publish_state()
@@ -319,26 +334,30 @@ class LockstepSession:
 
     def _answer(self, now, stamp_ns):
         arm = self.arm
-        c0 = time.process_time() if self.timing else 0.0
+        c0 = time.perf_counter() if self.timing else 0.0
         tau = self.controller(snapshot_of(arm, now))
-        if tau is not None:
-            _, reflex = arm.take_command(torque_command(tau), now, stamp_ns, 0.0)
+        command = None if tau is None else torque_command(tau)
+        if isinstance(command, CommandRejection):
+            self.log.log(now, SIMULATOR_LOG, ERROR, "panda_sim: rejected joint_command/"
+                         f"{command.kind}: {command.message}; the arm keeps doing what it did")
+        elif command is not None:
+            _, reflex = arm.take_command(command, now, stamp_ns, 0.0)
             if reflex:
                 self.log.log(now, SIMULATOR_LOG, ERROR,
                              f"panda_sim: reflex at t={now:.3f} s: {reflex}")
         if self.timing:
-            self.controller_cpu_s += time.process_time() - c0
+            self.controller_s += time.perf_counter() - c0
 
     def step_state(self):
         """The physics steps of one state period, then the state they leave."""
         world = self.world
         for _ in range(self.every):
-            c0 = time.process_time() if self.timing else 0.0
+            c0 = time.perf_counter() if self.timing else 0.0
             wrenches = self._bodies.per_arm(self.schedule.active(world.sim_time_s,
                                                                  world.dt_s))
             events = world.step(wrenches)[0]
             if self.timing:
-                self.world_cpu_s += time.process_time() - c0
+                self.world_s += time.perf_counter() - c0
             if events.estimator_error or events.collision_errors or events.reflex_errors:
                 self._report(events)
         self.publish_state()
@@ -499,8 +518,8 @@ class RunOutcome:
     sim_s: float
     wall_s: float
     cpu_s: float
-    world_cpu_s: float
-    controller_cpu_s: float
+    world_s: float
+    controller_s: float
     states: int
 
 
@@ -528,7 +547,7 @@ def run_plan_run(run, controller=None, sim_values=None, timing=False):
         session.close()
     return RunOutcome(session.run_data(run.label, meta), error, session.now_s,
                       time.monotonic() - wall0, time.process_time() - cpu0,
-                      session.world_cpu_s, session.controller_cpu_s, session.states)
+                      session.world_s, session.controller_s, session.states)
 
 
 def _jsonable(d):
@@ -552,8 +571,8 @@ def run_experiment(name, controller=None, sim_values=None, short=True, runs=None
     :param runs: indexes of the experiment's runs to run (None: all).
     :returns: ``name``, ``title``, ``rows`` (the figures, as ``reproduce``'s NAME.json),
         ``notes``, ``runs`` (label, scenario, params, simulator and controller values, and
-        ``error`` if it failed) and ``cost`` (simulated s, wall s, CPU s, world and controller
-        CPU s).
+        ``error`` if it failed) and ``cost`` (simulated s, wall s, CPU s, the time in the
+        world's steps and in the controller's answers).
     """
     exp = next(e for e in plan.experiments(short=short, only=[name]))
     chosen = [r for i, r in enumerate(exp.runs) if runs is None or i in runs]
@@ -576,8 +595,8 @@ def run_experiment(name, controller=None, sim_values=None, short=True, runs=None
     out["cost"] = dict(sim_s=sum(o.sim_s for o in outcomes),
                        wall_s=sum(o.wall_s for o in outcomes),
                        cpu_s=sum(o.cpu_s for o in outcomes),
-                       world_cpu_s=sum(o.world_cpu_s for o in outcomes),
-                       controller_cpu_s=sum(o.controller_cpu_s for o in outcomes),
+                       world_s=sum(o.world_s for o in outcomes),
+                       controller_s=sum(o.controller_s for o in outcomes),
                        states=sum(o.states for o in outcomes))
     return _jsonable(out)
 
