@@ -69,7 +69,8 @@ LAUNCH_DEFAULTS = {
 }
 #: launch args spelled differently from their parameter
 ARG_TO_PARAMETER = dict(rate="publish_rate_hz")
-#: simulated time the controller runs before a scenario acts (the drivers wait for the nodes)
+#: simulated time the controller holds the start before a push scenario resets the arm (the
+#: drivers wait for the nodes and the recorder first)
 WARM_UP_S = 0.5
 #: the longest a scenario waits for a controller event (simulated s)
 EVENT_TIMEOUT_S = 60.0
@@ -437,7 +438,9 @@ def hold(s, p):
 
 
 def path_lap(s, p):
-    s.run_until(p.get("restart_s", WARM_UP_S))
+    """``~restart_path`` at ``restart_s`` (default 0: the driver calls it as soon as the nodes
+    are up, in lockstep during the first approach: the lap is the first one)."""
+    s.run_until(p.get("restart_s", 0.0))
     s.controller.restart_path()
     s.wait_for_event("path started")
     t0 = s.now_s

@@ -27,6 +27,9 @@ EE_HAND_FRAME = "panda_hand"
 EE_TCP_FRAME = "panda_sim_tcp"
 
 _LOWER = np.tril_indices(N_JOINTS, -1)
+#: the same entries as flat indices of a C-ordered 7x7 (row, column) and of its transpose
+_LOWER_FLAT = np.ravel_multi_index(_LOWER, (N_JOINTS, N_JOINTS))
+_UPPER_FLAT = np.ravel_multi_index(_LOWER[::-1], (N_JOINTS, N_JOINTS))
 
 
 @dataclass(frozen=True)
@@ -113,7 +116,8 @@ class PandaDynamics:
                                          pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         T = d.oMf[self.ee_frame_id].homogeneous
         M = pinocchio.crba(m, d, q).copy()   # upper triangle only
-        M[_LOWER] = M.T[_LOWER]
+        flat = M.reshape(-1)                 # a view: M is a fresh C-ordered copy
+        flat[_LOWER_FLAT] = flat[_UPPER_FLAT]
         g = pinocchio.computeGeneralizedGravity(m, d, q).copy()
         C = pinocchio.computeCoriolisMatrix(m, d, q, dq)
         return DynamicsTerms(q, dq, M, g, C @ dq, C.T @ dq, jac, T)
