@@ -3,9 +3,14 @@ the realistic plant), asserting each figure the docs claim, and plot_bag on a ba
 job recorded by hand.
 
 Run by tools/test.sh (needs the built workspace: ``source tools/env.sh``). The module's fixture
-runs ``reproduce --short`` once; each test reads the figures it computed from its bag
-(NAME.json) and fails when its row is missing or "not available" (a controller feature the
-docs claim is missing is a failure, not a skip).
+runs ``reproduce --short`` once for the experiments that go through ROS (the circle and the
+force estimate: :data:`THROUGH_ROS`); each of their tests reads the figures computed from the
+bag (NAME.json). The other experiments' claims are about the controller on the simulated arm,
+not about ROS: they run in-process (:func:`panda_sim.experiments.inprocess.run_experiment`,
+the node's world and lockstep). The in-process runner is held to the ROS one: the same
+experiment and seed, in-process and through ROS in lockstep, agree within 1 % in RMS. A row
+that is missing or "not available" fails (a controller feature the docs claim is missing is a
+failure, not a skip).
 """
 import json
 import math
@@ -16,16 +21,23 @@ import time
 
 import pytest
 
+import numpy as np
+
 from panda_sim.experiments import plan
+from panda_sim.experiments.inprocess import run_experiment, run_plan_run
 from panda_sim.experiments.plan import PATH, TIP_STATE
 from panda_sim.sim.plants import REAL_PANDA_AT_REST_RESIDUAL_N
-from panda_sim.ros.experiment_bags import wait_for_closed_bag
+from panda_sim.ros.experiment_bags import read_runs, wait_for_closed_bag
 from panda_sim.ros import processes
 
 #: in this checkout's out/ (ignored by git), so that runs in two checkouts never share it
 OUT = os.environ.get("PANDA_SIM_REPRODUCE_TEST_OUT") or os.path.join(
     os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "out",
     "test_reproduce_short")
+#: the experiments run through ROS (reproduce --short); the rest run in-process
+THROUGH_ROS = ("path", "force_detection")
+#: in-process and through ROS in lockstep agree within this share, in RMS
+AGREEMENT = 0.01
 
 
 def _tool(name):
@@ -38,7 +50,8 @@ def _tool(name):
 def results():
     _tool("roscore")
     shutil.rmtree(OUT, ignore_errors=True)
-    proc = subprocess.run(["rosrun", "panda_sim", "reproduce", "--short", "--out", OUT],
+    proc = subprocess.run(["rosrun", "panda_sim", "reproduce", "--short", "--only", *THROUGH_ROS,
+                           "--out", OUT],
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                           timeout=900)
     print(proc.stdout[-4000:])
@@ -81,10 +94,10 @@ def test_force_estimate_within_5_percent_on_the_realistic_plant(results):
     assert 0.5 * lo < rest["residual_norm_n"] < 2.0 * hi
 
 
-def test_workspace_with_panda_limits_ends_inside_the_boundary(results):
+def test_workspace_with_panda_limits_ends_inside_the_boundary():
     """docs: the tuned profile with the virtual wall and the Panda's limits reaches the sphere
-    and ends at or inside it (never beyond: the excursion is <= 0)."""
-    rep = _report(results, "workspace")
+    and ends at or inside it (never beyond: the excursion is <= 0). In-process."""
+    rep = run_experiment("workspace")
     r = _row(rep, "tuned, virtual wall, Panda limits")
     print(f"excursion {r['excursion_mm']:.2f} mm, steady {r['steady_mm']:.2f} mm, {r['status']}")
     assert not r["status"], r["status"]          # no reflex
@@ -104,9 +117,9 @@ def test_circle_tracking_of_the_tuned_profile_under_2_mm_over_the_lap(results):
     assert r["feasibility"] == "feasible"
 
 
-def test_stiffness_deviation_of_the_tuned_profile_under_2_mm(results):
-    """docs: 5 N down for 2 s moves the tuned profile's EE by less than 2 mm."""
-    rep = _report(results, "stiffness")
+def test_stiffness_deviation_of_the_tuned_profile_under_2_mm():
+    """docs: 5 N down for 2 s moves the tuned profile's EE by less than 2 mm. In-process."""
+    rep = run_experiment("stiffness")
     r = _row(rep, "tuned, thesis compliance")
     push = next(x for x in rep["runs"] if x["label"] == r["run"])["params"]
     assert push["force_n"] == [0.0, 0.0, -5.0] and push["duration_s"] == 2.0
@@ -115,8 +128,9 @@ def test_stiffness_deviation_of_the_tuned_profile_under_2_mm(results):
     assert r["max_dev_mm"] > 0.01                # it did feel the push
 
 
-def test_force_control_tuned_damped_compliance_is_speed_limited(results):
-    rep = _report(results, "force_control")
+def test_force_control_tuned_damped_compliance_is_speed_limited():
+    """In-process."""
+    rep = run_experiment("force_control")
     r = _row(rep, "tuned, damped compliance")
     print(f"peak speed {r['peak_speed_mps']:.3f} m/s, max displacement {r['max_disp_mm']:.1f} mm")
     assert not r["reflex"]
@@ -124,8 +138,9 @@ def test_force_control_tuned_damped_compliance_is_speed_limited(results):
     assert r["max_disp_mm"] > 2.0              # it did yield to the 25 N push
 
 
-def test_admittance_hand_guiding_follows_a_push_and_stops(results):
-    rep = _report(results, "hand_guiding")
+def test_admittance_hand_guiding_follows_a_push_and_stops():
+    """In-process."""
+    rep = run_experiment("hand_guiding")
     r = _row(rep, "admittance hand guiding", profile="short push 50 N")
     print(f"work {r['work_j']:.2f} J, displacement {r['max_disp_mm']:.1f} mm, "
           f"overshoot {r['overshoot_mm']:.1f} mm, peak {r['peak_speed_mps']:.3f} m/s")
@@ -133,6 +148,55 @@ def test_admittance_hand_guiding_follows_a_push_and_stops(results):
     assert r["max_disp_mm"] > 5.0
     assert r["overshoot_mm"] < r["max_disp_mm"]
     assert r["peak_speed_mps"] < 1.7           # the Panda's Cartesian speed limit
+
+
+def _relative_rms_difference(a, b):
+    """RMS of ``a - b`` over the RMS of ``b`` (series of one length)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    assert a.shape == b.shape and a.size, (a.shape, b.shape)
+    return float(np.sqrt(np.mean((a - b) ** 2)) / np.sqrt(np.mean(b ** 2)))
+
+
+def test_the_circle_in_process_agrees_with_the_circle_through_ros(results):
+    """The plan's short circle (tuned, realistic plant, seed 1), a full lap in-process and
+    through ROS in lockstep: the lap's RMS tracking error agrees within 1 %; and it is the same
+    lap, not only the same figure: the EE's positions, instant by instant, differ by less
+    than a tenth of that error in RMS."""
+    ros = _row(_report(results, "path"), "tuned, 10 s lap")
+    here = _row(run_experiment("path"), "tuned, 10 s lap")
+    print(f"RMS tracking: through ROS {ros['rms_mm']:.4f} mm, in-process {here['rms_mm']:.4f} mm")
+    assert abs(here["rms_mm"] - ros["rms_mm"]) <= AGREEMENT * ros["rms_mm"]
+    bag = read_runs(os.path.join(results, "bags", "path.bag"))[0]
+    run = plan.experiments(short=True, only=["path"])[0].runs[0]
+    data = run_plan_run(run).data
+    lap = {}
+    for name, d in (("ros", bag), ("here", data)):
+        t0 = d.markers_of("window")[0]["t0"]
+        m = (d.tip_t >= t0) & (d.tip_t <= t0 + run.params["lap_duration_s"])
+        lap[name] = (np.round(d.tip_t[m] - t0, 6), d.tip_position_m[m])
+    n = min(len(lap["ros"][0]), len(lap["here"][0]))
+    assert n > 9000 and np.array_equal(lap["ros"][0][:n], lap["here"][0][:n])
+    deviation = np.linalg.norm(lap["here"][1][:n] - lap["ros"][1][:n], axis=1)
+    print(f"EE over the lap: RMS difference {1e6 * np.sqrt(np.mean(deviation ** 2)):.2f} um")
+    assert np.sqrt(np.mean(deviation ** 2)) <= 0.1 * 1e-3 * ros["rms_mm"]
+
+
+def test_the_force_estimate_in_process_agrees_with_the_estimate_through_ros(results):
+    """The short force detection (-100 N held on the realistic arm, seed 1): the estimate over
+    the settled window, in-process and through ROS in lockstep, agrees within 1 % in RMS."""
+    run = plan.experiments(short=True, only=["force_detection"])[0].runs[0]
+    series = {}
+    for name, d in (("ros", read_runs(os.path.join(results, "bags", "force_detection.bag"))[0]),
+                    ("here", run_plan_run(run).data)):
+        m = d.markers_of("trial")[0]
+        onset = m["t0"] + m["onset_s"]
+        w = (d.tip_t >= onset + m["settle_after_onset_s"]) & (d.tip_t <= onset + m["duration_s"])
+        series[name] = d.tip_force_n[w]
+    n = min(len(series["ros"]), len(series["here"]))
+    assert n >= 20, n
+    diff = _relative_rms_difference(series["here"][:n], series["ros"][:n])
+    print(f"-100 N estimate: RMS difference {100 * diff:.3f} % of its RMS over {n} states")
+    assert diff <= AGREEMENT
 
 
 def _wait_sim_time(env, t_s, timeout_s):
