@@ -8,6 +8,29 @@ altogether, for the loops where its worker threads cost more than the solve.
 import numpy as np
 from scipy.linalg import lapack
 
+try:  # numpy.linalg's own LAPACK gufuncs and error handling (numpy 1.x)
+    from numpy.linalg import _umath_linalg
+    from numpy.linalg.linalg import _raise_linalgerror_singular, get_linalg_error_extobj
+    _SINGULAR = get_linalg_error_extobj(_raise_linalgerror_singular)
+except ImportError:  # another numpy: numpy.linalg itself
+    _umath_linalg = None
+
+
+def solve_dense(a, b):
+    """``numpy.linalg.solve(a, b)`` for a float64 ``a`` (n x n) and ``b`` (n x k): the same
+    LAPACK call (so the same result, ``LinAlgError`` when singular) without numpy.linalg's
+    Python-level checks and conversions, which cost more than a 7x7 solve."""
+    if _umath_linalg is None:
+        return np.linalg.solve(a, b)
+    return _umath_linalg.solve(a, b, signature="dd->d", extobj=_SINGULAR)
+
+
+def inv_dense(a):
+    """``numpy.linalg.inv(a)`` for a float64 ``a`` (n x n), as :func:`solve_dense`."""
+    if _umath_linalg is None:
+        return np.linalg.inv(a)
+    return _umath_linalg.inv(a, signature="d->d", extobj=_SINGULAR)
+
 
 def solve_spd(a, b):
     """``a^-1 b`` for a symmetric positive definite ``a``; None if ``a`` is not."""

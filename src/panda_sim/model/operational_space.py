@@ -12,7 +12,7 @@ Jacobians are 6xn, linear rows first; no ROS.
 """
 import numpy as np
 
-from panda_sim.model.linear_algebra import solve_small
+from panda_sim.model.linear_algebra import inv_dense, solve_dense, solve_small
 from panda_sim.model.validation import fail
 
 #: ``epsilon`` added to ``J M^-1 J^T`` before inverting it (1/kg, 1/(kg m^2)).
@@ -42,14 +42,14 @@ def cartesian_inertia(jacobian_6xn, mass_matrix_nxn, regularisation=INERTIA_REGU
     """
     J, M = _checked(jacobian_6xn, mass_matrix_nxn)
     try:
-        Minv_Jt = np.linalg.solve(M, J.T)
+        Minv_Jt = solve_dense(M, J.T)
         inverse = J @ Minv_Jt
         # J M^-1 J^T of a positive definite M has a positive diagonal (unless J has a zero
         # row, where the regularisation keeps the inverse finite)
         if not (np.diagonal(inverse) >= 0.0).all() or not (np.diagonal(M) > 0.0).all():
             raise np.linalg.LinAlgError("negative Cartesian mobility")
         inverse[np.diag_indices(6)] += float(regularisation)
-        Lambda = np.linalg.inv(inverse)
+        Lambda = inv_dense(inverse)
     except np.linalg.LinAlgError as exc:
         raise ValueError(f"mass matrix not positive definite ({exc})") from None
     return 0.5 * (Lambda + Lambda.T), Minv_Jt
