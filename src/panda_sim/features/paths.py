@@ -172,7 +172,9 @@ class CubicAxesPath(CartesianPath):
 
     def __init__(self, origin_m, axes, components):
         self._origin = finite_vector("origin_m", origin_m, 3)
+        self._origin_floats = tuple(self._origin.tolist())
         self._axes = np.asarray(axes, dtype=float).reshape(-1, 3)
+        self._axes_floats = [tuple(a) for a in self._axes.tolist()]
         self._components = tuple(components)
         if len(self._components) != len(self._axes) or not self._components:
             raise ValueError(f"need one component per axis, got {len(self._components)} "
@@ -200,6 +202,15 @@ class CubicAxesPath(CartesianPath):
         return self._components
 
     def _combine(self, values, with_origin):
+        if all(isinstance(v, float) for v in values):
+            # one instant (the 1 kHz loop): the same operations in the same order, on floats
+            x = y = z = 0.0
+            for v, (ax, ay, az) in zip(values, self._axes_floats):
+                x, y, z = x + v * ax, y + v * ay, z + v * az
+            if with_origin:
+                ox, oy, oz = self._origin_floats
+                x, y, z = x + ox, y + oy, z + oz
+            return np.array([x, y, z])
         out = sum(np.asarray(v)[..., None] * axis for v, axis in zip(values, self._axes))
         return out + self._origin if with_origin else out
 
