@@ -46,9 +46,10 @@ def cartesian_inertia(jacobian_6xn, mass_matrix_nxn, regularisation=INERTIA_REGU
         inverse = J @ Minv_Jt
         # J M^-1 J^T of a positive definite M has a positive diagonal (unless J has a zero
         # row, where the regularisation keeps the inverse finite)
-        if not (np.diagonal(inverse) >= 0.0).all() or not (np.diagonal(M) > 0.0).all():
+        # (min: NaN fails these comparisons as it fails the entry-wise ones)
+        if not inverse.diagonal().min() >= 0.0 or not M.diagonal().min() > 0.0:
             raise np.linalg.LinAlgError("negative Cartesian mobility")
-        inverse[np.diag_indices(6)] += float(regularisation)
+        inverse.reshape(-1)[::7] += float(regularisation)   # the diagonal (a fresh 6x6)
         Lambda = inv_dense(inverse)
     except np.linalg.LinAlgError as exc:
         raise ValueError(f"mass matrix not positive definite ({exc})") from None
