@@ -120,9 +120,15 @@ class OscGains:
                                                                   self.kd_ori_per_s)
 
     def as_arrays(self):
-        """``(Kp (6,), Kd (6,))``."""
-        return (np.array([self.kp_pos_per_s2] * 3 + [self.kp_ori_per_s2] * 3),
-                np.array([self.kd_pos_per_s] * 3 + [self.kd_ori_per_s] * 3))
+        """``(Kp (6,), Kd (6,))``, read-only, made once per gains object."""
+        arrays = self.__dict__.get("_arrays")
+        if arrays is None:
+            arrays = (np.array([self.kp_pos_per_s2] * 3 + [self.kp_ori_per_s2] * 3),
+                      np.array([self.kd_pos_per_s] * 3 + [self.kd_ori_per_s] * 3))
+            for a in arrays:
+                a.setflags(write=False)
+            object.__setattr__(self, "_arrays", arrays)   # a cache, not a field
+        return arrays
 
 
 @dataclass(frozen=True)
@@ -163,12 +169,13 @@ def osc_acceleration(error_6, twist_6, gains, velocity_ff_6=None, acceleration_f
     ``v_d``), however large the error: after a stall of the commands, or a push that moved the
     arm far, no catch-up at the joints' velocity limits.
     """
-    e = finite_vector("error_6", error_6, 6).copy()
-    v = finite_vector("twist_6", twist_6, 6).copy()
+    # read only below (every result is a new array): no copies of the callers' arrays
+    e = finite_vector("error_6", error_6, 6)
+    v = finite_vector("twist_6", twist_6, 6)
     vd = (np.zeros(6) if velocity_ff_6 is None
-          else finite_vector("velocity_ff_6", velocity_ff_6, 6).copy())
+          else finite_vector("velocity_ff_6", velocity_ff_6, 6))
     ad = (np.zeros(6) if acceleration_ff_6 is None
-          else finite_vector("acceleration_ff_6", acceleration_ff_6, 6).copy())
+          else finite_vector("acceleration_ff_6", acceleration_ff_6, 6))
     kp, kd = gains.as_arrays()
     if limits is None or gains.kd_pos_per_s == 0.0 or gains.kd_ori_per_s == 0.0:
         return ad + kd * (vd - v) + kp * e
