@@ -1,6 +1,6 @@
 """The main job's circle (main.launch: path.launch's cubic circle, the tuned profile at
 1 kHz with the gains main.launch sets for real time) on the default realistic plant, in-process: the simulated arm and the controller's core
-answering every state, as the nodes do in lockstep (tools/bench_inprocess.py's loop).
+answering every state, as the nodes do in lockstep (panda_sim.experiments.inprocess's loop).
 
 * the tuned profile starts the circle well within 5 s, then its hand spans more than 80 % of
   the circle's diameter along y and z and stays within 10 mm of the path on average
@@ -32,11 +32,10 @@ from panda_sim.sim.external_force_estimator import EstimatorParams
 from panda_sim.sim.plants import plant_by_name
 from panda_sim.sim.simulated_robot import RobotParams
 from panda_sim.sim.world import SimWorld
+from panda_sim.experiments.inprocess import snapshot_of as snapshot, torque_command
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
 sys.path.insert(0, str(ROOT / "test" / "integration"))
-from bench_inprocess import snapshot, torque_command  # noqa: E402
 import main_job_figures as fig  # noqa: E402
 
 DT_S = 1e-3

@@ -13,8 +13,6 @@ applied push then, the hand's largest distance from where it stopped while the p
 profile (200 N), the push spins a joint into its velocity reflex in stiffness mode, before
 any stop (asserted, the push then printed): its 50 N/m do not hold the arm.
 """
-import pathlib
-import sys
 
 import numpy as np
 import pytest
@@ -31,9 +29,8 @@ from panda_sim.sim.external_force_estimator import EstimatorParams
 from panda_sim.sim.plants import plant_by_name
 from panda_sim.sim.simulated_robot import RobotParams
 from panda_sim.sim.world import SimWorld
+from panda_sim.experiments.inprocess import snapshot_of as snapshot, torque_command
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools"))
-from bench_inprocess import snapshot, torque_command  # noqa: E402
 
 DT_S = 1e-3
 PUSH_START_S, RAMP_S, PEAK_N = 0.3, 1.2, 120.0

@@ -26,11 +26,10 @@ from panda_sim.sim.external_force_estimator import EstimatorParams
 from panda_sim.sim.plants import plant_by_name
 from panda_sim.sim.simulated_robot import RobotParams
 from panda_sim.sim.world import SimWorld
+from panda_sim.experiments.inprocess import snapshot_of as snapshot, torque_command
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
 sys.path.insert(0, str(ROOT / "test" / "integration"))
-from bench_inprocess import snapshot, torque_command  # noqa: E402
 import main_job_figures as fig  # noqa: E402
 
 DT_S = 1e-3
