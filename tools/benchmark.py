@@ -380,15 +380,26 @@ def plant_param(a):
     return f'\n    <param name="plant" value="{PLANT}"/>' if declared else ""
 
 
-def robots_launch(n, rate_hz, extra_params=""):
-    """A launch file of n robots in one world (as launch/two_robots.launch), 1 m apart."""
+def tf_remap(a):
+    """robot_state_publisher's input as the tree's sim.launch has it: ``tf_joint_states``
+    where the tree publishes that stream (else its /joint_states)."""
+    with open(os.path.join(a.tree, "launch", "sim.launch")) as f:
+        if 'to="tf_joint_states"' not in f.read():
+            return ""
+    return ('\n      <remap from="joint_states" to="tf_joint_states"/>'
+            '\n      <param name="publish_frequency" value="1000.0"/>')
+
+
+def robots_launch(n, rate_hz, extra_params="", rsp_params=""):
+    """A launch file of n robots in one world (as launch/two_robots.launch), 1 m apart;
+    ``rsp_params``: robot_state_publisher's lines (:func:`tf_remap`)."""
+    rsp = rsp_params or '\n      <param name="publish_frequency" value="100.0"/>'
     robots = ", ".join(f"{{name: robot{i + 1}, base_position: [{float(i % 2)}, {float(i // 2)}, 0.0]}}"
                        for i in range(n))
     groups = "".join(f"""
   <group ns="robot{i + 1}">
     <param name="robot_description" command="$(find panda_sim)/scripts/panda_urdf --prefix robot{i + 1}/"/>
-    <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
-      <param name="publish_frequency" value="100.0"/>
+    <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">{rsp}
     </node>
   </group>""" for i in range(n))
     return f"""<?xml version="1.0"?>
@@ -845,7 +856,7 @@ def phase_robots(a):
     tmp = tempfile.mkdtemp(prefix="panda_sim_bench_")
     launch = os.path.join(tmp, f"robots_{n}.launch")
     with open(launch, "w") as f:
-        f.write(robots_launch(n, 1000.0, plant_param(a)))
+        f.write(robots_launch(n, 1000.0, plant_param(a), tf_remap(a)))
     stats = [os.path.join(tmp, f"robot{i + 1}.json") for i in range(n)]
     try:
         with Graph(a.port, [launch]) as g:

@@ -111,6 +111,7 @@ class SimulatorSetup:
     initial_q_rad: tuple
     robot_namespace: str
     gripper_publish_rate_hz: float
+    tf_joint_states_rate_hz: float
 
     @property
     def unphysical(self):
@@ -192,7 +193,8 @@ def simulator_setup(p):
         ee_tcp=ee_tcp, finger_opening_m=p["finger_opening_m"],
         initial_q_rad=tuple(p["initial_joint_positions"]),
         robot_namespace=p["robot_namespace"],
-        gripper_publish_rate_hz=p["gripper_publish_rate_hz"])
+        gripper_publish_rate_hz=p["gripper_publish_rate_hz"],
+        tf_joint_states_rate_hz=p["tf_joint_states_rate_hz"])
 
 
 def build_world(setup):
