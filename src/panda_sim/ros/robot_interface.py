@@ -251,10 +251,16 @@ class RobotInterface:
                          ", ".join(sorted(events.reflex_errors)), ", ".join(bad))
 
     def publish_state(self, stamp):
-        """Publish this state now (on the loop, under the world's lock), all of one instant:
-        RobotState, EndPointState, both JointStates and the ground-truth wrench, each built
-        only when its topic has a subscriber; the JointState also on ``tf_joint_states``
-        when that stream's period has passed (in simulated time)."""
+        """Publish this state now (on the loop, under the world's lock)."""
+        for pub, msg in self.state_messages(stamp):
+            pub.publish(msg)
+
+    def state_messages(self, stamp):
+        """This state's bookkeeping (the watchdog's published state) and its messages as
+        ``[(publisher, message)]``, all of one instant: RobotState, EndPointState, both
+        JointStates and the ground-truth wrench, each built only when its topic has a
+        subscriber; the JointState also for ``tf_joint_states`` when that stream's period has
+        passed (in simulated time). Publishing them is the caller's (:meth:`publish_state`)."""
         robot, sim = self.robot, self.sim
         now = self.context.clock.sim_time_s
         self.commands_since_state = 0
@@ -264,15 +270,16 @@ class RobotInterface:
                          "and held; clear with franka_control/error_recovery", self.prefix, now,
                          reflex)
         builder, terms = self.builder, sim.terms
+        out = []
         if self.pub_robot.get_num_connections():
             est = sim.estimate
-            self.pub_robot.publish(builder.fill_robot_state(
+            out.append((self.pub_robot, builder.fill_robot_state(
                 stamp, now, terms, robot.status, est.tau_ext_filtered_nm, sim.contact,
-                sim.T_base_ee_d))
+                sim.T_base_ee_d)))
         if self.pub_tip.get_num_connections():
             est = sim.estimate
-            self.pub_tip.publish(builder.fill_tip_state(stamp, terms, est.wrench_o,
-                                                        est.wrench_k))
+            out.append((self.pub_tip, builder.fill_tip_state(stamp, terms, est.wrench_o,
+                                                              est.wrench_k)))
         js_pubs = [p for p in (self.pub_js, self.pub_js_twin) if p.get_num_connections()]
         if now >= self._tf_due_s - 1e-9:
             self._tf_due_s = max(self._tf_due_s + self._tf_period_s, now + 0.5 * self._tf_period_s)
@@ -281,12 +288,12 @@ class RobotInterface:
         if js_pubs:
             js = builder.fill_joint_state(stamp, terms, robot.status, self.arm.finger_q_m,
                                           self.arm.finger_dq_mps)
-            for p in js_pubs:
-                p.publish(js)
+            out.extend((p, js) for p in js_pubs)
         if self.pub_truth.get_num_connections():
             self.truth_msg.header.stamp = stamp
             t = self.truth_msg.wrench
             applied = sim.applied_wrench_o
             t.force.x, t.force.y, t.force.z = applied[:3]
             t.torque.x, t.torque.y, t.torque.z = applied[3:]
-            self.pub_truth.publish(self.truth_msg)
+            out.append((self.pub_truth, self.truth_msg))
+        return out
