@@ -30,11 +30,17 @@ def errors_message(flags):
 
 
 def _float64_fields(msg_class):
-    """``[(name, length)]`` of ``msg_class``'s float64 fields (length 0: a scalar), which must
-    follow its header in one run."""
-    fields = [(n, 0 if t == "float64" else int(t[8:-1]))
-              for n, t in zip(msg_class.__slots__, msg_class._slot_types) if t.startswith("float64")]
-    assert list(msg_class.__slots__[1:1 + len(fields)]) == [n for n, _ in fields]
+    """``[(name, length)]`` of the run of float64 fields that follows ``msg_class``'s header
+    (length 0: a scalar), read off a default message (float64[N]: N zeros, float64: 0.0)."""
+    default, fields = msg_class(), []
+    for name in msg_class.__slots__[1:]:
+        value = getattr(default, name)
+        if isinstance(value, float):
+            fields.append((name, 0))
+        elif isinstance(value, list) and value and all(isinstance(v, float) for v in value):
+            fields.append((name, len(value)))
+        else:
+            break
     return fields
 
 
