@@ -9,6 +9,7 @@ gui: false                         # PyBullet GUI window (needs a display)
 plant: realistic                   # the simulated arm: realistic (perturbed inertials, friction, sensor noise and offsets; the model is the nominal arm: a plant that is not its model), identified (Gaz et al. inertials; the robot's model is the same arm: unit-level checks) or gazebo (panda_simulator's arm as the thesis ran it: its description's inertials, viscous joint damping, no dry friction; the model is the same arm) (identified | gazebo | realistic)
 plant_seed: 0                      # the realistic plant's perturbation and noise seed (>= 0)
 plant_payload_kg: 0.0              # realistic plant: a payload at the hand the model does not know (kg; >= 0)
+plant_file: ''                     # a drawn realistic arm as numbers (a sweep's plant file, JSON: docs/robustness.md), in place of plant, plant_seed and plant_payload_kg; empty: those
 initial_joint_positions: [-0.017792060227770554, -0.7601235411041661, 0.019782607023391807, -2.342050140544315, 0.029840531355804868, 1.5411935298621688, 0.7534486589746342] # start pose (and reset with an empty list): panda_simulator's neutral pose (config/panda_simulator.yaml) (rad; 7 numbers)
 ee_frame: hand                     # hand (panda_hand, panda_simulator's tip) or tcp (+0.1034 m) (hand | tcp)
 finger_opening_m: 0.04             # each finger's distance from the hand centre at the start (the gripper then moves them: docs/gripper.md) (m; [0, 0.04])

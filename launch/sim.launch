@@ -9,6 +9,7 @@
   <arg name="plant" default="realistic" doc="the simulated arm: realistic (perturbed inertials, friction, sensor noise and offsets; the model is the nominal arm: a plant that is not its model), identified (Gaz et al. inertials; the robot's model is the same arm: unit-level checks) or gazebo (panda_simulator's arm as the thesis ran it: its description's inertials, viscous joint damping, no dry friction; the model is the same arm) (identified | gazebo | realistic)"/>
   <arg name="plant_seed" default="0" doc="the realistic plant's perturbation and noise seed (&gt;= 0)"/>
   <arg name="plant_payload_kg" default="0.0" doc="realistic plant: a payload at the hand the model does not know (kg; &gt;= 0)"/>
+  <arg name="plant_file" default="" doc="a drawn realistic arm as numbers (a sweep's plant file, JSON: docs/robustness.md), in place of plant, plant_seed and plant_payload_kg; empty: those"/>
   <arg name="physics_rate_hz" default="1000.0" doc="physics step rate; the Panda's FCI runs at 1 kHz (Hz; &gt; 0)"/>
   <arg name="rate" default="1000.0" doc="state topics rate (panda_simulator: 100 Hz) (Hz; &gt; 0)"/>
   <arg name="real_time_factor" default="1.0" doc="simulated s per wall s in real-time mode (&gt; 0)"/>
@@ -72,6 +73,7 @@
     <param name="plant" type="str" value="$(arg plant)"/>
     <param name="plant_seed" value="$(arg plant_seed)"/>
     <param name="plant_payload_kg" value="$(arg plant_payload_kg)"/>
+    <param name="plant_file" type="str" value="$(arg plant_file)"/>
     <param name="physics_rate_hz" value="$(arg physics_rate_hz)"/>
     <param name="publish_rate_hz" value="$(arg rate)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>

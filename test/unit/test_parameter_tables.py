@@ -94,7 +94,9 @@ def test_rendered_files_read_back_as_the_defaults():
         args, params = _launch(open(os.path.join(ROOT, relative)).read(), table.node)
         assert set(params) == set(table.names), relative
         for p in table:
-            assert yaml.safe_load(args[p.arg]) == p.default, p.name
+            # a str parameter's launch param is type="str": its text as it is
+            text = args[p.arg]
+            assert (text if p.kind == "str" else yaml.safe_load(text)) == p.default, p.name
             assert params[p.name] == f"$(arg {p.arg})", p.name
     assert SIMULATOR_PARAMETERS["publish_rate_hz"].arg == "rate"
     cfg = open(os.path.join(ROOT, "cfg/Controller.cfg")).read()

@@ -226,11 +226,14 @@ class FeatureControllerAnswer:
 
 class CallableAnswer:
     """A user's controller: ``f(snapshot) -> 7 torques (Nm)`` or None; ``f.reset(snapshot)``
-    and ``f.restart_path()`` are called when it has them."""
+    and ``f.restart_path()`` are called when it has them, and ``f.use_log(log)`` with the
+    run's :class:`RunLog` (a wrapper of a :class:`FeatureControllerAnswer` logs there)."""
 
     def __init__(self, f, log=None):
         self.f = f
         self.log = log or RunLog()
+        if hasattr(f, "use_log"):
+            f.use_log(self.log)
 
     def __call__(self, snap):
         tau = self.f(snap)

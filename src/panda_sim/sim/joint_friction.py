@@ -73,13 +73,15 @@ class StaticFrictionParams:
 class DriveFriction:
     """The friction torque of the seven drives, one step at a time.
 
-    :param identified: apply the identified sliding friction.
+    :param identified: apply the identified sliding friction (True), or that friction scaled by
+        a float (0 or False: none).
     :param static: :class:`StaticFrictionParams`, or None for no static friction.
     :param dt_s: the step (s).
     """
 
     def __init__(self, identified, static, dt_s):
-        self.identified = bool(identified)
+        self.identified_scale = float(identified)
+        self.identified = self.identified_scale != 0.0
         self.static = static
         self.dt_s = float(dt_s)
         #: the bristles' deflection (rad)
@@ -98,7 +100,8 @@ class DriveFriction:
         (Nm): it has the sign of the motion it resists, so the link receives the motor torque
         minus it. Advances the bristles by one step."""
         v = np.asarray(dq_radps, dtype=float)
-        tau = friction_torque_nm(v) if self.identified else np.zeros(N_JOINTS)
+        tau = (self.identified_scale * friction_torque_nm(v) if self.identified
+               else np.zeros(N_JOINTS))
         s = self.static
         if s is None:
             return tau

@@ -44,6 +44,10 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
     Parameter("plant_payload_kg", 0.0, "kg",
               "realistic plant: a payload at the hand the model does not know",
               minimum=0.0, section=_WORLD),
+    Parameter("plant_file", "", "",
+              "a drawn realistic arm as numbers (a sweep's plant file, JSON: "
+              "docs/robustness.md), in place of plant, plant_seed and plant_payload_kg; "
+              "empty: those", section=_WORLD),
     Parameter("physics_rate_hz", 1000.0, "Hz", "physics step rate; the Panda's FCI runs at 1 kHz",
               minimum=0.0, minimum_exclusive=True, section=_PACING),
     Parameter("publish_rate_hz", 1000.0, "Hz", "state topics rate (panda_simulator: 100 Hz)",

@@ -137,7 +137,8 @@ class PlantSpec:
 
     ``inertials``: the plant's link mass properties; ``model_inertials``: the robot's model's;
     ``joint_damping_nmsprad``: viscous joint damping; ``identified_friction``: the identified friction model
-    (:func:`~panda_sim.model.panda_model.friction_torque_nm`) between drive and link;
+    (:func:`~panda_sim.model.panda_model.friction_torque_nm`) between drive and link (True, or
+    a float: that model scaled by it; False or 0: none);
     ``static_friction``: the drives' stick-slip friction at rest
     (:class:`~panda_sim.sim.joint_friction.StaticFrictionParams`, None: none); ``sensors``: the joint sensors; ``seed``: what drew the perturbation and the noise.
     """
@@ -146,7 +147,7 @@ class PlantSpec:
     inertials: dict
     model_inertials: dict
     joint_damping_nmsprad: np.ndarray = field(default_factory=lambda: np.zeros(N_JOINTS))
-    identified_friction: bool = False
+    identified_friction: float = False
     static_friction: Optional[StaticFrictionParams] = None
     sensors: SensorSpec = field(default_factory=SensorSpec)
     seed: int = 0
@@ -204,3 +205,59 @@ def plant_by_name(name, seed=0, payload_kg=0.0):
                          identified_friction=True, static_friction=realistic_static_friction(),
                          sensors=sensors, seed=int(seed))
     raise ValueError(f"unknown plant {name!r}; expected one of {PLANT_NAMES}")
+
+
+#: The keys of a plant file (:func:`plant_from_draws`): one drawn arm as numbers.
+PLANT_FILE_KEYS = ("mass_factor", "com_offset_m", "inertia_factor", "payload_kg",
+                   "friction_scale", "static_friction_scale", "torque_noise_std_nm",
+                   "torque_bias_nm", "velocity_noise_std_radps", "noise_seed")
+
+
+def plant_from_draws(draws):
+    """The realistic plant of one drawn arm, from its numbers rather than a seed: ``draws`` (a
+    plant file's dict, :data:`PLANT_FILE_KEYS`) holds per link of :data:`PERTURBED_LINKS` a
+    ``mass_factor``, a ``com_offset_m`` (3, added to the identified centre of mass) and an
+    ``inertia_factor``; the ``payload_kg`` at the hand; the identified sliding friction scaled
+    by ``friction_scale`` and the static friction's breakaway torques by
+    ``static_friction_scale``; the torque sensors' ``torque_noise_std_nm`` and per-joint
+    ``torque_bias_nm`` (7), the ``velocity_noise_std_radps``, and the ``noise_seed`` of the
+    noise itself. The model is the nominal identified arm. ValueError names a missing or bad
+    key."""
+    missing = [k for k in PLANT_FILE_KEYS if k not in draws]
+    if missing:
+        raise ValueError(f"plant file: missing {missing}")
+    out = dict(IDENTIFIED_INERTIALS)
+    for name in PERTURBED_LINKS:
+        li = IDENTIFIED_INERTIALS[name]
+        try:
+            m = float(draws["mass_factor"][name])
+            d = np.asarray(draws["com_offset_m"][name], dtype=float).reshape(3)
+            k = float(draws["inertia_factor"][name])
+        except (KeyError, TypeError, ValueError) as e:
+            raise ValueError(f"plant file: link {name}: {e}") from None
+        if not (m > 0.0 and k > 0.0 and np.isfinite(d).all()):
+            raise ValueError(f"plant file: link {name}: factors must be > 0, offsets finite")
+        out[name] = LinkInertial(li.mass_kg * m, tuple(float(c + o) for c, o in zip(li.com_m, d)),
+                                 tuple(float(v) * k for v in li.inertia))
+    bias = np.asarray(draws["torque_bias_nm"], dtype=float)
+    scales = [float(draws[k]) for k in ("friction_scale", "static_friction_scale",
+                                        "torque_noise_std_nm", "velocity_noise_std_radps")]
+    if bias.shape != (N_JOINTS,) or not np.isfinite(bias).all() or min(scales) < 0.0:
+        raise ValueError("plant file: torque_bias_nm must be 7 finite numbers and the scales "
+                         "and noises >= 0")
+    friction_scale, static_scale, torque_noise, velocity_noise = scales
+    sensors = SensorSpec(torque_noise_std_nm=torque_noise, torque_bias_nm=bias,
+                         encoder_resolution_rad=REALISTIC_ENCODER_RESOLUTION_RAD,
+                         velocity_noise_std_radps=velocity_noise)
+    static = (realistic_static_friction(REALISTIC_BREAKAWAY_NM * static_scale)
+              if static_scale > 0.0 else None)
+    return PlantSpec("realistic", with_payload(out, float(draws["payload_kg"])),
+                     IDENTIFIED_INERTIALS, identified_friction=friction_scale,
+                     static_friction=static, sensors=sensors, seed=int(draws["noise_seed"]))
+
+
+def load_plant_file(path):
+    """:func:`plant_from_draws` of a plant file (JSON, or YAML: a JSON file is YAML too)."""
+    import yaml
+    with open(path) as f:
+        return plant_from_draws(yaml.safe_load(f))

@@ -25,7 +25,7 @@ from panda_sim.sim.external_force_estimator import EstimatorParams
 from panda_sim.sim.joint_sensors import JointSensors
 from panda_sim.sim.momentum_observer import MomentumObserverParams
 from panda_sim.sim.obstacles import obstacles_from_param
-from panda_sim.sim.plants import PlantSpec, plant_by_name
+from panda_sim.sim.plants import PlantSpec, load_plant_file, plant_by_name
 from panda_sim.sim.simulated_robot import RobotParams
 from panda_sim.sim.world import SimWorld
 
@@ -143,7 +143,7 @@ def _robot_params(p, plant, index):
         impedance_damping_nmsprad=np.asarray(p["impedance_damping_nmsprad"], float),
         impedance_effort_feedforward=p["impedance_effort_feedforward"],
         speed_ratio=p["speed_ratio"],
-        friction=bool(p["friction"]) or plant.identified_friction,
+        friction=float(plant.identified_friction) or float(bool(p["friction"])),
         static_friction=plant.static_friction,
         # the plant's sensors unless a noise is asked for explicitly
         torque_sensor_noise_std_nm=p["torque_sensor_noise_std_nm"]
@@ -162,8 +162,16 @@ def simulator_setup(p):
     err = validate_joint_positions(p["initial_joint_positions"])
     if err:
         raise ValueError("~initial_joint_positions: " + err)
-    plant = plant_by_name(p["plant"], seed=int(p["plant_seed"]),
-                          payload_kg=float(p["plant_payload_kg"]))
+    if p["plant_file"]:
+        try:
+            plant = load_plant_file(p["plant_file"])
+        except OSError as e:
+            raise ValueError(f"~plant_file: {e}") from None
+        except ValueError as e:
+            raise ValueError(f"~plant_file {p['plant_file']}: {e}") from None
+    else:
+        plant = plant_by_name(p["plant"], seed=int(p["plant_seed"]),
+                              payload_kg=float(p["plant_payload_kg"]))
     pacing = _pacing(p)
     placements = robots_from_param(p["robots"])
     ee_tcp = p["ee_frame"] == "tcp"
