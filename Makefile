@@ -1,5 +1,5 @@
 # The two commands of the README. Both install what is missing first (tools/setup.sh).
-.PHONY: run test test-long test-loaded setup bench reproduce results
+.PHONY: run test test-long test-loaded setup bench reproduce results sweep
 run:          ## the main job: the simulated Panda (RViz if a display is available)
 	bash tools/run.sh
 test:         ## the whole default test suite
@@ -16,3 +16,5 @@ reproduce:    ## every thesis experiment, headless, into OUT (default out/reprod
 	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim reproduce --out $(or $(OUT),out/reproduce) $(REPRODUCE_ARGS)'
 results:      ## the committed results: the full reproduce at the checked-out commit, then docs/RESULTS.md, docs/results/ and every generated doc block from its JSON
 	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim reproduce --out out/reproduce && python3 tools/render_results.py --from out/reproduce'
+sweep:        ## the robustness sweep (SPEC, default sweeps/default.yaml) into OUT (out/sweep), then docs/robustness.md
+	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim sweep run $(or $(SPEC),sweeps/default.yaml) --out $(or $(OUT),out/sweep) $(SWEEP_ARGS) && rosrun panda_sim sweep report $(or $(OUT),out/sweep) --doc docs/robustness.md'
