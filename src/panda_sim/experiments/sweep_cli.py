@@ -57,12 +57,15 @@ def parser():
     rp.add_argument("dir")
     rp.add_argument("arm", type=int)
     rp.add_argument("--print", action="store_true", help="print the command, start nothing")
-    rp.add_argument("roslaunch_args", nargs="*", help="more roslaunch args (gui:=true ...)")
+    rp.epilog = "more args (NAME:=VALUE) go to roslaunch as they are"
     return p
 
 
 def main(argv=None):
-    args = parser().parse_args(argv)
+    p = parser()
+    args, extra = p.parse_known_args(argv)
+    if extra and (args.command != "replay" or any(":=" not in a for a in extra)):
+        p.error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         if args.command == "run":
             if args.address and args.engine != "ray":
@@ -78,7 +81,7 @@ def main(argv=None):
             text = sweep_report.write_report(args.dir, doc=args.doc)
             print(text)
         else:
-            cmd = replay_command(args.dir, args.arm, args.roslaunch_args)
+            cmd = replay_command(args.dir, args.arm, extra)
             print(" ".join(cmd))
             if not args.print:
                 os.execvp(cmd[0], cmd)

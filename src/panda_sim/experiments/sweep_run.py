@@ -81,8 +81,8 @@ def run_case(experiment, controller, plant_file, latency_states):
     else:
         f = sweep_spec.resolve_controller(controller)
 
-        def make(log):
-            return inprocess.CallableAnswer(f, log)
+        def make(log):   # a class: a new controller for each run
+            return inprocess.CallableAnswer(f() if isinstance(f, type) else f, log)
     return run_with_answer(experiment, make, latency_states, sim_values)
 
 
