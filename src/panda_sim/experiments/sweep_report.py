@@ -20,13 +20,16 @@ def case_name(experiment, controller):
 
 
 def summarize(records, targets):
-    """One dict per (experiment, controller, figure) of ``records``: n, median, p10, p90, min,
-    max, the worst arm (the one furthest outside the target, or the largest value without one)
-    and, with a target, the arms meeting it."""
+    """One dict per (experiment, controller, figure) of ``records``: n, the failed runs, median,
+    p10, p90, min, max of the others, the worst arm (a failed one, else the one furthest
+    outside the target, or the largest value without one) and, with a target, the arms meeting
+    it (a failed run meets none)."""
     groups = {}
     for r in records:
         for fig, v in r["figures"].items():
-            groups.setdefault((r["experiment"], r["controller"], fig), []).append((r["arm"], v))
+            # a failed run's figure (a lap that never started ...) is no figure of the arm
+            groups.setdefault((r["experiment"], r["controller"], fig), []).append(
+                (r["arm"], None if r.get("error") else v))
     out = []
     for (exp, ctrl, fig), pairs in sorted(groups.items(), key=lambda kv: (kv[0][0], str(kv[0][1]),
                                                                             kv[0][2])):
@@ -69,16 +72,23 @@ def _target_text(t):
     return f"<= {t['max']:g}" if "max" in t else f">= {t['min']:g}"
 
 
+def _worst_text(row):
+    if "worst_arm" not in row:
+        return "-"
+    value = "failed" if row.get("worst") is None else _g(row["worst"])
+    return f"{row['worst_arm']} ({value})"
+
+
 def summary_table(rows):
-    head = ["case", "figure", "unit", "median", "spread (p10-p90)", "worst arm", "target",
-            "arms meeting it"]
+    head = ["case", "figure", "unit", "median", "spread (p10-p90)", "worst arm", "failed runs",
+            "target", "arms meeting it"]
     lines = []
     for r in rows:
         unit = sweep_spec.FIGURES[r["experiment"]][r["figure"]][2]
         lines.append([case_name(r["experiment"], r["controller"]), r["figure"], unit,
                       _g(r.get("median")), f"{_g(r.get('p10'))} - {_g(r.get('p90'))}",
-                      f"{r['worst_arm']} ({_g(r.get('worst'))})" if "worst_arm" in r else "-",
-                      _target_text(r["target"]),
+                      _worst_text(r),
+                      str(r["failed"]), _target_text(r["target"]),
                       f"{r['meeting']} of {r['n']}" if "meeting" in r else "-"])
     return table_markdown(head, lines)
 
@@ -169,7 +179,8 @@ def report_markdown(records, spec_text, plots_rel=None):
     lines += [summary_table(rows), "", f"Cost: {cost_line(records)}.", ""]
     failed = [r for r in records if r.get("error")]
     if failed:
-        lines += [f"{len(failed)} records have a failed run (the worst arm's figure is '-'):", ""]
+        lines += [f"{len(failed)} records have a failed run (no figure; the worst arm when "
+                  "there is one; meets no target):", ""]
         lines += [f"- arm {r['arm']}, {case_name(r['experiment'], r['controller'])}: "
                   f"{r['error']}" for r in failed[:10]] + [""]
     if plots_rel:
