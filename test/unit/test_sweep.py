@@ -29,6 +29,7 @@ def test_an_arm_s_draws_come_from_its_spawned_seed_and_rebuild_the_same_plant():
     spec = small_spec()
     a = sweep_spec.draw_arm(spec, 2)
     assert a == sweep_spec.draw_arm(small_spec(arms=50), 2)          # not the arm count's
+    assert small_spec(arms=50).digest == spec.digest != small_spec(root_seed=12).digest
     assert a != sweep_spec.draw_arm(spec, 3)
     child = np.random.SeedSequence(11).spawn(3)[2]
     assert a["noise_seed"] == int(child.generate_state(1)[0])
@@ -87,6 +88,8 @@ def test_a_user_s_controller_swept_on_4_arms_then_reported_and_a_rerun_skips(tmp
     assert all(r["draws"] == sweep_spec.draw_arm(spec, r["arm"]) for r in records)
     assert "4/4 arms" in console.getvalue() and "min left" in console.getvalue()
     assert sweep_run.run_sweep(spec, out, "c0ffee", jobs=2) == 0
+    assert sweep_run.tasks_to_run(small_spec(arms=5, controllers=[USER, "tuned"]), out,
+                                  "c0ffee")[0]["arm"] == 4                # only the new arm
     doc = str(tmp_path / "docs" / "robustness.md")
     text = sweep_report.write_report(out, doc=doc)
     assert "stiffness (tuned): deviation_max_mm <= 2 on" in text and "c0ffee" in text

@@ -173,7 +173,10 @@ def spec_from_dict(d, arms=None):
     root = int(d.get("root_seed", 0))
     text = dict(arms=n, root_seed=root, experiments=list(experiments),
                 controllers=list(controllers), distributions=dists, targets=targets)
-    digest = hashlib.sha256(json.dumps(text, sort_keys=True).encode()).hexdigest()[:16]
+    # the arm count is not in the digest: arm i is the same arm in a sweep of any count, so a
+    # larger --arms adds arms to the records a smaller one left
+    digest = hashlib.sha256(json.dumps({k: v for k, v in text.items() if k != "arms"},
+                                       sort_keys=True).encode()).hexdigest()[:16]
     return SweepSpec(n, root, experiments, controllers, dists, targets, digest, text)
 
 
