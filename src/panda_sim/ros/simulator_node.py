@@ -86,8 +86,10 @@ class SimulatorNode:
         rospy.Service("~" + names.RESUME, Trigger, self._srv_resume)
         rospy.Service("~" + names.STEP, StepSimulation, self._srv_step)
         rate_hz = 1.0 / pacing.dt_s
-        rospy.loginfo("panda_sim: %d robot(s) %s, %s, %s Hz physics, %s Hz state, EE frame %s%s",
-                      len(self.robots), [r.name or "/" for r in self.robots],
+        rospy.loginfo("panda_sim: %d robot(s) %s, %s plant (seed %d), %s, %s Hz physics, "
+                      "%s Hz state, EE frame %s%s",
+                      len(self.robots), [r.name or "/" for r in self.robots], setup.plant.name,
+                      setup.plant.seed,
                       "lockstep" if pacing.lockstep else f"real time x{pacing.real_time_factor}",
                       rate_hz, rate_hz / pacing.publish_every,
                       "tcp" if setup.ee_tcp else "hand", ", paused" if self.paused else "")
