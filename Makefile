@@ -1,5 +1,5 @@
 # The two commands of the README. Both install what is missing first (tools/setup.sh).
-.PHONY: run test test-long test-loaded setup bench reproduce results check-fresh
+.PHONY: run test test-long test-loaded setup bench reproduce results check-fresh sweep
 run:          ## the main job: the simulated Panda (RViz if a display is available)
 	bash tools/run.sh
 test:         ## the whole default test suite
@@ -18,3 +18,5 @@ results:      ## the committed results: the full reproduce at the checked-out co
 	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim reproduce --out out/reproduce && python3 tools/render_results.py --from out/reproduce'
 check-fresh:  ## fails while a committed run (results, benchmark) is stale: names the files changed since its digest
 	bash -c 'source tools/env.sh && python3 tools/check_fresh.py'
+sweep:        ## the robustness sweep (SPEC, default sweeps/default.yaml) into OUT (out/sweep), then docs/robustness.md
+	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim sweep run $(or $(SPEC),sweeps/default.yaml) --out $(or $(OUT),out/sweep) $(SWEEP_ARGS) && rosrun panda_sim sweep report $(or $(OUT),out/sweep) --doc docs/robustness.md'
