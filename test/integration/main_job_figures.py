@@ -23,6 +23,10 @@ import thesis_law as law
 MAX_START_DELAY_S = 5.0
 MIN_COVERAGE = 0.8
 MAX_MEAN_DISTANCE_M = 0.010
+#: the share of robot states in MOVE, in real time: the simulator holds the arm (IDLE) while a
+#: machine stall keeps the controller's torques from it for longer than ten of their periods,
+#: and this VM stalls for 10-200 ms several times a minute (docs/simulator.md, Command timing)
+MIN_MOVE_SHARE = 0.97
 
 
 #: the tuned profile's gains main.launch sets for real time

@@ -178,12 +178,14 @@ class FciTimingTest(unittest.TestCase):
             nm = min(0.25 * k, 2.0) if k < 20 else 5.0
             return "fresh", _j(1, nm)
         log = self.client.run(ramp_then_step, 0.05)
-        ramp = [s for s in log[:20]]
         reflex = next((s for s in log if s[1] == REFLEX), None)
-        print(f"rate: ramp at 250 Nm/s: modes {sorted({s[1] for s in ramp})}, errors "
-              f"{set().union(*(s[2] for s in ramp))}; after the 3 Nm step: "
-              f"{sorted(reflex[2]) if reflex else 'no reflex'}")
-        self.assertEqual({s[1] for s in _from_first_move(ramp)}, {MOVE})
+        # the ramp: every state before the reflex, from the first that took a command (on a
+        # loaded machine the first answers may come late)
+        ramp = _from_first_move([s for s in log if reflex is None or s[0] < reflex[0]])
+        print(f"rate: ramp at 250 Nm/s: {len(ramp)} states, modes "
+              f"{sorted({s[1] for s in ramp})}, errors {set().union(*(s[2] for s in ramp))}; "
+              f"after the 3 Nm step: {sorted(reflex[2]) if reflex else 'no reflex'}")
+        self.assertEqual({s[1] for s in ramp}, {MOVE})
         self.assertFalse(any(s[2] for s in ramp))
         self.assertAlmostEqual(max(s[3][1] for s in ramp), 2.0, delta=1e-9)
         self.assertIsNotNone(reflex, "no reflex after a 3000 Nm/s step")

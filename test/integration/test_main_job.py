@@ -94,7 +94,10 @@ class MainJobTest(unittest.TestCase):
         self.assertGreaterEqual(f["coverage_y"], fig.MIN_COVERAGE)
         self.assertGreaterEqual(f["coverage_z"], fig.MIN_COVERAGE)
         self.assertLessEqual(f["mean_to_path_m"], fig.MAX_MEAN_DISTANCE_M)
-        self.assertEqual(others, [], "robot_mode left MOVE")
+        self.assertNotIn("REFLEX", others, "a reflex on the main job")
+        self.assertNotIn("USER_STOPPED", others)
+        moving = sum(m == robot_modes.MOVE for m in mode_list) / len(mode_list)
+        self.assertGreaterEqual(moving, fig.MIN_MOVE_SHARE, "robot_mode MOVE too rarely")
         self.assertTrue(log_lines, "the state monitor printed no tracking error")
 
 
