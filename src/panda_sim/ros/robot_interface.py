@@ -7,7 +7,6 @@ arm's (:meth:`~panda_sim.sim.world.SimulatedArm.take_command`). With a single ro
 panda_simulator's (``/panda_simulator/...``, ``/joint_states``, frames ``panda_link0`` ...);
 a robot named ``robot1`` lives under ``/robot1/`` with frames and joints prefixed ``robot1/``.
 """
-import time
 import warnings
 
 import actionlib
@@ -32,23 +31,6 @@ from panda_sim.sim.joint_command import CommandRejection, parse_joint_command
 from panda_sim.sim.simulator_setup import validate_joint_positions
 from panda_sim.srv import (ResetArm, ResetArmResponse, SetForceTorqueCollisionBehavior,
                            SetForceTorqueCollisionBehaviorResponse)
-
-
-def publish_states(robots, stamp, stats, step_cpu_s=None):
-    """Every robot's state of this instant (:class:`RobotInterface` s, on the loop, under the
-    world's lock); with ``step_cpu_s`` (the CPU time of the step that made it) the loop's CPU
-    split of this state is sampled into ``stats`` (a :class:`~panda_sim.sim.loop_stats.LoopStats`)."""
-    if step_cpu_s is None:
-        for r in robots:
-            r.publish_state(stamp)
-    else:
-        cpu0_s = time.thread_time()
-        messages = [m for r in robots for m in r.state_messages(stamp)]
-        cpu1_s = time.thread_time()
-        for pub, msg in messages:
-            pub.publish(msg)
-        stats.cpu_split(step_cpu_s, cpu1_s - cpu0_s, time.thread_time() - cpu1_s)
-    stats.state_published()
 
 
 def state_topic_publisher(topic, data_class):

@@ -31,7 +31,7 @@ from std_srvs.srv import Trigger, TriggerResponse
 
 from panda_sim.model import interface_names as names
 from panda_sim.ros.params import read_private
-from panda_sim.ros.robot_interface import RobotInterface, publish_states
+from panda_sim.ros.robot_interface import RobotInterface
 from panda_sim.ros.sim_context import Rejections, SimClock, SimContext
 from panda_sim.ros.sim_diagnostics import diagnostic_array
 from panda_sim.ros.world_markers import ObstacleMarkers, broadcast_bases
@@ -148,7 +148,20 @@ class SimulatorNode:
             self._publish_diagnostics(wall)
 
     def _publish_states(self, step_cpu_s=None):
-        publish_states(self.robots, self.clock.stamp(), self.stats, step_cpu_s)
+        """Every robot's state of this instant; with ``step_cpu_s`` (the CPU time of the
+        step that made it) the loop's CPU split of this state is sampled."""
+        stamp = self.clock.stamp()
+        if step_cpu_s is None:
+            for r in self.robots:
+                r.publish_state(stamp)
+        else:
+            cpu0_s = time.thread_time()
+            messages = [m for r in self.robots for m in r.state_messages(stamp)]
+            cpu1_s = time.thread_time()
+            for pub, msg in messages:
+                pub.publish(msg)
+            self.stats.cpu_split(step_cpu_s, cpu1_s - cpu0_s, time.thread_time() - cpu1_s)
+        self.stats.state_published()
 
     def _publish_diagnostics(self, wall_s):
         figures = self.stats.take(wall_s, self.world.sim_time_s, time.process_time())
