@@ -385,26 +385,15 @@ def plant_param(a):
     return f'\n    <param name="plant" value="{PLANT}"/>' if declared else ""
 
 
-def tf_remap(a):
-    """robot_state_publisher's input as the tree's sim.launch has it: ``tf_joint_states``
-    where the tree publishes that stream (else its /joint_states)."""
-    with open(os.path.join(a.tree, "launch", "sim.launch")) as f:
-        if 'to="tf_joint_states"' not in f.read():
-            return ""
-    return ('\n      <remap from="joint_states" to="tf_joint_states"/>'
-            '\n      <param name="publish_frequency" value="1000.0"/>')
-
-
-def robots_launch(n, rate_hz, extra_params="", rsp_params=""):
-    """A launch file of n robots in one world (as launch/two_robots.launch), 1 m apart;
-    ``rsp_params``: robot_state_publisher's lines (:func:`tf_remap`)."""
-    rsp = rsp_params or '\n      <param name="publish_frequency" value="100.0"/>'
+def robots_launch(n, rate_hz, extra_params=""):
+    """A launch file of n robots in one world (as launch/two_robots.launch), 1 m apart."""
     robots = ", ".join(f"{{name: robot{i + 1}, base_position: [{float(i % 2)}, {float(i // 2)}, 0.0]}}"
                        for i in range(n))
     groups = "".join(f"""
   <group ns="robot{i + 1}">
     <param name="robot_description" command="$(find panda_sim)/scripts/panda_urdf --prefix robot{i + 1}/"/>
-    <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">{rsp}
+    <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
+      <param name="publish_frequency" value="100.0"/>
     </node>
   </group>""" for i in range(n))
     return f"""<?xml version="1.0"?>
@@ -829,41 +818,7 @@ def realtime_window(g, diag, a, clients, stats, settle_s):
     per_robot = [client_figures(s, t0, t1) for s in stats]
     return {"clients": per_robot, "rtf": rtf_of(rows, wall_stamps=True),
             "modes": modes_seen(diag, t0, t1 + 1.0), "stall": stall,
-            "sim_cpu_share": (c1 - c0) / (t1 - t0), "window_s": t1 - t0,
-            "cpu_split": cpu_split_of(rows)}
-
-
-#: the simulator's own CPU split in its /diagnostics (a tree without them: none)
-CPU_SPLIT_KEYS = ("cpu_percent", "cpu_step_percent", "cpu_build_percent", "cpu_publish_percent",
-                  "cpu_step_us", "cpu_build_us", "cpu_publish_us")
-
-
-def cpu_split_of(rows):
-    """The mean over the window's /diagnostics of the simulator's CPU split, and the rest
-    (its process's CPU outside the loop's sampled step, build and publish: the command
-    callbacks, services, timers and the loop's own pacing); None where it reports none."""
-    split = {}
-    for key in CPU_SPLIT_KEYS:
-        values = [w[key] for _, w in rows if isinstance(w.get(key), float)]
-        if values:
-            split[key] = float(np.mean(values))
-    if len(split) < len(CPU_SPLIT_KEYS):
-        return None
-    split["cpu_rest_percent"] = split["cpu_percent"] - sum(
-        split[k] for k in ("cpu_step_percent", "cpu_build_percent", "cpu_publish_percent"))
-    return split
-
-
-def split_txt(split):
-    if not split:
-        return "CPU split: n/a (the tree's /diagnostics have none)"
-    return (f"CPU split (the simulator's /diagnostics, % of a core): physics steps "
-            f"{split['cpu_step_percent']:.1f} ({split['cpu_step_us']:.0f} us per step), "
-            f"building messages {split['cpu_build_percent']:.1f} ({split['cpu_build_us']:.0f} "
-            f"us per state), publishing {split['cpu_publish_percent']:.1f} "
-            f"({split['cpu_publish_us']:.0f} us per state), the rest (command callbacks, "
-            f"services, timers, pacing) {split['cpu_rest_percent']:.1f}; process "
-            f"{split['cpu_percent']:.1f}")
+            "sim_cpu_share": (c1 - c0) / (t1 - t0), "window_s": t1 - t0}
 
 
 def phase_realtime(a):
@@ -895,7 +850,7 @@ def phase_robots(a):
     tmp = tempfile.mkdtemp(prefix="panda_sim_bench_")
     launch = os.path.join(tmp, f"robots_{n}.launch")
     with open(launch, "w") as f:
-        f.write(robots_launch(n, 1000.0, plant_param(a), tf_remap(a)))
+        f.write(robots_launch(n, 1000.0, plant_param(a)))
     stats = [os.path.join(tmp, f"robot{i + 1}.json") for i in range(n)]
     try:
         with Graph(a.port, [launch]) as g:
@@ -1106,7 +1061,6 @@ def report_realtime(a, trees, R, variant):
             f"{f1(r['rtf'], '.4f')}, lag p50 {f1(c['lag_p50_ms'], '.2f')} ms p99 "
             f"{f1(c['lag_p99_ms'], '.1f')} ms max {f1(c['lag_max_ms'], '.0f')} ms; simulator "
             f"{100 * r['sim_cpu_share']:.0f} % of a core{modes_txt(r['modes'])}{extra}")
-        say(f"      {split_txt(r.get('cpu_split'))}")
         say(f"      {stall_txt(r['stall'])}")
 
 

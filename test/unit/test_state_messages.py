@@ -51,33 +51,3 @@ def test_position_command_desired_pose_is_its_target_and_o_t_ee_the_measured_pos
 def test_torque_command_desired_pose_is_the_measured_pose(arm):
     rs, tip, _ = publish(arm, ParsedCommand(TORQUE_MODE, effort=np.zeros(7)))
     assert list(rs.O_T_EE_d) == list(tip.O_T_EE)
-
-
-def test_packed_robot_state_writes_genpy_bytes_of_its_values(arm):
-    """The packed RobotState's wire bytes are genpy's serialisation of a plain RobotState with
-    the same values (every float64 field filled in place, a field given a list copied in), and
-    they deserialise back to the arm's state."""
-    import io
-
-    import genpy
-
-    from panda_sim.msg import RobotState
-    rs, _, js = publish(arm, ParsedCommand(POSITION_MODE, position=NEUTRAL_Q_RAD + 0.1))
-    rs.header.seq = 42
-    rs.header.stamp = genpy.Time(12, 345)
-    rs.F_x_Cload = [1.0, 2.0, 3.0]   # a new value instead of filling the view
-    plain = rs.plain()
-    assert type(plain) is RobotState and isinstance(plain.q_d, list)
-    assert "mass_matrix" in str(rs)
-    packed_bytes, plain_bytes = io.BytesIO(), io.BytesIO()
-    rs.serialize(packed_bytes)
-    plain.serialize(plain_bytes)
-    assert packed_bytes.getvalue() == plain_bytes.getvalue()
-    back = RobotState().deserialize(packed_bytes.getvalue())
-    np.testing.assert_array_equal(np.reshape(back.mass_matrix, (7, 7), order="F"),
-                                  arm.terms.mass_matrix)
-    np.testing.assert_array_equal(np.reshape(back.O_Jac_EE, (6, 7), order="F"),
-                                  arm.terms.jacobian_ee)
-    np.testing.assert_array_equal(back.q_d, arm.robot.status.q_d_rad)
-    assert back.F_x_Cload == (1.0, 2.0, 3.0) and back.header.seq == 42
-    assert back.m_ee > 0.5 and back.time == arm.world.sim_time_s

@@ -93,24 +93,3 @@ def test_loop_stats_window():
     assert out["late_commands"] == 2
     assert abs(out["latency_p50_ms"] - 0.2) < 1e-9 and out["latency_max_ms"] == 5.0
     assert s.take(12.0, 1.9)["commands_timed"] == 0  # a fresh window
-
-
-def test_loop_stats_cpu_split():
-    from panda_sim.sim.loop_stats import CPU_SAMPLE_EVERY, LoopStats
-    s = LoopStats()
-    s.start(0.0, 0.0, process_cpu_s=5.0)
-    sampled = 0
-    for _ in range(1000):   # 1000 steps, a state every other step, over 2 s
-        s.stepped()
-        s.stepped()
-        if s.cpu_sample_due():
-            s.cpu_split(100e-6, 20e-6, 30e-6)
-            sampled += 1
-        s.state_published()
-    assert sampled == 1000 // CPU_SAMPLE_EVERY
-    out = s.take(2.0, 2.0, process_cpu_s=5.8)
-    assert abs(out["cpu_percent"] - 40.0) < 1e-9
-    assert abs(out["cpu_step_us"] - 100.0) < 1e-9 and abs(out["cpu_publish_us"] - 30.0) < 1e-9
-    assert abs(out["cpu_step_percent"] - 10.0) < 1e-9     # 100 us x 1000 steps/s
-    assert abs(out["cpu_build_percent"] - 1.0) < 1e-9     # 20 us x 500 states/s
-    assert "cpu_step_us" not in s.take(3.0, 3.0, process_cpu_s=6.0)   # no sample: no split

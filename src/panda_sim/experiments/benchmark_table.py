@@ -58,29 +58,15 @@ def table_rows(results, labels):
         ("step", "one full state, CPU p50 / p99 (us)", lambda l: us(l, "state"), "<= 300"),
         ("step", "stall probe in the step phase, max / total (ms)",
          lambda l: stall_cell(get(l, "step", "stall")), "-")]
-    def split(label, phase):
-        s = get(label, phase, "cpu_split")
-        return "n/a" if not s else " / ".join(
-            f"{s[k]:.0f}" for k in ("cpu_step_percent", "cpu_build_percent",
-                                    "cpu_publish_percent", "cpu_rest_percent"))
-
-    for phase, title, target, lag_target, cpu_target in (
-            ("realtime", "no RViz", ">= 900", "<= 2 (quiet machine)", "<= 50"),
-            ("rviz", "RViz open", ">= 950", "<= 5", "-")):
+    for phase, title, target in (("realtime", "no RViz", ">= 900"),
+                                 ("rviz", "RViz open", ">= 800")):
         rows += [
             (phase, f"1 kHz client, {title}: states/s received",
              lambda l, p=phase: client(l, p, "states_per_s", ".0f"), target),
             (phase, "  real-time factor over the window",
              lambda l, p=phase: fmt(get(l, p, "rtf"), ".4f"), ">= 0.99"),
-            (phase, "  lag p50, stamp to client (ms)",
-             lambda l, p=phase: client(l, p, "lag_p50_ms", ".2f"), "-"),
             (phase, "  lag p99, stamp to client (ms)",
-             lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"), lag_target),
-            (phase, "  simulator CPU (% of a core)",
-             lambda l, p=phase: fmt(None if get(l, p, "sim_cpu_share") is None
-                                    else 100 * get(l, p, "sim_cpu_share")), cpu_target),
-            (phase, "  its split: steps / building / publishing / rest (% of a core)",
-             lambda l, p=phase: split(l, p), "-"),
+             lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"), "<= 2 (quiet machine)"),
             (phase, "  stall probe, max / total (ms)",
              lambda l, p=phase: stall_cell(get(l, p, "stall")), "-")]
     for n in (1, 2, 4):

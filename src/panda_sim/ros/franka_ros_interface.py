@@ -17,9 +17,9 @@ The numbers are :mod:`panda_sim.sim.franka_state`'s; this module copies them int
 """
 import numpy as np
 import rospy
+import tf2_ros
 from geometry_msgs.msg import TransformStamped, WrenchStamped
 from sensor_msgs.msg import JointState
-from tf2_msgs.msg import TFMessage
 
 from panda_sim.model import interface_names as names
 from panda_sim.model import robot_modes
@@ -96,9 +96,7 @@ class FrankaRosInterface:
         self.pub_js = rospy.Publisher(robot_names.franka_joint_states, JointState, queue_size=1)
         self.pub_js_d = rospy.Publisher(robot_names.franka_joint_states_desired, JointState,
                                         queue_size=1)
-        # what tf2_ros.TransformBroadcaster publishes on, as a publisher of this module's own, so
-        # that the frames go out with the state's other messages
-        self.pub_tf = rospy.Publisher(names.TF, TFMessage, queue_size=100)
+        self.tf = tf2_ros.TransformBroadcaster()
         handlers = {
             "set_load": (SetLoad, SetLoadResponse, self._set_load),
             "set_EE_frame": (SetEEFrame, SetEEFrameResponse, self._set_ee_frame),
@@ -172,11 +170,10 @@ class FrankaRosInterface:
                       k.tolist())
 
     # -- per published state ---------------------------------------------------------------
-    def state_messages(self, stamp, sim_time_s):
-        """At the rate, franka_state_controller's messages of this state (under the lock) as
-        ``[(publisher, message)]``; else none."""
+    def publish(self, stamp, sim_time_s):
+        """At the rate: franka_state_controller's messages of this state (under the lock)."""
         if not self.gate.due(sim_time_s):
-            return []
+            return
         sim = self.sim
         fields = fs.franka_state_fields(
             sim_time_s, sim.terms, sim.robot.status, self.T_flange_sim_ee, sim.T_base_ee_d,
@@ -188,19 +185,21 @@ class FrankaRosInterface:
             setattr(msg, key, errors_message(fields.pop(key)))
         for key, value in fields.items():
             setattr(msg, key, value)
+        self.pub_state.publish(msg)
         w = self.f_ext
         w.header.stamp = stamp
         k = fields["K_F_ext_hat_K"]
         w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = k[:3]
         w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = k[3:]
+        self.pub_f_ext.publish(w)
         for js, q, dq, tau in ((self.js, "q", "dq", "tau_J"),
                                (self.js_d, "q_d", "dq_d", "tau_J_d")):
             js.header.stamp = stamp
             js.position, js.velocity, js.effort = fields[q], fields[dq], fields[tau]
-        frames = TFMessage(transforms=[
+        self.pub_js.publish(self.js)
+        self.pub_js_d.publish(self.js_d)
+        self.tf.sendTransform([
             _transform_msg(self.frame["flange_frame"], self.frame["ee_frame"],
                            self.frames.F_T_EE, stamp),
             _transform_msg(self.frame["ee_frame"], self.frame["k_frame"], self.frames.EE_T_K,
                            stamp)])
-        return [(self.pub_state, msg), (self.pub_f_ext, w), (self.pub_js, self.js),
-                (self.pub_js_d, self.js_d), (self.pub_tf, frames)]

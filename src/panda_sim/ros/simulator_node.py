@@ -63,7 +63,7 @@ class SimulatorNode:
                                   Rejections(period_s=2.0), LoopStats(late_threshold_s=1e-3))
         self.lock = self.context.lock
         self.stats = self.context.stats
-        self.stats.start(time.monotonic(), 0.0, time.process_time())
+        self.stats.start(time.monotonic(), 0.0)
         self.paused = pacing.start_paused
         self.pacer_restart = False
         self._next_diagnostics_s = time.monotonic() + pacing.diagnostics_period_s
@@ -127,44 +127,28 @@ class SimulatorNode:
     # -- stepping --------------------------------------------------------------------------
     def _step_once(self, publish):
         world = self.world
-        sample = publish and self.stats.cpu_sample_due()
-        if sample:
-            cpu0_s = time.thread_time()
         events = world.step(self.wrenches.active(world.sim_time_s, world.dt_s))
-        self.stats.stepped()
         for r, ev in zip(self.robots, events):
             if ev.estimator_error or ev.collision_errors or ev.reflex_errors:
                 r.report(ev)
         if self.pub_clock is not None:
             self.clock_msg.clock = rospy.Time.from_sec(world.sim_time_s)
             self.pub_clock.publish(self.clock_msg)
-        if sample:
-            self._publish_states(step_cpu_s=time.thread_time() - cpu0_s)
-        elif publish:
+        if publish:
             self._publish_states()
         wall = time.monotonic()
         if wall >= self._next_diagnostics_s:
             self._next_diagnostics_s = wall + self.pacing.diagnostics_period_s
             self._publish_diagnostics(wall)
 
-    def _publish_states(self, step_cpu_s=None):
-        """Every robot's state of this instant; with ``step_cpu_s`` (the CPU time of the
-        step that made it) the loop's CPU split of this state is sampled."""
+    def _publish_states(self):
         stamp = self.clock.stamp()
-        if step_cpu_s is None:
-            for r in self.robots:
-                r.publish_state(stamp)
-        else:
-            cpu0_s = time.thread_time()
-            messages = [m for r in self.robots for m in r.state_messages(stamp)]
-            cpu1_s = time.thread_time()
-            for pub, msg in messages:
-                pub.publish(msg)
-            self.stats.cpu_split(step_cpu_s, cpu1_s - cpu0_s, time.thread_time() - cpu1_s)
+        for r in self.robots:
+            r.publish_state(stamp)
         self.stats.state_published()
 
     def _publish_diagnostics(self, wall_s):
-        figures = self.stats.take(wall_s, self.world.sim_time_s, time.process_time())
+        figures = self.stats.take(wall_s, self.world.sim_time_s)
         figures["sim_time_s"] = self.world.sim_time_s
         figures["dropped_steps_total"] = self._dropped_steps
         for kind, n in self.context.rejections.counts().items():  # callbacks add kinds

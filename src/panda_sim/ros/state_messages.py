@@ -1,12 +1,8 @@
 """Filling franka_core_msgs-compatible state messages from the simulated robot.
 
 Message objects are built once and refilled each cycle; arrays are column-major as libfranka
-vectorises them. The RobotState (2.4 kB, published at the state rate to every 1 kHz client)
-is a :class:`PackedRobotState`: its float64 fields are views into one array, filled in place
-and written in one piece.
+vectorises them.
 """
-import struct
-
 import numpy as np
 from sensor_msgs.msg import JointState
 
@@ -25,81 +21,6 @@ def errors_message(flags):
     return msg
 
 
-def _float64_fields(msg_class):
-    """``[(name, length)]`` of the run of float64 fields that follows ``msg_class``'s header
-    (length 0: a scalar), read off a default message (float64[N]: N zeros, float64: 0.0)."""
-    default, fields = msg_class(), []
-    for name in msg_class.__slots__[1:]:
-        value = getattr(default, name)
-        if isinstance(value, float):
-            fields.append((name, 0))
-        elif isinstance(value, list) and value and all(isinstance(v, float) for v in value):
-            fields.append((name, len(value)))
-        else:
-            break
-    return fields
-
-
-_HEADER = struct.Struct("<3I")
-_LENGTH = struct.Struct("<I")
-_MODE = struct.Struct("<B")
-
-
-class PackedRobotState(RobotState):
-    """A RobotState whose float64 fields (all but its header, robot mode and errors, one run
-    in the message) are views into one little-endian array, written with one ``write``: fill
-    them in place (``rs.q_d[:] = q``). A field given a new value instead (a list, another
-    array) is copied into the array when serialised, so the wire bytes are always genpy's for
-    the values the fields hold."""
-
-    __slots__ = ("_f64", "_views", "_scalars")
-    _FIELDS = _float64_fields(RobotState)
-
-    def __init__(self):
-        super().__init__()
-        self._f64 = np.zeros(sum(max(n, 1) for _, n in self._FIELDS), dtype="<f8")
-        self._views, self._scalars, offset = [], [], 0
-        for name, n in self._FIELDS:
-            if n:
-                view = self._f64[offset:offset + n]
-                setattr(self, name, view)
-                self._views.append((name, view))
-            else:
-                self._scalars.append((name, offset))
-            offset += max(n, 1)
-
-    def plain(self):
-        """The same values in a genpy RobotState (arrays as lists)."""
-        plain = RobotState()
-        for name in RobotState.__slots__:
-            value = getattr(self, name)
-            setattr(plain, name, value.tolist() if isinstance(value, np.ndarray) else value)
-        return plain
-
-    def __repr__(self):   # genpy's printing takes lists, not arrays
-        return repr(self.plain())
-
-    __str__ = __repr__
-
-    def serialize(self, buff):
-        header = self.header
-        buff.write(_HEADER.pack(header.seq, header.stamp.secs, header.stamp.nsecs))
-        frame = header.frame_id.encode("utf-8")
-        buff.write(_LENGTH.pack(len(frame)))
-        buff.write(frame)
-        f64 = self._f64
-        for name, i in self._scalars:
-            f64[i] = getattr(self, name)
-        for name, view in self._views:
-            value = getattr(self, name)
-            if value is not view:
-                view[:] = value
-        buff.write(f64.data)
-        buff.write(_MODE.pack(self.robot_mode))
-        self.current_errors.serialize(buff)
-        self.last_motion_errors.serialize(buff)
-
-
 class StateMessageBuilder:
     """Builds RobotState, EndPointState and JointState for one arm.
 
@@ -109,7 +30,7 @@ class StateMessageBuilder:
     """
 
     def __init__(self, ee_tcp, finger_opening_m, prefix="", frame_id="panda_link0"):
-        self.robot_state = PackedRobotState()
+        self.robot_state = RobotState()
         self.tip_state = EndPointState()
         self.joint_state = JointState()
         self.joint_state.name = [prefix + n for n in ARM_JOINT_NAMES + FINGER_JOINT_NAMES]
@@ -118,16 +39,18 @@ class StateMessageBuilder:
         F_T_EE = T_flange_hand(tcp=ee_tcp)
         rs = self.robot_state
         rs.header.frame_id = self.frame_id
-        rs.F_T_EE[:] = column_major(F_T_EE)
-        rs.F_T_NE[:] = column_major(F_T_EE)
-        rs.NE_T_EE[:] = column_major(np.eye(4))
-        rs.EE_T_K[:] = column_major(np.eye(4))
+        rs.F_T_EE = column_major(F_T_EE)
+        rs.F_T_NE = column_major(F_T_EE)
+        rs.NE_T_EE = column_major(np.eye(4))
+        rs.EE_T_K = column_major(np.eye(4))
         m_ee, c_ee, I_ee = hand_inertia_in_flange()
         rs.m_ee, rs.m_load, rs.m_total = m_ee, 0.0, m_ee
-        rs.F_x_Cee[:] = c_ee
-        rs.F_x_Ctotal[:] = c_ee
-        rs.I_ee[:] = column_major(I_ee)
-        rs.I_total[:] = column_major(I_ee)
+        rs.F_x_Cee = c_ee.tolist()
+        rs.F_x_Cload = [0.0] * 3
+        rs.F_x_Ctotal = c_ee.tolist()
+        rs.I_ee = column_major(I_ee)
+        rs.I_load = [0.0] * 9
+        rs.I_total = column_major(I_ee)
         self.tip_state.header.frame_id = self.frame_id
         for w in (self.tip_state.O_F_ext_hat_K, self.tip_state.K_F_ext_hat_K):
             w.header.frame_id = self.frame_id
@@ -147,66 +70,48 @@ class StateMessageBuilder:
         :param finger_q_m, finger_dq_mps: the finger joints' positions and velocities (two
             each) for the JointState.
         """
-        rs = self.fill_robot_state(stamp, sim_time_s, terms, status, tau_ext_nm, contact,
-                                   T_base_ee_d)
-        tip = self.fill_tip_state(stamp, terms, wrench_o, wrench_k)
-        js = self.fill_joint_state(stamp, terms, status, finger_q_m, finger_dq_mps)
-        return rs, tip, js
-
-    def fill_robot_state(self, stamp, sim_time_s, terms, status, tau_ext_nm=None, contact=None,
-                         T_base_ee_d=None):
-        """Refill and return the RobotState (the arguments as :meth:`fill`'s)."""
-        dq, jacobian = terms.dq_radps, terms.jacobian_ee
+        q, dq, jacobian = terms.q_rad, terms.dq_radps, terms.jacobian_ee
         rs = self.robot_state
         rs.header.stamp = stamp
         rs.time = sim_time_s
-        np.dot(jacobian, dq, out=rs.O_dP_EE)
-        rs.q_d[:] = status.q_d_rad
-        rs.dq_d[:] = status.dq_d_radps
-        rs.tau_J_d[:] = status.tau_commanded_nm
-        rs.dtau_J[:] = status.dtau_nmps
-        rs.gravity[:] = terms.gravity_nm
-        rs.coriolis[:] = terms.coriolis_nm
-        rs.mass_matrix.reshape(7, 7, order="F")[:] = terms.mass_matrix
-        rs.O_Jac_EE.reshape(6, 7, order="F")[:] = jacobian
-        measured = T_base_ee_d is None or T_base_ee_d is terms.T_base_ee
-        rs.O_T_EE_d.reshape(4, 4, order="F")[:] = terms.T_base_ee if measured else T_base_ee_d
-        rs.tau_ext_hat_filtered[:] = 0.0 if tau_ext_nm is None else tau_ext_nm
+        rs.O_dP_EE = (jacobian @ dq).tolist()
+        rs.q_d = status.q_d_rad.tolist()
+        rs.dq_d = status.dq_d_radps.tolist()
+        rs.tau_J_d = status.tau_commanded_nm.tolist()
+        rs.dtau_J = status.dtau_nmps.tolist()
+        rs.gravity = terms.gravity_nm.tolist()
+        rs.coriolis = terms.coriolis_nm.tolist()
+        rs.mass_matrix = terms.mass_matrix.ravel(order="F").tolist()
+        rs.O_Jac_EE = jacobian.ravel(order="F").tolist()
+        o_t_ee = terms.T_base_ee.ravel(order="F").tolist()
+        rs.O_T_EE_d = o_t_ee if T_base_ee_d is None or T_base_ee_d is terms.T_base_ee else \
+            T_base_ee_d.ravel(order="F").tolist()
+        rs.tau_ext_hat_filtered = self._zeros7 if tau_ext_nm is None else tau_ext_nm.tolist()
         if contact is not None:
-            rs.joint_contact[:] = contact.joint_contact
-            rs.joint_collision[:] = contact.joint_collision
-            rs.cartesian_contact[:] = contact.cartesian_contact
-            rs.cartesian_collision[:] = contact.cartesian_collision
+            rs.joint_contact = contact.joint_contact.tolist()
+            rs.joint_collision = contact.joint_collision.tolist()
+            rs.cartesian_contact = contact.cartesian_contact.tolist()
+            rs.cartesian_collision = contact.cartesian_collision.tolist()
         rs.robot_mode = status.robot_mode
         rs.current_errors = self._errors(status.errors)
         rs.last_motion_errors = self._errors(status.last_motion_errors)
-        return rs
-
-    def fill_tip_state(self, stamp, terms, wrench_o=None, wrench_k=None):
-        """Refill and return the EndPointState: the measured EE pose and the estimated wrench
-        in O and in K."""
         tip = self.tip_state
         tip.header.stamp = stamp
-        tip.O_T_EE = terms.T_base_ee.ravel(order="F").tolist()
+        tip.O_T_EE = o_t_ee
         for w, v in ((tip.O_F_ext_hat_K, wrench_o), (tip.K_F_ext_hat_K, wrench_k)):
             w.header.stamp = stamp
             v = self._zeros7[:6] if v is None else v.tolist()
             w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = v[:3]
             w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = v[3:]
-        return tip
-
-    def fill_joint_state(self, stamp, terms, status, finger_q_m=None, finger_dq_mps=None):
-        """Refill and return the JointState: 7 arm joints (effort: the measured torque) and
-        the two fingers."""
         js = self.joint_state
         js.header.stamp = stamp
         if finger_q_m is not None:
             self._fingers = list(finger_q_m)
-        js.position = terms.q_rad.tolist() + self._fingers
-        js.velocity = terms.dq_radps.tolist() + (list(finger_dq_mps) if finger_dq_mps is not None
-                                                 else [0.0, 0.0])
+        js.position = q.tolist() + self._fingers
+        js.velocity = dq.tolist() + (list(finger_dq_mps) if finger_dq_mps is not None
+                                     else [0.0, 0.0])
         js.effort = status.tau_measured_nm.tolist() + [0.0, 0.0]
-        return js
+        return rs, tip, js
 
     def _errors(self, flags):
         """An Errors message of these flags, built once per set of flags (not refilled)."""
