@@ -22,14 +22,8 @@ from panda_sim.features.controller_config import (config_from_params, resolve_tu
                                                   tuning_from_values)
 from panda_sim.features.controller_core import FeatureController
 from panda_sim.model import robot_modes
-from panda_sim.model.dynamics import PandaDynamics
 from panda_sim.model.panda_model import NEUTRAL_Q_RAD
-from panda_sim.sim.contact_monitor import ContactThresholds
-from panda_sim.sim.external_force_estimator import EstimatorParams
-from panda_sim.sim.plants import plant_by_name
-from panda_sim.sim.simulated_robot import RobotParams
-from panda_sim.sim.world import SimWorld
-from panda_sim.experiments.inprocess import snapshot_of as snapshot, torque_command
+from panda_sim.experiments.inprocess import node_world, snapshot_of as snapshot, torque_command
 
 
 DT_S = 1e-3
@@ -47,13 +41,9 @@ def push_n(t_s):
 def pushed(direction, profile="tuned", compliance_profile="damped", seconds=1.8):
     """``{latency_s, push_at_stop_n, moved_m, reflex}`` of one push (None where nothing
     happened); ``reflex`` is ``(time_s, push_n)``."""
-    plant = plant_by_name("realistic", seed=0)
-    world = SimWorld(DT_S)
+    _, world = node_world({"plant_seed": 0})   # the default plant, arm 0 (not picked)
     try:
-        arm = world.add_arm(RobotParams(friction=plant.identified_friction,
-                                        static_friction=plant.static_friction), EstimatorParams(),
-                            ContactThresholds().validated(),
-                            model=PandaDynamics(plant.model_inertials), plant=plant)
+        arm = world.arms[0]
         arm.reset(NEUTRAL_Q_RAD)
         cfg = config_from_params({"goal_source": "marker", "law": "compliance",
                                   "compliance_profile": compliance_profile,

@@ -19,14 +19,8 @@ from panda_sim.features.controller_config import (config_from_params, resolve_tu
 from panda_sim.features.controller_core import FeatureController
 from panda_sim.features.paths import path_from_params
 from panda_sim.model import robot_modes
-from panda_sim.model.dynamics import PandaDynamics
 from panda_sim.model.panda_model import NEUTRAL_Q_RAD
-from panda_sim.sim.contact_monitor import ContactThresholds
-from panda_sim.sim.external_force_estimator import EstimatorParams
-from panda_sim.sim.plants import plant_by_name
-from panda_sim.sim.simulated_robot import RobotParams
-from panda_sim.sim.world import SimWorld
-from panda_sim.experiments.inprocess import snapshot_of as snapshot, torque_command
+from panda_sim.experiments.inprocess import node_world, snapshot_of as snapshot, torque_command
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "test" / "integration"))
@@ -38,13 +32,9 @@ DT_S = 1e-3
 def delayed_circle(gains, mean_delay_s, seconds, seed=1):
     """Robot modes seen (counts) and the time of a reflex (None) on the main job's circle."""
     rng = np.random.default_rng(seed)
-    plant = plant_by_name("realistic", seed=0)
-    world = SimWorld(DT_S)
+    _, world = node_world({"plant_seed": 0})   # the default plant, arm 0 (not picked)
     try:
-        arm = world.add_arm(RobotParams(friction=plant.identified_friction,
-                                        static_friction=plant.static_friction), EstimatorParams(),
-                            ContactThresholds().validated(),
-                            model=PandaDynamics(plant.model_inertials), plant=plant)
+        arm = world.arms[0]
         arm.reset(NEUTRAL_Q_RAD)
         cfg = config_from_params({"goal_source": "path", "path_type": "cubic_circle",
                                   "profile": "tuned", "rate_hz": 1000.0})

@@ -113,6 +113,13 @@ class StateSnapshot:
         return self.T_base_ee[:3, 3]
 
 
+def node_world(sim_values=None):
+    """The simulator node's set-up and world for these parameter values by name (the rest: the
+    table's defaults, so the default plant): ``(setup, world)``; the arms are ``world.arms``."""
+    setup = simulator_setup(SIMULATOR_PARAMETERS.validated(dict(sim_values or {})))
+    return setup, build_world(setup)
+
+
 def snapshot_of(sim_arm, time_s):
     """The :class:`StateSnapshot` of a :class:`~panda_sim.sim.world.SimulatedArm`'s observed
     state at ``time_s``."""
@@ -289,8 +296,7 @@ class LockstepSession:
     """
 
     def __init__(self, sim_values=None, controller=None, record=True, timing=False):
-        self.setup = simulator_setup(SIMULATOR_PARAMETERS.validated(dict(sim_values or {})))
-        self.world = build_world(self.setup)
+        self.setup, self.world = node_world(sim_values)
         self.arm = self.world.arms[0]
         self.every = self.setup.pacing.publish_every
         self.controller = controller
