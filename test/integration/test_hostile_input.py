@@ -7,7 +7,7 @@ positions beyond the limits; and finite but extreme torques, which are valid and
 drives), joint_command_timeout and set_speed_ratio (NaN/inf, and huge values, which are
 clamped), reset (bad joint vectors), /gazebo/apply_body_wrench (NaN, huge, unknown bodies and
 frames, negative durations with bad wrenches) and clear_body_wrenches (unknown bodies),
-interactive-marker feedback (NaN/inf/huge poses, zero and NaN quaternions, other frames, drags
+interactive-marker feedback (NaN/inf/huge poses, zero and NaN quaternions, unknown frames, drags
 to NaN), dynamic_reconfigure updates (NaN/inf, negative, beyond the sane maxima, thresholds out
 of order).
 
@@ -196,7 +196,8 @@ class Fuzzer:
             quat[r.randrange(4)] = bad_float(r)
         elif case == 4:
             position = [p + 0.05 for p in position]
-            frame = r.choice(["world", "map", "panda_hand", "x" * 200])
+            # frames tf2 does not know (a known frame is a valid goal: tf2 transforms it)
+            frame = r.choice(["map", "odom", "panda_link99", "x" * 200])
         elif case == 5:   # dragging to NaN: the server stores it, the node puts it back
             event = InteractiveMarkerFeedback.POSE_UPDATE
             position[r.randrange(3)] = bad_float(r)
