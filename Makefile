@@ -16,7 +16,7 @@ reproduce:    ## every thesis experiment, headless, into OUT (default out/reprod
 	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim reproduce --out $(or $(OUT),out/reproduce) $(REPRODUCE_ARGS)'
 results:      ## the committed results: the full reproduce at the checked-out commit, then docs/RESULTS.md, docs/results/ and every generated doc block from its JSON
 	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim reproduce --out out/reproduce && python3 tools/render_results.py --from out/reproduce'
-check-fresh:  ## fails while a committed run (results, benchmark) is stale: names the files changed since its digest
+check-fresh:  ## fails while a committed run (results, benchmark, sweep) is stale: names the files changed since its digest
 	bash -c 'source tools/env.sh && python3 tools/check_fresh.py'
 sweep:        ## the robustness sweep (SPEC, default sweeps/default.yaml) into OUT (out/sweep), then docs/robustness.md
 	bash tools/setup.sh && bash -c 'source tools/env.sh && rosrun panda_sim sweep run $(or $(SPEC),sweeps/default.yaml) --out $(or $(OUT),out/sweep) $(SWEEP_ARGS) && rosrun panda_sim sweep report $(or $(OUT),out/sweep) --doc docs/robustness.md'

@@ -4,7 +4,8 @@
     python3 tools/check_fresh.py        # make check-fresh
 
 Each committed run (panda_sim.experiments.results_docs.COMMITTED_RUNS: reproduce's
-docs/results/run.json, the benchmark's docs/benchmark_result.json) recorded a digest of what
+docs/results/run.json, the benchmark's docs/benchmark_result.json, the robustness sweep's
+docs/robustness/summary.json) recorded a digest of what
 its figures depend on (panda_sim.experiments.source_digest); a run is stale when a file of it
 changed, was added or removed since (each is named), or when it recorded no digest.
 """
@@ -21,8 +22,8 @@ def main():
     for name, why in stale.items():
         print(f"{name}: {why}")
     if stale:
-        print("rerun them at the final commit (make results; make bench, then copy its "
-              "result.json and RESULT.md into docs/)")
+        print("rerun them at the final commit (make results; make sweep; make bench, then "
+              "copy its result.json and RESULT.md into docs/)")
         return 1
     print(f"fresh: {', '.join(rd.COMMITTED_RUNS)} give the tree's figures")
     return 0

@@ -6,7 +6,7 @@ import shutil
 
 import pytest
 
-from panda_sim.experiments import benchmark_table
+from panda_sim.experiments import benchmark_table, source_digest, sweep_report
 from panda_sim.experiments import results_docs as rd
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -17,6 +17,14 @@ def test_every_doc_figure_equals_the_committed_json():
     stale = rd.stale_docs(ROOT)
     assert not stale, (f"{stale} differ from {rd.RESULTS_DIR}/*.json: rerun "
                        f"'python3 tools/render_results.py' (or 'make results')")
+
+
+def test_every_committed_run_gives_the_tree_s_figures():
+    """make check-fresh inside make test: a change to what a committed run (results,
+    benchmark, sweep) depends on fails the suite until that run is redone."""
+    stale = rd.stale_runs(ROOT)
+    assert not stale, "\n".join(f"{k}: {v}" for k, v in stale.items()) + \
+        "\nrerun them (make results; make bench; make sweep) and commit their output"
 
 
 def test_the_committed_run_names_its_commit_and_was_clean():
@@ -100,7 +108,6 @@ def test_the_benchmark_printout_is_of_the_same_run():
 
 
 # ----------------------------------------------------------------------------- the stamps
-from panda_sim.experiments import source_digest  # noqa: E402
 
 
 def _block(text, name):
@@ -215,3 +222,18 @@ def test_the_benchmark_block_names_its_run_and_says_when_it_is_stale(tmp_path):
     path.write_text(json.dumps(bench))
     block = _block(rd.rendered(ROOT, benchmark_json=str(path))["README.md"], "benchmark")
     assert f"stale since {stamp['commit'][:12]}: 1 file changed (tools/benchmark.py)" in block
+
+
+def test_the_robustness_block_is_the_committed_sweep_and_says_when_it_is_stale(tmp_path):
+    sweep_json = os.path.join(ROOT, rd.COMMITTED_RUNS["sweep"])
+    summary = json.loads(open(sweep_json).read())
+    block = _block(rd.rendered(ROOT)["README.md"], "robustness")
+    arms = max(r["n"] for r in summary["rows"])
+    assert f"of {arms} drawn realistic arms" in block and summary["cost"] in block
+    assert all(f"on {r['meeting']} of {r['n']} arms" in block
+               for r in summary["rows"] if "meeting" in r)
+    stamp = summary[source_digest.STAMP_KEY]
+    changed = dict(stamp, files=dict(stamp["files"], **{"sweeps/default.yaml": "0" * 16}))
+    text = sweep_report.readme_block(dict(summary, source=changed),
+                                     stale=source_digest.stale_note(ROOT, dict(source=changed)))
+    assert "1 file changed (sweeps/default.yaml)" in text

@@ -121,3 +121,24 @@ def test_the_local_pool_and_ray_give_the_same_records(tmp_path):
     assert len(a) == 4 and a == b
     assert len({r["pid"] for r in b_records}) >= 2
     assert os.getpid() not in {r["pid"] for r in b_records}
+
+
+def test_the_records_keep_the_tree_s_stamp_and_refuse_another_tree_s(tmp_path):
+    """The report's summary.json carries the stamp the records ran on (the committed run
+    make check-fresh checks); a rerun from a changed tree into the same directory is refused,
+    so one summary never mixes two versions of the code."""
+    spec = small_spec(arms=1)
+    out = str(tmp_path / "sweep")
+    stamp = dict(commit="c0ffee", clean=True, paths=["src"], digest="d1", files={})
+    sweep_run.run_sweep(spec, out, "c0ffee", jobs=1, stamp=stamp)
+    sweep_report.write_report(out, doc=str(tmp_path / "docs" / "robustness.md"))
+    for path in (os.path.join(out, sweep_report.SUMMARY),
+                 tmp_path / "docs" / "robustness" / sweep_report.SUMMARY):
+        with open(path) as f:
+            assert json.load(f)["source"] == stamp
+    with pytest.raises(ValueError, match="ran on another tree"):
+        sweep_run.run_sweep(small_spec(arms=2), out, "beef", jobs=1,
+                            stamp=dict(stamp, digest="d2"))
+    assert len(sweep_run.read_records(out)) == 1
+    stamp_now, commit = sweep_cli.source_stamp()
+    assert "sweeps" in stamp_now["paths"] and commit.startswith(stamp_now["commit"] or "unknown")

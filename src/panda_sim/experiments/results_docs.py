@@ -22,7 +22,7 @@ import math
 import os
 import re
 
-from panda_sim.experiments import benchmark_table, plan, source_digest
+from panda_sim.experiments import benchmark_table, plan, source_digest, sweep_report
 from panda_sim.experiments import thesis_results as thesis
 from panda_sim.experiments.report import (number_text, report_from_dict, results_markdown,
                                           table_markdown)
@@ -50,11 +50,14 @@ BLOCK_EXPERIMENTS = {
 }
 #: The files that hold the benchmark's block (from the committed ``make bench`` run).
 BENCHMARK_BLOCK_FILES = ("README.md",)
+#: The files that hold the robustness block (from the committed ``make sweep`` run).
+ROBUSTNESS_BLOCK_FILES = ("README.md",)
 #: The committed runs (their JSON, relative to the repository root), each stamped with what
 #: its figures depend on (:mod:`panda_sim.experiments.source_digest`): ``make check-fresh``
 #: fails while one of them is stale.
 COMMITTED_RUNS = {"reproduce": os.path.join(RESULTS_DIR, "run.json"),
-                  "benchmark": benchmark_table.BENCHMARK_JSON}
+                  "benchmark": benchmark_table.BENCHMARK_JSON,
+                  "sweep": os.path.join("docs", "robustness", "summary.json")}
 #: The tuned profile's targets on the realistic plant.
 CIRCLE_RMS_TARGET_MM = 2.0
 STIFFNESS_TARGET_MM = 2.0
@@ -476,7 +479,8 @@ def _load_json(path):
 
 def rendered(root, results_dir=None, benchmark_json=None):
     """{path relative to root: the text it must have} from the committed JSON (the reproduce
-    run's, and the benchmark's for the README's ``benchmark`` block), every block stamped with
+    run's, the benchmark's for the README's ``benchmark`` block, the sweep's for its
+    ``robustness`` block), every block stamped with
     its run and, when the tree at ``root`` no longer gives its figures, why."""
     meta, reports = load_run(results_dir or os.path.join(root, RESULTS_DIR))
     stale = source_digest.stale_note(root, meta)
@@ -487,7 +491,11 @@ def rendered(root, results_dir=None, benchmark_json=None):
     bench = _load_json(benchmark_json or os.path.join(root, benchmark_table.BENCHMARK_JSON))
     bodies["benchmark"] = benchmark_table.summary_block(
         bench, stale=source_digest.stale_note(root, bench))
-    for name, files in {**BLOCKS, "benchmark": BENCHMARK_BLOCK_FILES}.items():
+    sweep = _load_json(os.path.join(root, COMMITTED_RUNS["sweep"]))
+    bodies["robustness"] = sweep_report.readme_block(
+        sweep, stale=source_digest.stale_note(root, sweep))
+    for name, files in {**BLOCKS, "benchmark": BENCHMARK_BLOCK_FILES,
+                        "robustness": ROBUSTNESS_BLOCK_FILES}.items():
         for rel in files:
             with open(os.path.join(root, rel)) as f:
                 text = out.get(rel, f.read())

@@ -10,26 +10,22 @@ be started against it as against any simulator.
 """
 import argparse
 import os
-import subprocess
 import sys
 
-from panda_sim.experiments import sweep_report, sweep_run, sweep_spec
+from panda_sim.experiments import source_digest, sweep_report, sweep_run, sweep_spec
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
+#: what a sweep depends on besides source_digest.SOURCE_PATHS: the specs
+SWEEP_TOOLS = ("sweeps",)
 
 
-def source_commit(root=ROOT):
-    """The checkout's commit, ``+dirty`` when tracked files differ from it; ``unknown`` outside
-    a git checkout."""
-    try:
-        commit = subprocess.run(["git", "-C", root, "rev-parse", "HEAD"], check=True,
-                                capture_output=True, text=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain",
-                                "--untracked-files=no"], check=True, capture_output=True,
-                               text=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return commit + ("+dirty" if dirty else "")
+def source_stamp(root=ROOT):
+    """The tree's source stamp (what the sweep's figures depend on, the spec files included)
+    and its commit as the records name it (``+dirty`` when tracked files differ from it,
+    ``unknown`` outside a git checkout)."""
+    stamp = source_digest.source_stamp(root, tools=SWEEP_TOOLS)
+    commit = stamp["commit"] or "unknown"
+    return stamp, commit + ("" if stamp["clean"] or not stamp["commit"] else "+dirty")
 
 
 def replay_command(sweep_dir, arm, extra=()):
@@ -71,8 +67,9 @@ def main(argv=None):
             if args.address and args.engine != "ray":
                 raise ValueError("--address is for --engine ray")
             spec = sweep_spec.load_spec(args.spec, arms=args.arms)
-            n = sweep_run.run_sweep(spec, args.out, source_commit(), engine=args.engine,
-                                    jobs=args.jobs, address=args.address)
+            stamp, commit = source_stamp()
+            n = sweep_run.run_sweep(spec, args.out, commit, engine=args.engine,
+                                    jobs=args.jobs, address=args.address, stamp=stamp)
             print(f"sweep: {n} new records in {os.path.join(args.out, sweep_run.RECORDS)}")
             if not args.no_report:
                 sweep_report.write_report(args.out)

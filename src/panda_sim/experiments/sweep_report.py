@@ -8,9 +8,12 @@ import os
 
 import numpy as np
 
-from panda_sim.experiments import sweep_run, sweep_spec
+from panda_sim.experiments import source_digest, sweep_run, sweep_spec
 from panda_sim.experiments.report import table_markdown
 
+#: the report's figures as JSON (in the sweep's directory, and beside docs/robustness.md's
+#: plots: the committed run that ``make check-fresh`` checks)
+SUMMARY = "summary.json"
 #: the spread: this inner share of the arms (10th to 90th percentile)
 SPREAD_PERCENTILES = (10.0, 90.0)
 
@@ -98,6 +101,28 @@ def summary_lines(rows):
     return [f"{case_name(r['experiment'], r['controller'])}: {r['figure']} "
             f"{_target_text(r['target'])} on {r['meeting']} of {r['n']} arms"
             for r in rows if "meeting" in r]
+
+
+#: the plot the README shows beside the summary (``experiment.figure``)
+README_PLOT = "path.tracking_rms_mm"
+
+
+def readme_block(summary, stale=""):
+    """The README's ``robustness`` block from a committed ``summary.json`` (docs/robustness/):
+    where it ran, one line per targeted figure, its cost, and the plot of
+    :data:`README_PLOT`; ``stale`` (source_digest.stale_note) is said first when not empty."""
+    rows = summary["rows"]
+    arms = max((r["n"] for r in rows), default=0)
+    commits = ", ".join(c[:12] for c in summary.get("commits", []))
+    lines = [f"From the committed sweep (`make sweep`, sweeps/default.yaml, spec "
+             f"{summary['spec'].get('digest')}) of {arms} drawn realistic arms at commit "
+             f"`{commits}`; generated from `docs/robustness/{SUMMARY}` "
+             "([docs/robustness.md](docs/robustness.md)).", ""]
+    if stale:
+        lines += [f"**{stale}**", ""]
+    lines += [f"- {s}" for s in summary_lines(rows)] + ["", f"Cost: {summary['cost']}.", "",
+                                                        f"![](docs/robustness/{README_PLOT}.png)"]
+    return "\n".join(lines)
 
 
 def plot_figures(records, out_dir):
@@ -192,8 +217,9 @@ def report_markdown(records, spec_text, plots_rel=None):
 
 
 def write_report(sweep_dir, doc=None):
-    """``report.md``, ``summary.json`` and ``plots/`` into ``sweep_dir``; with ``doc``, the same
-    Markdown there too (plots copied beside it under ``robustness/``). Returns the Markdown."""
+    """``report.md``, ``summary.json`` (with the records' source stamp) and ``plots/`` into
+    ``sweep_dir``; with ``doc``, the same Markdown there too (plots and ``summary.json`` copied
+    beside it under ``robustness/``). Returns the Markdown."""
     import json
     import shutil
     records = sweep_run.read_records(sweep_dir)
@@ -203,9 +229,13 @@ def write_report(sweep_dir, doc=None):
         spec_text = json.load(f)
     plots = plot_figures(records, os.path.join(sweep_dir, "plots"))
     rows = summarize(records, spec_text.get("targets", {}))
-    with open(os.path.join(sweep_dir, "summary.json"), "w") as f:
-        json.dump(dict(rows=rows, cost=cost_line(records), spec=spec_text,
-                       commits=sorted({r["commit"] for r in records})), f, indent=1)
+    summary = dict(rows=rows, cost=cost_line(records), spec=spec_text,
+                   commits=sorted({r["commit"] for r in records}))
+    stamp = sweep_run.read_source(sweep_dir)
+    if stamp is not None:
+        summary[source_digest.STAMP_KEY] = stamp
+    with open(os.path.join(sweep_dir, SUMMARY), "w") as f:
+        json.dump(summary, f, indent=1, sort_keys=True)
     text = report_markdown(records, spec_text, [os.path.join("plots", os.path.basename(p))
                                                 for p in plots])
     with open(os.path.join(sweep_dir, "report.md"), "w") as f:
@@ -218,6 +248,7 @@ def write_report(sweep_dir, doc=None):
         for p in plots:
             shutil.copy(p, plot_dir)
             rel.append(os.path.join("robustness", os.path.basename(p)))
+        shutil.copy(os.path.join(sweep_dir, SUMMARY), plot_dir)   # the committed run's JSON
         text = report_markdown(records, spec_text, rel)
         with open(doc, "w") as f:
             f.write(text)

@@ -27,6 +27,8 @@ from panda_sim.experiments import sweep_spec
 RECORDS = "records.jsonl"
 PLANTS = "plants"
 SPEC = "spec.json"
+#: the source stamp (panda_sim.experiments.source_digest) of the tree the records ran on
+SOURCE = "source.json"
 #: fields of a record that say where and how long it ran, not what it found
 RUN_FIELDS = ("host", "pid", "wall_s", "cpu_s")
 #: fields of a figure that may differ in the last bits between machines: compare at this many
@@ -223,12 +225,36 @@ def ray_engine(tasks, jobs, address=None):
 ENGINES = dict(local=local_engine, ray=ray_engine)
 
 
+def read_source(out_dir):
+    """The source stamp the records in ``out_dir`` ran on, or None."""
+    path = os.path.join(out_dir, SOURCE)
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
+
+
+def _keep_source(out_dir, stamp):
+    """Record ``stamp`` for ``out_dir``'s records; ValueError when the records there ran on
+    another tree (their figures would mix two versions of the code)."""
+    before = read_source(out_dir)
+    if before is not None and read_records(out_dir) and before.get("digest") != stamp["digest"]:
+        raise ValueError(f"the records in {out_dir} ran on another tree (commit "
+                         f"{before.get('commit')}); sweep into a new --out")
+    with open(os.path.join(out_dir, SOURCE), "w") as f:
+        json.dump(stamp, f, indent=1, sort_keys=True)
+
+
 def run_sweep(spec, out_dir, commit, engine="local", jobs=None, address=None, arms=None,
-              stream=None):
-    """Run ``spec``'s missing records into ``out_dir``. Returns the number of records written."""
+              stream=None, stamp=None):
+    """Run ``spec``'s missing records into ``out_dir``. Returns the number of records written.
+    ``stamp``: the tree's source stamp (``source_digest.source_stamp``), kept in
+    :data:`SOURCE` for the report (refused when the records there ran on another tree)."""
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {sorted(ENGINES)}, got {engine!r}")
     os.makedirs(out_dir, exist_ok=True)
+    if stamp is not None:
+        _keep_source(out_dir, stamp)
     with open(os.path.join(out_dir, SPEC), "w") as f:
         json.dump(dict(spec.text, digest=spec.digest), f, indent=1, sort_keys=True)
     tasks = tasks_to_run(spec, out_dir, commit, arms)
