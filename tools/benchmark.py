@@ -9,8 +9,8 @@ counter /proc/PID/stat's utime + stime show in 10 ms ticks, read to the nanoseco
 runs in its own process, in the tree's own environment (its tools/env.sh), with its own ROS
 master on a free port, and ends only the processes it started (by process group).
 
-Phases (--only a,b,...; default: step,realtime,rviz,robots,circle,inprocess), each for this
-tree and then for the baseline:
+Phases (--only a,b,...; default: step,realtime,rviz,realistic,robots,circle,inprocess), each
+for this tree and then for the baseline (realistic: this tree only):
 
 step       the simulator paused (sim.launch start_paused:=true, no client), a subscriber on each
            of the four state topics; ~step(N) called over a persistent service connection, the
@@ -27,6 +27,8 @@ realtime   sim.launch in real time, a plain 1 kHz client (tools/bench_zero_clien
            /diagnostics of the window against their header stamps, which are wall-clock time);
            p99 lag = the client's wall-clock time on reception - the state's stamp.
 rviz       the same with RViz (sim.launch rviz:=true) under Xvfb, software GL (llvmpipe).
+realistic  the realtime window on this tree's default realistic plant (seed 0; the baseline
+           has no such plant).
 robots     1, 2 and 4 robots in one world (the ~robots parameter, as two_robots.launch), real
            time at 1 kHz, a plain client per robot, --robot-seconds (15) each: states/s each
            client received (the lowest), real-time factor, p99 lag (the worst robot).
@@ -35,6 +37,10 @@ circle     the thesis's 10 s circle (launch/path.launch, the controller node at 
 inprocess  the circle without ROS, if the tree offers tools/bench_inprocess.py (run as
            `bench_inprocess.py --seconds S`, last stdout line JSON with sim_s_per_wall_s);
            otherwise n/a.
+
+Every window records the robot modes the simulator reported; a window that saw a mode other
+than MOVE (IDLE: commands not taken; REFLEX: the arm braked) timed a stopped arm, and its
+figures are marked so and compared with nothing.
 
 Beside every window: the stall probe, a separate process (SCHED_FIFO when run as root, so it
 waits for no other process) that sleeps 1 ms in a loop and records each overshoot beyond 1 ms
@@ -77,10 +83,10 @@ BASELINE_COMMIT = "5d682ee"
 #: as the rostests: on a loaded machine a client can take longer than the default 50 ms to
 #: answer, and the simulator would step on without it; 0.5 s keeps the loop a true lockstep
 LOCKSTEP_TIMEOUT = "lockstep_timeout_s:=0.5"
-#: The arm both trees simulate: the identified Panda, the baseline's only arm. (On this tree's
-#: default realistic plant, whose model is not the arm, a zero-torque client's arm sags into a
-#: joint-limit reflex within seconds, and the windows would time a stopped robot.)
+#: The arm both trees simulate: the identified Panda, the baseline's only arm.
 PLANT = "identified"
+#: This tree's default plant, benchmarked in its own rows (the realistic phase).
+DEFAULT_PLANT = "realistic"
 SIM_NODE = "/panda_simulator"
 STATE_NS = "/panda_simulator/custom_franka_state_controller/"
 CMD_TOPIC = "/panda_simulator/motion_controller/arm/joint_commands"
@@ -88,7 +94,9 @@ STATE_TOPICS = ("/panda_simulator/custom_franka_state_controller/robot_state",
                 "/panda_simulator/custom_franka_state_controller/tip_state",
                 "/panda_simulator/custom_franka_state_controller/joint_states",
                 "/joint_states")
-DEFAULT_PHASES = ("step", "realtime", "rviz", "robots", "circle", "inprocess")
+DEFAULT_PHASES = ("step", "realtime", "rviz", "realistic", "robots", "circle", "inprocess")
+#: Phases of this tree only (the baseline has nothing to compare).
+THIS_TREE_ONLY = ("realistic", "bag", "soak")
 ALL_PHASES = DEFAULT_PHASES + ("bag", "soak")
 
 
@@ -365,7 +373,7 @@ def measure(graph, diag, seconds, settle_s):
 
 
 # -- phases (each runs in its own process) --------------------------------------------------
-def with_plant(a, launch_args):
+def with_plant(a, launch_args, plant=PLANT):
     """``launch_args`` (``panda_sim FILE.launch ...``) with ``plant:=PLANT`` when the tree's
     launch file takes a ``plant`` arg, declared or passed on to sim.launch with pass_all_args
     (a tree without one has only that arm)."""
@@ -375,7 +383,7 @@ def with_plant(a, launch_args):
         sim_declares = 'arg name="plant"' in f.read()
     declared = 'arg name="plant"' in text or (
         sim_declares and 'sim.launch" pass_all_args="true"' in text)
-    return list(launch_args) + ([f"plant:={PLANT}"] if declared else [])
+    return list(launch_args) + ([f"plant:={plant}"] if declared else [])
 
 
 def plant_param(a):
@@ -562,7 +570,7 @@ def phase_soak(a):
             "stopped_early": stopped_early}
 
 
-MODE_NAMES = {0: "OTHER", 1: "IDLE", 2: "MOVE", 3: "GUIDING", 4: "REFLEX", 5: "USER_STOPPED"}
+MODE_NAMES = table.MODE_NAMES
 
 
 def mode_note(f):
@@ -823,6 +831,7 @@ def realtime_window(g, diag, a, clients, stats, settle_s):
 
 def phase_realtime(a):
     rviz = a.variant == "rviz"
+    plant = DEFAULT_PLANT if a.variant == "realistic" else PLANT
     tmp = tempfile.mkdtemp(prefix="panda_sim_bench_")
     xvfb, env_extra, args = None, {}, ["panda_sim", "sim.launch", "lockstep:=false"]
     if rviz:
@@ -830,7 +839,7 @@ def phase_realtime(a):
         env_extra = {"DISPLAY": display, "LIBGL_ALWAYS_SOFTWARE": "1"}
         args.append("rviz:=true")
     try:
-        with Graph(a.port, with_plant(a, args), env_extra=env_extra) as g:
+        with Graph(a.port, with_plant(a, args, plant), env_extra=env_extra) as g:
             if xvfb is not None:
                 g.procs.append(xvfb)   # stopped with the graph
             diag = Diagnostics()
@@ -974,7 +983,8 @@ def run_phase(a, tree, label, name, **kw):
                 with contextlib.suppress(ProcessLookupError):
                     proc.send_signal(signal.SIGINT)
     if proc.returncode != 0 or not stdout.strip():
-        a.say(f"  [{label}] phase {name} {kw} failed (exit {proc.returncode}; log {log})")
+        a.say(f"  [{label}] phase {name} {kw} failed (exit {proc.returncode}; log "
+              f"{shown_path(log)})")
         return None
     return json.loads(stdout.strip().splitlines()[-1])
 
@@ -983,6 +993,17 @@ INTERRUPTED = threading.Event()
 
 
 # -- printing ---------------------------------------------------------------------------------
+def shown_path(path):
+    """``path`` as the printout shows it: relative to this tree when inside it, ``~/...`` under
+    the home folder (no machine's absolute paths in a committed printout)."""
+    if not isinstance(path, str) or not os.path.isabs(path):
+        return path
+    if os.path.commonpath([path, ROOT]) == ROOT:
+        return os.path.relpath(path, ROOT)
+    home = os.path.expanduser("~")
+    return "~" + path[len(home):] if os.path.commonpath([path, home]) == home else path
+
+
 class Say:
     """print, and keep the line for RESULT.md."""
 
@@ -1014,9 +1035,11 @@ def stall_txt(s):
 
 
 def modes_txt(modes):
-    odd = [m for m in modes if m not in (1, 2)]
-    return "" if not odd else " [robot modes seen: " + ", ".join(MODE_NAMES.get(m, str(m))
-                                                                 for m in modes) + "]"
+    """'' when the window's arm stayed in MOVE, else the modes it saw (not compared)."""
+    odd = table.stopped_modes({"modes": modes})
+    return "" if not odd else (" [robot modes seen: " + ", ".join(MODE_NAMES.get(m, str(m))
+                                                                  for m in modes)
+                               + ": a stopped arm, not compared]")
 
 
 def machine_info():
@@ -1047,9 +1070,10 @@ def report_step(a, trees, R):
 
 
 def report_realtime(a, trees, R, variant):
-    name = "rviz" if variant == "rviz" else "realtime"
-    say(f"real time, a plain 1 kHz client, {a.seconds:.0f} s"
-        f"{', RViz open (Xvfb, software GL)' if variant == 'rviz' else ', no RViz'}:")
+    name = variant if variant in ("rviz", "realistic") else "realtime"
+    title = {"rviz": ", RViz open (Xvfb, software GL)",
+             "realistic": f", no RViz, the {DEFAULT_PLANT} plant (this tree's default)"}
+    say(f"real time, a plain 1 kHz client, {a.seconds:.0f} s{title.get(variant, ', no RViz')}:")
     for label, tree in trees:
         r = run_phase(a, tree, label, "realtime", seconds=a.seconds, variant=variant)
         R[label][name] = r
@@ -1157,6 +1181,7 @@ def report_soak(a, trees, R):
 REPORTS = {"step": report_step,
            "realtime": lambda a, t, R: report_realtime(a, t, R, "plain"),
            "rviz": lambda a, t, R: report_realtime(a, t, R, "rviz"),
+           "realistic": lambda a, t, R: report_realtime(a, t, R, "realistic"),
            "robots": report_robots, "circle": report_circle, "inprocess": report_inprocess,
            "bag": report_bag, "soak": report_soak}
 
@@ -1182,7 +1207,8 @@ def print_table(R, trees, chosen, info, baseline_head):
 METHOD = """\
 Method (every figure through interfaces both trees share; each phase has its own ROS master):
 - the arm: both trees simulate the identified Panda (plant:=identified here; the baseline has
-  no other); on the default realistic plant a zero-torque client's arm sags into a reflex.
+  no other); the realistic rows are this tree's default plant (seed 0), compared with nothing.
+- a window whose arm was not in MOVE (IDLE, REFLEX) timed a stopped arm: marked, not compared.
 - physics step: the simulator paused, CPU time of its process (clock_getcpuclockid, ns) over
   ~step(10) minus the median over ~step(1), divided by 9 (service overhead and the state
   cancel); p50/p99 over 500 calls, each a mean of 9 steps. CPU read before a call and 3 ms
@@ -1262,20 +1288,22 @@ def main():
     say(f"# panda_sim benchmark, {info['date']}")
     say("")
     say("```")
-    say(f"this tree: {ROOT} ({git_head(ROOT)})")
+    say(f"this tree: . ({git_head(ROOT)})")
     if base_head:
-        say(f"baseline:  {trees[1][1]} ({base_head})")
-    say(f"command:   {' '.join(sys.argv)}")
+        say(f"baseline:  {shown_path(trees[1][1])} ({base_head})")
+    say(f"command:   {' '.join(shown_path(x) for x in sys.argv)}")
     say(METHOD)
     say("")
     R = {label: {} for label, _ in trees}
     t_start = time.monotonic()
     for name in chosen:
         t0 = time.monotonic()
-        REPORTS[name](a, trees if name not in ("bag", "soak") else trees[:1], R)
+        REPORTS[name](a, trees if name not in THIS_TREE_ONLY else trees[:1], R)
         say(f"  ({name}: {time.monotonic() - t0:.0f} s)")
         with open(os.path.join(a.out, "result.json"), "w") as f:
-            json.dump({"machine": info, "trees": dict(trees), "commits": commits,
+            json.dump({"machine": info,
+                       "trees": {label: shown_path(tree) for label, tree in trees},
+                       "commits": commits,
                        source_digest.STAMP_KEY: stamp, "plant": PLANT, "results": R}, f,
                       indent=1)
         if INTERRUPTED.is_set():

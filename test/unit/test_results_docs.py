@@ -236,4 +236,4 @@ def test_the_robustness_block_is_the_committed_sweep_and_says_when_it_is_stale(t
     changed = dict(stamp, files=dict(stamp["files"], **{"sweeps/default.yaml": "0" * 16}))
     text = sweep_report.readme_block(dict(summary, source=changed),
                                      stale=source_digest.stale_note(ROOT, dict(source=changed)))
-    assert "1 file changed (sweeps/default.yaml)" in text
+    assert "stale since" in text and "sweeps/default.yaml" in text

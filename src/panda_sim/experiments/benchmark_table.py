@@ -1,6 +1,8 @@
 """The benchmark's closing table from its ``result.json`` (``tools/benchmark.py``; no ROS).
 
 One row per figure: the figure, one cell per tree (this tree, then the baseline), the target.
+A window whose arm was not moving under its client (a robot mode other than MOVE) is marked
+so and compared with nothing.
 ``tools/benchmark.py`` prints it at the end of a run; ``tools/render_results.py`` writes it,
 with the run's date, machine and commits, into the README's ``benchmark`` block from the
 committed ``docs/benchmark_result.json``.
@@ -11,7 +13,25 @@ import os
 BENCHMARK_JSON = os.path.join("docs", "benchmark_result.json")
 BENCHMARK_MD = os.path.join("docs", "benchmark_result.md")
 #: The phases with rows in the table, in its order.
-PHASES = ("step", "realtime", "rviz", "robots", "circle", "inprocess")
+PHASES = ("step", "realtime", "rviz", "realistic", "robots", "circle", "inprocess")
+#: franka_core_msgs' robot modes, as a window records them.
+MODE_NAMES = {0: "OTHER", 1: "IDLE", 2: "MOVE", 3: "GUIDING", 4: "REFLEX", 5: "USER_STOPPED"}
+#: The mode of an arm that moves under its client's commands: a window that saw any other
+#: (IDLE: the commands were not taken; REFLEX: the arm was braked) timed a stopped arm.
+MOVING_MODE = 2
+
+
+def stopped_modes(window):
+    """The names of the modes other than MOVE a window (a phase's figures) saw, [] if none."""
+    modes = (window or {}).get("modes") or []
+    return [MODE_NAMES.get(m, str(m)) for m in modes if m != MOVING_MODE]
+
+
+def marked(cell, window):
+    """``cell``, marked when its window's arm was not moving under its client: such a figure
+    times a braked or idle arm and is compared with nothing."""
+    odd = stopped_modes(window)
+    return cell if not odd or cell == "n/a" else f"{cell} [{'/'.join(odd)}: not compared]"
 
 
 def fmt(value, spec=".0f", unit=""):
@@ -43,14 +63,14 @@ def table_rows(results, labels):
         return "n/a" if p50 is None else f"{p50:.0f} / {p99:.0f}"
 
     def client(label, phase, key, spec):
-        return fmt(get(label, phase, "clients", 0, key), spec)
+        return marked(fmt(get(label, phase, "clients", 0, key), spec), get(label, phase))
 
     def robots(label, n):
         r = get(label, f"robots{n}")
         if r is None:
             return "n/a"
         low = min(c["states_per_s"] for c in r["clients"])
-        return f"{low:.0f} ({fmt(r['rtf'], '.3f')})"
+        return marked(f"{low:.0f} ({fmt(r['rtf'], '.3f')})", r)
 
     rows = [
         ("step", "physics step, CPU p50 / p99 (us)", lambda l: us(l, "step"),
@@ -59,12 +79,13 @@ def table_rows(results, labels):
         ("step", "stall probe in the step phase, max / total (ms)",
          lambda l: stall_cell(get(l, "step", "stall")), "-")]
     for phase, title, target in (("realtime", "no RViz", ">= 900"),
-                                 ("rviz", "RViz open", ">= 800")):
+                                 ("rviz", "RViz open", ">= 800"),
+                                 ("realistic", "realistic plant, no RViz", ">= 900")):
         rows += [
             (phase, f"1 kHz client, {title}: states/s received",
              lambda l, p=phase: client(l, p, "states_per_s", ".0f"), target),
             (phase, "  real-time factor over the window",
-             lambda l, p=phase: fmt(get(l, p, "rtf"), ".4f"), ">= 0.99"),
+             lambda l, p=phase: marked(fmt(get(l, p, "rtf"), ".4f"), get(l, p)), ">= 0.99"),
             (phase, "  lag p99, stamp to client (ms)",
              lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"), "<= 2 (quiet machine)"),
             (phase, "  stall probe, max / total (ms)",
@@ -74,7 +95,8 @@ def table_rows(results, labels):
                      lambda l, n=n: robots(l, n), "-"))
     rows += [
         ("circle", "circle, lockstep at 1 kHz (simulated s / wall s)",
-         lambda l: fmt(get(l, "circle", "sim_s_per_wall_s"), ".3f"), ">= 1"),
+         lambda l: marked(fmt(get(l, "circle", "sim_s_per_wall_s"), ".3f"), get(l, "circle")),
+         ">= 1"),
         ("inprocess", "circle, in-process without ROS (simulated s / wall s)",
          lambda l: "n/a" if get(l, "inprocess", "available") is False else
          fmt(get(l, "inprocess", "sim_s_per_wall_s"), ".2f"), ">= 3"),
@@ -118,6 +140,8 @@ def run_stamp(run):
     plant = run.get("plant")
     plant_text = (f"the {plant} plant, 1 arm (no seed)" if plant
                   else "plant not recorded by this run")
+    if (run["results"].get("this") or {}).get("realistic"):
+        plant_text += " (the realistic-plant rows: this tree's default plant, seed 0)"
     return (f"{trees}; {plant_text}; profile: the launch files' defaults (the circle: the "
             f"thesis gains)")
 
