@@ -18,7 +18,7 @@ from panda_sim.features import controller_config
 from panda_sim.sim.parameters import SIMULATOR_PARAMETERS
 from panda_sim.sim.state_monitor_parameters import STATE_MONITOR_PARAMETERS
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
 _spec = importlib.util.spec_from_file_location(
     "render_parameters", os.path.join(ROOT, "tools", "render_parameters.py"))
 tool = importlib.util.module_from_spec(_spec)

@@ -9,7 +9,7 @@ import pytest
 from panda_sim.experiments import benchmark_table
 from panda_sim.experiments import results_docs as rd
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 RESULTS = os.path.join(ROOT, rd.RESULTS_DIR)
 
 

@@ -22,7 +22,7 @@ from panda_sim.model import robot_modes
 from panda_sim.model.panda_model import NEUTRAL_Q_RAD
 from panda_sim.experiments.inprocess import node_world, snapshot_of as snapshot, torque_command
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+ROOT = pathlib.Path(__file__).resolve().parents[3]
 sys.path.insert(0, str(ROOT / "test" / "integration"))
 import main_job_figures as fig  # noqa: E402
 

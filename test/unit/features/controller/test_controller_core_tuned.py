@@ -8,7 +8,7 @@ admittance moves at ``(|f| - dead band) / D_v``.
 import numpy as np
 import pytest
 
-from test_controller_core import START, controller, make, run
+from unit.features.controller.test_controller_core import START, controller, make, run
 
 from panda_sim.features.controller_config import resolve_tuning_values, tuning_from_values
 

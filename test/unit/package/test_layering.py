@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-PACKAGE_DIR = Path(__file__).resolve().parents[2] / "src" / "panda_sim"
+PACKAGE_DIR = Path(__file__).resolve().parents[3] / "src" / "panda_sim"
 ROOMS = ("model", "sim", "features", "experiments", "ros")
 ALLOWED = {
     "model": {"model"},

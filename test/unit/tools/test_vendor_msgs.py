@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 #: full name -> md5sum, from the reference sheets (franka_core_msgs.md, franka_interface_compat.md)
 REFERENCE_MD5 = {
     "franka_core_msgs/RobotState": "5b1c24f59317c607d71ccadfc0800957",

@@ -22,7 +22,7 @@ from panda_sim.features.controller_config import (STATIC_DEFAULTS, TUNING_DEFAUL
                                              tuning_description, tuning_from_values)
 from panda_sim.features.paths import path_from_params
 
-ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
+ROOT = os.path.join(os.path.dirname(__file__), "..", "..", "..", "..")
 Snap = namedtuple("Snap", "time_s T_base_ee twist jacobian mass_matrix")
 J = np.zeros((6, 7))
 J[:6, :6] = np.eye(6)

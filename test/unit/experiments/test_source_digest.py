@@ -120,7 +120,7 @@ def test_a_run_without_a_digest_is_stale_and_says_why(tmp_path):
 
 
 def test_this_checkout_is_hashed_from_git_and_matches_itself():
-    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
     stamp = sd.source_stamp(root)
     assert stamp["commit"] and len(stamp["commit"]) == 40
     assert "src/panda_sim/experiments/source_digest.py" in stamp["files"]

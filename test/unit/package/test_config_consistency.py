@@ -8,7 +8,7 @@ import yaml
 
 from panda_sim.sim.parameters import SIM_DEFAULTS
 
-ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
+ROOT = os.path.join(os.path.dirname(__file__), "..", "..", "..")
 
 
 def _load_yaml(relative):

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 _spec = importlib.util.spec_from_file_location("test_summary", ROOT / "tools" / "test_summary.py")
 ts = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(ts)
@@ -290,4 +290,4 @@ def test_every_pytest_directory_of_the_repository_is_expected():
     suites = {s.name: s for s in ts.pytest_suites(ROOT)}
     assert {"unit", "experiments", "screenshot"} <= set(suites)
     assert "integration" not in suites
-    assert "test/unit/test_test_summary.py" in suites["unit"].test_files
+    assert "test/unit/tools/test_test_summary.py" in suites["unit"].test_files

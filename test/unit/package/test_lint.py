@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 from pyflakes import api, messages
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 TREES = ("src", "scripts", "tools", "test")
 #: flake8's codes of the pyflakes messages a ``# noqa: CODE`` may name
 CODES = {

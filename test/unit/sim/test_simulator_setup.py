@@ -22,7 +22,7 @@ OTHER_VALUES = {
     "robots": [{"name": "robot1", "base_position": [0.0, 1.0, 0.0]}],
     "obstacles": [{"name": "wall", "position": [0.5, 0.0, 0.3], "size": [0.05, 0.5, 0.5]}],
     "robot_namespace": "another_namespace",
-    "plant_file": os.path.join(os.path.dirname(__file__), "data", "plant_file.json"),
+    "plant_file": os.path.join(os.path.dirname(__file__), "..", "data", "plant_file.json"),
 }
 #: where a parameter matters only with another value of a second one: the realistic plant
 #: (the default) always has the identified friction

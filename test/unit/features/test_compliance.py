@@ -723,7 +723,7 @@ def test_thesis_profile_accelerates_a_free_point_mass():
 # -- documentation ------------------------------------------------------------------------
 
 def test_state_diagram_in_docstring_and_docs_agree():
-    root = pathlib.Path(__file__).resolve().parents[2]
+    root = pathlib.Path(__file__).resolve().parents[3]
     docs = root / "docs" / "compliance_state_machine.md"
     pattern = re.compile(r"```mermaid\n(.*?)\n```", re.S)
     in_doc = pattern.findall(docs.read_text())

@@ -30,7 +30,7 @@ from panda_sim.sim.plants import plant_by_name
 from panda_sim.sim.pybullet_arm import PyBulletWorld
 from panda_sim.sim.simulated_robot import RobotParams, SimulatedRobot
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "integration"))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "integration"))
 import thesis_law as law  # noqa: E402
 
 DT_S = 1e-3

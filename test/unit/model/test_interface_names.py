@@ -11,7 +11,7 @@ import pytest
 from panda_sim.model import interface_names as names
 from panda_sim.model.interface_names import RobotNames, in_namespace, private, robot_root
 
-SRC = Path(__file__).resolve().parents[2] / "src" / "panda_sim"
+SRC = Path(__file__).resolve().parents[3] / "src" / "panda_sim"
 
 ROBOT = RobotNames()
 

@@ -9,7 +9,7 @@ from collections import namedtuple
 import numpy as np
 import pytest
 
-from test_controller_core import START, PointMass, controller, make
+from unit.features.controller.test_controller_core import START, PointMass, controller, make
 
 from panda_sim.features.control_period_checks import damping_period_limits_s
 from panda_sim.features.operational_space_control import OperationalSpaceController

@@ -1,0 +1,1 @@
+"""The unit tests (no ROS master), one room per source room of src/panda_sim."""

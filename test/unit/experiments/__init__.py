@@ -1,0 +1,1 @@
+"""Tests of src/panda_sim/experiments/ (the in-process runner, sweeps, metrics and reports)."""

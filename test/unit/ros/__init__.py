@@ -1,0 +1,1 @@
+"""Tests of what src/panda_sim/ros/ computes without a ROS master (messages, parameters)."""
