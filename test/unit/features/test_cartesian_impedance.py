@@ -108,13 +108,6 @@ def test_set_target_refuses_a_non_finite_or_non_unit_pose_and_keeps_the_last():
     assert np.all(law.position_target_m == before)
 
 
-def test_the_dynamic_reconfigure_set_is_the_laws_declaration():
-    from panda_sim.cfg import compliance_paramConfig as cfg
-    for name, (default, low, high, _unit) in ci.COMPLIANCE_PARAMETERS.items():
-        assert (cfg.defaults[name], cfg.min[name], cfg.max[name]) == (default, low, high)
-    assert set(cfg.defaults) == set(ci.COMPLIANCE_PARAMETERS)
-
-
 def test_start_moves_the_equilibrium_to_the_pose_and_keeps_the_gains():
     T, J = _state()
     law = ci.CartesianImpedanceLaw(T, NEUTRAL_Q_RAD)

@@ -1,19 +1,10 @@
-"""The force-sign convention, defined once: the simulator's estimate and the controller's
-reading of it name the same conventions, and the conversion undoes the estimator's factor."""
+"""The force-sign convention, defined once: the conversion undoes the estimator's factor.
+(Both nodes declare the same conventions: package/test_config_consistency.py.)"""
 import numpy as np
 import pytest
 
-from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS
 from panda_sim.model.force_sign import (ENVIRONMENT_ON_ROBOT, FORCE_SIGN_NAMES, FORCE_SIGNS,
                                         ROBOT_ON_ENVIRONMENT, force_env_on_robot_n)
-from panda_sim.sim.parameters import SIMULATOR_PARAMETERS
-
-
-def test_both_nodes_declare_the_same_conventions_and_default():
-    sim, ctrl = SIMULATOR_PARAMETERS["force_sign"], CONTROLLER_PARAMETERS["force_sign"]
-    assert sim.choices == ctrl.choices == FORCE_SIGN_NAMES == (
-        "environment_on_robot", "robot_on_environment")
-    assert sim.default == ctrl.default == ENVIRONMENT_ON_ROBOT
 
 
 @pytest.mark.parametrize("convention", FORCE_SIGN_NAMES)

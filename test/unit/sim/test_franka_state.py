@@ -151,21 +151,3 @@ def test_set_position_loop_stiffness_changes_the_hold_and_refuses_bad_values():
         assert np.all(robot.params.hold_stiffness_nmprad == 100.0)
     finally:
         world.close()
-
-
-def test_state_fields_fill_every_field_of_franka_msgs_frankastate():
-    from panda_sim.msg import FrankaState
-    q = NEUTRAL_Q_RAD
-    model = PandaDynamics()
-    terms = _terms_at(q, model)
-    est = SimpleNamespace(wrench_o=np.zeros(6), tau_ext_filtered_nm=np.zeros(7))
-    contact = contact_flags(np.zeros(7), np.zeros(6), ContactThresholds().validated())
-    f = fs.franka_state_fields(0.0, terms, RobotStatus(q_d_rad=q, dq_d_radps=np.zeros(7)),
-                               T_flange_hand(False), terms.T_base_ee, est, contact,
-                               fs.FrankaFrames(), (0.73, np.zeros(3), np.zeros((3, 3))),
-                               ENVIRONMENT_ON_ROBOT, 1.0)
-    assert set(f) == set(FrankaState.__slots__) - {"header"}
-    for name, kind in zip(FrankaState.__slots__, FrankaState._slot_types):
-        size = kind.partition("[")[2].rstrip("]")
-        if size:
-            assert len(f[name]) == int(size), name

@@ -1,10 +1,11 @@
-"""scale_into_limits: the command keeps its direction and the total stays within the limits."""
+"""scale_into_limits: the command keeps its direction and the total stays within the limits;
+shape_torque: clipped to the limits and rate limited."""
 import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
 from panda_sim.model.panda_model import PANDA_LIMITS
-from panda_sim.model.torque_shaping import scale_into_limits
+from panda_sim.model.torque_shaping import scale_into_limits, shape_torque
 
 TAU_MAX = PANDA_LIMITS.tau_max_nm
 
@@ -52,3 +53,15 @@ def test_property_direction_and_limits(tau, g):
     np.testing.assert_allclose(out, scale * tau)
     # within the limits wherever gravity leaves room (|g| < 10 Nm < 12 Nm everywhere here)
     assert np.all(np.abs(out + g) <= TAU_MAX + 1e-9)
+
+
+def test_torque_is_clipped_and_rate_limited():
+    prev = np.zeros(7)
+    tau, sat = shape_torque(np.full(7, 500.0), prev, TAU_MAX, np.full(7, 1000.0), 1e-3)
+    np.testing.assert_allclose(tau, np.ones(7))  # 1000 Nm/s for 1 ms
+    assert sat.all()
+    prev = np.array([86.5, 0, 0, 0, 11.8, 0, 0])
+    tau, sat = shape_torque(np.array([100.0, 0.5, 0, 0, 50.0, 0, 0]), prev, TAU_MAX,
+                            np.full(7, 1000.0), 1e-3)
+    np.testing.assert_allclose(tau, [87.0, 0.5, 0, 0, 12.0, 0, 0])
+    np.testing.assert_array_equal(sat, [True, False, False, False, True, False, False])
