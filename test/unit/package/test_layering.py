@@ -3,6 +3,13 @@
 model/ imports no other room; sim/ and features/ import model/ only (never each other);
 experiments/ may import model/, sim/ and features/; only ros/ imports ros/, and only ros/
 imports rospy, rosbag, actionlib, dynamic_reconfigure or generated message classes.
+
+The unit tests follow the same rule by room: a test under test/unit/<room>/ imports what
+<room> may (test/unit/features/controller/ is features/). The other test rooms: system/
+(behaviour across rooms, in-process) imports what experiments/ may; package/ and tools/ (the
+tree, its manifest and its scripts) may import every room and generated messages; the shared
+helpers at test/unit/ import what experiments/ may. No test outside test/unit/ros/ imports
+rospy, rosbag, actionlib or the other ROS libraries.
 """
 import ast
 from pathlib import Path
@@ -10,6 +17,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE_DIR = Path(__file__).resolve().parents[3] / "src" / "panda_sim"
+UNIT_DIR = Path(__file__).resolve().parents[1]
 ROOMS = ("model", "sim", "features", "experiments", "ros")
 ALLOWED = {
     "model": {"model"},
@@ -43,14 +51,26 @@ def room_of_module(name):
     return parts[1]
 
 
-def violations(source, room):
-    """The forbidden imports of one module's source, as readable lines."""
+#: the test rooms that are no source room: what each may import (rooms, generated messages)
+TEST_ROOMS = {
+    "system": (ALLOWED["experiments"], False),
+    "package": (set(ROOMS), True),
+    "tools": (set(ROOMS), True),
+}
+
+
+def violations(source, room, allowed=None, generated_ok=None):
+    """The forbidden imports of one module's source, as readable lines: ``room``'s rule, or
+    the rooms ``allowed`` and whether generated messages are (``generated_ok``)."""
+    allowed = ALLOWED[room] if allowed is None else allowed
+    generated_ok = room == "ros" if generated_ok is None else generated_ok
     found = []
     for lineno, name in imported_modules(ast.parse(source)):
         top = name.split(".")[0]
         generated = any(name.endswith(s) or s + "." in name for s in GENERATED_SUFFIXES)
-        if room != "ros" and (top in ROS_ONLY_MODULES or generated
-                              or top.endswith("_msgs") or top.endswith("_srvs")):
+        ros_library = top in ROS_ONLY_MODULES
+        if room != "ros" and (ros_library or not generated_ok and (
+                generated or top.endswith("_msgs") or top.endswith("_srvs"))):
             found.append(f"line {lineno}: imports {name} (ROS code belongs in ros/)")
             continue
         target = room_of_module(name)
@@ -60,9 +80,23 @@ def violations(source, room):
             if name.count(".") == 1 and target not in ("msg", "srv", "cfg"):
                 found.append(f"line {lineno}: imports {name}, which is in no room")
             continue
-        if target not in ALLOWED[room]:
+        if target not in allowed:
             found.append(f"line {lineno}: {room}/ imports {name} ({target}/)")
     return found
+
+
+def room_of_test(rel):
+    """The test room of a file under test/unit (``rel`` relative to it): its source room, a
+    room of TEST_ROOMS, or "" for the shared helpers at the top."""
+    return rel.parts[0] if len(rel.parts) > 1 else ""
+
+
+def violations_of_test(source, test_room):
+    """The forbidden imports of one unit test's source (see the module's docstring)."""
+    if test_room in ROOMS:
+        return violations(source, test_room)
+    allowed, generated_ok = TEST_ROOMS.get(test_room, (ALLOWED["experiments"], False))
+    return violations(source, test_room or "helpers", allowed, generated_ok)
 
 
 def modules():
@@ -82,6 +116,48 @@ def test_imports_follow_the_rooms(path):
     room = rel.parts[0] if len(rel.parts) > 1 else "model"   # the package's __init__: no imports
     assert not violations(path.read_text(encoding="utf-8"), room), \
         f"{rel}: " + "; ".join(violations(path.read_text(encoding="utf-8"), room))
+
+
+def unit_tests():
+    return sorted(p for p in UNIT_DIR.rglob("*.py"))
+
+
+def test_every_test_room_is_a_source_room_or_says_what_it_holds():
+    rooms = {d.name for d in UNIT_DIR.iterdir() if d.is_dir() and (d / "__init__.py").is_file()}
+    assert rooms == set(ROOMS) | set(TEST_ROOMS)
+    for d in rooms:
+        assert ast.get_docstring(ast.parse((UNIT_DIR / d / "__init__.py").read_text())), d
+
+
+@pytest.mark.parametrize("path", unit_tests(), ids=lambda p: str(p.relative_to(UNIT_DIR)))
+def test_unit_tests_import_what_their_room_may(path):
+    rel = path.relative_to(UNIT_DIR)
+    found = violations_of_test(path.read_text(encoding="utf-8"), room_of_test(rel))
+    assert not found, f"test/unit/{rel}: " + "; ".join(found)
+
+
+@pytest.mark.parametrize("test_room, source, expected", [
+    ("model", "from panda_sim.sim.plants import plant_by_name\n", "model/ imports"),
+    ("features", "import rospy\n", "ROS code"),
+    ("sim", "from panda_sim.msg import FrankaState\n", "ROS code"),
+    ("system", "from panda_sim.ros import state_messages\n", "system/ imports"),
+    ("system", "import rosbag\n", "ROS code"),
+    ("tools", "import actionlib\n", "ROS code"),
+    ("", "import rospy\n", "ROS code"),
+])
+def test_a_forbidden_edge_of_a_test_is_named(test_room, source, expected):
+    found = violations_of_test(source, test_room)
+    assert found and expected in found[0], found
+
+
+@pytest.mark.parametrize("test_room, source", [
+    ("ros", "import rospy\nfrom panda_sim.msg import RobotState\n"),
+    ("system", "from panda_sim.experiments import inprocess\nfrom panda_sim.sim import plants\n"),
+    ("tools", "from franka_msgs.msg import Errors\nfrom panda_sim.ros import params\n"),
+    ("features", "from panda_sim.model import cubic\nfrom panda_sim.features import paths\n"),
+])
+def test_allowed_edges_of_a_test_pass(test_room, source):
+    assert violations_of_test(source, test_room) == []
 
 
 @pytest.mark.parametrize("room, source, expected", [
