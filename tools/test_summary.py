@@ -8,7 +8,8 @@ The suites a run must see come from the tree, not from a list kept by hand:
   test case per ``<test>`` node: did it run and write its results) and the test node itself
   writes ``rosunit-<test-name>.xml`` with the real test cases. The test names are read from the
   launch file with roslaunch's own loader (args and includes resolved, as rostest does).
-* every other directory ``test/<name>/`` holding ``test_*.py`` files is a pytest suite;
+* every other directory ``test/<name>/`` holding ``test_*.py`` files (in it or in its
+  subdirectories, e.g. ``test/unit/sim/test_gripper.py``) is a pytest suite;
   tools/test.sh runs it with ``--junitxml pytest-<name>.xml`` and writes pytest's exit code to
   ``pytest-<name>.rc``. Each of its ``test_*.py`` files must show up in that file.
 
@@ -25,7 +26,8 @@ code is 0 only when nothing failed and every suite reported.
 ``PANDA_SIM_TEST_ONLY`` (development only: space- or comma-separated rostest stems and pytest
 directory names) restricts the plan and the expected suites; such a run never exits 0.
 
-Standard library only, apart from roslaunch's loader for the test names (imported on use).
+Standard library only, apart from roslaunch's loader for the test names (imported on use); the
+JUnit files are read by tools/junit_results.py.
 
 Usage:
   test_summary.py plan ROOT             the suites to run: "rostest STEM" / "pytest test/NAME"
@@ -34,43 +36,17 @@ Usage:
 import argparse
 import os
 import sys
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from junit_results import Counts, JunitError, file_seen, read_junit  # noqa: E402
 
 ONLY_ENV = "PANDA_SIM_TEST_ONLY"
 #: pytest's exit codes (pytest.ExitCode)
 PYTEST_EXIT = {0: "all passed", 1: "tests failed", 2: "interrupted (e.g. a collection error)",
                3: "internal error", 4: "usage error", 5: "no tests collected"}
 RESTRICTED_EXIT = 2
-
-
-@dataclass
-class Counts:
-    passed: int = 0
-    failed: int = 0
-    skipped: int = 0
-
-    def add(self, other):
-        self.passed += other.passed
-        self.failed += other.failed
-        self.skipped += other.skipped
-
-    @property
-    def total(self):
-        return self.passed + self.failed + self.skipped
-
-
-@dataclass
-class Junit:
-    """One JUnit file: its test cases' counts, the files they came from, the failure texts."""
-    counts: Counts = field(default_factory=Counts)
-    files: set = field(default_factory=set)
-    failures: list = field(default_factory=list)   # "name: first line of the message"
-
-
-class JunitError(Exception):
-    """A result file that is missing, empty, unparsable or holds no test case."""
 
 
 @dataclass(frozen=True)
@@ -117,51 +93,6 @@ class Report:
         if counts.total:
             self.lines.append(f"{suite}: {counts.passed} passed, {counts.failed} failed, "
                               f"{counts.skipped} skipped")
-
-
-# -- reading JUnit files -----------------------------------------------------------------------
-def _first_line(element):
-    text = (element.get("message") or element.text or element.get("type") or "").strip()
-    return text.splitlines()[0] if text else "(no message)"
-
-
-def read_junit(path):
-    """The test cases of a JUnit file (rosunit's, rostest's or pytest's); :class:`JunitError`
-    when it is missing, empty, unparsable or holds none."""
-    path = Path(path)
-    if not path.is_file():
-        raise JunitError(f"{path.name} is missing")
-    if path.stat().st_size == 0 or not path.read_bytes().strip():
-        raise JunitError(f"{path.name} is empty")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as e:
-        raise JunitError(f"{path.name} is not valid XML ({e})") from None
-    if root.tag not in ("testsuite", "testsuites"):
-        raise JunitError(f"{path.name} holds no testsuite (root element <{root.tag}>)")
-    out = Junit()
-    for case in root.iter("testcase"):
-        bad = [c for c in case if c.tag in ("failure", "error")]
-        if bad:
-            out.counts.failed += 1
-            out.failures.append(f"{case.get('name', '?')}: {_first_line(bad[0])}")
-        elif any(c.tag == "skipped" for c in case):
-            out.counts.skipped += 1
-        else:
-            out.counts.passed += 1
-        if case.get("file"):
-            out.files.add(case.get("file"))
-        elif case.get("classname"):   # pytest without the file attribute: test.unit.test_x[.Class]
-            out.files.add(case.get("classname"))
-    if out.counts.total == 0:
-        raise JunitError(f"{path.name} holds no test case")
-    return out
-
-
-def _file_seen(test_file, seen):
-    """Whether ``test_file`` (test/unit/test_x.py) shows up in a JUnit file's test cases."""
-    module = test_file[:-3].replace("/", ".") if test_file.endswith(".py") else test_file
-    return any(s == test_file or s == module or s.startswith(module + ".") for s in seen)
 
 
 # -- the suites the tree defines ----------------------------------------------------------------
@@ -257,7 +188,7 @@ def summarize_pytest(suite, results, report):
     if rc == 1 and junit.counts.failed == 0:
         report.problem(label, "pytest exited 1 but its results show no failure")
     for f in suite.test_files:
-        if not _file_seen(f, junit.files):
+        if not file_seen(f, junit.files):
             report.problem(label, f"no test case from {f}")
     report.suite_counts(label, junit.counts)
     report.failures += [f"{label}: {f}" for f in junit.failures]

@@ -267,6 +267,34 @@ def test_main_a_new_test_file_is_expected_at_once(tmp_path, capsys, monkeypatch)
     assert "no test case from test/unit/test_new.py" in out
 
 
+def test_a_test_file_in_a_subdirectory_belongs_to_its_suite_and_must_report(tmp_path, capsys,
+                                                                             monkeypatch):
+    root, res = make_tree(tmp_path)
+    (root / "test" / "unit" / "sim").mkdir()
+    (root / "test" / "unit" / "sim" / "test_c.py").write_text("def test_c():\n    pass\n")
+    (root / "test" / "unit" / "sim" / "helper.py").write_text("")
+    assert ts.pytest_suites(root) == [
+        ts.PytestSuite("unit", ("test/unit/sim/test_c.py", "test/unit/test_a.py"))]
+    write_tree_results(res, suite_xml(case("a")))
+    rc, lines = run_main(root, res, capsys, monkeypatch)
+    assert rc == 1 and "no test case from test/unit/sim/test_c.py" in "\n".join(lines)
+    # reported by file (xunit1) or by classname only (xunit2): seen, and counted
+    for nested in (case("test_c", file="test/unit/sim/test_c.py"),
+                   '<testcase classname="test.unit.sim.test_c" name="test_c" />'):
+        (res / "pytest-unit.xml").write_text(
+            suite_xml(case("test_a", file="test/unit/test_a.py"), nested, wrap=True))
+        rc, lines = run_main(root, res, capsys, monkeypatch)
+        assert rc == 0 and lines[-1] == "3 passed, 0 failed"
+        assert "  pytest test/unit: 2 passed, 0 failed, 0 skipped" in lines
+
+
+def test_a_suite_whose_tests_are_all_in_subdirectories_is_still_a_suite(tmp_path):
+    (tmp_path / "test" / "unit" / "ros").mkdir(parents=True)
+    (tmp_path / "test" / "unit" / "ros" / "test_d.py").write_text("")
+    (tmp_path / "test" / "unit" / "data").mkdir()
+    assert ts.pytest_suites(tmp_path) == [ts.PytestSuite("unit", ("test/unit/ros/test_d.py",))]
+
+
 def test_main_restricted_run_never_exits_0(tmp_path, capsys, monkeypatch):
     root, res = make_tree(tmp_path)
     write_tree_results(res, suite_xml(case("a")))
