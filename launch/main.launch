@@ -22,7 +22,7 @@
   <!-- the tuned profile's gains in real time: omega_n 15 rad/s, critically damped, instead of
        its 40 rad/s (docs/tuned_profile.md: 16 ms of loop delay). On a loaded 2-core machine the
        state-to-command delay of two Python nodes reaches 10-30 ms; at 40 rad/s that is a wrist
-       velocity reflex within a second (test/unit/test_real_time_delay.py), at 15 rad/s the
+       velocity reflex within a second (test/unit/system/test_real_time_delay.py), at 15 rad/s the
        circle stays within a few millimetres of its path. lockstep:=true has no such delay:
        pass the profile's own gains (osc_kp_pos_per_s2:=1600 ...) there if wanted. -->
   <arg name="osc_kp_pos_per_s2" default="225.0"/>

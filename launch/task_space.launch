@@ -4,7 +4,7 @@
      "basic_control" (6-DoF MOVE_ROTATE_3D, at the start pose); the goal is taken on MOUSE_UP
      (goal_on_drag:=true follows while dragging). Control at 1 kHz (rate_hz): the thesis's
      100 Hz (its publish_rate) is unstable on the identified arm's light wrist (D_ori T / I =
-     1 x 0.01 / 0.008 with one sample of delay; test/unit/test_thesis_gains.py); it was tuned
+     1 x 0.01 / 0.008 with one sample of delay; test/unit/system/test_thesis_gains.py); it was tuned
      on panda_simulator's arm, whose joint damping keeps it stable: rate_hz:=100 plant:=gazebo
      runs it as the thesis did.
 

@@ -63,7 +63,7 @@ class RostestSuite:
 @dataclass(frozen=True)
 class PytestSuite:
     name: str                 # test/<name>
-    test_files: tuple         # paths relative to the root, e.g. "test/unit/test_cubic.py"
+    test_files: tuple         # paths relative to the root, e.g. "test/unit/model/test_cubic.py"
 
     @property
     def junit_file(self):

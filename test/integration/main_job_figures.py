@@ -1,6 +1,6 @@
 """The main job's figures (``make run``: main.launch's circle), from end-effector positions
 (no rospy): shared by the rostest (main_job.test) and the in-process test
-(test/unit/test_main_job_circle.py).
+(test/unit/system/test_main_job_circle.py).
 
 * coverage: the fraction of the circle's diameter the hand spans along y and z
   (:func:`thesis_law.circle_coverage`);

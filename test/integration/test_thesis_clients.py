@@ -10,7 +10,7 @@ a. the A.1 client, started with its goal at the current pose, holds still: the E
    than 2 mm over 5 s;
 b. a MOUSE_UP feedback on the "basic_control" marker 12 cm above: the client takes it as its
    goal and the EE gets within 1 cm of it in at most 10 s of wall time, without a reflex, and
-   stays within 1 cm over the next 3 s (offline, test/unit/test_thesis_gains.py: within 1 cm
+   stays within 1 cm over the next 3 s (offline, test/unit/system/test_thesis_gains.py: within 1 cm
    in about 2.4 s);
 c. the A.3 client runs its circle for two laps without a reflex or an error flag, and over the
    second lap the EE covers at least 70 % of the circle's diameter along y and along z. Its

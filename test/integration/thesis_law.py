@@ -1,7 +1,7 @@
 """The control law and the circle of the thesis's appendix scripts (A.1 and A.3), numpy only.
 
 Shared by the rostest clients (thesis_a1_client.py, thesis_a3_client.py) and the offline unit
-test (test/unit/test_thesis_gains.py), so that both run the same law and measure the circle
+test (test/unit/system/test_thesis_gains.py), so that both run the same law and measure the circle
 the same way. Nothing here imports rospy or
 panda_sim: a script written for panda_simulator would not have either.
 
