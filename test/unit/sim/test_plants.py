@@ -1,10 +1,12 @@
-"""The plants: a realistic arm that is not its model, and what its sensors measure."""
+"""The plants: a realistic arm that is not its model, what its sensors measure, and a plant file
+of draws (nominal numbers: the identified arm; a bad one named)."""
 import numpy as np
 import pytest
 
 from panda_sim.sim.contact_monitor import ContactThresholds
 from panda_sim.model.dynamics import PandaDynamics
 from panda_sim.sim.external_force_estimator import EstimatorParams, wrench_from_joint_torques
+from panda_sim.sim import plants
 from panda_sim.sim.joint_sensors import JointSensors
 from panda_sim.model.panda_model import IDENTIFIED_INERTIALS, NEUTRAL_Q_RAD
 from panda_sim.sim.plants import (PERTURBED_LINKS, PLANT_NAMES, REAL_PANDA_AT_REST_RESIDUAL_N,
@@ -148,3 +150,19 @@ def test_the_realistic_arm_holds_and_its_estimate_shows_the_offset():
         assert 0.2 < f < 5.0
     finally:
         world.close()
+
+
+def test_a_plant_file_of_nominal_numbers_is_the_identified_arm_and_bad_ones_are_named():
+    links = plants.PERTURBED_LINKS
+    nominal = dict(mass_factor={k: 1.0 for k in links}, inertia_factor={k: 1.0 for k in links},
+                   com_offset_m={k: [0.0, 0.0, 0.0] for k in links}, payload_kg=0.0,
+                   friction_scale=1.0, static_friction_scale=1.0, torque_noise_std_nm=0.0,
+                   torque_bias_nm=[0.0] * 7, velocity_noise_std_radps=0.0, noise_seed=3)
+    p = plants.plant_from_draws(nominal)
+    assert p.inertials == IDENTIFIED_INERTIALS
+    assert np.allclose(p.static_friction.breakaway_nm, plants.REALISTIC_BREAKAWAY_NM)
+    with pytest.raises(ValueError, match="missing"):
+        plants.plant_from_draws({k: v for k, v in nominal.items() if k != "payload_kg"})
+    with pytest.raises(ValueError, match="panda_link2"):
+        plants.plant_from_draws(dict(nominal, mass_factor=dict(nominal["mass_factor"],
+                                                               panda_link2=-1.0)))
