@@ -136,30 +136,6 @@ def test_unit_tests_import_what_their_room_may(path):
     assert not found, f"test/unit/{rel}: " + "; ".join(found)
 
 
-@pytest.mark.parametrize("test_room, source, expected", [
-    ("model", "from panda_sim.sim.plants import plant_by_name\n", "model/ imports"),
-    ("features", "import rospy\n", "ROS code"),
-    ("sim", "from panda_sim.msg import FrankaState\n", "ROS code"),
-    ("system", "from panda_sim.ros import state_messages\n", "system/ imports"),
-    ("system", "import rosbag\n", "ROS code"),
-    ("tools", "import actionlib\n", "ROS code"),
-    ("", "import rospy\n", "ROS code"),
-])
-def test_a_forbidden_edge_of_a_test_is_named(test_room, source, expected):
-    found = violations_of_test(source, test_room)
-    assert found and expected in found[0], found
-
-
-@pytest.mark.parametrize("test_room, source", [
-    ("ros", "import rospy\nfrom panda_sim.msg import RobotState\n"),
-    ("system", "from panda_sim.experiments import inprocess\nfrom panda_sim.sim import plants\n"),
-    ("tools", "from franka_msgs.msg import Errors\nfrom panda_sim.ros import params\n"),
-    ("features", "from panda_sim.model import cubic\nfrom panda_sim.features import paths\n"),
-])
-def test_allowed_edges_of_a_test_pass(test_room, source):
-    assert violations_of_test(source, test_room) == []
-
-
 @pytest.mark.parametrize("room, source, expected", [
     ("sim", "from panda_sim.features.paths import CubicPath\n", "sim/ imports"),
     ("features", "import panda_sim.sim.plants\n", "features/ imports"),
@@ -171,9 +147,14 @@ def test_allowed_edges_of_a_test_pass(test_room, source):
     ("model", "from geometry_msgs.msg import Pose\n", "ROS code"),
     ("features", "def f():\n    from dynamic_reconfigure.server import Server\n", "ROS code"),
     ("sim", "from panda_sim import loose_module\n", "in no room"),
+    # test rooms (a source room's tests follow its rule; "": the shared helpers)
+    ("system", "from panda_sim.ros import state_messages\n", "system/ imports"),
+    ("system", "import rosbag\n", "ROS code"),
+    ("tools", "import actionlib\n", "ROS code"),
+    ("", "import rospy\n", "ROS code"),
 ])
 def test_a_forbidden_edge_is_named(room, source, expected):
-    found = violations(source, room)
+    found = violations_of_test(source, room)
     assert found and expected in found[0], found
 
 
@@ -182,9 +163,11 @@ def test_a_forbidden_edge_is_named(room, source, expected):
     ("experiments", "from panda_sim.features import paths\nfrom panda_sim.sim import plants\n"),
     ("ros", "import rospy\nfrom panda_sim.msg import RobotState\nfrom panda_sim.ros import params\n"),
     ("features", "import numpy as np\nfrom panda_sim.model import cubic\n"),
+    ("system", "from panda_sim.experiments import inprocess\nfrom panda_sim.sim import plants\n"),
+    ("tools", "from franka_msgs.msg import Errors\nfrom panda_sim.ros import params\n"),
 ])
 def test_allowed_edges_pass(room, source):
-    assert violations(source, room) == []
+    assert violations_of_test(source, room) == []
 
 
 def private_reaches(source):
