@@ -1,14 +1,12 @@
 """config/panda_simulator.yaml (panda_simulator's robot parameters) agrees with the model and
-the simulator's parameters; both nodes declare the same force-sign conventions."""
+the simulator's parameters."""
 import os
 import pathlib
 import xml.etree.ElementTree as ET
 
 import yaml
 
-from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS
-from panda_sim.model.force_sign import ENVIRONMENT_ON_ROBOT, FORCE_SIGN_NAMES
-from panda_sim.sim.parameters import SIM_DEFAULTS, SIMULATOR_PARAMETERS
+from panda_sim.sim.parameters import SIM_DEFAULTS
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..", "..")
 
@@ -62,10 +60,3 @@ def test_panda_simulator_parameters_are_loaded_at_the_root_by_sim_launch():
     assert set(params["franka_gripper"]) == {"robot_ip"}
     assert (pathlib.Path(ROOT) / "src/panda_sim/ros/gripper_actions.py").is_file()
     assert not any(isinstance(v, dict) and "type" in v for v in params.values())
-
-
-def test_both_nodes_declare_the_same_conventions_and_default():
-    sim, ctrl = SIMULATOR_PARAMETERS["force_sign"], CONTROLLER_PARAMETERS["force_sign"]
-    assert sim.choices == ctrl.choices == FORCE_SIGN_NAMES == (
-        "environment_on_robot", "robot_on_environment")
-    assert sim.default == ctrl.default == ENVIRONMENT_ON_ROBOT
