@@ -9,7 +9,8 @@ Five rooms, each a subpackage:
 * :mod:`panda_sim.ros`: the nodes and everything that imports rospy, rosbag, actionlib,
   dynamic_reconfigure or message classes.
 
-sim and features never import each other; only ros imports ros (test/unit/test_layering.py).
+sim and features never import each other; only ros imports ros
+(test/unit/package/test_layering.py).
 """
 
 # The generated messages (panda_sim.msg, panda_sim.srv) live in the catkin devel/install

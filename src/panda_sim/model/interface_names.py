@@ -1,8 +1,8 @@
 """Every topic, service and action name of the nodes, spelled once (plain strings, no ROS).
 
 The nodes (``panda_sim.ros``), the experiment plan, the parameter tables' descriptions and the
-docs generators take their names from here; ``test/unit/test_interface_names.py`` spells the
-names of panda_simulator, franka_ros_interface and franka_ros literally against this module.
+docs generators take their names from here; ``test/unit/model/test_interface_names.py`` spells
+the names of panda_simulator, franka_ros_interface and franka_ros literally against this module.
 
 Where a name lives:
 

@@ -1,7 +1,7 @@
 """The robot's modes: franka_core_msgs/RobotState's ROBOT_MODE_* numbers, as plain ints.
 
 The message defines them (msg/RobotState.msg); this is the one table the rospy-free rooms use,
-kept equal to the generated constants by test/unit/test_robot_modes.py.
+kept equal to the generated constants by test/unit/ros/test_robot_modes.py.
 """
 OTHER = 0
 IDLE = 1
