@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- The controller node alone (scripts/panda_controller), against a running simulator (or any
      robot on panda_simulator's topics). Every controller parameter is an arg here with its
-     default: the generated blocks come from panda_sim.features.controller_parameters
+     default: the generated blocks come from panda_sim.features.controller.controller_parameters
      (docs/parameters.md); the feature launch files (task_space, workspace_limit, path,
      compliance, all_features) include this file with pass_all_args. -->
 <launch>

@@ -4,7 +4,7 @@
     python3 tools/render_parameters.py           # rewrite what differs
     python3 tools/render_parameters.py --check   # exit 1 if a generated file differs
 
-The tables: panda_sim.sim.parameters, panda_sim.features.controller_parameters,
+The tables: panda_sim.sim.parameters, panda_sim.features.controller.controller_parameters,
 panda_sim.sim.state_monitor_parameters. Generated whole: config/sim.yaml, config/controller.yaml,
 cfg/Controller.cfg. Generated between marker comments (the rest is written by hand):
 launch/sim.launch and launch/controller.launch (the node's <arg> and <param> lines), the
@@ -23,7 +23,7 @@ from panda_sim.model import parameter_rendering as render  # noqa: E402
 
 SOURCES = {
     "panda_simulator": "panda_sim.sim.parameters",
-    "panda_controller": "panda_sim.features.controller_parameters",
+    "panda_controller": "panda_sim.features.controller.controller_parameters",
     "state_monitor": "panda_sim.sim.state_monitor_parameters",
 }
 
@@ -32,14 +32,14 @@ RECONFIGURE_DOC = """Live-tunable gains and thresholds of panda_controller (dyna
 No ranges on purpose: dynamic_reconfigure would only clamp to them (a negative stiffness would
 silently become the minimum) and lets NaN through, so every value reaches the node's callback,
 which validates the whole set against the declared ranges and the library's own checks
-(panda_sim.features.controller_config.tuning_from_values) and refuses a bad update with a message,
+(panda_sim.features.controller.controller_config.tuning_from_values) and refuses a bad update with a message,
 keeping the previous values. Defaults: the table's, the damped compliance profile's for the
 compliance entries (the node starts from ~compliance_profile instead)."""
 
 
 def default_tables():
     """node -> its table."""
-    from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS
+    from panda_sim.features.controller.controller_parameters import CONTROLLER_PARAMETERS
     from panda_sim.sim.parameters import SIMULATOR_PARAMETERS
     from panda_sim.sim.state_monitor_parameters import STATE_MONITOR_PARAMETERS
     return {t.node: t for t in (SIMULATOR_PARAMETERS, CONTROLLER_PARAMETERS,

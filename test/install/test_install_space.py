@@ -86,7 +86,7 @@ def test_every_module_imports_from_the_install_space(install_space, install_env)
     files = json.loads(proc.stdout.strip().splitlines()[-1])
     for room in ROOMS:
         assert f"panda_sim.{room}" in files, f"panda_sim.{room} not found in the install space"
-    assert "panda_sim.ros.simulator_node" in files and "panda_sim.features.controller_core" in files
+    assert "panda_sim.ros.simulator_node" in files and "panda_sim.features.controller.controller_core" in files
     outside = {n: f for n, f in files.items() if not f.startswith(str(install_space))}
     assert not outside, f"imported from outside the install space: {outside}"
     assert len(files) > 60, sorted(files)

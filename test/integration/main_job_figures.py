@@ -14,7 +14,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-from panda_sim.features.controller_config import config_from_params
+from panda_sim.features.controller.controller_config import config_from_params
 from panda_sim.features.paths import path_from_params
 
 import thesis_law as law

@@ -44,7 +44,7 @@ from controller_client import CTRL, SIM, ControllerClient, start_pose  # noqa: E
 
 from panda_sim.msg import JointCommand, RobotState  # noqa: E402
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, PANDA_LIMITS  # noqa: E402
-from panda_sim.features.controller_config import SANE_MAXIMA  # noqa: E402
+from panda_sim.features.controller.controller_config import SANE_MAXIMA  # noqa: E402
 from panda_sim.ros.sim_services import BODY  # noqa: E402
 
 NAMES = list(ARM_JOINT_NAMES)

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 import yaml
 
-from panda_sim.features.controller_core import FeatureController
-from panda_sim.features.path_runner import SETTLED_S, ApproachLimits, PathRunner
-from panda_sim.features.controller_config import (STATIC_DEFAULTS, TUNING_DEFAULTS, config_from_params,
+from panda_sim.features.controller.controller_core import FeatureController
+from panda_sim.features.controller.path_runner import SETTLED_S, ApproachLimits, PathRunner
+from panda_sim.features.controller.controller_config import (STATIC_DEFAULTS, TUNING_DEFAULTS, config_from_params,
                                              resolve_tuning_values,
                                              tuning_description, tuning_from_values)
 from panda_sim.features.paths import path_from_params
@@ -79,7 +79,7 @@ def controller(law="pd", plant=None, **overrides):
 # ----------------------------------------------------------------------------- pacing
 
 def test_damping_period_limits_warn_when_states_come_too_slowly():
-    from panda_sim.features.control_period_checks import damping_period_limits_s, period_warning
+    from panda_sim.features.controller.control_period_checks import damping_period_limits_s, period_warning
     cfg, tuning, _ = make("compliance")
     plant = PointMass(mass_kg=4.0)
     limits = damping_period_limits_s(cfg, tuning, plant.snap())
@@ -103,7 +103,7 @@ def test_held_command_is_repeated_between_computed_cycles():
 
 
 def test_null_space_torques_do_not_act_on_the_end_effector():
-    from panda_sim.features.null_space_posture import null_space_torques
+    from panda_sim.features.controller.null_space_posture import null_space_torques
     from panda_sim.model.linear_algebra import solve_small
     rng = np.random.default_rng(3)
     A = rng.normal(size=(6, 6)) + 6 * np.eye(6)

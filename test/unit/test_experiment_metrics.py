@@ -133,7 +133,7 @@ def test_plan_has_the_six_experiments_and_short_versions():
 def test_the_thesis_compliance_runs_with_the_texts_and_the_appendix_codes_sign():
     """Every run of the thesis compliance has its twin with the other k_smoothen, the same
     otherwise, each labelled with its sign's source."""
-    from panda_sim.features.controller_parameters import PROFILES
+    from panda_sim.features.controller.controller_parameters import PROFILES
     assert PROFILES["thesis_text"]().k_smoothen == 0.1      # the text's sign is the profile's
     assert PROFILES["appendix_code"]().k_smoothen == -0.1   # and the appendix code's
     signs = dict(plan.THESIS_COMPLIANCE_SIGNS)

@@ -3,7 +3,7 @@ reading of it name the same conventions, and the conversion undoes the estimator
 import numpy as np
 import pytest
 
-from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS
+from panda_sim.features.controller.controller_parameters import CONTROLLER_PARAMETERS
 from panda_sim.model.force_sign import (ENVIRONMENT_ON_ROBOT, FORCE_SIGN_NAMES, FORCE_SIGNS,
                                         ROBOT_ON_ENVIRONMENT, force_env_on_robot_n)
 from panda_sim.sim.parameters import SIMULATOR_PARAMETERS

@@ -1,5 +1,5 @@
 """When the controller sends commands, and what it does when the robot is back (no ROS)."""
-from panda_sim.features.robot_availability import (HOLD_HERE, RETURN, START_OVER,
+from panda_sim.features.controller.robot_availability import (HOLD_HERE, RETURN, START_OVER,
                                                    RobotAvailability)
 from panda_sim.model import robot_modes
 

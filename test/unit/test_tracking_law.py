@@ -11,7 +11,7 @@ import pytest
 
 from test_controller_core import START, PointMass, controller, make
 
-from panda_sim.features.control_period_checks import damping_period_limits_s
+from panda_sim.features.controller.control_period_checks import damping_period_limits_s
 from panda_sim.features.operational_space_control import OperationalSpaceController
 from panda_sim.features.task_space_control import TaskSpaceController
 from panda_sim.model.operational_space import (cartesian_inertia,

@@ -37,13 +37,13 @@ import yaml
 from panda_sim.experiments import analysis, plan
 from panda_sim.experiments import report as report_module
 from panda_sim.experiments.run_data import RunData
-from panda_sim.features.control_period_checks import check_path
-from panda_sim.features.controller_config import (config_from_params, resolve_tuning_values,
+from panda_sim.features.controller.control_period_checks import check_path
+from panda_sim.features.controller.controller_config import (config_from_params, resolve_tuning_values,
                                                   tuning_from_values)
-from panda_sim.features.controller_core import FeatureController
-from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS
+from panda_sim.features.controller.controller_core import FeatureController
+from panda_sim.features.controller.controller_parameters import CONTROLLER_PARAMETERS
 from panda_sim.features.paths import path_from_params, path_samples_m
-from panda_sim.features.robot_availability import HOLD_HERE, START_OVER, RobotAvailability
+from panda_sim.features.controller.robot_availability import HOLD_HERE, START_OVER, RobotAvailability
 from panda_sim.features.tracking_law import tracking_law_type
 from panda_sim.model.force_sign import force_env_on_robot_n
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, N_JOINTS
@@ -572,7 +572,7 @@ def run_experiment(name, controller=None, sim_values=None, short=True, runs=None
     :param name: one of :data:`panda_sim.experiments.plan.NAMES`.
     :param controller: None: each run's controller as the plan has it; ``"thesis"`` or
         ``"tuned"``: that profile in the plan's runs; a dict: controller parameter values over
-        the plan's (:data:`~panda_sim.features.controller_parameters.CONTROLLER_PARAMETERS`);
+        the plan's (:data:`~panda_sim.features.controller.controller_parameters.CONTROLLER_PARAMETERS`);
         a callable ``f(snapshot) -> 7 torques (Nm) or None`` of a :class:`StateSnapshot`
         (optional ``f.reset(snapshot)``, ``f.restart_path()``). Force detection has no
         controller and ignores it.

@@ -26,7 +26,7 @@ from panda_sim.experiments import benchmark_table, plan, source_digest
 from panda_sim.experiments import thesis_results as thesis
 from panda_sim.experiments.report import (number_text, report_from_dict, results_markdown,
                                           table_markdown)
-from panda_sim.features.controller_parameters import PROFILES
+from panda_sim.features.controller.controller_parameters import PROFILES
 from panda_sim.sim.plants import REAL_PANDA_AT_REST_RESIDUAL_N
 
 #: Where the committed run lives (relative to the repository root).

@@ -28,7 +28,7 @@ import numpy as np
 import yaml
 
 from panda_sim.experiments import plan
-from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS
+from panda_sim.features.controller.controller_parameters import CONTROLLER_PARAMETERS
 from panda_sim.model.panda_model import N_JOINTS
 from panda_sim.sim import plants
 

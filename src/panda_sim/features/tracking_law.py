@@ -33,8 +33,8 @@ from panda_sim.model.pose_math import pose_from_transform
 class TrackingLaw(ABC):
     """A task-space tracking law: a goal pose, the wrench towards it, the joint torques.
 
-    :param config: :class:`~panda_sim.features.controller_config.ControllerConfig`.
-    :param tuning: :class:`~panda_sim.features.controller_config.Tuning` (the law's gains).
+    :param config: :class:`~panda_sim.features.controller.controller_config.ControllerConfig`.
+    :param tuning: :class:`~panda_sim.features.controller.controller_config.Tuning` (the law's gains).
     :param workspace: the workspace guard its goals and wrenches pass through, or None.
     """
 

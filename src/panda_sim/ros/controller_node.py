@@ -5,9 +5,9 @@ law (PD, or compliance around the PD) -> ``JointCommand`` TORQUE_MODE, one comma
 state (:class:`~panda_sim.ros.robot_state_listener.RobotStateListener`), fresh every
 ``1/~rate_hz`` of robot time and repeated in between, with the state's stamp echoed. It runs
 the same in real time and in the simulator's lockstep. The composition is
-:mod:`panda_sim.features.controller_core`; parameters are declared in
-:mod:`panda_sim.features.controller_parameters` and turned into library objects by
-:mod:`panda_sim.features.controller_config`;
+:mod:`panda_sim.features.controller.controller_core`; parameters are declared in
+:mod:`panda_sim.features.controller.controller_parameters` and turned into library objects by
+:mod:`panda_sim.features.controller.controller_config`;
 topics, services and parameters are listed in ``docs/nodes.md``.
 """
 import copy
@@ -29,18 +29,18 @@ from panda_sim.cfg import ControllerConfig as ReconfigureType
 from panda_sim.model import interface_names as names
 from panda_sim.model.force_sign import force_env_on_robot_n
 from panda_sim.model.interface_names import in_namespace
-from panda_sim.features.controller_parameters import CONTROLLER_PARAMETERS, TUNING_DEFAULTS
+from panda_sim.features.controller.controller_parameters import CONTROLLER_PARAMETERS, TUNING_DEFAULTS
 from panda_sim.msg import JointCommand
 from panda_sim.model.panda_model import ARM_JOINT_NAMES
 from panda_sim.features.paths import path_from_params, path_samples_m
-from panda_sim.features.robot_availability import (HOLD_HERE, RETURN, START_OVER,
+from panda_sim.features.controller.robot_availability import (HOLD_HERE, RETURN, START_OVER,
                                                    RobotAvailability)
 from panda_sim.model.pose_math import pose_from_transform
 from panda_sim.ros import controller_markers as viz
-from panda_sim.features.control_period_checks import (check_path, damping_period_limits_s,
+from panda_sim.features.controller.control_period_checks import (check_path, damping_period_limits_s,
                                                      period_warning)
-from panda_sim.features.controller_core import FeatureController
-from panda_sim.features.controller_config import (config_from_params, resolve_tuning_values,
+from panda_sim.features.controller.controller_core import FeatureController
+from panda_sim.features.controller.controller_config import (config_from_params, resolve_tuning_values,
                                              tuning_description, tuning_from_values)
 from panda_sim.features.tracking_law import tracking_law_type
 from panda_sim.ros.franka_impedance_interface import FrankaImpedanceInterface, GoalFrames
@@ -171,7 +171,7 @@ class ControllerNode:
 
     def _robot_takes_commands(self, snap):
         """False while the robot takes no command (reflex, user stop); when it is back, or
-        robot time went back, what :mod:`panda_sim.features.robot_availability` says."""
+        robot time went back, what :mod:`panda_sim.features.controller.robot_availability` says."""
         latched = self.core is not None and self.core.mode in ("safety_stop", "fault")
         a = self.availability.observe(snap.time_s, snap.robot_mode, latched)
         if a.restarted:

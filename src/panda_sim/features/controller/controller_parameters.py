@@ -6,7 +6,7 @@ The one declaration: ``config/controller.yaml``, the args of ``launch/controller
 (``python3 tools/render_parameters.py``). Two kinds:
 
 * static, read once at start-up into a ``ControllerConfig``
-  (:mod:`panda_sim.features.controller_config`);
+  (:mod:`panda_sim.features.controller.controller_config`);
 * live, the gains and thresholds a user tunes while it runs. The compliance entries default to
   ``"profile"``: the value of ``~compliance_profile`` (:func:`profile_values`); the ``.cfg``
   starts from the damped profile's. Their ranges are upper ends too: finite but absurd values

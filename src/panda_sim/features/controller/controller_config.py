@@ -1,6 +1,6 @@
 """The controller node's parameters as the controller uses them (no rospy).
 
-The parameters are declared in :mod:`panda_sim.features.controller_parameters` (names, defaults, units,
+The parameters are declared in :mod:`panda_sim.features.controller.controller_parameters` (names, defaults, units,
 ranges; the yaml, launch and ``.cfg`` files are rendered from it). Here they become library
 objects:
 
@@ -22,7 +22,7 @@ import numpy as np
 
 from panda_sim.features.admittance import AdmittanceParams
 from panda_sim.features.compliance import ComplianceParams, ReleaseBehaviour
-from panda_sim.features.controller_parameters import (COMPLIANCE_FILTER, COMPLIANCE_TOP,
+from panda_sim.features.controller.controller_parameters import (COMPLIANCE_FILTER, COMPLIANCE_TOP,
                                              COMPLIANCE_TUNING, CONTROLLER_PARAMETERS, PROFILES,
                                              SANE_MAXIMA, STATIC_DEFAULTS, TUNING_DEFAULTS,
                                              ZERO_MEANS_NONE, profile_values)
@@ -44,7 +44,7 @@ def _optional_vector(name, value, size):
 
 @dataclass(frozen=True)
 class ControllerConfig:
-    """The validated start-up parameters (their meaning: :mod:`panda_sim.features.controller_parameters`)."""
+    """The validated start-up parameters (their meaning: :mod:`panda_sim.features.controller.controller_parameters`)."""
 
     robot_namespace: str
     base_frame: str

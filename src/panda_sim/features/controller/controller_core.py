@@ -6,7 +6,7 @@ with that cycle's state and the external force (environment on robot, base frame
 the joint torques of ``tau = J^T F`` and what to publish.
 
 * Goal sources: the interactive marker (:meth:`FeatureController.request_goal`), a path
-  (:class:`~panda_sim.features.path_runner.PathRunner`: approach its start along a
+  (:class:`~panda_sim.features.controller.path_runner.PathRunner`: approach its start along a
   time-scaled segment, then run it on the robot's clock; the clock stops while the robot
   reports IDLE or a stop, i.e. does not follow the commands), or a fixed pose.
   With a path the marker sets the goal orientation (as in appendix A.3, whose marker still
@@ -48,8 +48,8 @@ import numpy as np
 
 from panda_sim.features.admittance import AdmittanceController, brake_wrench
 from panda_sim.features.compliance import ComplianceController, ComplianceMode
-from panda_sim.features.null_space_posture import null_space_torques
-from panda_sim.features.path_runner import ApproachLimits, PathRunner
+from panda_sim.features.controller.null_space_posture import null_space_torques
+from panda_sim.features.controller.path_runner import ApproachLimits, PathRunner
 from panda_sim.features.stop_hold import PoseHold
 from panda_sim.features.task_space_control import joint_torques
 from panda_sim.features.tracking_law import tracking_law_type
@@ -90,8 +90,8 @@ class CycleResult:
 class FeatureController:
     """Goal source, workspace guard and law, composed; see the module docstring.
 
-    :param config: :class:`~panda_sim.features.controller_config.ControllerConfig`.
-    :param tuning: :class:`~panda_sim.features.controller_config.Tuning`.
+    :param config: :class:`~panda_sim.features.controller.controller_config.ControllerConfig`.
+    :param tuning: :class:`~panda_sim.features.controller.controller_config.Tuning`.
     :param start_T_base_ee: the EE pose of the first robot state (4x4).
     :param path: the path (``goal_source`` path), or None.
     :raises ValueError: a bad region or path (at construction, never during a step).
