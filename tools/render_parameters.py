@@ -5,7 +5,7 @@
     python3 tools/render_parameters.py --check   # exit 1 if a generated file differs
 
 The tables: panda_sim.sim.parameters, panda_sim.features.controller.controller_parameters,
-panda_sim.sim.state_monitor_parameters. Generated whole: config/sim.yaml, config/controller.yaml,
+panda_sim.ros.state_monitor_parameters. Generated whole: config/sim.yaml, config/controller.yaml,
 cfg/Controller.cfg. Generated between marker comments (the rest is written by hand):
 launch/sim.launch and launch/controller.launch (the node's <arg> and <param> lines), the
 parameter tables of docs/parameters.md and of any docs/*.md holding a marker
@@ -18,13 +18,14 @@ import sys
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from panda_sim.model import parameter_rendering as render  # noqa: E402
+import parameter_rendering as render  # noqa: E402
 
 SOURCES = {
     "panda_simulator": "panda_sim.sim.parameters",
     "panda_controller": "panda_sim.features.controller.controller_parameters",
-    "state_monitor": "panda_sim.sim.state_monitor_parameters",
+    "state_monitor": "panda_sim.ros.state_monitor_parameters",
 }
 
 RECONFIGURE_DOC = """Live-tunable gains and thresholds of panda_controller (dynamic_reconfigure).
@@ -41,7 +42,7 @@ def default_tables():
     """node -> its table."""
     from panda_sim.features.controller.controller_parameters import CONTROLLER_PARAMETERS
     from panda_sim.sim.parameters import SIMULATOR_PARAMETERS
-    from panda_sim.sim.state_monitor_parameters import STATE_MONITOR_PARAMETERS
+    from panda_sim.ros.state_monitor_parameters import STATE_MONITOR_PARAMETERS
     return {t.node: t for t in (SIMULATOR_PARAMETERS, CONTROLLER_PARAMETERS,
                                 STATE_MONITOR_PARAMETERS)}
 

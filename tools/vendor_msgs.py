@@ -39,7 +39,7 @@ VENDOR_PACKAGES = {
                                     srv=["ListControllers", "SwitchController", "LoadController",
                                          "UnloadController", "ListControllerTypes",
                                          "ReloadControllerLibraries"],
-                                    python={"utils": "src/panda_sim/ros/controller_manager_lister.py"}),
+                                    python={"utils": "tools/vendored/controller_manager_lister.py"}),
     "control_msgs": dict(matches="control_msgs 1.5 (ROS Noetic)",
                          msg=["JointTolerance", "JointControllerState", "GripperCommand"],
                          action=["FollowJointTrajectory", "GripperCommand"]),

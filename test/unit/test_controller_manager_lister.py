@@ -1,6 +1,11 @@
 """controller_manager_msgs.utils as the vendored package provides it (franka_ros_interface
 imports it): which parameter namespaces are controller configurations (no ROS master)."""
-from panda_sim.ros.controller_manager_lister import controller_names_from_params
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools" / "vendored"))
+
+from controller_manager_lister import controller_names_from_params  # noqa: E402
 
 PARAMS = ["/position_joint_trajectory_controller/type",
           "/position_joint_trajectory_controller/joints",

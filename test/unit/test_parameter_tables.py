@@ -16,7 +16,7 @@ from panda_sim.features.controller.controller_parameters import CONTROLLER_PARAM
 from panda_sim.model.parameter_table import Parameter, ParameterTable
 from panda_sim.features.controller import controller_config
 from panda_sim.sim.parameters import SIMULATOR_PARAMETERS
-from panda_sim.sim.state_monitor_parameters import STATE_MONITOR_PARAMETERS
+from panda_sim.ros.state_monitor_parameters import STATE_MONITOR_PARAMETERS
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 _spec = importlib.util.spec_from_file_location(

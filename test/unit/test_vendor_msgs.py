@@ -145,5 +145,5 @@ def test_controller_manager_msgs_has_the_python_utils_franka_ros_interface_impor
     utils = importlib.import_module("controller_manager_msgs.utils")
     assert callable(utils.get_rosparam_controller_names) and callable(utils.ControllerLister)
     # the vendored copy is panda_sim's file, not another implementation
-    assert (ROOT / "src/panda_sim/ros/controller_manager_lister.py").read_text() in \
+    assert (ROOT / "tools/vendored/controller_manager_lister.py").read_text() in \
         Path(utils.__file__).read_text()

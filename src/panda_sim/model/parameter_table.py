@@ -2,7 +2,7 @@
 
 A :class:`ParameterTable` is the one place a node's private ``~parameters`` are spelled; the
 yaml files, the launch files' ``<arg>``/``<param>`` blocks, ``cfg/Controller.cfg`` and
-``docs/parameters.md`` are rendered from the tables (:mod:`panda_sim.model.parameter_rendering`,
+``docs/parameters.md`` are rendered from the tables (``tools/parameter_rendering.py``,
 ``tools/render_parameters.py``). :meth:`Parameter.validated` checks one value against its
 declaration with the one message idiom (:mod:`panda_sim.model.validation`), ``~name must be
 <requirement>, got <value>``; checks that involve several parameters (an order of thresholds,

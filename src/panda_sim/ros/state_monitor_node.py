@@ -1,6 +1,6 @@
 """A console view of the simulated robot, for headless runs (``scripts/state_monitor``).
 
-Parameters: :mod:`panda_sim.sim.state_monitor_parameters`.
+Parameters: :mod:`panda_sim.ros.state_monitor_parameters`.
 """
 import time
 
@@ -12,7 +12,7 @@ from panda_sim.model import robot_modes
 from panda_sim.model.interface_names import ROBOT_STATE, TIP_STATE, in_namespace
 from panda_sim.msg import EndPointState, RobotState
 from panda_sim.ros.params import read_private
-from panda_sim.sim.state_monitor_parameters import STATE_MONITOR_PARAMETERS
+from panda_sim.ros.state_monitor_parameters import STATE_MONITOR_PARAMETERS
 
 MODE_NAMES = {number: name for name, number in robot_modes.BY_NAME.items()}
 
