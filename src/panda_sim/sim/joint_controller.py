@@ -221,6 +221,23 @@ def spring_damper_torque_nm(q_rad, dq_radps, q_r_rad, dq_r_radps, stiffness_nmpr
     return stiffness_nmprad * (q_r_rad - q_rad) + damping_nmsprad * de
 
 
+def reference_tracking_torque_nm(mass_matrix, ddq_r_radps2, bias_nm, q_rad, dq_radps, q_r_rad,
+                                 dq_r_radps, stiffness_nmprad, damping_nmsprad, dt_s):
+    """The joint-space torque that makes the arm follow a reference: the inverse dynamics of
+    the reference's acceleration, ``M ddq_r + bias``, plus the spring-damper on the error
+    (:func:`spring_damper_torque_nm`, its damper implicit in ``M``).
+
+    ``bias_nm`` is a sequence of torques (Nm: the Coriolis and gravity terms, or their sum)
+    added in the order given, since a floating-point sum depends on its order. The other
+    parameters are :func:`spring_damper_torque_nm`'s. Returns the torque (Nm).
+    """
+    tau = mass_matrix @ ddq_r_radps2
+    for term in bias_nm:
+        tau = tau + term
+    return tau + spring_damper_torque_nm(q_rad, dq_radps, q_r_rad, dq_r_radps, stiffness_nmprad,
+                                         damping_nmsprad, mass_matrix, dt_s)
+
+
 class JointIntegrator:
     """The integral term of a joint position loop, with anti-windup.
 

@@ -147,7 +147,8 @@ from panda_sim.sim.joint_command import (IMPEDANCE_MODE, MODE_NAMES, POSITION_MO
                                      TORQUE_MODE, VELOCITY_MODE, ParsedCommand)
 from panda_sim.sim.joint_controller import (JointIntegrator, SmoothedJointReference,
                                            acceleration_towards_position,
-                                           acceleration_towards_velocity, spring_damper_torque_nm)
+                                           acceleration_towards_velocity,
+                                           reference_tracking_torque_nm, spring_damper_torque_nm)
 from panda_sim.model import robot_modes
 from panda_sim.model.panda_model import N_JOINTS, PANDA_LIMITS
 from panda_sim.sim.joint_friction import DriveFriction, StaticFrictionParams
@@ -759,8 +760,9 @@ class SimulatedRobot:
         st.commanding = True
         st.control_mode = POSITION_MODE
         M = terms.mass_matrix
-        request = M @ ddq_d + terms.coriolis_nm + g + spring_damper_torque_nm(
-            q, dq, q_d, dq_d, p.hold_stiffness_nmprad, p.hold_damping_nmsprad, M, self.dt_s)
+        request = reference_tracking_torque_nm(
+            M, ddq_d, (terms.coriolis_nm, g), q, dq, q_d, dq_d, p.hold_stiffness_nmprad,
+            p.hold_damping_nmsprad, self.dt_s)
         request += self._position_integral(q_d - q, dq_d, dq)
         st.q_d_rad, st.dq_d_radps = q_d, dq_d
         st.q_ee_d_rad = q_d
@@ -801,9 +803,9 @@ class SimulatedRobot:
             offset.advance(acceleration_towards_position(
                 x.q_rad, x.dq_radps, self._zeros, self._zeros, p.speed_ratio * self._dq_ref_max,
                 lim.ddq_max_radps2, self.dt_s))
-            request = M @ offset.ddq_radps2 + nonlinear + spring_damper_torque_nm(
-                q, dq, q_d, dq_d, p.impedance_stiffness_nmprad, p.impedance_damping_nmsprad,
-                M, self.dt_s)
+            request = reference_tracking_torque_nm(
+                M, offset.ddq_radps2, (nonlinear,), q, dq, q_d, dq_d,
+                p.impedance_stiffness_nmprad, p.impedance_damping_nmsprad, self.dt_s)
             if p.impedance_effort_feedforward and cmd.effort is not None:
                 request += cmd.effort
         else:
@@ -825,8 +827,9 @@ class SimulatedRobot:
             else:  # set_command lets only known modes in
                 raise AssertionError(f"unhandled mode {MODE_NAMES.get(mode, mode)}")
             ref.advance(ddx)  # ref.ddq_radps2: the reference's acceleration over this step
-            request = M @ ref.ddq_radps2 + nonlinear + spring_damper_torque_nm(
-                q, dq, q_d, dq_d, p.hold_stiffness_nmprad, p.hold_damping_nmsprad, M, self.dt_s)
+            request = reference_tracking_torque_nm(
+                M, ref.ddq_radps2, (nonlinear,), q, dq, q_d, dq_d, p.hold_stiffness_nmprad,
+                p.hold_damping_nmsprad, self.dt_s)
             request += self._position_integral(q_d - q, dq_d, dq)
         st.q_d_rad, st.dq_d_radps = q_d, dq_d
         st.q_ee_d_rad = q_ee_d
