@@ -30,6 +30,7 @@
   <exec_depend>interactive_markers</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>rosgraph</exec_depend>
+  <exec_depend>rosservice</exec_depend>
   <exec_depend>tf2_geometry_msgs</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>rviz</exec_depend>

@@ -6,8 +6,7 @@ digest per file of :data:`SOURCE_PATHS` plus the tools the run calls. A Python f
 as its syntax tree without docstrings, so an edit of a comment, a docstring or the layout
 changes nothing; any other file by its bytes. :func:`changes` compares a stamp with the tree
 as it is now and names every file changed, added or removed; :func:`stale_note` says it in
-one line. The module imports nothing else of panda_sim: ``tools/benchmark.py`` loads it by
-path.
+one line. The module imports nothing else of panda_sim.
 
 A new kind of run (a robustness sweep) records ``{STAMP_KEY: source_stamp(root, tools=...)}``
 in its result JSON, with the tools it calls, and its committed JSON joins
