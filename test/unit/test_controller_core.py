@@ -17,9 +17,10 @@ import yaml
 
 from panda_sim.features.controller.controller_core import FeatureController
 from panda_sim.features.controller.path_runner import SETTLED_S, ApproachLimits, PathRunner
-from panda_sim.features.controller.controller_config import (STATIC_DEFAULTS, TUNING_DEFAULTS, config_from_params,
-                                             resolve_tuning_values,
-                                             tuning_description, tuning_from_values)
+from panda_sim.features.controller.controller_config import (STATIC_DEFAULTS, TUNING_DEFAULTS,
+                                                             config_from_params,
+                                                             resolve_tuning_values,
+                                                             tuning_description, tuning_from_values)
 from panda_sim.features.paths import path_from_params
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..")
@@ -79,7 +80,8 @@ def controller(law="pd", plant=None, **overrides):
 # ----------------------------------------------------------------------------- pacing
 
 def test_damping_period_limits_warn_when_states_come_too_slowly():
-    from panda_sim.features.controller.control_period_checks import damping_period_limits_s, period_warning
+    from panda_sim.features.controller.control_period_checks import (damping_period_limits_s,
+                                                                     period_warning)
     cfg, tuning, _ = make("compliance")
     plant = PointMass(mass_kg=4.0)
     limits = damping_period_limits_s(cfg, tuning, plant.snap())

@@ -10,7 +10,8 @@ import pytest
 
 from test_controller_core import START, controller, make, run
 
-from panda_sim.features.controller.controller_config import resolve_tuning_values, tuning_from_values
+from panda_sim.features.controller.controller_config import (resolve_tuning_values,
+                                                             tuning_from_values)
 
 M_KG = 3.0
 KP = 1600.0

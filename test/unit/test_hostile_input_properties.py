@@ -18,8 +18,10 @@ from panda_sim.model.panda_model import ARM_JOINT_NAMES, PANDA_LIMITS
 from panda_sim.model.pose_math import (as_unit_quaternion, quatdiff_in_euler,
                                        quaternion_from_rotation_matrix,
                                        rotation_matrix_from_quaternion)
-from panda_sim.features.controller.controller_config import (SANE_MAXIMA, TUNING_DEFAULTS, config_from_params,
-                                                  resolve_tuning_values, tuning_from_values)
+from panda_sim.features.controller.controller_config import (SANE_MAXIMA, TUNING_DEFAULTS,
+                                                             config_from_params,
+                                                             resolve_tuning_values,
+                                                             tuning_from_values)
 from panda_sim.model.torque_shaping import shape_torque
 from panda_sim.features.workspace import WallParams, WorkspaceGuard
 from panda_sim.features.workspace_regions import (MAX_COORDINATE_M, BoxRegion, CylinderRegion,

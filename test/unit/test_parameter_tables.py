@@ -12,7 +12,8 @@ import xml.etree.ElementTree as ET
 import pytest
 import yaml
 
-from panda_sim.features.controller.controller_parameters import CONTROLLER_PARAMETERS, profile_values
+from panda_sim.features.controller.controller_parameters import (CONTROLLER_PARAMETERS,
+                                                                 profile_values)
 from panda_sim.model.parameter_table import Parameter, ParameterTable
 from panda_sim.features.controller import controller_config
 from panda_sim.sim.parameters import SIMULATOR_PARAMETERS

@@ -18,8 +18,9 @@ import numpy as np
 import pytest
 
 from panda_sim.model.force_sign import force_env_on_robot_n
-from panda_sim.features.controller.controller_config import (config_from_params, resolve_tuning_values,
-                                                  tuning_from_values)
+from panda_sim.features.controller.controller_config import (config_from_params,
+                                                             resolve_tuning_values,
+                                                             tuning_from_values)
 from panda_sim.features.controller.controller_core import FeatureController
 from panda_sim.model import robot_modes
 from panda_sim.model.panda_model import NEUTRAL_Q_RAD

@@ -14,8 +14,9 @@ import sys
 
 import numpy as np
 
-from panda_sim.features.controller.controller_config import (config_from_params, resolve_tuning_values,
-                                                  tuning_from_values)
+from panda_sim.features.controller.controller_config import (config_from_params,
+                                                             resolve_tuning_values,
+                                                             tuning_from_values)
 from panda_sim.features.controller.controller_core import FeatureController
 from panda_sim.features.paths import path_from_params
 from panda_sim.model import robot_modes

@@ -38,12 +38,14 @@ from panda_sim.experiments import analysis, plan
 from panda_sim.experiments import report as report_module
 from panda_sim.experiments.run_data import RunData
 from panda_sim.features.controller.control_period_checks import check_path
-from panda_sim.features.controller.controller_config import (config_from_params, resolve_tuning_values,
-                                                  tuning_from_values)
+from panda_sim.features.controller.controller_config import (config_from_params,
+                                                             resolve_tuning_values,
+                                                             tuning_from_values)
 from panda_sim.features.controller.controller_core import FeatureController
 from panda_sim.features.controller.controller_parameters import CONTROLLER_PARAMETERS
 from panda_sim.features.paths import path_from_params, path_samples_m
-from panda_sim.features.controller.robot_availability import HOLD_HERE, START_OVER, RobotAvailability
+from panda_sim.features.controller.robot_availability import (HOLD_HERE, START_OVER,
+                                                              RobotAvailability)
 from panda_sim.features.tracking_law import tracking_law_type
 from panda_sim.model.force_sign import force_env_on_robot_n
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, N_JOINTS

@@ -3,8 +3,8 @@
 The one declaration: its table in ``docs/parameters.md`` is rendered from
 :data:`STATE_MONITOR_PARAMETERS` (``python3 tools/render_parameters.py``).
 """
-from panda_sim.model.interface_names import (CONTROLLER_NODE, GOAL, ROBOT_STATE, SIMULATOR_NAMESPACE,
-                                            private)
+from panda_sim.model.interface_names import (CONTROLLER_NODE, GOAL, ROBOT_STATE,
+                                             SIMULATOR_NAMESPACE, private)
 from panda_sim.model.parameter_table import Parameter, ParameterTable
 
 STATE_MONITOR_PARAMETERS = ParameterTable("state_monitor", summary=(
