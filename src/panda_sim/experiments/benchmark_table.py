@@ -1,7 +1,8 @@
 """The benchmark's closing table from its ``result.json`` (``tools/benchmark.py``; no ROS).
 
 One row per figure: the figure, one cell per tree (this tree, then the baseline), the target.
-``tools/benchmark.py`` prints it at the end of a run (:mod:`panda_sim.experiments.benchmark.report`); ``tools/render_results.py`` writes it,
+``tools/benchmark.py`` prints it at the end of a run
+(:mod:`panda_sim.experiments.benchmark.report`); ``tools/render_results.py`` writes it,
 with the run's date, machine and commits, into the README's ``benchmark`` block from the
 committed ``docs/benchmark_result.json``.
 """

@@ -1,5 +1,6 @@
 """The benchmark's printed report (tools/benchmark.py): each phase's lines for both trees, the
-soak's, the method, the machine and the closing table (:mod:`panda_sim.experiments.benchmark_table`).
+soak's, the method, the machine and the closing table
+(:mod:`panda_sim.experiments.benchmark_table`).
 Each ``report_NAME(a, trees, R, run)`` runs its phase through ``run(tree, label, phase, **kw)``
 (the figures, or None when it failed), keeps them in ``R[label]`` and prints them.
 """
