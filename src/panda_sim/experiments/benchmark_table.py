@@ -3,7 +3,8 @@
 One row per figure: the figure, one cell per tree (this tree, then the baseline), the target.
 A window whose arm was not moving under its client (a robot mode other than MOVE) is marked
 so and compared with nothing.
-``tools/benchmark.py`` prints it at the end of a run; ``tools/render_results.py`` writes it,
+``tools/benchmark.py`` prints it at the end of a run
+(:mod:`panda_sim.experiments.benchmark.report`); ``tools/render_results.py`` writes it,
 with the run's date, machine and commits, into the README's ``benchmark`` block from the
 committed ``docs/benchmark_result.json``.
 """

@@ -26,7 +26,7 @@ from panda_sim.experiments import benchmark_table, plan, source_digest, sweep_re
 from panda_sim.experiments import thesis_results as thesis
 from panda_sim.experiments.report import (number_text, report_from_dict, results_markdown,
                                           table_markdown)
-from panda_sim.features.controller_parameters import PROFILES
+from panda_sim.features.controller.controller_parameters import PROFILES
 from panda_sim.sim.plants import REAL_PANDA_AT_REST_RESIDUAL_N
 
 #: Where the committed run lives (relative to the repository root).
@@ -425,7 +425,7 @@ def targets_table(reports):
                  "before every push (replays of the same arm, not independent samples); the "
                  "realistic plant's "
                  "perturbation is calibrated on the median over seeds and poses "
-                 "(`test/unit/test_plants.py`, docs/plants.md), not on this pose, so "
+                 "(`test/unit/sim/test_plants.py`, docs/plants.md), not on this pose, so "
                  "the range over these seeds, not its mean, is what compares with the real "
                  "Panda's pose-dependent offset.")
     return text
