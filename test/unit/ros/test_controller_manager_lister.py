@@ -3,7 +3,7 @@ imports it): which parameter namespaces are controller configurations (no ROS ma
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools" / "vendored"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "tools" / "vendored"))
 
 from controller_manager_lister import controller_names_from_params  # noqa: E402
 
