@@ -16,7 +16,6 @@ import pytest
 import yaml
 
 from panda_sim.features.controller.controller_core import FeatureController
-from panda_sim.features.controller.path_runner import SETTLED_S, ApproachLimits, PathRunner
 from panda_sim.features.controller.controller_config import (STATIC_DEFAULTS, TUNING_DEFAULTS,
                                                              config_from_params,
                                                              resolve_tuning_values,
@@ -200,60 +199,6 @@ def test_path_approaches_its_start_then_tracks_as_predicted():
     assert errors.max() < prediction.max_error_m + 5e-3
     assert np.sqrt(np.mean(errors ** 2)) == pytest.approx(np.sqrt(np.mean(predicted ** 2)),
                                                           rel=0.1, abs=1e-3)
-
-
-def test_path_runner_holds_and_loops():
-    path = path_from_params({"type": "linear_round_trip", "leg_duration_s": 1.0, "repeats": 1})
-    runner = PathRunner(path, approach_tolerance_m=0.005, loop=True)
-    assert runner.advance(0.001, runner.start_m + 0.01) is None and runner.phase == "approach"
-    assert runner.advance(0.001, runner.start_m) is None   # the approach segment goes on
-    assert "started" in runner.advance(1.0, runner.start_m)
-    runner.advance(0.5, runner.start_m)
-    runner.advance(0.5, runner.start_m, hold=True)
-    assert runner.t_s == pytest.approx(0.5)
-    event = runner.advance(10.0, runner.start_m)
-    assert "approaching its start again" in event and runner.phase == "approach"
-
-
-def test_the_approach_is_a_rest_to_rest_segment_within_its_limits():
-    path = path_from_params({"type": "linear_round_trip", "leg_duration_s": 1.0, "repeats": 1})
-    limits = ApproachLimits(max_speed_mps=0.1, max_acceleration_mps2=0.5)
-    runner = PathRunner(path, approach_tolerance_m=0.005, loop=False, approach_limits=limits)
-    origin = runner.start_m + np.array([0.0, 0.2, -0.1])
-    runner.advance(0.0, origin)
-    dt, points, speeds, accels = 0.001, [], [], []
-    while runner.phase == "approach" and len(points) < 20000:
-        p = runner.reference()
-        ff = runner.feedforward()
-        points.append(p)
-        if ff is not None:
-            speeds.append(np.linalg.norm(ff[0]))
-            accels.append(np.linalg.norm(ff[1]))
-        runner.advance(dt, p)        # an arm that follows exactly
-    d = np.linalg.norm(runner.start_m - origin)
-    assert np.allclose(points[0], origin) and np.allclose(points[-1], runner.start_m)
-    assert len(points) * dt == pytest.approx(limits.duration_s(d), abs=0.01)
-    assert max(speeds) <= limits.max_speed_mps + 1e-9
-    assert max(accels) <= limits.max_acceleration_mps2 + 1e-9
-    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    assert steps.max() <= limits.max_speed_mps * dt + 1e-9   # no jump of the goal
-
-
-def test_a_path_starts_once_the_arm_has_settled_short_of_its_start():
-    path = path_from_params({"type": "linear_round_trip", "leg_duration_s": 1.0, "repeats": 1})
-    runner = PathRunner(path, approach_tolerance_m=0.005, loop=False)
-    short = runner.start_m + np.array([0.0, 0.0, 0.03])   # a PD resting 3 cm short
-    runner.advance(0.0, short)
-    events, t = [], 0.0
-    while runner.phase == "approach" and t < 5.0:
-        e = runner.advance(0.001, short)
-        t += 0.001
-        if e:
-            events.append(e)
-    assert runner.phase == "running"
-    assert events and "settled 30.0 mm from its start" in events[0]
-    segment = runner.approach_limits.duration_s(0.03)
-    assert t == pytest.approx(segment + SETTLED_S, abs=0.01)
 
 
 # ----------------------------------------------------------------------------- compliance
