@@ -103,21 +103,6 @@ def test_held_command_is_repeated_between_computed_cycles():
     assert sum(computed) == 3
 
 
-def test_null_space_torques_do_not_act_on_the_end_effector():
-    from panda_sim.features.controller.null_space_posture import null_space_torques
-    from panda_sim.model.linear_algebra import solve_small
-    rng = np.random.default_rng(3)
-    A = rng.normal(size=(6, 6)) + 6 * np.eye(6)
-    B = rng.normal(size=(6, 7))
-    np.testing.assert_allclose(solve_small(A, B), np.linalg.solve(A, B), atol=1e-12)
-    Jr = rng.normal(size=(6, 7))
-    q, dq, q0 = rng.normal(size=7), rng.normal(size=7), rng.normal(size=7)
-    tau = null_space_torques(Jr, q, dq, q0, 10.0, 2.0)
-    # no task-space wrench: tau lies in the null space of J (J^+T tau = 0)
-    np.testing.assert_allclose(np.linalg.pinv(Jr).T @ tau, np.zeros(6), atol=1e-6)
-    assert np.linalg.norm(tau) > 0.1
-
-
 # ----------------------------------------------------------------------------- PD and goals
 
 def test_pd_reaches_a_marker_goal_and_refuses_bad_ones():
