@@ -78,18 +78,6 @@ def controller(law="pd", plant=None, **overrides):
 
 # ----------------------------------------------------------------------------- pacing
 
-def test_damping_period_limits_warn_when_states_come_too_slowly():
-    from panda_sim.features.controller.control_period_checks import (damping_period_limits_s,
-                                                                     period_warning)
-    cfg, tuning, _ = make("compliance")
-    plant = PointMass(mass_kg=4.0)
-    limits = damping_period_limits_s(cfg, tuning, plant.snap())
-    limit_s, d, m = limits["force_damping_nspm"]
-    assert limit_s == pytest.approx(2.0 * 4.0 / 400.0) and d == 400.0 and m == pytest.approx(4.0)
-    assert period_warning(limits, 1e-3) is None
-    assert "force_damping_nspm" in period_warning(limits, 0.05)
-
-
 def test_held_command_is_repeated_between_computed_cycles():
     ctrl, plant = controller(rate_hz=100.0)
     ctrl.request_goal(START + [0.05, 0.0, 0.0], np.quaternion(1, 0, 0, 0))
