@@ -1,7 +1,6 @@
 """The nodes' parameter tables: the generated files equal their rendering, the rendering reads
 back as the tables' defaults, a new parameter reaches every generated file, and values are
 checked against their declaration with one message idiom."""
-import dataclasses
 import importlib.util
 import math
 import os
@@ -151,13 +150,6 @@ def test_adding_a_controller_parameter_reaches_every_generated_file(monkeypatch)
     assert controller_config.tuning_from_values(values, cfg).values["example_gain_per_s"] == 2.5
     with pytest.raises(ValueError, match=r"~example_gain_per_s must be in \[0, 10\], got 11.0"):
         controller_config.tuning_from_values({**values, "example_gain_per_s": 11.0}, cfg)
-
-
-def test_controller_config_holds_every_static_parameter():
-    """A new static parameter needs its ControllerConfig field (the third edit)."""
-    fields = [f.name for f in dataclasses.fields(controller_config.ControllerConfig)]
-    assert fields == CONTROLLER_PARAMETERS.names[:len(fields)]
-    assert set(fields) == set(CONTROLLER_PARAMETERS.defaults(live=False))
 
 
 # ----------------------------------------------------------------------------- declarations

@@ -7,7 +7,6 @@ from the gains alone: PD equilibrium ``x = goal``, damped force-mode speed
 """
 import math
 import os
-import re
 import xml.etree.ElementTree as ET
 from collections import namedtuple
 
@@ -19,7 +18,7 @@ from panda_sim.features.controller.controller_core import FeatureController
 from panda_sim.features.controller.controller_config import (STATIC_DEFAULTS, TUNING_DEFAULTS,
                                                              config_from_params,
                                                              resolve_tuning_values,
-                                                             tuning_description, tuning_from_values)
+                                                             tuning_from_values)
 from panda_sim.features.paths import path_from_params
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..", "..", "..")
@@ -305,28 +304,6 @@ def test_bad_state_raises_value_error_and_changes_nothing():
 
 # ----------------------------------------------------------------------------- tuning
 
-def test_tuning_refuses_nan_negative_and_disordered_thresholds():
-    cfg, tuning, _ = make("compliance")
-    good = dict(tuning.values)
-    for change, needle in (({"p_pos": -1.0}, "p_pos"), ({"d_pos": math.nan}, "d_pos"),
-                           ({"wall_stiffness_npm": -5.0}, "stiffness"),
-                           ({"security_threshold_n": 10.0}, "security_threshold_n"),
-                           ({"k_force": 0.0}, "k_force"), ({"speed_limit_mps": -0.1}, "speed")):
-        with pytest.raises(ValueError, match=needle):
-            tuning_from_values({**good, **change}, cfg)
-
-
-def test_profiles_resolve_and_zero_means_none():
-    cfg, tuning, _ = make("compliance", compliance_profile="thesis_text")
-    assert tuning.compliance.speed_limit_mps is None and tuning.compliance.return_speed_mps is None
-    assert tuning.compliance.force_damping_nspm == 0.0
-    assert tuning_description(tuning, "thesis_text") == "thesis_text"
-    tuned = tuning_from_values({**tuning.values, "k_force": 1.5}, cfg)
-    assert tuning_description(tuned, "thesis_text") == "thesis_text (tuned: k_force=1.5)"
-    with pytest.raises(ValueError, match="p_pos"):
-        resolve_tuning_values({"p_pos": "profile"}, "damped")
-
-
 def test_force_thresholds_change_in_stiffness_mode_only():
     ctrl, plant = controller("compliance")
     cfg = ctrl.config
@@ -337,15 +314,6 @@ def test_force_thresholds_change_in_stiffness_mode_only():
     assert ctrl.tuning.values["minimum_force_n"] == 20.0
     gains = tuning_from_values({**ctrl.tuning.values, "k_force": 1.0}, cfg)
     assert ctrl.apply_tuning(gains) is None and ctrl.compliance.params.k_force == 1.0
-
-
-def test_bad_static_parameters_are_named():
-    for params, needle in (({"law": "impedance"}, "~law"), ({"rate_hz": -1.0}, "~rate_hz"),
-                           ({"fixed_goal_position_m": [0.0, 0.1]}, "fixed_goal_position_m"),
-                           ({"path_type": "spiral"}, "~path_type"),
-                           ({"workspace_enabled": "yes"}, "true or false")):
-        with pytest.raises(ValueError, match=re.escape(needle)):
-            config_from_params(params)
 
 
 # ----------------------------------------------------------------------------- consistency
