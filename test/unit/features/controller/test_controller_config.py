@@ -17,7 +17,8 @@ from panda_sim.features.controller.controller_config import (STATIC_DEFAULTS, TU
                                                              ControllerConfig, Tuning,
                                                              config_from_params,
                                                              resolve_tuning_values,
-                                                             tuning_description, tuning_from_values)
+                                                             tuning_description,
+                                                             tuning_from_values)
 from panda_sim.features.controller.controller_parameters import (CONTROLLER_PARAMETERS,
                                                                  profile_values)
 from panda_sim.features.operational_space_control import ReferenceLimits
