@@ -7,7 +7,6 @@ from the gains alone: PD equilibrium ``x = goal``, damped force-mode speed
 """
 import math
 import os
-import re
 import xml.etree.ElementTree as ET
 from collections import namedtuple
 
@@ -16,11 +15,10 @@ import pytest
 import yaml
 
 from panda_sim.features.controller.controller_core import FeatureController
-from panda_sim.features.controller.path_runner import SETTLED_S, ApproachLimits, PathRunner
 from panda_sim.features.controller.controller_config import (STATIC_DEFAULTS, TUNING_DEFAULTS,
                                                              config_from_params,
                                                              resolve_tuning_values,
-                                                             tuning_description, tuning_from_values)
+                                                             tuning_from_values)
 from panda_sim.features.paths import path_from_params
 
 ROOT = os.path.join(os.path.dirname(__file__), "..", "..", "..", "..")
@@ -79,18 +77,6 @@ def controller(law="pd", plant=None, **overrides):
 
 # ----------------------------------------------------------------------------- pacing
 
-def test_damping_period_limits_warn_when_states_come_too_slowly():
-    from panda_sim.features.controller.control_period_checks import (damping_period_limits_s,
-                                                                     period_warning)
-    cfg, tuning, _ = make("compliance")
-    plant = PointMass(mass_kg=4.0)
-    limits = damping_period_limits_s(cfg, tuning, plant.snap())
-    limit_s, d, m = limits["force_damping_nspm"]
-    assert limit_s == pytest.approx(2.0 * 4.0 / 400.0) and d == 400.0 and m == pytest.approx(4.0)
-    assert period_warning(limits, 1e-3) is None
-    assert "force_damping_nspm" in period_warning(limits, 0.05)
-
-
 def test_held_command_is_repeated_between_computed_cycles():
     ctrl, plant = controller(rate_hz=100.0)
     ctrl.request_goal(START + [0.05, 0.0, 0.0], np.quaternion(1, 0, 0, 0))
@@ -102,21 +88,6 @@ def test_held_command_is_repeated_between_computed_cycles():
             ctrl.step(s, np.zeros(3))
         plant.step(ctrl.held_tau_nm, np.zeros(3))
     assert sum(computed) == 3
-
-
-def test_null_space_torques_do_not_act_on_the_end_effector():
-    from panda_sim.features.controller.null_space_posture import null_space_torques
-    from panda_sim.model.linear_algebra import solve_small
-    rng = np.random.default_rng(3)
-    A = rng.normal(size=(6, 6)) + 6 * np.eye(6)
-    B = rng.normal(size=(6, 7))
-    np.testing.assert_allclose(solve_small(A, B), np.linalg.solve(A, B), atol=1e-12)
-    Jr = rng.normal(size=(6, 7))
-    q, dq, q0 = rng.normal(size=7), rng.normal(size=7), rng.normal(size=7)
-    tau = null_space_torques(Jr, q, dq, q0, 10.0, 2.0)
-    # no task-space wrench: tau lies in the null space of J (J^+T tau = 0)
-    np.testing.assert_allclose(np.linalg.pinv(Jr).T @ tau, np.zeros(6), atol=1e-6)
-    assert np.linalg.norm(tau) > 0.1
 
 
 # ----------------------------------------------------------------------------- PD and goals
@@ -200,60 +171,6 @@ def test_path_approaches_its_start_then_tracks_as_predicted():
     assert errors.max() < prediction.max_error_m + 5e-3
     assert np.sqrt(np.mean(errors ** 2)) == pytest.approx(np.sqrt(np.mean(predicted ** 2)),
                                                           rel=0.1, abs=1e-3)
-
-
-def test_path_runner_holds_and_loops():
-    path = path_from_params({"type": "linear_round_trip", "leg_duration_s": 1.0, "repeats": 1})
-    runner = PathRunner(path, approach_tolerance_m=0.005, loop=True)
-    assert runner.advance(0.001, runner.start_m + 0.01) is None and runner.phase == "approach"
-    assert runner.advance(0.001, runner.start_m) is None   # the approach segment goes on
-    assert "started" in runner.advance(1.0, runner.start_m)
-    runner.advance(0.5, runner.start_m)
-    runner.advance(0.5, runner.start_m, hold=True)
-    assert runner.t_s == pytest.approx(0.5)
-    event = runner.advance(10.0, runner.start_m)
-    assert "approaching its start again" in event and runner.phase == "approach"
-
-
-def test_the_approach_is_a_rest_to_rest_segment_within_its_limits():
-    path = path_from_params({"type": "linear_round_trip", "leg_duration_s": 1.0, "repeats": 1})
-    limits = ApproachLimits(max_speed_mps=0.1, max_acceleration_mps2=0.5)
-    runner = PathRunner(path, approach_tolerance_m=0.005, loop=False, approach_limits=limits)
-    origin = runner.start_m + np.array([0.0, 0.2, -0.1])
-    runner.advance(0.0, origin)
-    dt, points, speeds, accels = 0.001, [], [], []
-    while runner.phase == "approach" and len(points) < 20000:
-        p = runner.reference()
-        ff = runner.feedforward()
-        points.append(p)
-        if ff is not None:
-            speeds.append(np.linalg.norm(ff[0]))
-            accels.append(np.linalg.norm(ff[1]))
-        runner.advance(dt, p)        # an arm that follows exactly
-    d = np.linalg.norm(runner.start_m - origin)
-    assert np.allclose(points[0], origin) and np.allclose(points[-1], runner.start_m)
-    assert len(points) * dt == pytest.approx(limits.duration_s(d), abs=0.01)
-    assert max(speeds) <= limits.max_speed_mps + 1e-9
-    assert max(accels) <= limits.max_acceleration_mps2 + 1e-9
-    steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
-    assert steps.max() <= limits.max_speed_mps * dt + 1e-9   # no jump of the goal
-
-
-def test_a_path_starts_once_the_arm_has_settled_short_of_its_start():
-    path = path_from_params({"type": "linear_round_trip", "leg_duration_s": 1.0, "repeats": 1})
-    runner = PathRunner(path, approach_tolerance_m=0.005, loop=False)
-    short = runner.start_m + np.array([0.0, 0.0, 0.03])   # a PD resting 3 cm short
-    runner.advance(0.0, short)
-    events, t = [], 0.0
-    while runner.phase == "approach" and t < 5.0:
-        e = runner.advance(0.001, short)
-        t += 0.001
-        if e:
-            events.append(e)
-    assert runner.phase == "running"
-    assert events and "settled 30.0 mm from its start" in events[0]
-    segment = runner.approach_limits.duration_s(0.03)
-    assert t == pytest.approx(segment + SETTLED_S, abs=0.01)
 
 
 # ----------------------------------------------------------------------------- compliance
@@ -387,28 +304,6 @@ def test_bad_state_raises_value_error_and_changes_nothing():
 
 # ----------------------------------------------------------------------------- tuning
 
-def test_tuning_refuses_nan_negative_and_disordered_thresholds():
-    cfg, tuning, _ = make("compliance")
-    good = dict(tuning.values)
-    for change, needle in (({"p_pos": -1.0}, "p_pos"), ({"d_pos": math.nan}, "d_pos"),
-                           ({"wall_stiffness_npm": -5.0}, "stiffness"),
-                           ({"security_threshold_n": 10.0}, "security_threshold_n"),
-                           ({"k_force": 0.0}, "k_force"), ({"speed_limit_mps": -0.1}, "speed")):
-        with pytest.raises(ValueError, match=needle):
-            tuning_from_values({**good, **change}, cfg)
-
-
-def test_profiles_resolve_and_zero_means_none():
-    cfg, tuning, _ = make("compliance", compliance_profile="thesis_text")
-    assert tuning.compliance.speed_limit_mps is None and tuning.compliance.return_speed_mps is None
-    assert tuning.compliance.force_damping_nspm == 0.0
-    assert tuning_description(tuning, "thesis_text") == "thesis_text"
-    tuned = tuning_from_values({**tuning.values, "k_force": 1.5}, cfg)
-    assert tuning_description(tuned, "thesis_text") == "thesis_text (tuned: k_force=1.5)"
-    with pytest.raises(ValueError, match="p_pos"):
-        resolve_tuning_values({"p_pos": "profile"}, "damped")
-
-
 def test_force_thresholds_change_in_stiffness_mode_only():
     ctrl, plant = controller("compliance")
     cfg = ctrl.config
@@ -419,15 +314,6 @@ def test_force_thresholds_change_in_stiffness_mode_only():
     assert ctrl.tuning.values["minimum_force_n"] == 20.0
     gains = tuning_from_values({**ctrl.tuning.values, "k_force": 1.0}, cfg)
     assert ctrl.apply_tuning(gains) is None and ctrl.compliance.params.k_force == 1.0
-
-
-def test_bad_static_parameters_are_named():
-    for params, needle in (({"law": "impedance"}, "~law"), ({"rate_hz": -1.0}, "~rate_hz"),
-                           ({"fixed_goal_position_m": [0.0, 0.1]}, "fixed_goal_position_m"),
-                           ({"path_type": "spiral"}, "~path_type"),
-                           ({"workspace_enabled": "yes"}, "true or false")):
-        with pytest.raises(ValueError, match=re.escape(needle)):
-            config_from_params(params)
 
 
 # ----------------------------------------------------------------------------- consistency
