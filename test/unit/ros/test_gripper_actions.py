@@ -24,13 +24,8 @@ class Sink:
 
 @pytest.fixture
 def servers(monkeypatch):
-    class ActionServer:
-        def __init__(self, name, kind, on_goal, on_cancel, auto_start):
-            self.name = name
-
-        def start(self):
-            pass
-    monkeypatch.setattr(ga.actionlib, "ActionServer", ActionServer)
+    monkeypatch.setattr(ga.actionlib, "ActionServer",
+                        lambda *args, **kwargs: SimpleNamespace(start=lambda: None))
     monkeypatch.setattr(ga.rospy, "Timer", lambda period, callback: None)
     monkeypatch.setattr(ga.rospy, "Publisher", Sink)
     rejected = []
