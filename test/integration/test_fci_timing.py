@@ -93,6 +93,10 @@ class Client:
             return list(self.log)
 
 
+#: states in MOVE in a row before the rate scenario's ramp: the simulator waits for the client
+WARM_UP_STATES = 20
+
+
 def _from_first_move(log):
     """The log from the first state in MOVE: until lockstep waits for this client again (it
     stops waiting while no command comes), its first answers reach a simulator that has moved
@@ -173,11 +177,24 @@ class FciTimingTest(unittest.TestCase):
 
     def _rate(self):
         # joint 2: up at 0.25 Nm per cycle to 2 Nm, then +3 Nm in one cycle; the ramp stays
-        # within 1000 Nm/s even where a loaded machine made it miss up to three cycles in a row
+        # within 1000 Nm/s even where a loaded machine made it miss up to three cycles in a row.
+        # Zero torque first, until the simulator waits for this client again (MOVE in
+        # WARM_UP_STATES states in a row): on a loaded machine it may have stopped waiting before
+        # the first answer, and a ramp begun against a simulator that steps on would reach it
+        # in steps (late answers are missed cycles), a discontinuity of the test's own making.
+        warm = {"moving": 0, "k0": None}
+
         def ramp_then_step(k, msg):
-            nm = min(0.25 * k, 2.0) if k < 20 else 5.0
+            if warm["k0"] is None:
+                warm["moving"] = warm["moving"] + 1 if msg.robot_mode == MOVE else 0
+                if warm["moving"] < WARM_UP_STATES:
+                    return "fresh", np.zeros(7)
+                warm["k0"] = k
+            i = k - warm["k0"]
+            nm = min(0.25 * i, 2.0) if i < 20 else 5.0
             return "fresh", _j(1, nm)
-        log = self.client.run(ramp_then_step, 0.05)
+        log = self.client.run(ramp_then_step, 0.5)
+        self.assertIsNotNone(warm["k0"], "the simulator never waited for the client again")
         reflex = next((s for s in log if s[1] == REFLEX), None)
         # the ramp: every state before the reflex, from the first that took a command (on a
         # loaded machine the first answers may come late)
