@@ -46,17 +46,51 @@ def _tool(name):
     return path
 
 
-@pytest.fixture(scope="module")
-def results():
-    _tool("roscore")
-    shutil.rmtree(OUT, ignore_errors=True)
-    proc = subprocess.run(["rosrun", "panda_sim", "reproduce", "--short", "--only", *THROUGH_ROS,
-                           "--out", OUT],
+#: what the simulator logs when its lockstep stopped waiting for the controller (a loaded
+#: machine held the controller longer than the launch's lockstep_timeout_s): the arm went on
+#: without it for a while, so that run is not the lockstep run the in-process one is held to
+LOCKSTEP_BROKEN = "stepping without waiting until commands resume"
+#: runs of an experiment through ROS before a disagreement with a broken lockstep fails
+LOCKSTEP_ATTEMPTS = 3
+
+
+def _reproduce(only, out):
+    shutil.rmtree(out, ignore_errors=True)
+    proc = subprocess.run(["rosrun", "panda_sim", "reproduce", "--short", "--only", *only,
+                           "--out", out],
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                           timeout=900)
     print(proc.stdout[-4000:])
     assert proc.returncode == 0, proc.stdout[-4000:]
-    return OUT
+    return out
+
+
+@pytest.fixture(scope="module")
+def results():
+    _tool("roscore")
+    return _reproduce(THROUGH_ROS, OUT)
+
+
+def _lockstep_broke(out, name):
+    """Whether the simulator's log of ``name``'s run in ``out`` says its lockstep stopped
+    waiting for the controller."""
+    with open(os.path.join(out, "logs", f"{name}_0.log"), errors="replace") as f:
+        return LOCKSTEP_BROKEN in f.read()
+
+
+def _held_in_lockstep(results, name, failures_of):
+    """``failures_of(out)`` (a list of what disagrees) of the ROS run in ``results``; a run that
+    disagrees and whose lockstep broke is not a lockstep run: it is run again, up to
+    :data:`LOCKSTEP_ATTEMPTS` in all. A disagreement with the lockstep held fails at once."""
+    out = results
+    for attempt in range(1, LOCKSTEP_ATTEMPTS + 1):
+        failures = failures_of(out)
+        if not failures or not _lockstep_broke(out, name) or attempt == LOCKSTEP_ATTEMPTS:
+            return failures
+        print(f"{name}: the lockstep stopped waiting for the controller ({LOCKSTEP_BROKEN!r} "
+              f"in the simulator's log) and the run disagrees ({failures}): run {attempt + 1}")
+        out = _reproduce([name], f"{OUT}_{name}_{attempt + 1}")
+    return failures
 
 
 def _report(out, name):
@@ -162,23 +196,32 @@ def test_the_circle_in_process_agrees_with_the_circle_through_ros(results):
     through ROS in lockstep: the lap's RMS tracking error agrees within 1 %; and it is the same
     lap, not only the same figure: the EE's positions, instant by instant, differ by less
     than a tenth of that error in RMS."""
-    ros = _row(_report(results, "path"), "tuned, 10 s lap")
     here = _row(run_experiment("path"), "tuned, 10 s lap")
-    print(f"RMS tracking: through ROS {ros['rms_mm']:.4f} mm, in-process {here['rms_mm']:.4f} mm")
-    assert abs(here["rms_mm"] - ros["rms_mm"]) <= AGREEMENT * ros["rms_mm"]
-    bag = read_runs(os.path.join(results, "bags", "path.bag"))[0]
     run = plan.experiments(short=True, only=["path"])[0].runs[0]
     data = run_plan_run(run).data
+    assert not _held_in_lockstep(results, "path",
+                                 lambda out: _circle_failures(out, here, run, data))
+
+
+def _circle_failures(out, here, run, data):
+    ros = _row(_report(out, "path"), "tuned, 10 s lap")
+    print(f"RMS tracking: through ROS {ros['rms_mm']:.4f} mm, in-process {here['rms_mm']:.4f} mm")
+    if abs(here["rms_mm"] - ros["rms_mm"]) > AGREEMENT * ros["rms_mm"]:
+        return [f"RMS {ros['rms_mm']:.4f} mm through ROS, {here['rms_mm']:.4f} mm in-process"]
+    bag = read_runs(os.path.join(out, "bags", "path.bag"))[0]
     lap = {}
     for name, d in (("ros", bag), ("here", data)):
         t0 = d.markers_of("window")[0]["t0"]
         m = (d.tip_t >= t0) & (d.tip_t <= t0 + run.params["lap_duration_s"])
         lap[name] = (np.round(d.tip_t[m] - t0, 6), d.tip_position_m[m])
     n = min(len(lap["ros"][0]), len(lap["here"][0]))
-    assert n > 9000 and np.array_equal(lap["ros"][0][:n], lap["here"][0][:n])
+    if not (n > 9000 and np.array_equal(lap["ros"][0][:n], lap["here"][0][:n])):
+        return [f"not the same instants ({n} states)"]
     deviation = np.linalg.norm(lap["here"][1][:n] - lap["ros"][1][:n], axis=1)
     print(f"EE over the lap: RMS difference {1e6 * np.sqrt(np.mean(deviation ** 2)):.2f} um")
-    assert np.sqrt(np.mean(deviation ** 2)) <= 0.1 * 1e-3 * ros["rms_mm"]
+    if np.sqrt(np.mean(deviation ** 2)) > 0.1 * 1e-3 * ros["rms_mm"]:
+        return [f"EE positions differ by {1e6 * np.sqrt(np.mean(deviation ** 2)):.2f} um RMS"]
+    return []
 
 
 def test_the_force_estimate_in_process_agrees_with_the_estimate_through_ros(results):
