@@ -34,21 +34,27 @@ def _pd_joint7(arm, q_goal, k=25.0, d=1.0):
     return tau
 
 
-def _run_late_controller(world, arm, robot, answer_every_s, steps=600):
-    """A PD on joint 7 whose command is computed once per ``answer_every_s`` (a late or
-    stalled controller, or the simulator's catch-up) and then left to the robot."""
+def _run_pd_joint7(world, arm, robot, answers, steps):
+    """The PD on joint 7 at 1 kHz, commanding only in the steps where ``answers(k, now)`` is
+    true (the rest is left to the robot); the peak joint-7 speed."""
     q_goal = NEUTRAL_Q_RAD[6] + 0.012   # 0.3 Nm at the start, as in the traced reflex
-    every = int(round(answer_every_s / DT))
     peak = 0.0
     for k in range(steps):
         now = k * DT
-        if k % every == 0:
+        if answers(k, now):
             robot.set_command(ParsedCommand(TORQUE_MODE, effort=_pd_joint7(arm, q_goal)), now)
         robot.compute_torques(now)
         world.step()
         robot.check_limits()
         peak = max(peak, abs(arm.joint_state()[1][6]))
     return peak
+
+
+def _run_late_controller(world, arm, robot, answer_every_s, steps=600):
+    """A PD on joint 7 whose command is computed once per ``answer_every_s`` (a late or
+    stalled controller, or the simulator's catch-up) and then left to the robot."""
+    every = int(round(answer_every_s / DT))
+    return _run_pd_joint7(world, arm, robot, lambda k, now: k % every == 0, steps)
 
 
 def test_reusing_a_1khz_torque_for_50_ms_is_the_velocity_reflex(sim):
@@ -64,17 +70,8 @@ def test_reusing_a_1khz_torque_for_50_ms_is_the_velocity_reflex(sim):
 def _run_stalling_controller(world, arm, robot, stall_s=0.05, every_s=0.06, steps=1000):
     """The PD on joint 7 at 1 kHz, whose commands stop for ``stall_s`` of every ``every_s`` (a
     simulator catch-up that publishes no state, a stalled controller)."""
-    q_goal = NEUTRAL_Q_RAD[6] + 0.012
-    peak = 0.0
-    for k in range(steps):
-        now = k * DT
-        if (now % every_s) >= stall_s - 1e-9:
-            robot.set_command(ParsedCommand(TORQUE_MODE, effort=_pd_joint7(arm, q_goal)), now)
-        robot.compute_torques(now)
-        world.step()
-        robot.check_limits()
-        peak = max(peak, abs(arm.joint_state()[1][6]))
-    return peak
+    return _run_pd_joint7(world, arm, robot,
+                          lambda k, now: (now % every_s) >= stall_s - 1e-9, steps)
 
 
 def test_without_fci_timing_a_stall_is_held_after_three_of_the_clients_periods(sim):
