@@ -23,9 +23,9 @@ import thesis_law as law
 MAX_START_DELAY_S = 5.0
 MIN_COVERAGE = 0.8
 MAX_MEAN_DISTANCE_M = 0.010
-#: the share of robot states in MOVE, in real time: the simulator holds the arm (IDLE) while a
-#: machine stall keeps the controller's torques from it for longer than ten of their periods,
-#: and this VM stalls for 10-200 ms several times a minute (docs/simulator.md, Command timing)
+#: the share of robot states in MOVE, in real time: the simulator holds the arm (IDLE) once a
+#: machine stall keeps the controller's torques from it for the command timeout (0.2 s), and
+#: this VM stalls for 10-200 ms several times a minute (docs/simulator.md, Command timing)
 MIN_MOVE_SHARE = 0.97
 
 

@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """A 100 Hz TORQUE client, as panda_simulator's clients are (the thesis's scripts,
 franka_ros_interface), against the simulator's default command rules in real time: its
-commands are applied (MOVE in more than 90 % of the states, no communication reflex) whatever
-their stamps, also when the machine delivers them late (beside a busy core), and when it
-stops, the arm is held once the torque window (three of its periods, or 1.5 of its late
-intervals) has passed: a stale hold, before the command timeout (docs/simulator.md, *Command
-timing*).
+arm stays in MOVE (more than 98 % of the states, no communication reflex) and its torque is
+applied in more than 90 % of the steps, whatever its stamps, also when the machine delivers
+the commands late (beside a busy core); when it stops, the arm is held once the torque window
+(three of its periods, or 1.5 of its late intervals) has passed (a stale hold, still MOVE)
+and is IDLE at the command timeout (docs/simulator.md, *Command timing*).
 
 Asserts shares of states, the window and counters, with generous waits; the figures (hold
 window, gaps) are printed.
@@ -27,6 +27,8 @@ MOVE, IDLE, REFLEX = RobotState.ROBOT_MODE_MOVE, RobotState.ROBOT_MODE_IDLE, \
     RobotState.ROBOT_MODE_REFLEX
 #: wall seconds each stamp policy streams
 PHASE_S = 3.0
+#: the simulator's physics step (s)
+STEP_S = 0.001
 
 
 class Client100Hz:
@@ -137,18 +139,22 @@ class ClientRateTest(unittest.TestCase):
             # period in simulated time, so a simulator behind real time sees a shorter one
             sim_per_wall = (diag["sim_time_s"] - start["sim_time_s"]) / (
                 diag["received_wall_s"] - start["received_wall_s"])
-            start = diag
+            start_phase, start = start, diag
             modes = [s[1] for s in states]
             sent = np.diff([t for t in self.client.sent_at if t >= t0]) * 1e3
             print(f"\nthe client's intervals: p50 {np.median(sent):.1f} ms, p90 "
                   f"{np.percentile(sent, 90):.1f} ms, max {sent.max():.1f} ms")
             moving = float(np.mean([m == MOVE for m in modes])) if modes else 0.0
+            steps = (diag["sim_time_s"] - start_phase["sim_time_s"]) / STEP_S
+            stale_share = (diag["stale_command_steps_total"]
+                           - start_phase["stale_command_steps_total"]) / max(steps, 1.0)
             print(f"\n100 Hz client, {name}: {len(states)} states received, MOVE in {moving:.1%}; "
                   f"simulator: {diag.get('state_rate_hz', 0):.0f} states/s, real-time factor "
                   f"{diag.get('real_time_factor', 0):.2f}; "
                   f"estimated command period {diag.get('command_period_s', 0) * 1e3:.1f} ms, "
                   f"torque held {diag.get('torque_hold_s', 0) * 1e3:.1f} ms; stale holds so far "
-                  f"{diag.get('stale_command_holds_total', 0) - before.get('stale_command_holds_total', 0):g}")
+                  f"{diag.get('stale_command_holds_total', 0) - before.get('stale_command_holds_total', 0):g}; "
+                  f"its torque held, not applied, in {stale_share:.1%} of the steps")
             idle = []   # durations of the episodes not in MOVE
             for (ta, ma, _), (tb, mb, _) in zip(states, states[1:]):
                 if ma != MOVE:
@@ -161,9 +167,11 @@ class ClientRateTest(unittest.TestCase):
             self.assertGreater(len(states), 10, name)
             self.assertNotIn(REFLEX, modes, name)
             self.assertFalse(any(s[2] for s in states), name)
+            # a late command costs a short hold, not the arm's MOVE (only the timeout does)
+            self.assertGreater(moving, 0.98, name)
             # the FCI's rules would hold a 100 Hz client's torque half of every period; the
             # default window covers its late commands (held only until it is seen to be late)
-            self.assertGreater(moving, 0.9, name)
+            self.assertLess(stale_share, 0.1, name)
             # the window is three of this client's periods (in simulated time), or 1.5 late
             # intervals of at most ten periods: not a 1 kHz client's, not the timeout
             period_sim_s = np.median(sent) * 1e-3 * min(sim_per_wall, 1.0)
@@ -188,16 +196,16 @@ class ClientRateTest(unittest.TestCase):
         after = self._fresh_diag()
         states = self._states_between(t_last, rospy.get_time())
         first_idle = next((s[0] for s in states if s[1] == IDLE), None)
-        print(f"stopped: first IDLE state received "
+        print(f"stopped: torque window {at_stop['torque_hold_s'] * 1e3:.0f} ms; first IDLE state received "
               f"{(first_idle - t_last) * 1e3 if first_idle else float('nan'):.0f} ms after "
               f"the last command; stale holds +{after['stale_command_holds_total'] - at_stop['stale_command_holds_total']:g}")
         self.assertIsNotNone(first_idle, "the arm was not held after the client stopped")
         self.assertEqual(states[-1][1], IDLE)
-        # within the window it had (plus the last command's and a state's way: 20 ms), before
-        # the timeout
-        self.assertLess(first_idle - t_last, min(at_stop["torque_hold_s"] + 0.02, 0.2),
-                        at_stop["torque_hold_s"])
-        # held as stale (a few periods after the last command), not only at the 0.2 s timeout
+        # IDLE at the 0.2 s timeout (in simulated time: plus the last command's and a state's
+        # way, and a simulator behind real time: 0.1 s), not at the torque window
+        self.assertGreater(first_idle - t_last, 0.15)
+        self.assertLess(first_idle - t_last, 0.3)
+        # and held as stale before that (a few periods after the last command)
         self.assertGreaterEqual(after["stale_command_holds_total"],
                                 at_stop["stale_command_holds_total"] + 1)
         self.assertEqual(after["communication_reflexes_total"],

@@ -84,9 +84,12 @@ class SimLockstepTest(unittest.TestCase):
         self.assertGreater(np.abs(moving[-1].twist[3:]).max(), 0.1)   # under the command
         self.assertEqual(moving[-1].robot_mode, RobotState.ROBOT_MODE_MOVE)
         # a torque is not replayed for long: about 3 of the client's 1 ms command periods after
-        # the last command the arm is held (stale hold), long before the 0.2 s timeout
+        # the last command the arm is held (stale hold), still MOVE until the 0.2 s timeout;
+        # replayed, the torque would have spun joint 7 faster still
         stale = [s for s in snaps if stop_t + 0.01 < s.time_s < stop_t + 0.15]
-        self.assertTrue(stale and all(s.robot_mode == RobotState.ROBOT_MODE_IDLE for s in stale))
+        self.assertTrue(stale and all(s.robot_mode == RobotState.ROBOT_MODE_MOVE for s in stale))
+        self.assertLess(np.abs(stale[-1].twist[3:]).max(),
+                        0.2 * np.abs(moving[-1].twist[3:]).max())
         held = [s for s in snaps if s.time_s > stop_t + 0.6]
         self.assertTrue(held and all(s.robot_mode == RobotState.ROBOT_MODE_IDLE for s in held))
         self.assertLess(np.abs(held[-1].twist).max(), 1e-2)

@@ -331,14 +331,23 @@ def _plant_arms(reports, names, plant):
 
 
 def _compliance_text(args):
+    """A compliance run's name as its row gives it: the profile, and for the thesis's
+    compliance which of its signs of k_smoothen (:data:`plan.THESIS_COMPLIANCE_SIGNS`)."""
     profile = args.get("compliance_profile", "damped")
+    if profile == "damped":
+        return profile
     k = float(args.get("k_smoothen", PROFILES[profile]().k_smoothen))
-    return f"{profile} (k_smoothen {k:+g})" if profile != "damped" else profile
+    if profile == "thesis_text":
+        sign = next((name for name, value in plan.THESIS_COMPLIANCE_SIGNS
+                     if float(value) == k), None)
+        if sign is not None:
+            return f"thesis compliance ({sign}: k_smoothen {k:+g})"
+    return f"{profile} (k_smoothen {k:+g})"
 
 
 def _profiles(reports, names):
-    """'thesis gains, tuned; compliance: damped, thesis_text (k_smoothen +0.1)': the controller
-    profiles the experiments ran, or that no controller ran."""
+    """'thesis gains, tuned; compliance: damped, thesis compliance (thesis text: k_smoothen
+    +0.1)': the controller profiles the experiments ran, or that no controller ran."""
     args = [r.get("args", {}) for name in names
             for r in reports.get(name, {}).get("runs", []) if r.get("launch") != "sim.launch"]
     if not args:

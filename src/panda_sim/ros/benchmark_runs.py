@@ -61,12 +61,12 @@ def prepare_baseline(a, say):
         raise SystemExit(f"benchmark: the baseline {tree} is inside this tree ({ROOT}): "
                          "rosrun would find two copies of every script; put it elsewhere")
     if not a.baseline and not os.path.exists(os.path.join(tree, "tools", "env.sh")):
-        say(f"baseline: git worktree add --detach {tree} {a.baseline_commit}")
+        say(f"baseline: git worktree add --detach {shown_path(tree)} {a.baseline_commit}")
         os.makedirs(os.path.dirname(tree), exist_ok=True)
         subprocess.run(["git", "-C", ROOT, "worktree", "add", "--detach", tree,
                         a.baseline_commit], check=True, stdout=subprocess.DEVNULL)
     if not a.baseline or not os.path.exists(os.path.join(tree, ".ws", "devel", "setup.bash")):
-        say(f"baseline: bash {tree}/tools/setup.sh")
+        say(f"baseline: bash {shown_path(tree)}/tools/setup.sh")
         log = os.path.join(a.out, "logs", "baseline_setup.log")
         with open(log, "w") as f:
             subprocess.run(["bash", os.path.join(tree, "tools", "setup.sh")], stdout=f,

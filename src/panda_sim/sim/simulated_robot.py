@@ -70,9 +70,12 @@ Stale torques
     velocity); replayed for much longer than its client takes to send the next one it is not
     what the client would send now, and on a light joint (joint 7: 0.0067 kg m^2 with the
     thesis's D_ori = 1 Nm s/rad) a few tens of ms of it are a velocity reflex. Once a TORQUE
-    command is stale, the arm holds where it is with the hold spring-damper instead (robot_mode
-    IDLE, ``status.command_stale``, counted in ``stale_holds``/``stale_steps``) until the next
-    command, which resumes (MOVE). When a command is stale depends on ``fci_timing``:
+    command is stale, the arm holds where it is with the hold spring-damper instead
+    (``status.command_stale``, counted in ``stale_holds``/``stale_steps``) until the next
+    command, which resumes. robot_mode stays MOVE through a stale hold: the client's stream
+    still runs (its torque controller is still the running one), and a late command is told
+    from a client that stopped by the command timeout, after which the arm is IDLE. When a
+    command is stale depends on ``fci_timing``:
 
     * off (the default; any client rate): counted in simulated time from the state it answers
       when its stamp echoes a published state's (``set_command``'s ``state_time_s``: a torque
@@ -682,7 +685,7 @@ class SimulatedRobot:
             if not st.command_stale:
                 st.stale_holds += 1
             st.stale_steps += 1
-            request = self._hold(q, dq, g, braked)
+            request = self._hold(q, dq, g, braked, stale=True)
         elif not braked and self._trajectory is not None:
             request = self._track_trajectory(now_s, q, dq, g)
         elif not braked and self.command_is_fresh(now_s):
@@ -717,13 +720,16 @@ class SimulatedRobot:
         self.arm.apply_joint_torques(tau_link)
         return tau_link
 
-    def _hold(self, q, dq, g, braked):
+    def _hold(self, q, dq, g, braked, stale=False):
+        """The hold spring-damper; ``stale``: in place of a stale TORQUE command, whose
+        stream still runs (MOVE until the command timeout), else a hold without a command
+        (IDLE)."""
         st = self.status
         if self._hold_q is None:
             self._hold_q = q.copy()
         self._control_mode = None
         if not braked:
-            st.robot_mode = robot_modes.IDLE
+            st.robot_mode = robot_modes.MOVE if stale else robot_modes.IDLE
         st.commanding = False
         st.control_mode = 0
         st.tau_commanded_nm = self._zeros.copy()

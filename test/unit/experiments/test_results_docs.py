@@ -6,7 +6,7 @@ import shutil
 
 import pytest
 
-from panda_sim.experiments import benchmark_table, source_digest, sweep_report
+from panda_sim.experiments import benchmark_table, plan, source_digest, sweep_report
 from panda_sim.experiments import results_docs as rd
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
@@ -138,6 +138,15 @@ def test_every_block_names_its_run_plants_arms_and_profiles():
     tuned = rd.run_scope(reports, rd.BLOCK_EXPERIMENTS["results-tuned"])
     assert "profiles: thesis gains, tuned" in tuned
     assert "no controller" in rd.run_scope(reports, ("force_detection",))
+
+
+def test_a_thesis_compliance_run_is_named_as_its_row_names_it():
+    for sign, k in plan.THESIS_COMPLIANCE_SIGNS:
+        name = rd._compliance_text(dict(compliance_profile="thesis_text", k_smoothen=k))
+        assert name == f"thesis compliance ({sign}: k_smoothen {float(k):+g})"
+    assert rd._compliance_text({}) == "damped"
+    assert rd._compliance_text(dict(compliance_profile="thesis_text", k_smoothen="0.3")) == \
+        "thesis_text (k_smoothen +0.3)"
 
 
 def test_arms_and_replays_are_counted_apart():

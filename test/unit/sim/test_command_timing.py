@@ -238,23 +238,25 @@ def test_a_client_is_applied_at_its_rate_and_held_three_periods_after_it_stops(s
     streaming = [m for t, m, _ in log if t <= last]
     assert all(m == robot_modes.MOVE for m in streaming)
     assert robot.status.stale_holds == 1              # only once it stopped
-    moving_after = [t - last for t, m, _ in log if t > last and m == robot_modes.MOVE]
-    assert max(moving_after) == pytest.approx(hold_s, abs=1.5 * DT)
-    held = [(t - last, s) for t, m, s in log if t > last and m == robot_modes.IDLE]
+    applied_after = [t - last for t, m, s in log if t > last and m == robot_modes.MOVE
+                     and not s]
+    assert max(applied_after) == pytest.approx(hold_s, abs=1.5 * DT)
+    held = [(t - last, m, s) for t, m, s in log if t > last and (s or m != robot_modes.MOVE)]
     assert held[0][0] == pytest.approx(hold_s + DT, abs=1.5 * DT)
-    assert all(s for dt, s in held if dt <= TIMEOUT)   # the stale hold, then the timeout's
-    assert not any(s for dt, s in held if dt > TIMEOUT + DT)
+    # the stale hold, in MOVE (the stream still runs), then the timeout's, IDLE
+    assert all(s and m == robot_modes.MOVE for dt, m, s in held if dt <= TIMEOUT)
+    assert all(m == robot_modes.IDLE and not s for dt, m, s in held if dt > TIMEOUT + DT)
 
 
 def test_a_torque_answering_a_state_older_than_its_window_is_not_applied(sim):
     """An echoed stamp names the state a torque was computed from: 1 kHz commands answering
     states 10 ms old (beyond their 3 ms window) are held, not applied; 1 ms old ones apply."""
     log, last = _stream_then_stop(sim, 0.001, n_commands=300, stamp_lag_s=0.010)
-    streaming = [m for t, m, _ in log if 0.05 < t <= last]
-    assert all(m == robot_modes.IDLE for m in streaming)
+    streaming = [(m, s) for t, m, s in log if 0.05 < t <= last]
+    assert all(s and m == robot_modes.MOVE for m, s in streaming)
     log, last = _stream_then_stop(sim, 0.001, n_commands=300, stamp_lag_s=0.001)
-    streaming = [m for t, m, _ in log if 0.05 < t <= last]
-    assert all(m == robot_modes.MOVE for m in streaming)
+    streaming = [(m, s) for t, m, s in log if 0.05 < t <= last]
+    assert all(m == robot_modes.MOVE and not s for m, s in streaming)
 
 
 def test_a_late_client_keeps_moving_and_is_held_within_its_window_once_it_stops(sim):
@@ -272,22 +274,27 @@ def test_a_late_client_keeps_moving_and_is_held_within_its_window_once_it_stops(
             window_s = robot.torque_hold_s
         robot.compute_torques(now)
         world.step()
-        log.append((now, robot.status.robot_mode))
+        log.append((now, robot.status.robot_mode, robot.status.command_stale))
         if k == last_k:
             held_streaming = robot.status.stale_holds
     last = last_k * DT
-    streaming = [m for t, m in log if t <= last]
+    first = min(arrivals) * DT
+    streaming = [(m, s) for t, m, s in log if first <= t <= last]
     intervals = np.diff(sorted(arrivals)) * DT
-    print(f"MOVE in {np.mean([m == robot_modes.MOVE for m in streaming]):.1%} of the steps; "
+    applied = np.mean([m == robot_modes.MOVE and not s for m, s in streaming])
+    print(f"its torque applied in {applied:.1%} of the steps; "
           f"{np.sum(intervals > 0.03)} intervals beyond three periods")
     assert np.sum(intervals > 0.03) >= 10                   # each a hold under three periods
-    assert np.mean([m == robot_modes.MOVE for m in streaming]) > 0.97
+    assert all(m == robot_modes.MOVE for m, _ in streaming)
+    assert applied > 0.97
     assert held_streaming <= 2                              # until it was seen to be late
     assert window_s > 0.03                                  # wider than three periods
-    first_idle = min(t for t, m in log if t > last and m == robot_modes.IDLE)
-    assert first_idle - last == pytest.approx(window_s + DT, abs=1.5 * DT)
-    assert first_idle - last < TIMEOUT
+    first_held = min(t for t, m, s in log if t > last and s)
+    assert first_held - last == pytest.approx(window_s + DT, abs=1.5 * DT)
+    assert first_held - last < TIMEOUT
     assert robot.status.stale_holds == held_streaming + 1   # the stale hold, before the timeout
+    first_idle = min(t for t, m, s in log if t > last and m == robot_modes.IDLE)
+    assert first_idle - last == pytest.approx(TIMEOUT + DT, abs=1.5 * DT)
 
 
 def test_the_first_command_of_a_fresh_robot_lasts_until_the_timeout(sim):

@@ -2,7 +2,7 @@
 
 In real time the controller node answers each state after a delay (its own computation, rospy,
 the other processes on a loaded machine); meanwhile the simulator goes on with the previous
-torque, and holds the arm itself once that is stale (IDLE). Here the controller's core takes a
+torque, and holds the arm itself once that is stale (counted as a stale hold). Here the controller's core takes a
 random time per state (exponential, seeded; states arriving meanwhile are dropped, as its
 queue of one does) and its torque reaches the robot only then. The tuned profile's own
 40 rad/s (16 ms of delay margin, docs/tuned_profile.md) spins the wrist into a joint-velocity

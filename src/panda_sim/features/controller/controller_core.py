@@ -302,8 +302,8 @@ class FeatureController:
             raise ValueError(f"time_s must be finite, got {t!r}")
         # the library validates the pose, twist and Jacobian (ValueError, nothing changed)
         events = []
-        # IDLE: the robot holds the arm itself (no command taken, e.g. late commands on a
-        # loaded machine); the path's clock stops and the law's reference follows the arm, so
+        # IDLE: the robot holds the arm itself (no command taken for the command timeout,
+        # e.g. a stall of a loaded machine); the path's clock stops and the law's reference follows the arm, so
         # that nothing has run away from the arm when the commands are taken again
         mode = getattr(snapshot, "robot_mode", robot_modes.MOVE)
         self._following = mode != robot_modes.IDLE and mode not in robot_modes.STOPPED
