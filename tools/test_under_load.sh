@@ -26,7 +26,7 @@ for i in $(seq 1 "$runs"); do
   line="run $i: exit $rc, ${verdict:-no verdict}, $(( $(date +%s) - start )) s, load average $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "$line" | tee -a "$summary"
   [ "$rc" = 0 ] && green=$((green + 1))
-  grep -E 'FAILED|^FAIL|\[FAILURE\]|missing' "$out/run$i.log" | head -20 >>"$summary" || true
+  grep -E '^(SUITE )?FAILED ' "$out/run$i.log" | head -20 >>"$summary" || true
 done
 echo "$green of $runs runs green" | tee -a "$summary"
 [ "$green" = "$runs" ]
