@@ -124,6 +124,16 @@ arm). The thesis profile has D = 0: ``m dv/dt = (1 + k_force) f``, the arm accel
 long as it is pushed (tau = J^T k_force f on a free arm). In discrete time the damping needs
 ``D * dt / m < 2`` (400 N s/m: m above 0.2 kg at 1 kHz, above 2 kg at 100 Hz).
 
+The speed limit near the security threshold
+-------------------------------------------
+The limit falls with the push over the upper half of the range below the security threshold:
+``speed_limit_mps`` up to ``SPEED_TAPER_START_SHARE`` (0.5) of it, linearly down to
+``SPEED_AT_THRESHOLD_SHARE`` (0.2) of the limit at it (0.25 m/s to 0.05 m/s between 40 N and
+80 N by default; :func:`speed_limit_share`). So a push that grows to the threshold meets an arm
+that yields ever more slowly, and the safety stop's hold does not have to stop an arm running
+at the limit: stopping 0.25 m/s along x at the neutral pose (10.9 kg of Cartesian inertia)
+takes about 6 mm under the drives' 1000 Nm/s torque rate, 0.05 m/s well under 1 mm.
+
 Sign convention
 ---------------
 The law works in one physical convention: the force the environment applies to the robot
@@ -204,6 +214,22 @@ _NAN3 = _readonly(np.full(3, np.nan))
 #: Inputs (N, m, m/s, Nm) beyond this are a FAULT like non-finite ones: no sensor reads them,
 #: and gains of up to 1e9 times them stay finite.
 _MAX_INPUT = 1e9
+
+
+#: Where the force mode's speed limit starts to fall, as a share of the security threshold.
+SPEED_TAPER_START_SHARE = 0.5
+#: The force mode's speed limit at the security threshold, as a share of ``speed_limit_mps``.
+SPEED_AT_THRESHOLD_SHARE = 0.2
+
+
+def speed_limit_share(force_n, security_threshold_n):
+    """The share of ``speed_limit_mps`` the force mode allows under a push of ``force_n``
+    (see *The speed limit near the security threshold* in the module docstring)."""
+    start_n = SPEED_TAPER_START_SHARE * security_threshold_n
+    if force_n <= start_n:
+        return 1.0
+    fall = min((force_n - start_n) / (security_threshold_n - start_n), 1.0)
+    return 1.0 - (1.0 - SPEED_AT_THRESHOLD_SHARE) * fall
 
 
 class ComplianceMode(str, enum.Enum):
@@ -702,7 +728,9 @@ class ComplianceController:
         gain = p.k_force
         magnitude_n = math.hypot(fx, fy, fz)
         if p.speed_limit_mps is not None and magnitude_n > 0.0:
-            scale = min(1.0, p.speed_limit_mps * damping / ((1.0 + p.k_force) * magnitude_n))
+            limit_mps = p.speed_limit_mps * speed_limit_share(
+                magnitude_n, p.force_filter.security_threshold_n)
+            scale = min(1.0, limit_mps * damping / ((1.0 + p.k_force) * magnitude_n))
             gain = (1.0 + p.k_force) * scale - 1.0
         vx, vy, vz = vl
         wrench = [gain * fx - damping * vx, gain * fy - damping * vy, gain * fz - damping * vz,

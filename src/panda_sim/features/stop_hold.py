@@ -113,21 +113,42 @@ class PoseHold:
         """The held orientation (w, x, y, z), None when nothing is latched."""
         return self._wxyz
 
-    def latch(self, T_base_ee_4x4, twist_6=None):
+    def latch(self, T_base_ee_4x4, twist_6=None, force_env_on_robot_n=None,
+              cartesian_inertia_6x6=None):
         """Hold this pose from now on, braking from the twist's linear velocity (None: at rest)
-        along the braking curve; the integral starts at zero.
+        along the braking curve.
 
-        :raises ValueError: not a finite 4x4 transform or twist (nothing changed).
+        The integral starts at zero, or, given the external force measured at the stop
+        (environment on robot, base frame, N) and the Cartesian inertia there, at the value
+        whose wrench resists that force: the push the previous law was resisting is not handed
+        to the arm when the hold takes over (a bumpless transfer; without it a sustained push
+        accelerates the arm until the integral has caught up with it, centimetres at 80 N).
+
+        :raises ValueError: not a finite 4x4 transform, twist, force or inertia (nothing
+            changed).
         """
         position, wxyz = _transform_parts(T_base_ee_4x4)
         v0 = np.zeros(3) if twist_6 is None else finite_vector("twist_6", twist_6, 6)[:3].copy()
+        integral = np.zeros(6)
+        if force_env_on_robot_n is not None and self.gains.ki_per_s3 > 0.0:
+            force = finite_vector("force_env_on_robot_n", force_env_on_robot_n, 3)
+            Lambda = np.asarray(cartesian_inertia_6x6, dtype=float)
+            if Lambda.shape != (6, 6) or not np.isfinite(Lambda).all():
+                raise ValueError("cartesian_inertia_6x6 must be a finite 6x6 array")
+            accel = np.linalg.solve(Lambda, np.concatenate([-force, np.zeros(3)]))
+            integral = self._bounded_integral(accel / self.gains.ki_per_s3)
         self._position_m = np.array(position, dtype=float)
         self._wxyz = tuple(wxyz)
         self._v0 = v0
         self._brake_s = math.sqrt(float(v0 @ v0)) / self.gains.stop_deceleration_mps2
-        self._integral = np.zeros(6)
+        self._integral = integral
         self._t_prev_s = None
         self._t0_s = None
+
+    def _bounded_integral(self, integral):
+        g = self.gains
+        return np.concatenate([_bounded(integral[:3], g.max_integral_mps2 / g.ki_per_s3),
+                               _bounded(integral[3:], g.max_integral_radps2 / g.ki_per_s3)])
 
     def release(self):
         """Forget the latched pose (the next stop latches a new one). Called every cycle
@@ -154,9 +175,11 @@ class PoseHold:
         return (self._position_m + self._v0 * tau - 0.5 * decel * tau * tau,
                 self._v0 - decel * tau, -decel)
 
-    def wrench(self, time_s, T_base_ee_4x4, twist_6, jacobian_6x7, mass_matrix_7x7):
+    def wrench(self, time_s, T_base_ee_4x4, twist_6, jacobian_6x7, mass_matrix_7x7,
+               force_env_on_robot_n=None):
         """The wrench (6,) holding the latched pose; latches the measured pose (and brakes
-        from the measured velocity) if none is.
+        from the measured velocity, resisting ``force_env_on_robot_n`` from the start, see
+        :meth:`latch`) if none is.
 
         :raises ValueError: a malformed or non-finite measurement or time (nothing changed).
         """
@@ -167,7 +190,7 @@ class PoseHold:
         twist = finite_vector("twist_6", twist_6, 6)
         Lambda, _ = cartesian_inertia(jacobian_6x7, mass_matrix_7x7)
         if not self.latched:
-            self.latch(T_base_ee_4x4, twist)
+            self.latch(T_base_ee_4x4, twist, force_env_on_robot_n, Lambda)
         if self._t0_s is None:
             self._t0_s = t
         g = self.gains
@@ -178,9 +201,7 @@ class PoseHold:
                                                      MAX_HOLD_STEP_S)
         integral = self._integral + error * dt
         if g.ki_per_s3 > 0.0:
-            integral = np.concatenate([
-                _bounded(integral[:3], g.max_integral_mps2 / g.ki_per_s3),
-                _bounded(integral[3:], g.max_integral_radps2 / g.ki_per_s3)])
+            integral = self._bounded_integral(integral)
         accel = (g.kp_per_s2 * error + g.ki_per_s3 * integral
                  + g.kd_per_s * (np.concatenate([v_r, np.zeros(3)]) - twist))
         accel[:3] += a_r

@@ -696,11 +696,22 @@ def test_damped_steady_speed_on_a_point_mass(direction):
 
 
 def test_speed_limit_on_a_point_mass():
-    # 70 N (below the 80 N security threshold) would give 2.2 * 70 / 400 = 0.385 m/s; the
-    # limit is 0.25 m/s.
+    # 40 N would give 2.2 * 40 / 400 = 0.22 m/s, under the 0.25 m/s limit; 45 N (0.2475 m/s)
+    # is above where the limit starts to fall (40 N, half the 80 N security threshold):
+    # 0.25 (1 - 0.8 * 5 / 40) = 0.225 m/s
+    for force_n, expected_mps in ((40.0, 0.22), (45.0, 0.225)):
+        ctrl = ComplianceController(ComplianceParams.damped(), HOME)
+        times, _, vs, _ = simulate(ctrl, lambda t: np.array([0.0, force_n, 0.0]), 1.0)
+        np.testing.assert_allclose(vs[times >= 0.7, 1], expected_mps, rtol=1e-2)
+
+
+@pytest.mark.parametrize("force_n, expected_mps", [(60.0, 0.15), (70.0, 0.1), (79.0, 0.055)])
+def test_the_speed_limit_falls_as_the_push_nears_the_security_threshold(force_n, expected_mps):
+    # 0.25 m/s at 40 N down to 0.05 m/s at the 80 N threshold, linearly
+    assert compliance.speed_limit_share(force_n, 80.0) * 0.25 == pytest.approx(expected_mps)
     ctrl = ComplianceController(ComplianceParams.damped(), HOME)
-    times, _, vs, _ = simulate(ctrl, lambda t: np.array([0.0, 70.0, 0.0]), 1.0)
-    np.testing.assert_allclose(vs[times >= 0.7, 1], 0.25, rtol=1e-2)
+    times, _, vs, _ = simulate(ctrl, lambda t: np.array([0.0, force_n, 0.0]), 1.0)
+    np.testing.assert_allclose(vs[times >= 0.7, 1], expected_mps, rtol=1e-2)
 
 
 def test_speed_limit_parameter_on_a_point_mass():

@@ -393,7 +393,8 @@ class FeatureController:
         bias = self.law.bias_torques(snapshot)
         if J.shape != (6, 7) or not np.isfinite(J).all():  # before the state machine moves on
             raise ValueError(f"jacobian must be a finite 6x7 array, got shape {J.shape}")
-        out = comp.update(t, force, x, v, pd, hold_wrench=lambda: self._hold_wrench(snapshot, t))
+        out = comp.update(t, force, x, v, pd,
+                          hold_wrench=lambda: self._hold_wrench(snapshot, t, force))
         if out.mode is not ComplianceMode.SAFETY_STOP:
             self.stop_hold.release()
         if out.mode not in (ComplianceMode.STIFFNESS, ComplianceMode.RETURNING):
@@ -416,10 +417,11 @@ class FeatureController:
                            self.goal_orientation_quat, np.asarray(out.detected_force_n),
                            np.asarray(out.filtered_force_n), out.mode.value)
 
-    def _hold_wrench(self, snapshot, t):
-        """The stop hold's wrench (it latches the pose on its first call after a stop)."""
+    def _hold_wrench(self, snapshot, t, force):
+        """The stop hold's wrench (it latches the pose on its first call after a stop,
+        resisting the measured external force from the start)."""
         return self.stop_hold.wrench(t, snapshot.T_base_ee, snapshot.twist, snapshot.jacobian,
-                                     snapshot.mass_matrix)
+                                     snapshot.mass_matrix, force)
 
     def _step_admittance(self, snapshot, t, force, events):
         """The virtual mass-damper moves the reference, the law (the operational-space one)
@@ -439,7 +441,7 @@ class FeatureController:
             self.law.wrench(snapshot, t)  # validates the state, keeps the law's J, M current
             self.law.hold_arm_state(snapshot, t)
             if out.mode == ComplianceMode.SAFETY_STOP.value:
-                wrench = self._hold_wrench(snapshot, t)
+                wrench = self._hold_wrench(snapshot, t, force)
                 goal = self.stop_hold.position_m
             else:
                 self.stop_hold.release()
