@@ -8,9 +8,8 @@ force estimate: :data:`THROUGH_ROS`); each of their tests reads the figures comp
 bag (NAME.json). The other experiments' claims are about the controller on the simulated arm,
 not about ROS: they run in-process (:func:`panda_sim.experiments.inprocess.run_experiment`,
 the node's world and lockstep). The in-process runner is held to the ROS one: the same
-experiment and seed, in-process and through ROS in lockstep, agree: the estimate within 1 % in
-RMS, the circle within 10 % (:data:`CIRCLE_AGREEMENT`: a ROS lockstep circle is one of two
-runs). A row
+experiment and seed, in-process and through ROS in lockstep, agree within 1 % in RMS (the
+circle's lap and the estimate). A row
 that is missing or "not available" fails (a controller feature the docs claim is missing is a
 failure, not a skip).
 """
@@ -40,13 +39,8 @@ OUT = os.environ.get("PANDA_SIM_REPRODUCE_TEST_OUT") or os.path.join(
 THROUGH_ROS = ("path", "force_detection")
 #: in-process and through ROS in lockstep agree within this share, in RMS
 AGREEMENT = 0.01
-#: the circle's share, and its EE positions' RMS difference as a share of its RMS tracking
-#: error: a ROS lockstep circle comes out as one of two runs on this machine (RMS 0.912 or
-#: 0.978 mm, the EE 7 or 205 um from the in-process lap; the second starts its path about
-#: 10 ms later; the wall-clock dependence behind it is not found yet): both are held here, a
-#: larger difference fails
-CIRCLE_AGREEMENT = 0.10
-CIRCLE_SAME_LAP = 0.3
+#: the circle's EE positions' RMS difference, as a share of its RMS tracking error
+CIRCLE_SAME_LAP = 0.1
 
 
 def _tool(name):
@@ -59,11 +53,10 @@ def _tool(name):
 #: machine held the controller longer than the launch's lockstep_timeout_s): the arm went on
 #: without it for a while, so that run is not the lockstep run the in-process one is held to
 LOCKSTEP_BROKEN = "stepping without waiting until commands resume"
-#: runs of an experiment through ROS before a disagreement fails. On a loaded machine a ROS
-#: lockstep circle is not always the same run: its lockstep may break (LOCKSTEP_BROKEN), and
-#: with the lockstep held its path has been seen to start about 10 ms later (RMS 0.978 mm
-#: against 0.912 mm; the wall-clock dependence behind it is not found yet). The claim held here
-#: is that an undisturbed lockstep run is the in-process run: one of these runs must agree.
+#: runs of an experiment through ROS before a disagreement fails. On a loaded machine the
+#: lockstep may break (LOCKSTEP_BROKEN): the arm goes on without the controller for a while.
+#: The claim held here is that an undisturbed lockstep run is the in-process run: one of these
+#: runs must agree, and each rerun says whether the previous one's lockstep broke.
 LOCKSTEP_ATTEMPTS = 3
 
 
@@ -220,7 +213,7 @@ def test_the_circle_in_process_agrees_with_the_circle_through_ros(results):
 def _circle_failures(out, here, run, data):
     ros = _row(_report(out, "path"), "tuned, 10 s lap")
     print(f"RMS tracking: through ROS {ros['rms_mm']:.4f} mm, in-process {here['rms_mm']:.4f} mm")
-    if abs(here["rms_mm"] - ros["rms_mm"]) > CIRCLE_AGREEMENT * ros["rms_mm"]:
+    if abs(here["rms_mm"] - ros["rms_mm"]) > AGREEMENT * ros["rms_mm"]:
         return [f"RMS {ros['rms_mm']:.4f} mm through ROS, {here['rms_mm']:.4f} mm in-process"]
     bag = read_runs(os.path.join(out, "bags", "path.bag"))[0]
     lap = {}

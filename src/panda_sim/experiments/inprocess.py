@@ -227,10 +227,11 @@ class FeatureControllerAnswer:
             self.core.reset(snap.T_base_ee, snap.q_rad)
 
     def restart_path(self):
-        """``~restart_path``: approach the path's start again."""
+        """``~restart_path``: approach the path's start again (an approach in progress goes
+        on)."""
         if self.core is None or self.core.runner is None:
             raise RuntimeError("no path (goal_source is not 'path')")
-        self.core.runner.restart()
+        self.core.runner.approach_again()
 
 
 class CallableAnswer:

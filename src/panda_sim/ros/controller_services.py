@@ -57,8 +57,9 @@ class ControllerServices:
         with node.lock:
             if node.core is None or node.core.runner is None:
                 return TriggerResponse(False, "no path (~goal_source is not 'path')")
-            node.core.runner.restart()
-        return TriggerResponse(True, "path restarts: approaching its start")
+            began = node.core.runner.approach_again()
+        return TriggerResponse(True, "path restarts: approaching its start" if began
+                               else "approaching the path's start already")
 
     def _on_reconfigure(self, config, _level):
         node = self.node

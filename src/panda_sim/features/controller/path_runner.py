@@ -66,6 +66,16 @@ class PathRunner:
         self.laps = 0
         self._begin_approach()
 
+    def approach_again(self):
+        """``~restart_path``: approach the start again and run the path from there. During an
+        approach nothing changes (that approach already leads to the start: begun again from
+        where the arm is, it would only shift the path's start by when the request came).
+        Returns whether a new approach began."""
+        if self.phase == "approach":
+            return False
+        self.restart()
+        return True
+
     def _begin_approach(self):
         self._origin_m = None       # set by the first advance of the approach
         self._approach_s = 0.0      # time along the approach segment

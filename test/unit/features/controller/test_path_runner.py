@@ -198,3 +198,23 @@ def test_restart_begins_again_from_the_approach():
     runner.restart()
     assert (runner.phase, runner.t_s, runner.laps) == ("approach", 0.0, 0)
     assert started(runner) == "path started (lap 1, 2 s)"
+
+
+def test_approach_again_keeps_an_approach_in_progress_and_restarts_a_running_path():
+    # during an approach a restart request changes nothing: the path starts when it would
+    # have (begun again from where the arm is, the start would shift by when it came)
+    runner, twin = PathRunner(round_trip(), loop=False), PathRunner(round_trip(), loop=False)
+    away = runner.start_m + np.array([0.0, 0.05, 0.0])
+    for r in (runner, twin):
+        r.advance(0.1, away)
+    assert runner.approach_again() is False
+    for _ in range(3):
+        np.testing.assert_array_equal(runner.reference(), twin.reference())
+        for r in (runner, twin):
+            r.advance(0.1, away)
+    # a running path (or a finished one) approaches its start again
+    runner = PathRunner(round_trip(), loop=False)
+    started(runner)
+    runner.advance(0.5, runner.start_m)
+    assert runner.approach_again() is True
+    assert (runner.phase, runner.t_s, runner.laps) == ("approach", 0.0, 0)
