@@ -118,7 +118,9 @@ class CollisionTest(unittest.TestCase):
                                  f"{c.mode_sequence()[-6:]}") from None
         back, _ = c.run_until(lambda p: np.linalg.norm(p - here) < 0.005, 5.0 if LONG else 3.0,
                               hold_s=0.2)
-        print(f"after ~clear_stop: back within 5 mm of the reference in {back} s")
+        print(f"after ~clear_stop: back within 5 mm of the reference in {back} s, "
+              f"{np.linalg.norm(c.position_m - here) * 1e3:.1f} mm from it at the end; modes "
+              f"{c.mode_sequence()[-5:]}, estimate {np.round(c.states[-1][2], 1).tolist()} N")
         self.assertIsNotNone(back)
         self.assertNotEqual(c.robot_mode(), 4)   # no simulator reflex on the way
 

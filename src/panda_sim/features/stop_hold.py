@@ -113,16 +113,17 @@ class PoseHold:
         """The held orientation (w, x, y, z), None when nothing is latched."""
         return self._wxyz
 
-    def latch(self, T_base_ee_4x4, twist_6=None, force_env_on_robot_n=None,
+    def latch(self, T_base_ee_4x4, twist_6=None, initial_force_n=None,
               cartesian_inertia_6x6=None):
         """Hold this pose from now on, braking from the twist's linear velocity (None: at rest)
         along the braking curve.
 
-        The integral starts at zero, or, given the external force measured at the stop
-        (environment on robot, base frame, N) and the Cartesian inertia there, at the value
-        whose wrench resists that force: the push the previous law was resisting is not handed
-        to the arm when the hold takes over (a bumpless transfer; without it a sustained push
-        accelerates the arm until the integral has caught up with it, centimetres at 80 N).
+        The integral starts at zero, or, given the linear force the previous law commanded
+        (base frame, N) and the Cartesian inertia there, at the value whose wrench is that
+        force: a bumpless transfer, so that a push the previous law was resisting (a force
+        mode yielding to it, a spring) is not handed to the arm when the hold takes over;
+        without it a sustained push accelerates the arm until the integral has caught up with
+        it, centimetres at 80 N.
 
         :raises ValueError: not a finite 4x4 transform, twist, force or inertia (nothing
             changed).
@@ -130,12 +131,12 @@ class PoseHold:
         position, wxyz = _transform_parts(T_base_ee_4x4)
         v0 = np.zeros(3) if twist_6 is None else finite_vector("twist_6", twist_6, 6)[:3].copy()
         integral = np.zeros(6)
-        if force_env_on_robot_n is not None and self.gains.ki_per_s3 > 0.0:
-            force = finite_vector("force_env_on_robot_n", force_env_on_robot_n, 3)
+        if initial_force_n is not None and self.gains.ki_per_s3 > 0.0:
+            force = finite_vector("initial_force_n", initial_force_n, 3)
             Lambda = np.asarray(cartesian_inertia_6x6, dtype=float)
             if Lambda.shape != (6, 6) or not np.isfinite(Lambda).all():
                 raise ValueError("cartesian_inertia_6x6 must be a finite 6x6 array")
-            accel = np.linalg.solve(Lambda, np.concatenate([-force, np.zeros(3)]))
+            accel = np.linalg.solve(Lambda, np.concatenate([force, np.zeros(3)]))
             integral = self._bounded_integral(accel / self.gains.ki_per_s3)
         self._position_m = np.array(position, dtype=float)
         self._wxyz = tuple(wxyz)
@@ -176,10 +177,10 @@ class PoseHold:
                 self._v0 - decel * tau, -decel)
 
     def wrench(self, time_s, T_base_ee_4x4, twist_6, jacobian_6x7, mass_matrix_7x7,
-               force_env_on_robot_n=None):
+               initial_force_n=None):
         """The wrench (6,) holding the latched pose; latches the measured pose (and brakes
-        from the measured velocity, resisting ``force_env_on_robot_n`` from the start, see
-        :meth:`latch`) if none is.
+        from the measured velocity, starting from ``initial_force_n``, see :meth:`latch`) if
+        none is.
 
         :raises ValueError: a malformed or non-finite measurement or time (nothing changed).
         """
@@ -190,7 +191,7 @@ class PoseHold:
         twist = finite_vector("twist_6", twist_6, 6)
         Lambda, _ = cartesian_inertia(jacobian_6x7, mass_matrix_7x7)
         if not self.latched:
-            self.latch(T_base_ee_4x4, twist, force_env_on_robot_n, Lambda)
+            self.latch(T_base_ee_4x4, twist, initial_force_n, Lambda)
         if self._t0_s is None:
             self._t0_s = t
         g = self.gains

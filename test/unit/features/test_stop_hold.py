@@ -176,12 +176,13 @@ def test_unstable_gains_are_refused():
 
 
 def test_a_hold_latched_under_a_push_resists_it_from_its_first_wrench():
-    # bumpless: latched with the measured 80 N, the first wrench is -80 N (the arm at rest on
-    # its pose: no error, no braking), and the held push moves the body by a fraction of a
-    # millimetre (the one sample the body is pushed before the first wrench applies)
+    # bumpless: latched with the -80 N the previous law was resisting an 80 N push with, the
+    # first wrench is -80 N (the arm at rest on its pose: no error, no braking), and the held
+    # push moves the body by a fraction of a millimetre (the one sample the body is pushed
+    # before the first wrench applies)
     body, hold = Body(4.3), PoseHold()
     push = np.array([0.0, 80.0, 0.0])
-    first = hold.wrench(body.t, body.T(), body.twist(), J, body.m * np.eye(7), push)
+    first = hold.wrench(body.t, body.T(), body.twist(), J, body.m * np.eye(7), -push)
     np.testing.assert_allclose(first, np.concatenate([-push, np.zeros(3)]), atol=1e-9)
     xs, _ = hold_under(body, hold, lambda t: push, 0.5)
     assert np.abs(xs - START).max() < 3e-4
@@ -192,7 +193,7 @@ def test_a_hold_latched_under_a_push_resists_it_from_its_first_wrench():
     assert np.abs(xs - START).max() > 1e-3
 
 
-def test_a_non_finite_measured_force_at_the_latch_changes_nothing():
+def test_a_non_finite_initial_force_at_the_latch_changes_nothing():
     hold = PoseHold()
     with pytest.raises(ValueError):
         hold.latch(Body().T(), None, [0.0, math.nan, 0.0], np.eye(6))

@@ -393,8 +393,11 @@ class FeatureController:
         bias = self.law.bias_torques(snapshot)
         if J.shape != (6, 7) or not np.isfinite(J).all():  # before the state machine moves on
             raise ValueError(f"jacobian must be a finite 6x7 array, got shape {J.shape}")
+        # from force mode the hold starts with the force that mode commanded (bumpless: the
+        # push it was yielding to is not handed to the arm); from the other modes at zero
+        carried = self._previous_force_n() if comp.mode is ComplianceMode.FORCE else None
         out = comp.update(t, force, x, v, pd,
-                          hold_wrench=lambda: self._hold_wrench(snapshot, t, force))
+                          hold_wrench=lambda: self._hold_wrench(snapshot, t, carried))
         if out.mode is not ComplianceMode.SAFETY_STOP:
             self.stop_hold.release()
         if out.mode not in (ComplianceMode.STIFFNESS, ComplianceMode.RETURNING):
@@ -417,11 +420,17 @@ class FeatureController:
                            self.goal_orientation_quat, np.asarray(out.detected_force_n),
                            np.asarray(out.filtered_force_n), out.mode.value)
 
-    def _hold_wrench(self, snapshot, t, force):
-        """The stop hold's wrench (it latches the pose on its first call after a stop,
-        resisting the measured external force from the start)."""
+    def _previous_force_n(self):
+        """The linear force (3,) the previous cycle commanded, None before one."""
+        held = None if self._held is None else self._held.wrench_6
+        return None if held is None else np.asarray(held, dtype=float)[:3].copy()
+
+    def _hold_wrench(self, snapshot, t, initial_force_n=None):
+        """The stop hold's wrench (it latches the pose on its first call after a stop, its
+        integral starting at ``initial_force_n``: see
+        :meth:`panda_sim.features.stop_hold.PoseHold.latch`)."""
         return self.stop_hold.wrench(t, snapshot.T_base_ee, snapshot.twist, snapshot.jacobian,
-                                     snapshot.mass_matrix, force)
+                                     snapshot.mass_matrix, initial_force_n)
 
     def _step_admittance(self, snapshot, t, force, events):
         """The virtual mass-damper moves the reference, the law (the operational-space one)
@@ -441,7 +450,7 @@ class FeatureController:
             self.law.wrench(snapshot, t)  # validates the state, keeps the law's J, M current
             self.law.hold_arm_state(snapshot, t)
             if out.mode == ComplianceMode.SAFETY_STOP.value:
-                wrench = self._hold_wrench(snapshot, t, force)
+                wrench = self._hold_wrench(snapshot, t)
                 goal = self.stop_hold.position_m
             else:
                 self.stop_hold.release()
