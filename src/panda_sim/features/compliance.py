@@ -114,8 +114,9 @@ mass ``m`` (on the arm: the task-space inertia; gravity is compensated)::
     m dv/dt = f + wrench = f + k_force f - D v   =>   v_ss = (1 + k_force) f / D
 
 reached with time constant ``m / D``. For 25 N with ``k_force`` 1.2 and D = 400 N s/m,
-v_ss = 0.1375 m/s; 40 N gives 0.22 m/s and the default limit of 0.25 m/s is reached at
-45.5 N, so the usual 20-45 N of a hand push map to 0.11-0.25 m/s. Above
+v_ss = 0.1375 m/s; 40 N gives 0.22 m/s, and the default limit (0.25 m/s up to 40 N, then
+falling with the push: see below) is met near 43 N at 0.236 m/s, so the usual 20-45 N of a
+hand push map to 0.11-0.24 m/s. Above
 ``speed_limit_mps`` the drive is scaled: with
 ``s = min(1, speed_limit * D / ((1 + k_force) |f|))`` the linear wrench is
 ``((1 + k_force) s - 1) f - D v``, which is ``k_force f - D v`` for s = 1 and gives
