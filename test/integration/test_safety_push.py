@@ -52,7 +52,8 @@ class SafetyPushTest(unittest.TestCase):
         t_stop = event_time(c.events, "SAFETY_STOP", t0)
         x_stop = None if t_stop is None else min(states, key=lambda s: abs(s[0] - t_stop))[1]
         moved = None if x_stop is None else max(
-            np.linalg.norm(x - x_stop) for t, x, _ in states if t_stop <= t <= t_held)
+            (np.linalg.norm(x - x_stop) for t, x, _ in states if t_stop <= t <= t_held),
+            default=None)
         print(f"\n{name}: estimate reached {self.threshold_n:g} N at "
               f"{'never' if crossed is None else f'{crossed - t0:.3f} s'} into the push, "
               f"SAFETY_STOP {'never' if t_stop is None else f'{t_stop - t0:.3f} s'}; the hand "
@@ -66,6 +67,8 @@ class SafetyPushTest(unittest.TestCase):
         self.assertIsNotNone(crossed, "the estimate never reached the threshold")
         self.assertIsNotNone(t_stop, c.events)
         self.assertLessEqual(t_stop - crossed, MAX_LATENCY_S)
+        self.assertIsNotNone(moved, f"the stop at {t_stop:.3f} s came after the push reached "
+                                    f"{HELD_PUSH_N:g} N")
         self.assertLess(moved, MAX_MOVED_M)
         self.assertFalse(reflex)
         self.assertFalse(reflex_after)

@@ -15,7 +15,8 @@ Typical values for human hand guiding in the literature are a virtual mass of a 
 kilograms and a damping of 20-70 N s/m (e.g. Lecours, Mayer-St-Onge and Gosselin, ICRA 2012;
 Ficuciello, Villani and Siciliano, IEEE T-RO 2015); the defaults, 8 kg and 50 N s/m, give a
 0.16 s time constant and 0.2 m/s for a 13 N push; the speed is capped at 0.25 m/s, the
-reduced speed of ISO 10218-1 for hand guiding (the damped compliance profile's limit too).
+reduced speed of ISO 10218-1 for hand guiding (the damped compliance profile's limit too,
+up to half its security threshold).
 
 Dead band: ``F_h = f (1 - d/|f|)`` for ``|f| > d``, else 0: continuous, so a force that rises
 through the band does not jolt the reference. The low-pass and the security check are the

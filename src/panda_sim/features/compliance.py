@@ -116,11 +116,11 @@ mass ``m`` (on the arm: the task-space inertia; gravity is compensated)::
 reached with time constant ``m / D``. For 25 N with ``k_force`` 1.2 and D = 400 N s/m,
 v_ss = 0.1375 m/s; 40 N gives 0.22 m/s, and the default limit (0.25 m/s up to 40 N, then
 falling with the push: see below) is met near 43 N at 0.236 m/s, so the usual 20-45 N of a
-hand push map to 0.11-0.24 m/s. Above
-``speed_limit_mps`` the drive is scaled: with
-``s = min(1, speed_limit * D / ((1 + k_force) |f|))`` the linear wrench is
+hand push map to 0.11-0.24 m/s. Above the limit ``v_max`` (``speed_limit_mps`` times
+:func:`speed_limit_share` of the push) the drive is scaled: with
+``s = min(1, v_max * D / ((1 + k_force) |f|))`` the linear wrench is
 ``((1 + k_force) s - 1) f - D v``, which is ``k_force f - D v`` for s = 1 and gives
-``v_ss = speed_limit`` along ``f`` otherwise (it assumes the filtered force is the force on the
+``v_ss = v_max`` along ``f`` otherwise (it assumes the filtered force is the force on the
 arm). The thesis profile has D = 0: ``m dv/dt = (1 + k_force) f``, the arm accelerates for as
 long as it is pushed (tau = J^T k_force f on a free arm). In discrete time the damping needs
 ``D * dt / m < 2`` (400 N s/m: m above 0.2 kg at 1 kHz, above 2 kg at 100 Hz).
@@ -163,8 +163,8 @@ Text/code choices (each a parameter of :class:`ComplianceParams`; defaults in br
     whatever is commanded. 80 N: the stop fires on the estimate, which lags a push by its time
     constants (1/K_O = 10 ms plus a 5 ms filter), 7.5 N for a push ramping to 100 N in 0.2 s;
     80 N plus that lag is within what the wrist holds in every direction along x and y. It
-    stays well above hand guiding's 20-45 N (the force mode's speed limit is reached at
-    45.5 N).
+    stays well above hand guiding's 20-45 N (a push meets the force mode's speed limit
+    near 43 N).
 ``stop_law`` [``HOLD_POSE``; thesis and appendix code ``STIFFNESS``]
     What ``SAFETY_STOP`` commands; see the modes above.
 ``force_filter.keep_fraction`` [0.3], ``force_filter.threshold_norm`` [Euclidean],
@@ -224,8 +224,18 @@ SPEED_AT_THRESHOLD_SHARE = 0.2
 
 
 def speed_limit_share(force_n, security_threshold_n):
-    """The share of ``speed_limit_mps`` the force mode allows under a push of ``force_n``
-    (see *The speed limit near the security threshold* in the module docstring)."""
+    """The share of ``speed_limit_mps`` the force mode allows under a push of magnitude
+    ``force_n`` (the filtered force's Euclidean norm, N; see *The speed limit near the security
+    threshold* in the module docstring).
+
+    :raises ValueError: a force that is not finite and >= 0, a threshold that is not finite
+        and > 0.
+    """
+    if not (math.isfinite(force_n) and force_n >= 0.0):
+        raise ValueError(f"force_n must be finite and >= 0, got {force_n!r}")
+    if not (math.isfinite(security_threshold_n) and security_threshold_n > 0.0):
+        raise ValueError(f"security_threshold_n must be finite and > 0, got "
+                         f"{security_threshold_n!r}")
     start_n = SPEED_TAPER_START_SHARE * security_threshold_n
     if force_n <= start_n:
         return 1.0

@@ -118,26 +118,28 @@ class PoseHold:
         """Hold this pose from now on, braking from the twist's linear velocity (None: at rest)
         along the braking curve.
 
-        The integral starts at zero, or, given the linear force the previous law commanded
-        (base frame, N) and the Cartesian inertia there, at the value whose wrench is that
-        force: a bumpless transfer, so that a push the previous law was resisting (a force
-        mode yielding to it, a spring) is not handed to the arm when the hold takes over;
-        without it a sustained push accelerates the arm until the integral has caught up with
-        it, centimetres at 80 N.
+        The integral starts at zero, or, given a linear force (base frame, N) and the
+        Cartesian inertia there, at the value whose wrench is that force (within the
+        integral's bound): the controller hands over the force its force mode commanded
+        against a push, so that the push is not handed to the arm when the hold takes over
+        (a bumpless transfer; without it 80 N accelerate the arm until the integral has caught
+        up, millimetres at rest and more at the force mode's speed). Without an integral gain
+        the force is checked and not used.
 
-        :raises ValueError: not a finite 4x4 transform, twist, force or inertia (nothing
-            changed).
+        :raises ValueError: not a finite 4x4 transform, twist, force (3,) or inertia (6x6), or
+            a force without an inertia (nothing changed).
         """
         position, wxyz = _transform_parts(T_base_ee_4x4)
         v0 = np.zeros(3) if twist_6 is None else finite_vector("twist_6", twist_6, 6)[:3].copy()
         integral = np.zeros(6)
-        if initial_force_n is not None and self.gains.ki_per_s3 > 0.0:
+        if initial_force_n is not None:
             force = finite_vector("initial_force_n", initial_force_n, 3)
             Lambda = np.asarray(cartesian_inertia_6x6, dtype=float)
             if Lambda.shape != (6, 6) or not np.isfinite(Lambda).all():
                 raise ValueError("cartesian_inertia_6x6 must be a finite 6x6 array")
-            accel = np.linalg.solve(Lambda, np.concatenate([force, np.zeros(3)]))
-            integral = self._bounded_integral(accel / self.gains.ki_per_s3)
+            if self.gains.ki_per_s3 > 0.0:
+                accel = np.linalg.solve(Lambda, np.concatenate([force, np.zeros(3)]))
+                integral = self._bounded_integral(accel / self.gains.ki_per_s3)
         self._position_m = np.array(position, dtype=float)
         self._wxyz = tuple(wxyz)
         self._v0 = v0

@@ -175,7 +175,7 @@ def test_damped_force_mode_adds_damping_and_holds_orientation():
     step(ctrl, 0.0, [40.0, 0.0, 0.0])
     out = step(ctrl, 0.3, [40.0, 0.0, 0.0], velocity=[0.1, 0.0, -0.02])
     assert out.mode is ComplianceMode.FORCE
-    # 40 N is below the speed limit's 45.5 N: 1.2 * 40 - 400 * 0.1 = 8; z: -400 * -0.02 = 8;
+    # 40 N is below the speed limit (met near 43 N): 1.2 * 40 - 400 * 0.1 = 8; z: -400 * -0.02 = 8;
     # angular part from the PD.
     np.testing.assert_allclose(out.wrench_6, [8.0, 0.0, 8.0, 0.1, 0.2, 0.3])
 

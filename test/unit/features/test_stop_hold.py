@@ -193,8 +193,28 @@ def test_a_hold_latched_under_a_push_resists_it_from_its_first_wrench():
     assert np.abs(xs - START).max() > 1e-3
 
 
-def test_a_non_finite_initial_force_at_the_latch_changes_nothing():
-    hold = PoseHold()
+@pytest.mark.parametrize("force, inertia", [
+    ([0.0, math.nan, 0.0], np.eye(6)),           # a non-finite force
+    ([0.0, 1.0], np.eye(6)),                     # a malformed one
+    ([0.0, 80.0, 0.0], np.full((6, 6), math.nan)),   # a non-finite inertia
+    ([0.0, 80.0, 0.0], None),                    # a force without an inertia
+])
+@pytest.mark.parametrize("ki_per_s3", [48000.0, 0.0])
+def test_a_bad_initial_force_at_the_latch_is_refused_and_changes_nothing(force, inertia,
+                                                                         ki_per_s3):
+    gains = PoseHoldGains(ki_per_s3=ki_per_s3)
+    hold, body = PoseHold(gains), Body()
+    hold.latch(body.T())
+    before = (hold.position_m.copy(), hold.orientation_wxyz, hold._integral.copy())
+    moved = body.T()
+    moved[:3, 3] += 0.1
     with pytest.raises(ValueError):
-        hold.latch(Body().T(), None, [0.0, math.nan, 0.0], np.eye(6))
-    assert not hold.latched
+        hold.latch(moved, None, force, inertia)
+    np.testing.assert_array_equal(hold.position_m, before[0])
+    assert hold.orientation_wxyz == before[1]
+    np.testing.assert_array_equal(hold._integral, before[2])
+    # through wrench() on an unlatched hold: nothing is latched
+    fresh = PoseHold(gains)
+    with pytest.raises(ValueError):
+        fresh.wrench(0.0, body.T(), body.twist(), J, body.m * np.eye(7), [math.nan, 0.0, 0.0])
+    assert not fresh.latched

@@ -8,7 +8,7 @@ simulator's external-force estimate (environment on robot), as the node does.
 Asserted, with the tuned profile and the default damped compliance (security threshold
 80 N): the stop fires along every direction, at most 50 ms after the estimate's magnitude first
 reaches 80 N, and the hand then moves less than 5 mm while the push is at most 100 N, with no
-joint reflex, along +x, +-y and -z. Along -x the wrist cannot hold it: at the neutral pose the
+joint reflex up to 100 N, along +x, +-y and -z. Along -x the wrist cannot hold it: at the neutral pose the
 push's moment and gravity load panda_joint6 in the same sense, its 12 Nm are reached near
 90 N, and the arm gives way into a joint reflex near 100 N (asserted: the hand moves less
 than 5 mm while the push is at most 90 N, panda_joint6 at its limit, then a reflex). Printed

@@ -71,6 +71,21 @@ class GoalResult:
     clamped: bool = False
 
 
+def opposing_force_n(force_n, push_n):
+    """``force_n`` (3,) without its share along ``push_n`` (3,), if that share pushes along:
+    what of a force mode's commanded force opposes the push (its yield along the push and its
+    damping against the motion that a stop hands over to the hold; a share along the push, a
+    force mode just entered with ``k_force f`` still ahead of its damping, is not)."""
+    force = np.array(force_n, dtype=float)
+    push = np.asarray(push_n, dtype=float)
+    n = math.sqrt(float(push @ push))
+    if n > 0.0 and math.isfinite(n):
+        along = float(force @ push) / n
+        if along > 0.0:
+            force -= along * push / n
+    return force
+
+
 @dataclass
 class CycleResult:
     """One computed cycle: the command and what to publish (base frame, SI units)."""
@@ -148,6 +163,7 @@ class FeatureController:
         self.admittance = AdmittanceController(self.tuning.admittance) \
             if cfg.law == "admittance" else None
         self.stop_hold = PoseHold()
+        self._force_mode_opposing_n = None
         if self.runner is not None:
             self.runner.restart()
         self.pacer.reset()
@@ -393,11 +409,15 @@ class FeatureController:
         bias = self.law.bias_torques(snapshot)
         if J.shape != (6, 7) or not np.isfinite(J).all():  # before the state machine moves on
             raise ValueError(f"jacobian must be a finite 6x7 array, got shape {J.shape}")
-        # from force mode the hold starts with the force that mode commanded (bumpless: the
-        # push it was yielding to is not handed to the arm); from the other modes at zero
-        carried = self._previous_force_n() if comp.mode is ComplianceMode.FORCE else None
+        # from force mode the hold starts with the force that mode opposed the push with
+        # (bumpless: the push it was yielding to is not handed to the arm); from the other
+        # modes at zero
+        carried = self._force_mode_opposing_n if comp.mode is ComplianceMode.FORCE else None
         out = comp.update(t, force, x, v, pd,
                           hold_wrench=lambda: self._hold_wrench(snapshot, t, carried))
+        self._force_mode_opposing_n = (
+            opposing_force_n(out.wrench_6[:3], out.filtered_force_n)
+            if out.mode is ComplianceMode.FORCE else None)
         if out.mode is not ComplianceMode.SAFETY_STOP:
             self.stop_hold.release()
         if out.mode not in (ComplianceMode.STIFFNESS, ComplianceMode.RETURNING):
@@ -419,11 +439,6 @@ class FeatureController:
         return CycleResult(tau, wrench, np.asarray(reference, dtype=float).copy(),
                            self.goal_orientation_quat, np.asarray(out.detected_force_n),
                            np.asarray(out.filtered_force_n), out.mode.value)
-
-    def _previous_force_n(self):
-        """The linear force (3,) the previous cycle commanded, None before one."""
-        held = None if self._held is None else self._held.wrench_6
-        return None if held is None else np.asarray(held, dtype=float)[:3].copy()
 
     def _hold_wrench(self, snapshot, t, initial_force_n=None):
         """The stop hold's wrench (it latches the pose on its first call after a stop, its

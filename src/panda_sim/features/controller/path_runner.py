@@ -67,11 +67,13 @@ class PathRunner:
         self._begin_approach()
 
     def approach_again(self):
-        """``~restart_path``: approach the start again and run the path from there. During an
-        approach nothing changes (that approach already leads to the start: begun again from
-        where the arm is, it would only shift the path's start by when the request came).
-        Returns whether a new approach began."""
+        """``~restart_path``: approach the start again and run the path from there, counting
+        laps from 1. An approach in progress goes on as it is (it already leads to the start:
+        begun again from where the arm is, it would only shift the path's start by when the
+        request came); to approach from a pose the arm was moved to meanwhile, reset the
+        controller instead. Returns whether a new approach began."""
         if self.phase == "approach":
+            self.laps = 0
             return False
         self.restart()
         return True

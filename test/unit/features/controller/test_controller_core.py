@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 import yaml
 
-from panda_sim.features.controller.controller_core import FeatureController
+from panda_sim.features.controller.controller_core import FeatureController, opposing_force_n
+from panda_sim.model.operational_space import cartesian_inertia
 from panda_sim.features.controller.controller_config import (STATIC_DEFAULTS, TUNING_DEFAULTS,
                                                              config_from_params,
                                                              resolve_tuning_values,
@@ -237,6 +238,60 @@ def test_a_force_ramp_past_the_security_threshold_is_a_latched_stop_that_holds()
     run(ctrl, plant, 8.0, record=record)
     assert modes_of(record)[-2:] == ["returning", "stiffness"]
     assert not ctrl.stop_hold.latched
+
+
+def _first_stop(record):
+    """The cycle before the stop, the stop's first cycle (their results) and the velocity the
+    controller saw at the stop (the point mass's: x_k = x_k-1 + v_k dt)."""
+    i = next(i for i, (_, _, r) in enumerate(record) if r.mode == "safety_stop")
+    (t0, x0, before), (t1, x1, first) = record[i - 1], record[i]
+    return before, first, (x1 - x0) / (t1 - t0)
+
+
+def _braking_force_n(ctrl, plant, velocity_mps):
+    """The hold's first linear force without an integral: its braking curve's deceleration
+    from ``velocity_mps`` on the point mass's Cartesian inertia (Kp e = 0 and v_r = v at the
+    latch)."""
+    Lambda, _ = cartesian_inertia(J, plant.m * np.eye(7))
+    speed = float(np.linalg.norm(velocity_mps))
+    decel = ctrl.stop_hold.gains.stop_deceleration_mps2
+    a_r = -decel * np.asarray(velocity_mps) / speed if speed else np.zeros(3)
+    return (Lambda @ np.concatenate([a_r, np.zeros(3)]))[:3]
+
+
+def test_a_stop_from_force_mode_starts_with_the_force_that_mode_opposed_the_push_with():
+    # 60 N along y: force mode (after the 0.3 s detection) yielding at its limit; then 100 N:
+    # the stop; the hold's first force is that mode's last force (what of it opposed the push)
+    # plus the braking curve's, so the push is not handed to the arm
+    ctrl, plant = controller("compliance")
+    record = []
+    run(ctrl, plant, 1.0, force=lambda t: np.array([0.0, 60.0 if t < 0.8 else 100.0, 0.0]),
+        record=record)
+    before, first, v = _first_stop(record)
+    assert before.mode == "force"
+    carried = opposing_force_n(before.wrench_6[:3], before.filtered_force_n)
+    assert carried[1] < -50.0                       # it opposed the 60 N push
+    np.testing.assert_allclose(first.wrench_6[:3], carried + _braking_force_n(ctrl, plant, v),
+                               atol=1e-6)
+
+
+def test_a_stop_from_stiffness_mode_starts_without_a_handed_over_force():
+    # a fast ramp reaches 80 N before the detection delay: the stop comes from stiffness, and
+    # the hold's first force is its braking alone (the spring's transient is not carried)
+    ctrl, plant = controller("compliance")
+    record = []
+    run(ctrl, plant, 0.2, force=lambda t: np.array([0.0, 0.0, -min(1000.0 * t, 120.0)]),
+        record=record)
+    before, first, v = _first_stop(record)
+    assert before.mode == "stiffness"
+    np.testing.assert_allclose(first.wrench_6[:3], _braking_force_n(ctrl, plant, v), atol=1e-6)
+
+
+def test_the_force_handed_over_is_what_opposes_the_push():
+    push = np.array([0.0, 60.0, 0.0])
+    np.testing.assert_allclose(opposing_force_n([1.0, -50.0, 2.0], push), [1.0, -50.0, 2.0])
+    np.testing.assert_allclose(opposing_force_n([1.0, 30.0, 2.0], push), [1.0, 0.0, 2.0])
+    np.testing.assert_allclose(opposing_force_n([1.0, 30.0, 2.0], np.zeros(3)), [1.0, 30.0, 2.0])
 
 
 def test_a_stop_holds_where_the_arm_is_after_the_robot_was_away():

@@ -212,9 +212,22 @@ def test_approach_again_keeps_an_approach_in_progress_and_restarts_a_running_pat
         np.testing.assert_array_equal(runner.reference(), twin.reference())
         for r in (runner, twin):
             r.advance(0.1, away)
-    # a running path (or a finished one) approaches its start again
+    # a running path, and a finished one, approach their start again
     runner = PathRunner(round_trip(), loop=False)
     started(runner)
     runner.advance(0.5, runner.start_m)
+    assert runner.phase == "running"
     assert runner.approach_again() is True
     assert (runner.phase, runner.t_s, runner.laps) == ("approach", 0.0, 0)
+    started(runner)
+    runner.advance(3.0, runner.start_m)
+    assert runner.phase == "done"
+    assert runner.approach_again() is True
+    assert (runner.phase, runner.t_s, runner.laps) == ("approach", 0.0, 0)
+    # during a looping path's approach between laps, the laps count from 1 again
+    runner = PathRunner(round_trip(), loop=True)
+    started(runner)
+    runner.advance(2.0, runner.end_m)
+    assert (runner.phase, runner.laps) == ("approach", 1)
+    assert runner.approach_again() is False
+    assert started(runner) == "path started (lap 1, 2 s)"
