@@ -4,6 +4,7 @@ the simulator's only controller, so lockstep waits for it alone)."""
 import math
 import threading
 import time
+import unittest
 
 import numpy as np
 import rospy
@@ -246,3 +247,16 @@ def node_path():
     params = dict(rospy.get_param(CTRL + "path_params", {}) or {})
     params["type"] = rospy.get_param(CTRL + "path_type")
     return path_from_params(params)
+
+
+class SafetyTestCase(unittest.TestCase):
+    """A rostest case on one controller: ``NODE`` its node's name; ``client`` (a
+    :class:`ControllerClient`) and ``threshold_n`` (the controller's security threshold)."""
+
+    NODE = None
+
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node(cls.NODE)
+        cls.client = ControllerClient()
+        cls.threshold_n = rospy.get_param(CTRL + "security_threshold_n")

@@ -4,7 +4,6 @@ the compliance controller's security threshold stops the arm in both, and the do
 recover it (``~reset`` after a collision, ``~clear_stop`` after a push)."""
 import os
 import sys
-import unittest
 
 import numpy as np
 import rospy
@@ -12,7 +11,7 @@ import rostest
 from geometry_msgs.msg import PoseStamped
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from controller_client import CTRL, ControllerClient  # noqa: E402
+from controller_client import CTRL, SafetyTestCase  # noqa: E402
 
 WALL_FACE_X_M = 0.40
 #: wall-clock patience (s): lockstep on a loaded machine can run at a few % of real time
@@ -26,12 +25,12 @@ def peak(states, t0, t1):
     return max(window, key=np.linalg.norm) if window else np.zeros(3)
 
 
-class CollisionTest(unittest.TestCase):
+class CollisionTest(SafetyTestCase):
+    NODE = "test_collision"
+
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("test_collision")
-        cls.client = ControllerClient()
-        cls.threshold_n = rospy.get_param(CTRL + "security_threshold_n")
+        super().setUpClass()
         cls.client.wait_for_marker_server()
 
     def _stop_time(self):

@@ -9,14 +9,12 @@ again); ``~clear_stop`` then returns the arm.
 """
 import os
 import sys
-import unittest
 
 import numpy as np
-import rospy
 import rostest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from controller_client import CTRL, ControllerClient, check_estimator  # noqa: E402
+from controller_client import SafetyTestCase, check_estimator  # noqa: E402
 from test_controller_compliance import event_time  # noqa: E402
 from panda_sim.experiments.plan import trapezoid_layers  # noqa: E402
 from panda_sim.msg import RobotState  # noqa: E402
@@ -28,12 +26,12 @@ LAYERS = 60          # the ramp in 2 N steps every 20 ms
 DIRECTIONS = {"+y": (0.0, 1.0, 0.0), "-z": (0.0, 0.0, -1.0)}
 
 
-class SafetyPushTest(unittest.TestCase):
+class SafetyPushTest(SafetyTestCase):
+    NODE = "test_safety_push"
+
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("test_safety_push")
-        cls.client = ControllerClient()
-        cls.threshold_n = rospy.get_param(CTRL + "security_threshold_n")
+        super().setUpClass()
         check_estimator(cls.client)
 
     def setUp(self):
