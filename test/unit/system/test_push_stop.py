@@ -28,7 +28,7 @@ from panda_sim.features.controller.controller_config import (config_from_params,
                                                              tuning_from_values)
 from panda_sim.features.controller.controller_core import FeatureController
 from panda_sim.model import robot_modes
-from panda_sim.model.panda_model import NEUTRAL_Q_RAD
+from panda_sim.model.panda_model import NEUTRAL_Q_RAD, PANDA_LIMITS
 from panda_sim.experiments.inprocess import node_world, snapshot_of as snapshot, torque_command
 
 
@@ -38,7 +38,8 @@ HELD_PUSH_N = 100.0
 MAX_MOVED_M = 5e-3
 #: along -x the wrist holds the stop up to about this push (see the module docstring)
 WRIST_HELD_PUSH_N = 90.0
-WRIST_JOINT, WRIST_TAU_MAX_NM = 5, 12.0   # panda_joint6
+WRIST_JOINT = 5   # panda_joint6
+WRIST_TAU_MAX_NM = float(PANDA_LIMITS.tau_max_nm[WRIST_JOINT])
 MAX_LATENCY_S = 0.050
 DIRECTIONS = {"+x": (1, 0, 0), "-x": (-1, 0, 0), "+y": (0, 1, 0), "-y": (0, -1, 0),
               "-z": (0, 0, -1)}
