@@ -50,6 +50,7 @@ from panda_sim.features.tracking_law import tracking_law_type
 from panda_sim.model.force_sign import force_env_on_robot_n
 from panda_sim.model.panda_model import ARM_JOINT_NAMES, N_JOINTS
 from panda_sim.model.throttle import PeriodGate
+from panda_sim.model.validation import all_finite
 from panda_sim.sim.body_wrench import WorldBodies, WrenchSchedule
 from panda_sim.sim.joint_command import (TORQUE_MODE, CommandRejection, ParsedCommand,
                                         parse_joint_command)
@@ -137,7 +138,7 @@ def torque_command(tau_nm):
     """A TORQUE_MODE command as the simulator parses a JointCommand of the arm's joints in
     their order (a float64 array of 7 finite torques is taken as it is, as parsed)."""
     tau = np.asarray(tau_nm)
-    if tau.dtype == np.float64 and tau.shape == (N_JOINTS,) and np.isfinite(tau).all():
+    if tau.dtype == np.float64 and tau.shape == (N_JOINTS,) and all_finite(tau):
         return ParsedCommand(TORQUE_MODE, effort=tau.copy())
     return parse_joint_command(TORQUE_MODE, ARM_JOINT_NAMES, (), (), tau_nm)
 

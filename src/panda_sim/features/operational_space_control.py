@@ -176,6 +176,12 @@ def osc_acceleration(error_6, twist_6, gains, velocity_ff_6=None, acceleration_f
           else finite_vector("velocity_ff_6", velocity_ff_6, 6))
     ad = (np.zeros(6) if acceleration_ff_6 is None
           else finite_vector("acceleration_ff_6", acceleration_ff_6, 6))
+    return _osc_acceleration(e, v, gains, vd, ad, limits)
+
+
+def _osc_acceleration(e, v, gains, vd, ad, limits):
+    """:func:`osc_acceleration` of checked float arrays (6,) (the controller's cycle, whose
+    inputs are checked where they enter)."""
     kp, kd = gains.as_arrays()
     if limits is None or gains.kd_pos_per_s == 0.0 or gains.kd_ori_per_s == 0.0:
         return ad + kd * (vd - v) + kp * e
@@ -342,7 +348,7 @@ class OperationalSpaceController(TaskSpaceController):
         :raises ValueError: a malformed or non-finite measurement (nothing changed).
         """
         position, wxyz = _transform_parts(T_base_ee_4x4)
-        twist = finite_vector("twist_6", twist_6, 6).tolist()
+        twist = finite_vector("twist_6", twist_6, 6)
         Lambda, Minv_Jt = cartesian_inertia(jacobian_6x7, mass_matrix_7x7)
         t, dt = self._dt(time_s)
         if self._goal_position_m is None:  # hold the measured pose (through the limiter)
@@ -371,13 +377,15 @@ class OperationalSpaceController(TaskSpaceController):
             ref_p, ref_q, ff_v, ff_a = self.shaper.step(dt, goal_p, goal_q)
         error = [ref_p[0] - position[0], ref_p[1] - position[1], ref_p[2] - position[2]]
         error += orientation_error_rad(wxyz, (ref_q.w, ref_q.x, ref_q.y, ref_q.z))
-        accel = osc_acceleration(error, twist, self._gains, ff_v, ff_a, self.shaper.limits)
+        error = np.array(error)
+        # the reference and its feed-forward are finite (checked where they entered)
+        accel = _osc_acceleration(error, twist, self._gains, ff_v, ff_a, self.shaper.limits)
         F = Lambda @ accel
         self._t_prev_s = t
         self.last_inertia_6x6 = Lambda
         self._Minv_Jt, self._J = Minv_Jt, np.asarray(jacobian_6x7, dtype=float)
         self.last_reference = (ref_p.copy(), ref_q)
-        self.last_error_6 = np.array(error)
+        self.last_error_6 = error
         return F
 
     def shaper_at(self, position_m):

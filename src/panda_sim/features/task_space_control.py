@@ -53,7 +53,7 @@ from panda_sim.model.pose_math import (
     as_unit_quaternion,
     quatdiff_in_euler,
 )
-from panda_sim.model.validation import finite_vector, non_negative, positive
+from panda_sim.model.validation import all_finite, finite_vector, non_negative, positive
 
 __all__ = [
     "PANDA_SHOULDER_M",
@@ -369,7 +369,7 @@ class TaskSpaceController:
         position, wxyz = _transform_parts(T_base_ee_4x4)
         twist = finite_vector("twist_6", twist_6, 6).tolist()
         J = np.asarray(jacobian_6x7, dtype=float)
-        if J.shape != (6, 7) or not np.isfinite(J).all():
+        if J.shape != (6, 7) or not all_finite(J):
             raise ValueError(f"jacobian_6x7 must be a finite (6, 7) array, got shape {J.shape}")
         if self._goal_position_m is None:  # hold the measured pose (through the limiter)
             p = np.array(position)

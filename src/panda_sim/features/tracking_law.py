@@ -28,6 +28,7 @@ from panda_sim.features.operational_space_control import OperationalSpaceControl
 from panda_sim.features.task_space_control import TaskSpaceController, pd_wrench, pose_error
 from panda_sim.model.operational_space import null_space_projector
 from panda_sim.model.pose_math import pose_from_transform
+from panda_sim.model.validation import all_finite
 
 
 class TrackingLaw(ABC):
@@ -270,7 +271,7 @@ def coriolis_torques(snapshot):
     if c is None:
         return np.zeros(7)
     c = np.asarray(c, dtype=float).reshape(-1)
-    if c.shape != (7,) or not np.isfinite(c).all():
+    if c.shape != (7,) or not all_finite(c):
         raise ValueError(f"coriolis must be 7 finite numbers, got {c.tolist()}")
     return c
 

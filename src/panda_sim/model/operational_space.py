@@ -13,7 +13,7 @@ Jacobians are 6xn, linear rows first; no ROS.
 import numpy as np
 
 from panda_sim.model.linear_algebra import inv_dense, solve_dense, solve_small
-from panda_sim.model.validation import fail
+from panda_sim.model.validation import all_finite, fail
 
 #: ``epsilon`` added to ``J M^-1 J^T`` before inverting it (1/kg, 1/(kg m^2)).
 INERTIA_REGULARISATION = 1e-3
@@ -28,7 +28,7 @@ def _checked(jacobian, mass_matrix):
         raise ValueError(f"need a 6xn Jacobian and an nxn mass matrix, got {J.shape} and "
                          f"{M.shape}")
     for name, a in (("jacobian", J), ("mass matrix", M)):
-        if not np.isfinite(a).all():
+        if not all_finite(a):
             fail(name, "finite", a)
     return J, M
 

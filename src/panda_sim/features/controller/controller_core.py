@@ -59,6 +59,7 @@ from panda_sim.model.panda_model import PANDA_LIMITS
 from panda_sim.model.pose_math import (as_unit_quaternion, pose_from_transform, quat_from_xyzw)
 from panda_sim.model.throttle import PeriodGate
 from panda_sim.model.torque_shaping import scale_into_limits
+from panda_sim.model.validation import all_finite
 
 
 @dataclass(frozen=True)
@@ -407,7 +408,7 @@ class FeatureController:
         J = np.asarray(snapshot.jacobian, dtype=float)
         pd = self.law.wrench(snapshot, t, reference, ff)
         bias = self.law.bias_torques(snapshot)
-        if J.shape != (6, 7) or not np.isfinite(J).all():  # before the state machine moves on
+        if J.shape != (6, 7) or not all_finite(J):  # before the state machine moves on
             raise ValueError(f"jacobian must be a finite 6x7 array, got shape {J.shape}")
         # from force mode the hold starts with the force that mode opposed the push with
         # (bumpless: the push it was yielding to is not handed to the arm); from the other

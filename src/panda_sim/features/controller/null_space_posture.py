@@ -2,6 +2,7 @@
 import numpy as np
 
 from panda_sim.model.operational_space import null_space_projector
+from panda_sim.model.validation import all_finite
 
 
 def null_space_torques(jacobian_6x7, q_rad, dq_radps, q_rest_rad, stiffness_nmprad,
@@ -20,7 +21,7 @@ def null_space_torques(jacobian_6x7, q_rad, dq_radps, q_rest_rad, stiffness_nmpr
     if q.shape != (7,) or dq.shape != (7,) or q_rest.shape != (7,):
         raise ValueError(f"q, dq and q_rest must have 7 entries, got {q.shape}, {dq.shape}, "
                          f"{q_rest.shape}")
-    if not (np.isfinite(q).all() and np.isfinite(dq).all()):
+    if not (all_finite(q) and all_finite(dq)):
         raise ValueError("q and dq must be finite")
     if projector is None:
         projector = null_space_projector(jacobian_6x7)

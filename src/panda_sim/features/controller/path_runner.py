@@ -61,6 +61,7 @@ class PathRunner:
         self.restart()
 
     def restart(self):
+        self._reference_m = None
         self.phase = "approach"
         self.t_s = 0.0
         self.laps = 0
@@ -95,7 +96,13 @@ class PathRunner:
         return self._origin_m + s * gap, ds * gap, dds * gap
 
     def reference(self):
-        """The goal position (m, base frame) now."""
+        """The goal position (m, base frame) now (a new array; evaluated once per
+        :meth:`advance`, the cycle asks for it more than once)."""
+        if self._reference_m is None:
+            self._reference_m = self._evaluate_reference()
+        return self._reference_m.copy()
+
+    def _evaluate_reference(self):
         if self.phase == "approach":
             return self._segment()[0]
         if self.phase == "done":
@@ -124,6 +131,7 @@ class PathRunner:
         ``ready`` False keeps an approach going even within the tolerance (the tuned profile:
         until its reference has come to rest on the start)."""
         dt = 0.0 if hold else max(dt_s, 0.0)
+        self._reference_m = None
         if self.phase == "approach":
             return self._advance_approach(dt, np.asarray(position_m, dtype=float), ready)
         if self.phase != "running" or hold:
