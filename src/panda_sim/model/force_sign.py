@@ -27,6 +27,8 @@ ROBOT_ON_ENVIRONMENT = ForceSignConvention.ROBOT_ON_ENVIRONMENT.value
 FORCE_SIGNS = {ENVIRONMENT_ON_ROBOT: 1.0, ROBOT_ON_ENVIRONMENT: -1.0}
 #: the conventions' names, in the parameter tables' order
 FORCE_SIGN_NAMES = tuple(c.value for c in ForceSignConvention)
+#: a convention (its name or member: a str enum hashes as its value) -> its factor
+_SIGN_OF = {c.value: FORCE_SIGNS[c.value] for c in ForceSignConvention}
 
 
 def force_env_on_robot_n(reported_force_n, convention):
@@ -44,5 +46,7 @@ def force_env_on_robot_n(reported_force_n, convention):
     numpy.ndarray
         The force the environment applies to the robot, same shape and frame.
     """
-    return FORCE_SIGNS[ForceSignConvention(convention).value] * np.array(reported_force_n,
-                                                                          dtype=float)
+    sign = _SIGN_OF.get(convention)
+    if sign is None:   # not a convention: ForceSignConvention's ValueError
+        sign = FORCE_SIGNS[ForceSignConvention(convention).value]
+    return sign * np.array(reported_force_n, dtype=float)

@@ -19,6 +19,8 @@ from panda_sim.model.validation import all_finite, fail
 INERTIA_REGULARISATION = 1e-3
 #: ``epsilon`` added to ``J J^T`` by :func:`null_space_projector` (singularities)
 KINEMATIC_REGULARISATION = 1e-9
+_EYE_7 = np.eye(7)
+_EYE_7.setflags(write=False)
 
 
 def _checked(jacobian, mass_matrix):
@@ -61,7 +63,8 @@ def dynamically_consistent_null_space(jacobian_6xn, Lambda, Minv_Jt):
     causes no end-effector acceleration (``J M^-1 N^T = 0``)."""
     J = np.asarray(jacobian_6xn, dtype=float)
     Jbar = Minv_Jt @ Lambda
-    return np.eye(J.shape[1]) - J.T @ Jbar.T
+    n = J.shape[1]
+    return (_EYE_7 if n == 7 else np.eye(n)) - J.T @ Jbar.T
 
 
 def null_space_projector(jacobian_6xn):

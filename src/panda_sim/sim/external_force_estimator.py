@@ -207,9 +207,9 @@ class EstimatorOutput:
     wrench_k : ndarray of 6
         The same wrench in the K (= EE) frame (``K_F_ext_hat_K``).
 
-    The wrench is mapped from the filtered torque when first asked for (a 6x6 solve), not on
-    every step: a simulator asks for it only for the states it publishes or when a Cartesian
-    threshold is watched.
+    The wrench is mapped from the filtered torque when first asked for (a 6x6 solve), and
+    rotated into K when that is asked for, not on every step: a simulator asks for it only
+    for the states it publishes or when a Cartesian threshold is watched.
     """
 
     __slots__ = ("tau_ext_nm", "tau_ext_filtered_nm", "_mapping", "_wrench_o", "_wrench_k")
@@ -219,15 +219,13 @@ class EstimatorOutput:
         self.tau_ext_nm = tau_ext_nm
         self.tau_ext_filtered_nm = tau_ext_filtered_nm
         self._wrench_o, self._wrench_k = wrench_o, wrench_k
-        self._mapping = mapping  # (jacobian, R_O_K, params, sign), used once
+        self._mapping = mapping  # (jacobian, R_O_K, params, sign)
 
     def _map(self):
-        jac, R, p, sign = self._mapping
-        w = sign * wrench_from_joint_torques(jac, sign * self.tau_ext_filtered_nm,
-                                             p.singular_value_threshold, p.max_damping)
-        self._wrench_o = w
-        self._wrench_k = np.concatenate((w[:3] @ R, w[3:] @ R))
-        self._mapping = None
+        jac, _, p, sign = self._mapping
+        self._wrench_o = sign * wrench_from_joint_torques(jac, sign * self.tau_ext_filtered_nm,
+                                                          p.singular_value_threshold,
+                                                          p.max_damping)
 
     @property
     def wrench_o(self):
@@ -237,8 +235,9 @@ class EstimatorOutput:
 
     @property
     def wrench_k(self):
-        if self._wrench_k is None:
-            self._map()
+        if self._wrench_k is None:   # rotated from wrench_o when first asked for
+            w, R = self.wrench_o, self._mapping[1]
+            self._wrench_k = np.concatenate((w[:3] @ R, w[3:] @ R))
         return self._wrench_k
 
 

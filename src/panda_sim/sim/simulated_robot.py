@@ -389,6 +389,16 @@ class RobotStatus:
     stale_steps: int = 0
 
 
+def _within(values, lows, highs):
+    """Every value in its ``[low, high]`` (False for a NaN): the usual outcome of the limit
+    check, on lists (a 1 kHz path; the numpy check runs only when this is False)."""
+    return all(map(_in_interval, values, lows, highs))
+
+
+def _in_interval(value, low, high):
+    return low <= value <= high
+
+
 class SimulatedRobot:
     """Command handling, joint controllers, hold, user stop, reflexes and drives around an arm.
 
@@ -856,6 +866,10 @@ class SimulatedRobot:
             q_rad, dq_radps = self.arm.joint_state()
         q, dq = q_rad, dq_radps
         lim = self.limits
+        if _within(q.tolist(), lim.q_min_rad.tolist(), lim.q_max_rad.tolist()) and \
+                _within(dq.tolist(), (-lim.dq_max_radps).tolist(), lim.dq_max_radps.tolist()):
+            self._position_check_off[:] = False   # every joint inside: checked again
+            return set()
         outside = (q < lim.q_min_rad) | (q > lim.q_max_rad)
         if self._position_check_off.any():
             self._position_check_off &= outside   # back inside: checked again
