@@ -128,7 +128,7 @@ def snapshot_of(sim_arm, time_s):
     state at ``time_s``."""
     t = sim_arm.terms
     status = sim_arm.robot.status
-    return StateSnapshot(time_s, t.T_base_ee, t.jacobian_ee, t.jacobian_ee @ t.dq_radps,
+    return StateSnapshot(time_s, t.T_base_ee, t.jacobian_ee, t.jacobian_ee.dot(t.dq_radps),
                          t.mass_matrix, t.gravity_nm, t.coriolis_nm, sim_arm.estimate.wrench_o,
                          status.robot_mode, t.q_rad, t.dq_radps, status.tau_measured_nm,
                          sim_arm.applied_wrench_o)

@@ -154,7 +154,7 @@ def orientation_error_rad(wxyz, goal_wxyz):
 
 
 def _saturated(vector, limit):
-    n = math.sqrt(float(vector @ vector))
+    n = math.sqrt(float(vector.dot(vector)))
     return vector * (limit / n) if n > limit else vector
 
 
@@ -248,9 +248,9 @@ class ReferenceShaper:
         if not v.any() and np.array_equal(r, g):      # at rest on the goal: the usual case
             return r, v, np.zeros(3)
         gap = g - r
-        d = math.sqrt(float(gap @ gap))
+        d = math.sqrt(float(gap.dot(gap)))
         adt = lim.max_acceleration_mps2 * dt
-        if d <= adt * dt and math.sqrt(float(v @ v)) <= adt:
+        if d <= adt * dt and math.sqrt(float(v.dot(v))) <= adt:
             r_new, v_new = g.copy(), np.zeros(3)
         else:
             # the braking curve sqrt(2 a d) in discrete time: braking by a dt per step
@@ -258,7 +258,7 @@ class ReferenceShaper:
             speed = min(lim.max_speed_mps, adt * (math.sqrt(0.25 + 2.0 * d / (adt * dt)) - 0.5))
             v_want = gap * (speed / d) if d > 0.0 else np.zeros(3)
             dv = v_want - v
-            n = math.sqrt(float(dv @ dv))
+            n = math.sqrt(float(dv.dot(dv)))
             if n > adt:
                 dv = dv * (adt / n)
             v_new = v + dv
@@ -279,7 +279,7 @@ class ReferenceShaper:
         goal_q = as_unit_quaternion(goal_q)
         rotvec = np.asarray(orientation_error_rad(
             (q.w, q.x, q.y, q.z), (goal_q.w, goal_q.x, goal_q.y, goal_q.z)))
-        s = math.sqrt(float(rotvec @ rotvec))
+        s = math.sqrt(float(rotvec.dot(rotvec)))
         if s == 0.0:
             return q, np.zeros(3)
         # 2 vec(q_err) = 2 sin(theta/2) u: the exact angle from its size
@@ -380,7 +380,7 @@ class OperationalSpaceController(TaskSpaceController):
         error = np.array(error)
         # the reference and its feed-forward are finite (checked where they entered)
         accel = _osc_acceleration(error, twist, self._gains, ff_v, ff_a, self.shaper.limits)
-        F = Lambda @ accel
+        F = Lambda.dot(accel)
         self._t_prev_s = t
         self.last_inertia_6x6 = Lambda
         self._Minv_Jt, self._J = Minv_Jt, np.asarray(jacobian_6x7, dtype=float)
@@ -423,7 +423,7 @@ class OperationalSpaceController(TaskSpaceController):
             F = np.asarray(self._workspace.correct_wrench(
                 position, np.asarray(twist_6, dtype=float).reshape(-1)[:3], F), dtype=float)
         self.last_wrench_6 = F
-        return F @ self._J + c
+        return F.dot(self._J) + c
 
     def null_space_projector(self):
         """``N^T`` of the last :meth:`wrench` call (7x7), None before one."""

@@ -79,7 +79,7 @@ class PoseHoldGains:
 
 
 def _bounded(vector, limit):
-    n = math.sqrt(float(vector @ vector))
+    n = math.sqrt(float(vector.dot(vector)))
     return vector * (limit / n) if n > limit else vector
 
 
@@ -143,7 +143,7 @@ class PoseHold:
         self._position_m = np.array(position, dtype=float)
         self._wxyz = tuple(wxyz)
         self._v0 = v0
-        self._brake_s = math.sqrt(float(v0 @ v0)) / self.gains.stop_deceleration_mps2
+        self._brake_s = math.sqrt(float(v0.dot(v0))) / self.gains.stop_deceleration_mps2
         self._integral = integral
         self._t_prev_s = None
         self._t0_s = None
@@ -209,4 +209,4 @@ class PoseHold:
                  + g.kd_per_s * (np.concatenate([v_r, np.zeros(3)]) - twist))
         accel[:3] += a_r
         self._integral, self._t_prev_s = integral, t
-        return Lambda @ accel
+        return Lambda.dot(accel)

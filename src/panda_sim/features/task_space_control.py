@@ -170,7 +170,7 @@ def joint_torques(jacobian_6x7: np.ndarray, wrench_6: Sequence[float]) -> np.nda
     if not np.all(np.isfinite(J)):
         raise ValueError("jacobian_6x7 has non-finite entries")
     F = finite_vector("wrench_6", wrench_6, 6)
-    return J.T @ F
+    return J.T.dot(F)
 
 
 def damping_ratios(gains: TaskSpaceGains, cartesian_inertia_6x6: np.ndarray) -> np.ndarray:
@@ -384,7 +384,7 @@ class TaskSpaceController:
             wrench = np.asarray(
                 self._workspace.correct_wrench(np.array(position), np.array(twist[:3]), wrench),
                 dtype=float)
-        tau = wrench @ J
+        tau = wrench.dot(J)
         self.last_error_6 = np.array(error)
         self.last_wrench_6 = wrench
         return tau

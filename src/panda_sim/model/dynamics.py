@@ -136,7 +136,7 @@ class PandaDynamics:
         flat[_LOWER_FLAT] = flat[_UPPER_FLAT]
         g = pinocchio.computeGeneralizedGravity(m, d, q).copy()
         C = pinocchio.computeCoriolisMatrix(m, d, q, dq)
-        return DynamicsTerms(q, dq, M, g, C @ dq, C.T @ dq, jac, T)
+        return DynamicsTerms(q, dq, M, g, C.dot(dq), C.T.dot(dq), jac, T)
 
     def inverse_dynamics(self, q_rad, dq_radps, ddq_radps2):
         """M(q) ddq + C(q, dq) dq + g(q) (Nm)."""

@@ -45,7 +45,7 @@ def cartesian_inertia(jacobian_6xn, mass_matrix_nxn, regularisation=INERTIA_REGU
     J, M = _checked(jacobian_6xn, mass_matrix_nxn)
     try:
         Minv_Jt = solve_dense(M, J.T)
-        inverse = J @ Minv_Jt
+        inverse = J.dot(Minv_Jt)
         # J M^-1 J^T of a positive definite M has a positive diagonal (unless J has a zero
         # row, where the regularisation keeps the inverse finite)
         # (min: NaN fails these comparisons as it fails the entry-wise ones)
@@ -62,9 +62,9 @@ def dynamically_consistent_null_space(jacobian_6xn, Lambda, Minv_Jt):
     """``N^T = I - J^T Jbar^T`` with ``Jbar = M^-1 J^T Lambda`` (nxn): a torque through it
     causes no end-effector acceleration (``J M^-1 N^T = 0``)."""
     J = np.asarray(jacobian_6xn, dtype=float)
-    Jbar = Minv_Jt @ Lambda
+    Jbar = Minv_Jt.dot(Lambda)
     n = J.shape[1]
-    return (_EYE_7 if n == 7 else np.eye(n)) - J.T @ Jbar.T
+    return (_EYE_7 if n == 7 else np.eye(n)) - J.T.dot(Jbar.T)
 
 
 def null_space_projector(jacobian_6xn):
@@ -72,5 +72,5 @@ def null_space_projector(jacobian_6xn):
     (``(J^+)^T tau = 0``); :func:`dynamically_consistent_null_space` with ``M = I``, so
     ``Lambda = (J J^T)^-1`` and ``M^-1 J^T = J^T``."""
     J = np.asarray(jacobian_6xn, dtype=float)
-    JJt = J @ J.T + KINEMATIC_REGULARISATION * np.eye(6)
+    JJt = J.dot(J.T) + KINEMATIC_REGULARISATION * np.eye(6)
     return dynamically_consistent_null_space(J, solve_small(JJt, np.eye(6)), J.T)

@@ -92,14 +92,14 @@ def wrench_from_joint_torques(jacobian, tau_nm,
         raise ValueError(f"expected a (6, n) Jacobian and n torques, got {jac.shape} and "
                          f"{tau.shape}")
     thr = float(singular_value_threshold)
-    jjt = jac @ jac.T
+    jjt = jac.dot(jac.T)
     if thr > 0.0:
         # Fast path (about half the cost of an SVD): J J^T - thr^2 I positive definite means
         # s_min > thr, where the damping is zero and pinv(J^T) tau = (J J^T)^-1 J tau.
         shifted = jjt.copy()
         shifted.flat[::7] -= thr * thr
         if is_positive_definite(shifted):
-            return solve_spd(jjt, jac @ tau)
+            return solve_spd(jjt, jac.dot(tau))
     u, s, vt = np.linalg.svd(jac, full_matrices=False)
     s_min = s[-1]
     if thr == 0.0:  # no damping: the truncated pseudo-inverse
@@ -237,7 +237,7 @@ class EstimatorOutput:
     def wrench_k(self):
         if self._wrench_k is None:   # rotated from wrench_o when first asked for
             w, R = self.wrench_o, self._mapping[1]
-            self._wrench_k = np.concatenate((w[:3] @ R, w[3:] @ R))
+            self._wrench_k = np.concatenate((w[:3].dot(R), w[3:].dot(R)))
         return self._wrench_k
 
 
@@ -385,7 +385,7 @@ class ExternalForceEstimator:
             if v.shape != (N_JOINTS,):
                 raise ValueError(f"{name} must have shape ({N_JOINTS},), got {v.shape}")
         # sum of squares: finite only if every element is (and below ~1e154); no fp warnings
-        if not math.isfinite(float(q @ q + dq @ dq + tau @ tau)):
+        if not math.isfinite(float(q.dot(q) + dq.dot(dq) + tau.dot(tau))):
             for name, v in (("q_rad", q), ("dq_radps", dq), ("tau_measured_nm", tau)):
                 if not np.isfinite(v).all():
                     raise ValueError(f"{name} must be finite, got {v}")

@@ -53,7 +53,7 @@ def _check_finite(**named):
     total = 0.0
     for a in named.values():
         flat = a.ravel()
-        total += float(flat @ flat)
+        total += float(flat.dot(flat))
     if math.isfinite(total):
         return
     for name, a in named.items():
@@ -215,7 +215,7 @@ class MomentumObserver:
 
     def _step(self, dt, m, dq, tau, g, ctdq):
         """:meth:`update` on validated inputs (time step already checked); returns r itself."""
-        p = m @ dq
+        p = m.dot(dq)
         if self._p0 is None:
             self._p0 = p.copy()
         r = self.gain_per_s * (p - self._p0 - self._integral)

@@ -79,9 +79,9 @@ def opposing_force_n(force_n, push_n):
     force mode just entered with ``k_force f`` still ahead of its damping, is not)."""
     force = np.array(force_n, dtype=float)
     push = np.asarray(push_n, dtype=float)
-    n = math.sqrt(float(push @ push))
+    n = math.sqrt(float(push.dot(push)))
     if n > 0.0 and math.isfinite(n):
-        along = float(force @ push) / n
+        along = float(force.dot(push)) / n
         if along > 0.0:
             force -= along * push / n
     return force

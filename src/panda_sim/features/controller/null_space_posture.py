@@ -25,4 +25,4 @@ def null_space_torques(jacobian_6x7, q_rad, dq_radps, q_rest_rad, stiffness_nmpr
         raise ValueError("q and dq must be finite")
     if projector is None:
         projector = null_space_projector(jacobian_6x7)
-    return projector @ (stiffness_nmprad * (q_rest - q) - damping_nmsprad * dq)
+    return np.asarray(projector).dot(stiffness_nmprad * (q_rest - q) - damping_nmsprad * dq)
