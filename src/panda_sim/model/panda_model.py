@@ -125,12 +125,13 @@ def friction_torque_nm(dq_radps):
     so the friction torque acting on the link is its negative. Zero at rest by construction.
     """
     dq = np.asarray(dq_radps, dtype=float)
-    a, s, alpha = FRICTION_A_NM, FRICTION_S_RADPS, FRICTION_ALPHA_SPRAD
-    return a / (1.0 + np.exp(-alpha * (dq + s))) - _FRICTION_AT_REST_NM
+    return FRICTION_A_NM / (1.0 + np.exp(_MINUS_FRICTION_ALPHA_SPRAD * (dq + FRICTION_S_RADPS))) \
+        - _FRICTION_AT_REST_NM
 
 
 #: the sigmoid of :func:`friction_torque_nm` at rest, the offset that makes it zero there
 _FRICTION_AT_REST_NM = FRICTION_A_NM / (1.0 + np.exp(-FRICTION_ALPHA_SPRAD * FRICTION_S_RADPS))
+_MINUS_FRICTION_ALPHA_SPRAD = -FRICTION_ALPHA_SPRAD
 
 
 #: panda_simulator's arm, as its description had it when the thesis ran it

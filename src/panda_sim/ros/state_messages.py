@@ -74,7 +74,7 @@ class StateMessageBuilder:
         rs = self.robot_state
         rs.header.stamp = stamp
         rs.time = sim_time_s
-        rs.O_dP_EE = (jacobian @ dq).tolist()
+        rs.O_dP_EE = (jacobian.dot(dq)).tolist()
         rs.q_d = status.q_d_rad.tolist()
         rs.dq_d = status.dq_d_radps.tolist()
         rs.tau_J_d = status.tau_commanded_nm.tolist()

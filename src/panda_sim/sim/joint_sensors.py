@@ -38,7 +38,7 @@ class JointSensors:
             return q_rad, dq_radps
         q, dq = q_rad, dq_radps
         if self.resolution_rad > 0.0:
-            q = np.round(q / self.resolution_rad) * self.resolution_rad
+            q = np.rint(q / self.resolution_rad) * self.resolution_rad   # np.round's rounding
         if self.velocity_noise_std_radps > 0.0:
             dq = dq + self.velocity_noise_std_radps * self._rng.standard_normal(dq.shape)
         return q, dq
