@@ -142,6 +142,10 @@ class CartesianPath:
         """Acceleration (m/s^2), shape ``t_s.shape + (3,)``."""
         raise NotImplementedError
 
+    def state(self, t_s):
+        """``(position, velocity, acceleration)`` at the one time ``t_s`` (s), each (3,)."""
+        return self.position(t_s), self.velocity(t_s), self.acceleration(t_s)
+
     def sample_times_s(self, count=2001):
         """``count`` evenly spaced times over the path plus its breakpoints, sorted (s)."""
         times = np.linspace(0.0, self.duration_s, int(count))
@@ -222,6 +226,15 @@ class CubicAxesPath(CartesianPath):
 
     def acceleration(self, t_s):
         return self._combine([c.acceleration(t_s) for c in self._components], False)
+
+    def state(self, t_s):
+        """As :meth:`CartesianPath.state`, each component located once (the 1 kHz loop)."""
+        if not isinstance(t_s, float):
+            return super().state(t_s)
+        states = [c.state_scalar(t_s) for c in self._components]
+        return (self._combine([s[0] for s in states], True),
+                self._combine([s[1] for s in states], False),
+                self._combine([s[2] for s in states], False))
 
 
 class TrueCirclePath(CartesianPath):

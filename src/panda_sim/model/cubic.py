@@ -346,6 +346,15 @@ class PiecewiseCubic:
         _, c1, c2, c3 = np.moveaxis(c, -1, 0)
         return np.where(inside, c1 + tau * (2.0 * c2 + 3.0 * c3 * tau), 0.0)
 
+    def state_scalar(self, t):
+        """``(position, velocity, acceleration)`` at the float time ``t``: the values of
+        :meth:`position`, :meth:`velocity` and :meth:`acceleration`, located once."""
+        (c0, c1, c2, c3), tau, inside = self._locate_scalar(t)
+        position = c0 + tau * (c1 + tau * (c2 + tau * c3))
+        if not inside:
+            return position, 0.0, 0.0
+        return position, c1 + tau * (2.0 * c2 + 3.0 * c3 * tau), 2.0 * c2 + 6.0 * c3 * tau
+
     def acceleration(self, t_s):
         """Acceleration (per second squared); zero outside the interval."""
         if isinstance(t_s, float):

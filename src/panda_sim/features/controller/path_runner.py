@@ -61,7 +61,7 @@ class PathRunner:
         self.restart()
 
     def restart(self):
-        self._reference_m = None
+        self._goal = None
         self.phase = "approach"
         self.t_s = 0.0
         self.laps = 0
@@ -96,18 +96,8 @@ class PathRunner:
         return self._origin_m + s * gap, ds * gap, dds * gap
 
     def reference(self):
-        """The goal position (m, base frame) now (a new array; evaluated once per
-        :meth:`advance`, the cycle asks for it more than once)."""
-        if self._reference_m is None:
-            self._reference_m = self._evaluate_reference()
-        return self._reference_m.copy()
-
-    def _evaluate_reference(self):
-        if self.phase == "approach":
-            return self._segment()[0]
-        if self.phase == "done":
-            return self.end_m.copy()
-        return np.asarray(self.path.position(self.t_s), dtype=float)
+        """The goal position (m, base frame) now (a new array)."""
+        return self._goal_state()[0].copy()
 
     def feedforward(self, hold=False):
         """``(velocity (3,), acceleration (3,))`` of the goal now (m/s, m/s^2): along the
@@ -118,12 +108,22 @@ class PathRunner:
         if self.phase == "approach":
             if self._origin_m is None or self._approach_s >= self._duration_s:
                 return None
-            _, v, a = self._segment()
-            return v, a
-        if self.phase != "running":
+        elif self.phase != "running":
             return None
-        return (np.asarray(self.path.velocity(self.t_s), dtype=float),
-                np.asarray(self.path.acceleration(self.t_s), dtype=float))
+        _, v, a = self._goal_state()
+        return v.copy(), a.copy()
+
+    def _goal_state(self):
+        """``(position, velocity, acceleration)`` of the goal now, evaluated once per
+        :meth:`advance` (a cycle asks for them more than once)."""
+        if self._goal is None:
+            if self.phase == "approach":
+                self._goal = self._segment()
+            elif self.phase == "done":
+                self._goal = (self.end_m.copy(), np.zeros(3), np.zeros(3))
+            else:
+                self._goal = tuple(np.asarray(x, dtype=float) for x in self.path.state(self.t_s))
+        return self._goal
 
     def advance(self, dt_s, position_m, hold=False, ready=True):
         """Move the clock on by ``dt_s`` unless ``hold``; returns an event string or None.
@@ -131,7 +131,7 @@ class PathRunner:
         ``ready`` False keeps an approach going even within the tolerance (the tuned profile:
         until its reference has come to rest on the start)."""
         dt = 0.0 if hold else max(dt_s, 0.0)
-        self._reference_m = None
+        self._goal = None
         if self.phase == "approach":
             return self._advance_approach(dt, np.asarray(position_m, dtype=float), ready)
         if self.phase != "running" or hold:
