@@ -45,6 +45,11 @@ def stall_cell(stall):
     return "n/a" if not stall else f"{stall['max_ms']:.0f} / {stall['total_ms']:.0f}"
 
 
+def split_cell(cells):
+    """``a / b / c``, or ``n/a`` when none is known."""
+    return "n/a" if all(c == "n/a" for c in cells) else " / ".join(cells)
+
+
 def table_rows(results, labels):
     """``[(phase, figure, [cell per label], target)]`` of every figure, in :data:`PHASES`
     order."""
@@ -66,6 +71,12 @@ def table_rows(results, labels):
     def client(label, phase, key, spec):
         return marked(fmt(get(label, phase, "clients", 0, key), spec), get(label, phase))
 
+    def inprocess(label, profile, key, spec):
+        runs = get(label, "inprocess", "profiles")
+        if runs is None and profile == "thesis":   # a result of one run, the thesis gains
+            return fmt(get(label, "inprocess", "raw", key), spec)
+        return fmt(get(label, "inprocess", "profiles", profile, key), spec)
+
     def robots(label, n):
         r = get(label, f"robots{n}")
         if r is None:
@@ -79,16 +90,23 @@ def table_rows(results, labels):
         ("step", "one full state, CPU p50 / p99 (us)", lambda l: us(l, "state"), "<= 300"),
         ("step", "stall probe in the step phase, max / total (ms)",
          lambda l: stall_cell(get(l, "step", "stall")), "-")]
-    for phase, title, target in (("realtime", "no RViz", ">= 900"),
-                                 ("rviz", "RViz open", ">= 800"),
-                                 ("realistic", "realistic plant, no RViz", ">= 900")):
+    # (phase, title, states/s target, lag target): with RViz (software GL) beside it the
+    # simulator must leave RViz its core: at most half a core for one 1 kHz client
+    for phase, title, target, lag_target in (
+            ("realtime", "no RViz", ">= 900", "<= 2 (quiet machine)"),
+            ("rviz", "RViz open", ">= 950", "<= 5"),
+            ("realistic", "realistic plant, no RViz", ">= 900", "<= 2 (quiet machine)")):
         rows += [
             (phase, f"1 kHz client, {title}: states/s received",
              lambda l, p=phase: client(l, p, "states_per_s", ".0f"), target),
             (phase, "  real-time factor over the window",
              lambda l, p=phase: marked(fmt(get(l, p, "rtf"), ".4f"), get(l, p)), ">= 0.99"),
             (phase, "  lag p99, stamp to client (ms)",
-             lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"), "<= 2 (quiet machine)"),
+             lambda l, p=phase: client(l, p, "lag_p99_ms", ".1f"), lag_target),
+            (phase, "  simulator CPU (% of a core)",
+             lambda l, p=phase: marked(fmt(None if get(l, p, "sim_cpu_share") is None
+                                           else 100 * get(l, p, "sim_cpu_share"), ".0f"),
+                                       get(l, p)), "<= 50"),
             (phase, "  stall probe, max / total (ms)",
              lambda l, p=phase: stall_cell(get(l, p, "stall")), "-")]
     for n in (1, 2, 4):
@@ -100,12 +118,19 @@ def table_rows(results, labels):
          ">= 1"),
         ("inprocess", "circle, in-process without ROS (simulated s / wall s)",
          lambda l: "n/a" if get(l, "inprocess", "available") is False else
-         fmt(get(l, "inprocess", "sim_s_per_wall_s"), ".2f"), ">= 3"),
-        # the step phase holds an idle arm (the joint hold loop runs); this is the step a
-        # torque client's arm takes
-        ("inprocess", "  its world step under torque commands, CPU mean (us)",
-         lambda l: fmt(get(l, "inprocess", "raw", "world_step_us"), ".0f"),
-         "<= 250 (stretch 150)")]
+         fmt(get(l, "inprocess", "sim_s_per_wall_s"), ".2f"), ">= 3")]
+    for profile in ("thesis", "tuned"):
+        rows += [
+            ("inprocess", f"  {profile} gains: simulated s per CPU s (real time per core)",
+             lambda l, p=profile: inprocess(l, p, "sim_s_per_cpu_s", ".2f"),
+             ">= 5 (stretch 10)"),
+            # the step phase holds an idle arm (the joint hold loop runs); this is the step a
+            # torque client's arm takes
+            ("inprocess", f"  {profile} gains: world / controller / rest, CPU per simulated "
+                          "ms (us)",
+             lambda l, p=profile: split_cell([inprocess(l, p, k, ".0f") for k in (
+                 "world_step_us", "controller_step_us", "rest_us")]),
+             "<= 110 / 70 / 20")]
     return [(phase, name, [fn(l) for l in labels], target) for phase, name, fn, target in rows]
 
 

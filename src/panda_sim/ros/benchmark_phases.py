@@ -318,19 +318,33 @@ def phase_circle(a):
             "stall": stall, "sim_cpu_share": (c1 - c0) / (t1 - t0)}
 
 
+#: the control profiles the in-process circle is timed with (a tree whose tool has no
+#: ``--profile`` runs its default, the thesis gains, once)
+INPROCESS_PROFILES = ("thesis", "tuned")
+
+
+def _bench_inprocess(tool, seconds, profile=None):
+    argv = [sys.executable, tool, "--seconds", str(seconds)]
+    if profile is not None:
+        argv += ["--profile", profile]
+    proc = subprocess.run(argv, capture_output=True, text=True, timeout=600 + 10 * seconds)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{tool} failed: {proc.stderr[-2000:]}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
 def phase_inprocess(a):
     tool = os.path.join(a.tree, "tools", "bench_inprocess.py")
     if not os.path.exists(tool):
         return {"available": False}
+    with open(tool) as f:
+        profiles = INPROCESS_PROFILES if "--profile" in f.read() else (None,)
     probe = StallProbe()
-    proc = subprocess.run([sys.executable, tool, "--seconds", str(a.seconds)],
-                          capture_output=True, text=True, timeout=600 + 10 * a.seconds)
+    runs = {p or "thesis": _bench_inprocess(tool, a.seconds, p) for p in profiles}
     stall = probe.stop()
-    if proc.returncode != 0:
-        raise RuntimeError(f"{tool} failed: {proc.stderr[-2000:]}")
-    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    out = runs["thesis"]
     return {"available": True, "sim_s_per_wall_s": out.get("sim_s_per_wall_s"), "raw": out,
-            "stall": stall}
+            "profiles": runs, "stall": stall}
 
 
 PHASES = {"step": phase_step, "realtime": phase_realtime, "robots": phase_robots,

@@ -183,8 +183,13 @@ def report_inprocess(a, trees, R, run):
         if not r["available"]:
             say(f"  [{label}] n/a (the tree has no tools/bench_inprocess.py)")
         else:
-            say(f"  [{label}] {f1(r['sim_s_per_wall_s'], '.2f')} simulated s per wall s; "
-                f"{stall_txt(r['stall'])}")
+            for profile, raw in (r.get("profiles") or {"thesis": r["raw"]}).items():
+                say(f"  [{label}] {profile}: {f1(raw.get('sim_s_per_cpu_s'), '.2f')} simulated s "
+                    f"per CPU s ({f1(raw.get('sim_s_per_wall_s'), '.2f')} per wall s); CPU per "
+                    f"simulated ms: world step {f1(raw.get('world_step_us'), '.0f')} us, "
+                    f"controller {f1(raw.get('controller_step_us'), '.0f')} us, rest "
+                    f"{f1(raw.get('rest_us'), '.0f')} us")
+            say(f"  [{label}] {stall_txt(r['stall'])}")
 
 
 def report_bag(a, trees, R, run):
