@@ -252,7 +252,6 @@ class TaskSpaceController:
         self._workspace = workspace
         self._goal_position_m: Optional[np.ndarray] = None
         self._goal_orientation_quat: Optional[np.quaternion] = None
-        self._last_goal_quat = None   # (the orientation given, its unit quaternion)
         self._goal_wxyz: Optional[tuple] = None
         self.last_error_6: Optional[np.ndarray] = None
         self.last_wrench_6: Optional[np.ndarray] = None
@@ -333,7 +332,7 @@ class TaskSpaceController:
         """
         try:
             p = finite_vector("goal position_m", position_m, 3).copy()
-            q = self._unit_goal_quaternion(orientation_quat)
+            q = as_unit_quaternion(orientation_quat, "goal orientation_quat")
             if self._workspace is not None:
                 p = np.array(self._workspace.filter_goal(p), dtype=float)
             self._check_reach(p.tolist())
@@ -341,16 +340,6 @@ class TaskSpaceController:
             raise ValueError(f"goal refused, previous goal kept: {exc}") from None
         self._store_goal(p, q)
         return p.copy()
-
-    def _unit_goal_quaternion(self, quat):
-        """``as_unit_quaternion`` of a goal orientation; the last result again for the same
-        orientation (a path's goal is set every cycle with the same one)."""
-        last = self._last_goal_quat
-        if last is not None and isinstance(quat, np.quaternion) and quat == last[0]:
-            return last[1]     # == is False for NaN components: those are checked below
-        q = as_unit_quaternion(quat, "goal orientation_quat")
-        self._last_goal_quat = (np.quaternion(quat.w, quat.x, quat.y, quat.z), q)   # a copy
-        return q
 
     def _store_goal(self, p: np.ndarray, q: np.quaternion) -> None:
         self._goal_position_m = p
