@@ -391,9 +391,9 @@ class OperationalSpaceController(TaskSpaceController):
     def shaper_at(self, position_m):
         """Has the shaped reference come to rest exactly on ``position_m``?"""
         s = self.shaper
-        # element-wise ==, as numpy's array_equal on these (3,) arrays, on lists (1 kHz)
+        # numpy's array_equal on lists (1 kHz): equal shapes (nesting) and entries
         return bool(s.started and s.position_m.tolist() == np.asarray(position_m, dtype=float)
-                    .reshape(-1).tolist() and not any(s.velocity_mps.tolist()))
+                    .tolist() and not any(s.velocity_mps.tolist()))
 
     def hold_arm_state(self, T_base_ee_4x4, twist_6, time_s):
         """The shaper continues from the arm's pose and velocity (while another law, e.g. a

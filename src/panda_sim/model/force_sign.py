@@ -46,7 +46,10 @@ def force_env_on_robot_n(reported_force_n, convention):
     numpy.ndarray
         The force the environment applies to the robot, same shape and frame.
     """
-    sign = _SIGN_OF.get(convention)
+    try:
+        sign = _SIGN_OF.get(convention)
+    except TypeError:  # unhashable: not a convention either
+        sign = None
     if sign is None:   # not a convention: ForceSignConvention's ValueError
         sign = FORCE_SIGNS[ForceSignConvention(convention).value]
     return sign * np.array(reported_force_n, dtype=float)

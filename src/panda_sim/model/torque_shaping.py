@@ -34,7 +34,10 @@ def scale_into_limits(tau_command_nm, gravity_nm, tau_max_nm):
     g = np.asarray(gravity_nm, dtype=float)
     tau_max = np.asarray(tau_max_nm, dtype=float)
     total = tau + g
-    if all(map(float.__ge__, tau_max.tolist(), np.abs(total).tolist())):   # the usual case
+    if total.ndim == 1 and total.shape == tau_max.shape:   # the usual case, on lists
+        if all(a <= b for a, b in zip(np.abs(total).tolist(), tau_max.tolist())):
+            return tau, 1.0
+    elif np.all(np.abs(total) <= tau_max):
         return tau, 1.0
     # room for the command in its own direction: tau_max - g going up, tau_max + g going down
     room = np.where(tau > 0.0, tau_max - g, tau_max + g)

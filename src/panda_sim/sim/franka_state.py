@@ -25,7 +25,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from panda_sim.model.kinematics import T_flange_hand
-from panda_sim.model.linear_algebra import inv_dense
 from panda_sim.model.panda_model import IDENTIFIED_INERTIALS
 from panda_sim.model.pose_math import pose_from_column_major
 from panda_sim.model.force_sign import FORCE_SIGNS, ROBOT_ON_ENVIRONMENT
@@ -131,7 +130,7 @@ def franka_wrenches(wrench_o, p_point_o, T_O_K, sign):
     force = w[:3]
     moment = w[3:] + np.cross(np.asarray(p_point_o, float) - T_O_K[:3, 3], force)
     R = T_O_K[:3, :3]
-    return np.r_[force, moment], np.r_[R.T.dot(force), R.T.dot(moment)]
+    return np.r_[force, moment], np.r_[R.T @ force, R.T @ moment]
 
 
 def elbow(q_rad):
@@ -167,11 +166,11 @@ def franka_state_fields(sim_time_s, terms, status, T_flange_sim_ee, T_base_ee_d,
     The error flags are sets of names (``current_errors``, ``last_motion_errors``).
     """
     q, dq = terms.q_rad, terms.dq_radps
-    F_T_sim = inv_dense(np.asarray(T_flange_sim_ee, dtype=float))
-    O_T_F = terms.T_base_ee.dot(F_T_sim)
-    O_T_EE = O_T_F.dot(frames.F_T_EE)
-    O_T_EE_d = T_base_ee_d.dot(F_T_sim).dot(frames.F_T_EE)
-    O_T_K = O_T_EE.dot(frames.EE_T_K)
+    F_T_sim = np.linalg.inv(T_flange_sim_ee)
+    O_T_F = terms.T_base_ee @ F_T_sim
+    O_T_EE = O_T_F @ frames.F_T_EE
+    O_T_EE_d = T_base_ee_d @ F_T_sim @ frames.F_T_EE
+    O_T_K = O_T_EE @ frames.EE_T_K
     sign = libfranka_sign(force_sign)
     o_f, k_f = franka_wrenches(estimate.wrench_o, terms.T_base_ee[:3, 3], O_T_K, sign)
     load = frames.load

@@ -866,7 +866,8 @@ class SimulatedRobot:
             q_rad, dq_radps = self.arm.joint_state()
         q, dq = q_rad, dq_radps
         lim = self.limits
-        if _within(q.tolist(), lim.q_min_rad.tolist(), lim.q_max_rad.tolist()) and \
+        if q.shape == dq.shape == lim.q_min_rad.shape and \
+                _within(q.tolist(), lim.q_min_rad.tolist(), lim.q_max_rad.tolist()) and \
                 _within(dq.tolist(), (-lim.dq_max_radps).tolist(), lim.dq_max_radps.tolist()):
             self._position_check_off[:] = False   # every joint inside: checked again
             return set()

@@ -114,8 +114,9 @@ class PathRunner:
         return v.copy(), a.copy()
 
     def _goal_state(self):
-        """``(position, velocity, acceleration)`` of the goal now, evaluated once per
-        :meth:`advance` (a cycle asks for them more than once)."""
+        """``(position, velocity, acceleration)`` of the goal now, evaluated once per state of
+        the runner (:meth:`advance` and :meth:`restart` start a new one; a cycle asks for them
+        more than once)."""
         if self._goal is None:
             if self.phase == "approach":
                 self._goal = self._segment()
