@@ -22,6 +22,7 @@ obstacles: []                      # boxes the arm can hit: [{name: wall, positi
 # -- pacing
 physics_rate_hz: 1000.0            # physics step rate; the Panda's FCI runs at 1 kHz (Hz; > 0)
 publish_rate_hz: 1000.0            # state topics rate (panda_simulator: 100 Hz) (Hz; > 0)
+tf_joint_states_rate_hz: 100.0     # /tf_joint_states rate: the JointState robot_state_publisher turns into TF for RViz (its publish_frequency); /joint_states and the state topics stay at the state rate (Hz; (0, 1000])
 real_time_factor: 1.0              # simulated s per wall s in real-time mode (> 0)
 max_catch_up_s: 0.5                # largest backlog made up after a machine stall (s; >= 0)
 lockstep: false                    # wait for a command after each state (deterministic tests)

@@ -12,6 +12,7 @@
   <arg name="plant_file" default="" doc="a drawn realistic arm as numbers (a sweep's plant file, JSON: docs/robustness.md), in place of plant, plant_seed and plant_payload_kg; empty: those"/>
   <arg name="physics_rate_hz" default="1000.0" doc="physics step rate; the Panda's FCI runs at 1 kHz (Hz; &gt; 0)"/>
   <arg name="rate" default="1000.0" doc="state topics rate (panda_simulator: 100 Hz) (Hz; &gt; 0)"/>
+  <arg name="tf_joint_states_rate_hz" default="100.0" doc="/tf_joint_states rate: the JointState robot_state_publisher turns into TF for RViz (its publish_frequency); /joint_states and the state topics stay at the state rate (Hz; (0, 1000])"/>
   <arg name="real_time_factor" default="1.0" doc="simulated s per wall s in real-time mode (&gt; 0)"/>
   <arg name="max_catch_up_s" default="0.5" doc="largest backlog made up after a machine stall (s; &gt;= 0)"/>
   <arg name="lockstep" default="false" doc="wait for a command after each state (deterministic tests)"/>
@@ -78,6 +79,7 @@
     <param name="plant_file" type="str" value="$(arg plant_file)"/>
     <param name="physics_rate_hz" value="$(arg physics_rate_hz)"/>
     <param name="publish_rate_hz" value="$(arg rate)"/>
+    <param name="tf_joint_states_rate_hz" value="$(arg tf_joint_states_rate_hz)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="max_catch_up_s" value="$(arg max_catch_up_s)"/>
     <param name="lockstep" value="$(arg lockstep)"/>
@@ -126,8 +128,12 @@
     <!-- END generated params of panda_simulator -->
   </node>
 
+  <!-- TF from the simulator's tf_joint_states (~tf_joint_states_rate_hz, 100 Hz), not from the
+       1 kHz /joint_states: RViz needs no more, and the simulator builds and sends 900 fewer
+       messages a second. The simulator paces that stream, so every message is turned into TF. -->
   <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
-    <param name="publish_frequency" value="100.0"/>
+    <remap from="joint_states" to="tf_joint_states"/>
+    <param name="publish_frequency" value="1000.0"/>
   </node>
 
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(arg rviz_config)"/>

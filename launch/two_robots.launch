@@ -2,7 +2,7 @@
 <!-- Two simulated Pandas in one world (panda_simulator cannot do this): robot1 at the origin,
      robot2 1 m along y. Each has its own namespace (/robot1/panda_simulator/...), prefixed
      frames (robot1/panda_link0 ...; a static 'world' -> robotN/panda_link0 transform) and its
-     own robot_state_publisher; the world has one /clock and one set of /gazebo services
+     own robot_state_publisher (on its tf_joint_states, as in sim.launch); the world has one /clock and one set of /gazebo services
      (bodies robot1::panda_link7 ...). -->
 <launch>
   <arg name="lockstep" default="false"/>
@@ -25,13 +25,15 @@
   <group ns="robot1">
     <param name="robot_description" command="$(find panda_sim)/scripts/panda_urdf --prefix robot1/"/>
     <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
-      <param name="publish_frequency" value="100.0"/>
+      <remap from="joint_states" to="tf_joint_states"/>
+      <param name="publish_frequency" value="1000.0"/>
     </node>
   </group>
   <group ns="robot2">
     <param name="robot_description" command="$(find panda_sim)/scripts/panda_urdf --prefix robot2/"/>
     <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
-      <param name="publish_frequency" value="100.0"/>
+      <remap from="joint_states" to="tf_joint_states"/>
+      <param name="publish_frequency" value="1000.0"/>
     </node>
   </group>
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find panda_sim)/rviz/two_robots.rviz"/>

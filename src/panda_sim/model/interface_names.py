@@ -41,6 +41,8 @@ RESET_ARM = "reset"
 
 # -- root names (relative to the robot's root namespace) -----------------------------------------
 JOINT_STATES = "joint_states"
+#: the same JointState at ``~tf_joint_states_rate_hz``, for robot_state_publisher (TF, RViz)
+TF_JOINT_STATES = "tf_joint_states"
 #: a per-robot e-stop (served only with several robots; the world's is :data:`SIM_ESTOP`)
 ROBOT_ESTOP = "sim_estop"
 #: franka_control's error-recovery action, served at the root (franka_ros) and in the robot
@@ -205,6 +207,10 @@ class RobotNames:
     @property
     def joint_states(self):
         return self.in_root(JOINT_STATES)
+
+    @property
+    def tf_joint_states(self):
+        return self.in_root(TF_JOINT_STATES)
 
     @property
     def robot_estop(self):

@@ -63,14 +63,16 @@ def plant_param(a):
 
 
 def robots_launch(n, rate_hz, extra_params=""):
-    """A launch file of n robots in one world (as launch/two_robots.launch), 1 m apart."""
+    """A launch file of n robots in one world (as launch/two_robots.launch: robot_state_publisher
+    on each robot's tf_joint_states), 1 m apart."""
     robots = ", ".join(f"{{name: robot{i + 1}, base_position: [{float(i % 2)}, {float(i // 2)}, 0.0]}}"
                        for i in range(n))
     groups = "".join(f"""
   <group ns="robot{i + 1}">
     <param name="robot_description" command="$(find panda_sim)/scripts/panda_urdf --prefix robot{i + 1}/"/>
     <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
-      <param name="publish_frequency" value="100.0"/>
+      <remap from="joint_states" to="tf_joint_states"/>
+      <param name="publish_frequency" value="1000.0"/>
     </node>
   </group>""" for i in range(n))
     return f"""<?xml version="1.0"?>

@@ -144,6 +144,8 @@ class GripperActionServers:
             handle.set_aborted(result, outcome.error)
 
     def _monitor(self, _event):
+        if not self.active:   # nothing to watch: leave the world's lock to the loop
+            return
         with self.context.lock:
             ended = [e for e in self.active if e[2].done]
             for e in ended:

@@ -81,6 +81,10 @@ class RobotInterface:
         self.pub_tip = state_topic_publisher(names.tip_state, EndPointState)
         self.pub_js = state_topic_publisher(names.joint_states, JointState)
         self.pub_js_twin = state_topic_publisher(names.state_joint_states, JointState)
+        # robot_state_publisher's input: TF (RViz) needs no 1 kHz, /joint_states keeps it
+        self.pub_tf_js = state_topic_publisher(names.tf_joint_states, JointState)
+        self._tf_period_s = 1.0 / setup.tf_joint_states_rate_hz
+        self._tf_due_s = 0.0
         self.pub_limits = rospy.Publisher(names.joint_limits, JointLimits, queue_size=1,
                                           latch=True)
         self.pub_limits.publish(joint_limits_message(self.prefix))
@@ -255,8 +259,10 @@ class RobotInterface:
                          ", ".join(sorted(events.reflex_errors)), ", ".join(bad))
 
     def publish_state(self, stamp):
-        """Publish this state now (on the loop, under the world's lock): RobotState,
-        EndPointState, both JointStates and the ground-truth wrench, all of one instant."""
+        """Publish this state now (on the loop, under the world's lock), all of one instant:
+        RobotState, EndPointState, both JointStates and the ground-truth wrench, each built
+        only when its topic has a subscriber; the JointState also on ``tf_joint_states``
+        when that stream's period has passed (in simulated time)."""
         robot, sim = self.robot, self.sim
         now = self.context.clock.sim_time_s
         self.commands_since_state = 0
@@ -265,19 +271,31 @@ class RobotInterface:
             rospy.logerr("panda_sim: %scommunication reflex at t=%.3f s: %s; the arm is braked "
                          "and held; clear with franka_control/error_recovery", self.prefix, now,
                          reflex)
-        est = sim.estimate
-        rs, tip, js = self.builder.fill(stamp, now, sim.terms, robot.status,
-                                        est.tau_ext_filtered_nm, est.wrench_o, est.wrench_k,
-                                        sim.contact, self.arm.finger_q_m, self.arm.finger_dq_mps,
-                                        sim.T_base_ee_d)
-        self.pub_robot.publish(rs)
-        self.pub_tip.publish(tip)
-        self.pub_js.publish(js)
-        self.pub_js_twin.publish(js)
-        self.truth_msg.header.stamp = stamp
-        t = self.truth_msg.wrench
-        applied = sim.applied_wrench_o
-        t.force.x, t.force.y, t.force.z = applied[:3]
-        t.torque.x, t.torque.y, t.torque.z = applied[3:]
-        self.pub_truth.publish(self.truth_msg)
+        builder, terms = self.builder, sim.terms
+        if self.pub_robot.get_num_connections():
+            est = sim.estimate
+            self.pub_robot.publish(builder.fill_robot_state(
+                stamp, now, terms, robot.status, est.tau_ext_filtered_nm, sim.contact,
+                sim.T_base_ee_d))
+        if self.pub_tip.get_num_connections():
+            est = sim.estimate
+            self.pub_tip.publish(builder.fill_tip_state(stamp, terms, est.wrench_o,
+                                                        est.wrench_k))
+        js_pubs = [p for p in (self.pub_js, self.pub_js_twin) if p.get_num_connections()]
+        if now >= self._tf_due_s - 1e-9:
+            self._tf_due_s = max(self._tf_due_s + self._tf_period_s, now + 0.5 * self._tf_period_s)
+            if self.pub_tf_js.get_num_connections():
+                js_pubs.append(self.pub_tf_js)
+        if js_pubs:
+            js = builder.fill_joint_state(stamp, terms, robot.status, self.arm.finger_q_m,
+                                          self.arm.finger_dq_mps)
+            for p in js_pubs:
+                p.publish(js)
+        if self.pub_truth.get_num_connections():
+            self.truth_msg.header.stamp = stamp
+            t = self.truth_msg.wrench
+            applied = sim.applied_wrench_o
+            t.force.x, t.force.y, t.force.z = applied[:3]
+            t.torque.x, t.torque.y, t.torque.z = applied[3:]
+            self.pub_truth.publish(self.truth_msg)
         self.franka.publish(stamp, now)

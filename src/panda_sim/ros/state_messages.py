@@ -70,7 +70,16 @@ class StateMessageBuilder:
         :param finger_q_m, finger_dq_mps: the finger joints' positions and velocities (two
             each) for the JointState.
         """
-        q, dq, jacobian = terms.q_rad, terms.dq_radps, terms.jacobian_ee
+        rs = self.fill_robot_state(stamp, sim_time_s, terms, status, tau_ext_nm, contact,
+                                   T_base_ee_d)
+        tip = self.fill_tip_state(stamp, terms, wrench_o, wrench_k)
+        js = self.fill_joint_state(stamp, terms, status, finger_q_m, finger_dq_mps)
+        return rs, tip, js
+
+    def fill_robot_state(self, stamp, sim_time_s, terms, status, tau_ext_nm=None, contact=None,
+                         T_base_ee_d=None):
+        """Refill and return the RobotState (the arguments as :meth:`fill`'s)."""
+        dq, jacobian = terms.dq_radps, terms.jacobian_ee
         rs = self.robot_state
         rs.header.stamp = stamp
         rs.time = sim_time_s
@@ -83,9 +92,8 @@ class StateMessageBuilder:
         rs.coriolis = terms.coriolis_nm.tolist()
         rs.mass_matrix = terms.mass_matrix.ravel(order="F").tolist()
         rs.O_Jac_EE = jacobian.ravel(order="F").tolist()
-        o_t_ee = terms.T_base_ee.ravel(order="F").tolist()
-        rs.O_T_EE_d = o_t_ee if T_base_ee_d is None or T_base_ee_d is terms.T_base_ee else \
-            T_base_ee_d.ravel(order="F").tolist()
+        measured = T_base_ee_d is None or T_base_ee_d is terms.T_base_ee
+        rs.O_T_EE_d = (terms.T_base_ee if measured else T_base_ee_d).ravel(order="F").tolist()
         rs.tau_ext_hat_filtered = self._zeros7 if tau_ext_nm is None else tau_ext_nm.tolist()
         if contact is not None:
             rs.joint_contact = contact.joint_contact.tolist()
@@ -95,23 +103,33 @@ class StateMessageBuilder:
         rs.robot_mode = status.robot_mode
         rs.current_errors = self._errors(status.errors)
         rs.last_motion_errors = self._errors(status.last_motion_errors)
+        return rs
+
+    def fill_tip_state(self, stamp, terms, wrench_o=None, wrench_k=None):
+        """Refill and return the EndPointState: the measured EE pose and the estimated wrench
+        in O and in K."""
         tip = self.tip_state
         tip.header.stamp = stamp
-        tip.O_T_EE = o_t_ee
+        tip.O_T_EE = terms.T_base_ee.ravel(order="F").tolist()
         for w, v in ((tip.O_F_ext_hat_K, wrench_o), (tip.K_F_ext_hat_K, wrench_k)):
             w.header.stamp = stamp
             v = self._zeros7[:6] if v is None else v.tolist()
             w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = v[:3]
             w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z = v[3:]
+        return tip
+
+    def fill_joint_state(self, stamp, terms, status, finger_q_m=None, finger_dq_mps=None):
+        """Refill and return the JointState: 7 arm joints (effort: the measured torque) and
+        the two fingers."""
         js = self.joint_state
         js.header.stamp = stamp
         if finger_q_m is not None:
             self._fingers = list(finger_q_m)
-        js.position = q.tolist() + self._fingers
-        js.velocity = dq.tolist() + (list(finger_dq_mps) if finger_dq_mps is not None
-                                     else [0.0, 0.0])
+        js.position = terms.q_rad.tolist() + self._fingers
+        js.velocity = terms.dq_radps.tolist() + (list(finger_dq_mps) if finger_dq_mps is not None
+                                                 else [0.0, 0.0])
         js.effort = status.tau_measured_nm.tolist() + [0.0, 0.0]
-        return rs, tip, js
+        return js
 
     def _errors(self, flags):
         """An Errors message of these flags, built once per set of flags (not refilled)."""

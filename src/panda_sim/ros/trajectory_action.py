@@ -75,6 +75,8 @@ class TrajectoryActionServer:
         return FollowJointTrajectoryResult(error_code=outcome.code, error_string=outcome.message)
 
     def _monitor(self, _event):
+        if self.active is None:   # nothing to watch: leave the world's lock to the loop
+            return
         with self.context.lock:
             if self.active is None:
                 return

@@ -52,6 +52,11 @@ SIMULATOR_PARAMETERS = ParameterTable("panda_simulator", summary=(
               minimum=0.0, minimum_exclusive=True, section=_PACING),
     Parameter("publish_rate_hz", 1000.0, "Hz", "state topics rate (panda_simulator: 100 Hz)",
               minimum=0.0, minimum_exclusive=True, arg="rate", section=_PACING),
+    Parameter("tf_joint_states_rate_hz", 100.0, "Hz",
+              f"/{names.TF_JOINT_STATES} rate: the JointState robot_state_publisher turns into "
+              f"TF for RViz (its publish_frequency); /{names.JOINT_STATES} and the state topics "
+              "stay at the state rate", minimum=0.0, maximum=1000.0, minimum_exclusive=True,
+              section=_PACING),
     Parameter("real_time_factor", 1.0, "", "simulated s per wall s in real-time mode",
               minimum=0.0, minimum_exclusive=True, section=_PACING),
     Parameter("max_catch_up_s", 0.5, "s", "largest backlog made up after a machine stall",

@@ -113,6 +113,7 @@ class SimulatorSetup:
     gripper_publish_rate_hz: float
     franka_state_publish_rate_hz: float
     franka_controller: str
+    tf_joint_states_rate_hz: float
 
     @property
     def unphysical(self):
@@ -204,7 +205,8 @@ def simulator_setup(p):
         robot_namespace=p["robot_namespace"],
         gripper_publish_rate_hz=p["gripper_publish_rate_hz"],
         franka_state_publish_rate_hz=p["franka_state_publish_rate_hz"],
-        franka_controller=p["franka_controller"])
+        franka_controller=p["franka_controller"],
+        tf_joint_states_rate_hz=p["tf_joint_states_rate_hz"])
 
 
 def build_world(setup):

@@ -20,6 +20,7 @@ PANDA_SIMULATOR = [
     (ROBOT.robot_state, "/panda_simulator/custom_franka_state_controller/robot_state"),
     (ROBOT.tip_state, "/panda_simulator/custom_franka_state_controller/tip_state"),
     (ROBOT.joint_states, "/joint_states"),
+    (ROBOT.tf_joint_states, "/tf_joint_states"),
     (ROBOT.state_joint_states, "/panda_simulator/custom_franka_state_controller/joint_states"),
     (ROBOT.joint_limits, "/panda_simulator/joint_limits"),
     (ROBOT.joint_commands, "/panda_simulator/motion_controller/arm/joint_commands"),
@@ -114,6 +115,7 @@ def test_a_named_robot_lives_under_its_root():
     assert robot_root("/robot1/") == r.root == "/robot1/"
     assert r.robot_state == "/robot1/panda_simulator/custom_franka_state_controller/robot_state"
     assert r.joint_states == "/robot1/joint_states"
+    assert r.tf_joint_states == "/robot1/tf_joint_states"
     assert r.robot_estop == "/robot1/sim_estop"
     assert r.gripper_joint_states == "/robot1/franka_gripper/joint_states"
     assert r.error_recovery == ("/robot1/franka_control/error_recovery",
