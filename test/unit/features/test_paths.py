@@ -587,3 +587,17 @@ def test_bad_parameters_are_rejected_clearly(params, match):
 def test_non_dict_parameters_are_rejected():
     with pytest.raises(ValueError, match="must be a dict"):
         path_from_params([("type", "cubic_circle")])
+
+
+def test_state_at_one_instant_is_position_velocity_and_acceleration_bit_for_bit():
+    """``state`` (the 1 kHz loop's one evaluation) gives exactly what the three separate
+    calls give, at knots, inside, at the ends and outside the interval."""
+    for path in all_default_paths():
+        knots = [float(t) for t in path.breakpoints_s]
+        times = knots + [-0.5, 0.0, 1e-4, path.duration_s / 3.0, path.duration_s,
+                         math.nextafter(path.duration_s, math.inf), path.duration_s + 1.0]
+        for t in times:
+            p, v, a = path.state(t)
+            for got, want in ((p, path.position(t)), (v, path.velocity(t)),
+                              (a, path.acceleration(t))):
+                assert np.array_equal(np.asarray(got), np.asarray(want)), (path, t)

@@ -65,3 +65,13 @@ def test_torque_is_clipped_and_rate_limited():
                             np.full(7, 1000.0), 1e-3)
     np.testing.assert_allclose(tau, [87.0, 0.5, 0, 0, 12.0, 0, 0])
     np.testing.assert_array_equal(sat, [True, False, False, False, True, False, False])
+
+
+def test_scale_into_limits_is_the_same_for_the_usual_and_the_other_shapes():
+    """The list check of the usual (7,) case and numpy's check of any other shape agree."""
+    tau_max = np.full(7, 87.0)
+    assert scale_into_limits(np.full(7, 5.0), np.zeros(7), tau_max)[1] == 1.0
+    assert scale_into_limits(np.full(7, 500.0), np.zeros(7), tau_max)[1] == pytest.approx(0.174)
+    assert scale_into_limits(np.full((1, 7), 500.0), np.zeros(7), tau_max)[1] == \
+        pytest.approx(0.174)
+    assert scale_into_limits(np.full(7, 500.0), np.zeros(7), 87.0)[1] == pytest.approx(0.174)

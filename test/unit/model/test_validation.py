@@ -5,8 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from panda_sim.model.validation import (fail, finite_array, finite_vector, flag, in_range,
-                                        is_finite_number, non_negative, number, positive, whole)
+from panda_sim.model.validation import (all_finite, fail, finite_array, finite_vector, flag,
+                                        in_range, is_finite_number, non_negative, number,
+                                        positive, whole)
 
 
 def test_fail_words_the_idiom():
@@ -84,3 +85,20 @@ def test_finite_array():
         finite_array("M", [1, 0, 0, 1], (2, 2))
     with pytest.raises(ValueError, match=r"^M must be a finite 2x2 array, got \[\[1\.0, inf\]"):
         finite_array("M", [[1, math.inf], [0, 1]], (2, 2))
+
+
+def test_all_finite_agrees_with_numpy_for_every_kind_of_entry():
+    for values in ([1.0, 2.0], [], [1e200, -1e200], [np.nan, 1.0], [1.0, np.inf],
+                   [-np.inf], [[1.0, 2.0], [3.0, np.nan]], [[0.0] * 7] * 6):
+        a = np.asarray(values, dtype=float)
+        assert all_finite(a) == bool(np.isfinite(a).all()), values
+
+
+def test_finite_vector_takes_a_float_array_as_it_is_and_refuses_a_non_finite_one():
+    v = np.array([1.0, 2.0, 3.0])
+    out = finite_vector("x", v, 3)
+    assert np.shares_memory(out, v) and out.shape == (3,)
+    with pytest.raises(ValueError, match="x must be 3 finite numbers"):
+        finite_vector("x", np.array([1.0, np.nan, 3.0]), 3)
+    with pytest.raises(ValueError, match="x must be 3 finite numbers"):
+        finite_vector("x", np.array([1.0, 2.0]), 3)

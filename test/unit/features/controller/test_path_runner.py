@@ -231,3 +231,20 @@ def test_approach_again_keeps_an_approach_in_progress_and_restarts_a_running_pat
     assert (runner.phase, runner.laps) == ("approach", 1)
     assert runner.approach_again() is False
     assert started(runner) == "path started (lap 1, 2 s)"
+
+
+def test_the_goal_is_evaluated_afresh_after_each_advance_and_handed_out_as_copies():
+    path = round_trip()
+    runner = PathRunner(path, approach_tolerance_m=0.005, loop=True)
+    started(runner)
+    runner.advance(0.3, runner.start_m)
+    first = runner.reference()
+    first += 1.0                                   # a caller's change stays the caller's
+    np.testing.assert_array_equal(runner.reference(), path.position(0.3))
+    v, a = runner.feedforward()
+    np.testing.assert_array_equal(v, path.velocity(0.3))
+    np.testing.assert_array_equal(a, path.acceleration(0.3))
+    runner.advance(0.2, runner.start_m)            # a new state: evaluated again
+    np.testing.assert_array_equal(runner.reference(), path.position(0.5))
+    runner.restart()                               # the approach again, from no origin
+    np.testing.assert_array_equal(runner.reference(), runner.start_m)
